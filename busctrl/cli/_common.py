@@ -1,0 +1,90 @@
+"""Arguments and helpers shared by several subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters, load_absorbers
+
+__all__ = ["add_params_argument", "add_absorbers_argument", "add_json_argument", "load_params",
+           "load_absorbers_arg", "print_json", "parse_omega"]
+
+
+def add_params_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--params", metavar="FILE.toml", default=None,
+                        help="bus parameters written by BusParameters.to_toml (default: the paper's bus)")
+
+
+def add_absorbers_argument(parser: argparse.ArgumentParser, default: str = "none") -> None:
+    parser.add_argument("--absorbers", metavar="none|paper|FILE.toml", default=default,
+                        help=f"seat absorbers: none, the paper's eq. 24 set, or a TOML file (default: {default})")
+
+
+def add_json_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
+
+
+def load_params(args: argparse.Namespace) -> BusParameters:
+    """The bus of ``--params``, or the paper's."""
+    return BusParameters() if args.params is None else BusParameters.from_toml(args.params)
+
+
+def load_absorbers_arg(value: str) -> dict[str, Absorber]:
+    """Interpret ``--absorbers``: ``none``, ``paper`` or a TOML file."""
+    if value == "none":
+        return {}
+    if value == "paper":
+        return dict(PAPER_ABSORBERS)
+    if not value.endswith(".toml"):
+        raise ParameterError(f"--absorbers = {value!r}: expected none, paper or a .toml file")
+    return load_absorbers(value)
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return obj
+
+
+def print_json(data: dict[str, Any]) -> None:
+    """Print ``data`` as JSON on stdout (numpy arrays and scalars converted)."""
+    json.dump(_jsonable(data), sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
+    """Parse ``LIST`` (``1,2.5,10``) or ``START:STOP:STEP`` (inclusive of STOP) into rad/s.
+
+    With ``hz`` the numbers are in Hz and are converted to rad/s.
+    """
+    unit = "Hz" if hz else "rad/s"
+    try:
+        if ":" in text:
+            parts = [float(p) for p in text.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, step = parts
+            if not step > 0 or stop < start:
+                raise ParameterError(
+                    f"--omega {text!r}: need STEP > 0 and STOP >= START (got {start}:{stop}:{step} {unit})")
+            n = int(np.floor((stop - start) / step + 1e-9)) + 1
+            values = start + step * np.arange(n)
+        else:
+            values = np.array([float(p) for p in text.split(",") if p.strip() != ""])
+    except ValueError:
+        raise ParameterError(f"--omega {text!r}: expected numbers as LIST (1,2,5) or START:STOP:STEP") from None
+    if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
+        raise ParameterError(f"--omega {text!r}: frequencies must be finite and >= 0 {unit}")
+    return 2 * np.pi * values if hz else values

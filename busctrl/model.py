@@ -1,0 +1,181 @@
+"""Build the bus as interconnected python-control blocks.
+
+:func:`build_bus` makes one :func:`~busctrl.blocks.rigid_body` per body, one
+:func:`~busctrl.blocks.spring_damper` per suspension, tyre, seat cushion and absorber
+spring, and joins them with :func:`control.interconnect` following
+:func:`~busctrl.layout.bus_layout`. The result is an ordinary
+:class:`control.StateSpace` (a ``LinearICSystem``) with named signals.
+
+Inputs
+------
+``road_<wheel>`` [m]
+    Road displacement under wheel ``fl``, ``fr``, ``rl``, ``rr``.
+``road_rate_<wheel>`` [m/s]
+    Road vertical velocity under that wheel. The tyre damper sees
+    ``v_axle − road_rate``, so a road is fully described by its displacement and its
+    velocity. In the frequency domain ``road_rate = jω·road``: the helpers in
+    :mod:`busctrl.frequency` combine the two for you.
+``force_<seat>`` [N]
+    Actuator force between seat mass and its body point, pushing the seat up and the
+    body down. Zero for a passive seat; controllers plug in here.
+
+Outputs
+-------
+For each seat ``s`` in ``driver``, ``p1``, ``p2``:
+``z_s``, ``v_s``, ``a_s`` (seat mass displacement [m], velocity [m/s], absolute
+acceleration [m/s²]); ``travel_s``, ``travel_rate_s`` (seat relative to its body point
+[m], [m/s]); ``z_base_s``, ``v_base_s``, ``a_base_s`` (the body point under the seat).
+With an absorber: ``z_absorber_s`` and ``stroke_s`` (absorber relative to seat [m]).
+Body and axles: ``z_body``, ``roll_body``, ``pitch_body``, ``z_front_axle``,
+``roll_front_axle``, ``z_rear_axle``, ``roll_rear_axle`` [m or rad].
+Elements: ``deflection_susp_<wheel>`` (body point minus axle point [m]) and
+``deflection_tyre_<wheel>`` (axle point minus road [m]).
+
+States are the generalised coordinates and their rates, named after the degrees of
+freedom of :mod:`busctrl.layout` (``z_body``, ``z_body_rate``, ...).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import control as ct
+
+from busctrl.blocks import Attachment, rigid_body, spring_damper
+from busctrl.layout import ROAD, WHEELS, Layout, bus_layout
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+
+__all__ = ["build_bus", "bus_blocks", "road_inputs", "force_inputs"]
+
+
+def road_inputs() -> list[str]:
+    """Names of the road inputs: displacements then velocities, ``fl, fr, rl, rr``."""
+    return [f"road_{w}" for w in WHEELS] + [f"road_rate_{w}" for w in WHEELS]
+
+
+def force_inputs() -> list[str]:
+    """Names of the seat actuator force inputs, one per seat."""
+    return [f"force_{s}" for s in SEAT_NAMES]
+
+
+def bus_blocks(layout: Layout) -> list[ct.StateSpace]:
+    """One python-control block per body and per spring-damper of ``layout``.
+
+    Each body also receives an actuator force at its seat point(s) (signal
+    ``f_actuator_<seat>``): up on the seat mass, down on the body.
+    """
+    attachments: dict[str, list[Attachment]] = {b.name: [] for b in layout.bodies}
+    for el in layout.elements:
+        attachments[el.top[0]].append(Attachment(f"f_{el.name}", el.top[1], -1.0))
+        if el.bottom[0] != ROAD:
+            attachments[el.bottom[0]].append(Attachment(f"f_{el.name}", el.bottom[1], +1.0))
+    for seat in SEAT_NAMES:
+        attachments[f"seat_{seat}"].append(Attachment(f"f_actuator_{seat}", "mass", +1.0))
+        attachments["body"].append(Attachment(f"f_actuator_{seat}", f"seat_{seat}", -1.0))
+    blocks = [rigid_body(b.name, b.dofs, b.inertia, b.points, attachments[b.name]) for b in layout.bodies]
+    blocks += [spring_damper(el.name, el.stiffness, el.damping) for el in layout.elements]
+    return blocks
+
+
+def _connections(layout: Layout) -> list[list[str]]:
+    conns = []
+    for el in layout.elements:
+        for end, (body, point) in (("top", el.top), ("bottom", el.bottom)):
+            if body == ROAD:
+                continue
+            conns.append([f"{el.name}.z_{end}", f"{body}.z_{point}"])
+            conns.append([f"{el.name}.v_{end}", f"{body}.v_{point}"])
+            conns.append([f"{body}.f_{el.name}", f"{el.name}.force"])
+    return conns
+
+
+def _outputs(layout: Layout) -> tuple[list[str], list[str]]:
+    """Internal output specs and external names of the bus outputs."""
+    specs, names = [], []
+
+    def add(spec: str, name: str) -> None:
+        specs.append(spec)
+        names.append(name)
+
+    for seat in SEAT_NAMES:
+        for q, tag in (("z", "z"), ("v", "v"), ("a", "a")):
+            add(f"seat_{seat}.{q}_mass", f"{tag}_{seat}")
+        add(f"cushion_{seat}.deflection", f"travel_{seat}")
+        add(f"cushion_{seat}.deflection_rate", f"travel_rate_{seat}")
+        for q in ("z", "v", "a"):
+            add(f"body.{q}_seat_{seat}", f"{q}_base_{seat}")
+    for seat in layout.seats_with_absorbers:
+        add(f"absorber_{seat}.z_mass", f"z_absorber_{seat}")
+        add(f"absorber_spring_{seat}.deflection", f"stroke_{seat}")
+    for dof in ("z_body", "roll_body", "pitch_body"):
+        add(f"body.{dof}", dof)
+    for axle in ("front", "rear"):
+        for dof in (f"z_{axle}_axle", f"roll_{axle}_axle"):
+            add(f"{axle}_axle.{dof}", dof)
+    for wheel in WHEELS:
+        add(f"susp_{wheel}.deflection", f"deflection_susp_{wheel}")
+    for wheel in WHEELS:
+        add(f"tyre_{wheel}.deflection", f"deflection_tyre_{wheel}")
+    return specs, names
+
+
+def build_bus(
+    params: BusParameters | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    suspension_damping: bool = True,
+    name: str = "bus",
+) -> ct.StateSpace:
+    """Build the paper's bus as one python-control state-space system.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        Vehicle parameters; the paper's (Tables 1-3) by default.
+    absorbers : mapping of seat name to Absorber, optional
+        An absorber under any of the seats ``"driver"``, ``"p1"``, ``"p2"``. With all
+        three (e.g. :data:`~busctrl.PAPER_ABSORBERS`) this is the paper's 13-DOF model.
+    suspension_damping : bool, default True
+        ``False`` gives the paper's "undamped model": the four suspension dampers are
+        zero, seat and tyre damping stay.
+    name : str
+        Name of the returned system.
+
+    Returns
+    -------
+    control.StateSpace
+        ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model`.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from busctrl import build_bus, PAPER_ABSORBERS
+    >>> bus = build_bus(absorbers=PAPER_ABSORBERS)
+    >>> bus.nstates
+    26
+    >>> bus.input_labels[:2]
+    ['road_fl', 'road_fr']
+    >>> H = ct.frequency_response(bus[["a_driver"], ["road_fl"]], [10.0])
+    """
+    params = BusParameters() if params is None else params
+    if not isinstance(params, BusParameters):
+        from busctrl.errors import ParameterError
+
+        raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
+    layout = bus_layout(params, check_absorbers(absorbers), suspension_damping=bool(suspension_damping))
+    blocks = bus_blocks(layout)
+    inplist = [[f"tyre_{w}.z_bottom"] for w in WHEELS] + [[f"tyre_{w}.v_bottom"] for w in WHEELS]
+    inplist += [[f"seat_{s}.f_actuator_{s}", f"body.f_actuator_{s}"] for s in SEAT_NAMES]
+    out_specs, out_names = _outputs(layout)
+    states = [f"{dof}{suffix}" for b in layout.bodies for suffix in ("", "_rate") for dof in b.dofs]
+    return ct.interconnect(
+        blocks,
+        connections=_connections(layout),
+        inplist=inplist,
+        inputs=road_inputs() + force_inputs(),
+        outlist=out_specs,
+        outputs=out_names,
+        states=states,
+        name=name,
+        check_unused=False,
+    )

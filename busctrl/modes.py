@@ -1,0 +1,112 @@
+"""Natural frequencies, mode shapes and damped poles of the bus.
+
+Undamped modes solve the symmetric generalised eigenproblem ``K φ = ω² M φ`` of
+:func:`busctrl.matrices.assemble` (mass-normalised, ``φᵀ M φ = 1``). Each mode is named
+after its *dominant degree of freedom*, the coordinate holding the largest share of
+the mode's kinetic energy ``m_i φ_i²``: unlike the largest displacement, that compares
+heave (m) and rotation (rad) fairly.
+
+Damped poles are the eigenvalues of the state-space model, with their damping ratios
+``ζ = −Re λ / |λ|``.
+
+Note the units: the paper's Table 4 prints its natural frequencies as "Hz"; they are
+in rad/s (``MODEL.md`` item 1). :data:`PAPER_TABLE4_RAD_S` holds them as printed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from busctrl.layout import DOF_LABELS
+from busctrl.matrices import assemble
+from busctrl.parameters import Absorber, BusParameters
+
+__all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]
+
+#: Table 4 of the paper, as printed (labelled Hz there, but in rad/s).
+PAPER_TABLE4_RAD_S: tuple[float, ...] = (6.4, 6.9, 7.9, 10.2, 21.2, 21.3, 56.2, 59.7, 78.8, 85.4)
+
+
+@dataclass(frozen=True)
+class ModalAnalysis:
+    """Modes of one bus configuration.
+
+    Attributes
+    ----------
+    dofs : tuple of str, length n
+        Coordinate names (:data:`busctrl.matrices.PAPER_DOFS` order, then absorbers).
+    omega_rad_s : ndarray, shape (n,)
+        Undamped natural frequencies, ascending [rad/s].
+    shapes : ndarray, shape (n, n)
+        Mass-normalised mode shapes, one per column [m or rad per √(kg)].
+    energy_fraction : ndarray, shape (n, n)
+        Share of each coordinate (row) in each mode's kinetic energy (column); columns
+        sum to 1.
+    poles : ndarray of complex, shape (2n,)
+        Poles of the damped state-space model [rad/s], sorted by ``|λ|``.
+    """
+
+    dofs: tuple[str, ...]
+    omega_rad_s: np.ndarray
+    shapes: np.ndarray
+    energy_fraction: np.ndarray
+    poles: np.ndarray
+
+    @property
+    def f_hz(self) -> np.ndarray:
+        """Undamped natural frequencies [Hz]."""
+        return self.omega_rad_s / (2 * np.pi)
+
+    @property
+    def dominant_dof(self) -> list[str]:
+        """Readable name of each mode's dominant coordinate (e.g. ``"body pitch"``)."""
+        return [DOF_LABELS.get(self.dofs[i], self.dofs[i]) for i in np.argmax(self.energy_fraction, axis=0)]
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """Damping ratio of each pole, ``−Re λ / |λ|``."""
+        return -self.poles.real / np.abs(self.poles)
+
+    @property
+    def damped_frequency_rad_s(self) -> np.ndarray:
+        """Damped natural frequency ``|Im λ|`` of each pole [rad/s]."""
+        return np.abs(self.poles.imag)
+
+    def table(self) -> str:
+        """A plain-text table of the undamped modes."""
+        lines = [f"{'mode':>4}  {'omega [rad/s]':>13}  {'f [Hz]':>8}  dominant degree of freedom"]
+        for i, (w, f, d) in enumerate(zip(self.omega_rad_s, self.f_hz, self.dominant_dof), start=1):
+            lines.append(f"{i:>4}  {w:>13.2f}  {f:>8.3f}  {d}")
+        return "\n".join(lines)
+
+
+def modal_analysis(
+    params: BusParameters | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    suspension_damping: bool = True,
+) -> ModalAnalysis:
+    """Undamped modes and damped poles of the bus (arguments as :func:`busctrl.build_bus`).
+
+    ``suspension_damping`` affects only the poles; the undamped natural frequencies
+    ignore all damping.
+
+    Examples
+    --------
+    >>> from busctrl import modal_analysis
+    >>> m = modal_analysis()
+    >>> [round(w, 1) for w in m.omega_rad_s[:3]]
+    [6.4, 6.9, 7.9]
+    """
+    model = assemble(params, absorbers, suspension_damping=suspension_damping)
+    omega2, shapes = scipy.linalg.eigh(model.stiffness, model.mass)
+    omega = np.sqrt(np.clip(omega2, 0.0, None))
+    energy = np.diag(model.mass)[:, None] * shapes**2
+    energy /= energy.sum(axis=0, keepdims=True)
+    poles = np.linalg.eigvals(model.state_space().A)
+    poles = poles[np.lexsort((poles.imag, np.abs(poles)))]
+    return ModalAnalysis(model.dofs, omega, shapes, energy, poles)
