@@ -48,7 +48,7 @@ def check_omega(omega: Sequence[float] | np.ndarray, name: str = "omega") -> np.
         raise ParameterError(f"{name}: expected a non-empty 1-D array of frequencies [rad/s], got shape {w.shape}")
     bad = ~np.isfinite(w) | (w < 0)
     if bad.any():
-        raise ParameterError(f"{name} = {w[bad][0]!r} rad/s: frequencies must be finite and >= 0")
+        raise ParameterError(f"{name} = {float(w[bad][0])!r} rad/s: frequencies must be finite and >= 0")
     return w
 
 

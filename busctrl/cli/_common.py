@@ -71,20 +71,18 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     """
     unit = "Hz" if hz else "rad/s"
     try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            start, stop, step = parts
-            if not step > 0 or stop < start:
-                raise ParameterError(
-                    f"--omega {text!r}: need STEP > 0 and STOP >= START (got {start}:{stop}:{step} {unit})")
-            n = int(np.floor((stop - start) / step + 1e-9)) + 1
-            values = start + step * np.arange(n)
-        else:
-            values = np.array([float(p) for p in text.split(",") if p.strip() != ""])
+        parts = [float(p) for p in text.split(":")] if ":" in text else None
+        values = None if parts else np.array([float(p) for p in text.split(",") if p.strip() != ""])
     except ValueError:
         raise ParameterError(f"--omega {text!r}: expected numbers as LIST (1,2,5) or START:STOP:STEP") from None
+    if parts is not None:
+        if len(parts) != 3:
+            raise ParameterError(f"--omega {text!r}: START:STOP:STEP needs exactly three numbers")
+        start, stop, step = parts
+        if not step > 0 or not stop >= start:
+            raise ParameterError(
+                f"--omega {text!r}: need STEP > 0 and STOP >= START (got {start}:{stop}:{step} {unit})")
+        values = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
     if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
         raise ParameterError(f"--omega {text!r}: frequencies must be finite and >= 0 {unit}")
     return 2 * np.pi * values if hz else values

@@ -1,0 +1,27 @@
+"""Fast modal frequency response against control.frequency_response (13-DOF bus, 10 000 frequencies)."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+from _timing import best_time
+
+from busctrl import PAPER_ABSORBERS, build_bus
+from busctrl.frequency import frequency_response
+
+NAME = "frequency_response"
+
+
+def run() -> dict:
+    sys = build_bus(absorbers=PAPER_ABSORBERS)
+    omega = np.linspace(0.1, 200.0, 10_000)
+    t_fast, fast = best_time(lambda: frequency_response(sys, omega))
+    t_ref, ref = best_time(lambda: ct.frequency_response(sys, omega).complex, repeat=3)
+    scale = np.abs(ref).max(axis=2, keepdims=True)
+    rel = np.abs(fast - ref) / np.where(scale > 0, scale, 1.0)
+    return {
+        "ratio": t_ref / t_fast,
+        "baseline": f"control.frequency_response (slycot {'on' if ct.slycot_check() else 'off'}), "
+                    f"{sys.noutputs}x{sys.ninputs} channels, 10000 frequencies",
+        "max_rel_diff": float(rel.max()),
+    }

@@ -1,0 +1,59 @@
+"""``busctrl frf``: seat displacement amplitude under the paper's harmonic road."""
+
+from __future__ import annotations
+
+import argparse
+
+from busctrl.cli._common import (
+    add_absorbers_argument,
+    add_json_argument,
+    add_params_argument,
+    load_absorbers_arg,
+    load_params,
+    parse_omega,
+    print_json,
+)
+from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "frf", help="seat displacement amplitude under the harmonic road",
+        description="Seat displacement amplitude [m] under the paper's harmonic road: 2 cm at every wheel, "
+                    "left and right in phase, rear wheels delayed by l/V at 80 km/h.")
+    parser.add_argument("--omega", required=True, metavar="LIST|START:STOP:STEP",
+                        help="frequencies, e.g. 1,2,5 or 0:30:0.01 (rad/s; Hz with --hz)")
+    parser.add_argument("--hz", action="store_true", help="--omega is in Hz (and so is the plot's axis)")
+    parser.add_argument("--undamped", action="store_true",
+                        help="the paper's undamped model: suspension dampers set to zero")
+    add_absorbers_argument(parser)
+    add_params_argument(parser)
+    parser.add_argument("--plot", metavar="FILE.png", help="save a plot of the amplitudes")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    omega = parse_omega(args.omega, hz=args.hz)
+    params = load_params(args)
+    absorbers = load_absorbers_arg(args.absorbers)
+    amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
+                                      speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
+    if args.plot:
+        from busctrl.bode import plot_seat_amplitude
+        from busctrl.modes import modal_analysis
+
+        label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
+        fig = plot_seat_amplitude(omega, {label: amp}, hz=args.hz,
+                                  natural_frequencies=modal_analysis(params, absorbers).omega_rad_s,
+                                  title="Seat displacement amplitude, 2 cm harmonic road, 80 km/h")
+        fig.savefig(args.plot, dpi=120)
+    if args.json:
+        print_json({"omega_rad_s": omega, "seats": {s: {"displacement_m": a} for s, a in amp.items()}})
+    else:
+        unit = "f [Hz]" if args.hz else "omega [rad/s]"
+        print(f"{unit:>14}  " + "  ".join(f"{s + ' [m]':>12}" for s in amp))
+        scale = 1 / (2 * 3.141592653589793) if args.hz else 1.0
+        for i, w in enumerate(omega):
+            print(f"{w * scale:>14.4f}  " + "  ".join(f"{a[i]:>12.5g}" for a in amp.values()))
+    return 0

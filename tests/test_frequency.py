@@ -1,0 +1,94 @@
+"""Fast frequency response and the harmonic road."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+
+from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
+from busctrl.bode import bode, physical_response, plot_seat_amplitude
+from busctrl.frequency import frequency_response, harmonic_road_input, harmonic_road_response
+
+
+@pytest.mark.parametrize("damped", [True, False])
+def test_fast_frequency_response_equals_python_control(damped):
+    sys = build_bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+    omega = np.logspace(-1, 3, 1000)
+    fast = frequency_response(sys, omega)
+    ref = ct.frequency_response(sys, omega).complex
+    assert fast.shape == ref.shape == (sys.noutputs, sys.ninputs, omega.size)
+    scale = np.abs(ref).max(axis=2, keepdims=True)
+    mask = scale[..., 0] > 0
+    assert np.max((np.abs(fast - ref) / np.where(scale > 0, scale, 1.0))[mask]) < 1e-9
+
+
+def test_fallback_path_for_a_defective_matrix():
+    # A Jordan block: modal superposition is impossible, the batched solve must be used.
+    sys = ct.ss([[-1.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    omega = np.array([0.0, 0.5, 2.0])
+    exact = 1.0 / (1j * omega + 1.0) ** 2  # 1/(s+1)²
+    np.testing.assert_allclose(frequency_response(sys, omega)[0, 0], exact, rtol=1e-12)
+
+
+def test_harmonic_road_delay_is_exact():
+    omega = np.array([0.0, 3.0, 17.0])
+    u = harmonic_road_input(omega, wheelbase=5.65, speed=20.0, amplitude=0.02)
+    np.testing.assert_allclose(u[0], 0.02)
+    np.testing.assert_allclose(u[1], 0.02)
+    np.testing.assert_allclose(u[2], 0.02 * np.exp(-1j * omega * 5.65 / 20.0), rtol=1e-15)
+    np.testing.assert_allclose(u[4:], 1j * omega * u[:4], rtol=1e-15)
+
+
+def test_zero_frequency_response_is_the_road_amplitude():
+    amp = seat_displacement_amplitude([0.0], absorbers=PAPER_ABSORBERS)
+    for seat in ("driver", "p1", "p2"):
+        assert amp[seat][0] == pytest.approx(0.02, rel=1e-12)  # rigid lift by 2 cm
+
+
+def test_roll_vanishes_for_a_symmetric_bus_on_the_symmetric_road():
+    # Seats on the centre line make the bus left-right symmetric; the harmonic road is too.
+    p = BusParameters(driver_seat_y=0.0, p1_seat_y=0.0, p2_seat_y=0.0)
+    z = harmonic_road_response(build_bus(p), np.linspace(1, 60, 50), ["roll_body", "roll_front_axle", "pitch_body"],
+                               wheelbase=p.wheelbase)
+    # Roll is not excited (round-off only), pitch is.
+    assert np.abs(z[:2]).max() < 1e-12 * np.abs(z[2]).max()
+    # The paper's seats are off the centre line, so its bus does roll on the same road.
+    z = harmonic_road_response(build_bus(), np.linspace(1, 60, 50), ["roll_body", "pitch_body"], wheelbase=5.65)
+    assert np.abs(z[0]).max() > 1e-3 * np.abs(z[1]).max()
+
+
+def test_wheelbase_filter_zero_in_pitch_free_heave():
+    """At ω l/V = π the rear wheels are in antiphase: a pure axle-heave output sees the sum of both axles."""
+    p = BusParameters()
+    speed = 80 / 3.6
+    omega = np.array([np.pi * speed / p.wheelbase])
+    phys = physical_response(build_bus(p), omega, ["road_fl", "harmonic_road"], ["z_front_axle"],
+                             wheelbase=p.wheelbase, speed=speed)
+    H = phys.complex[0]
+    # harmonic_road = fl + fr + e^{-jπ}(rl + rr); check against the sum of the four wheel responses.
+    four = physical_response(build_bus(p), omega, ["road_fl", "road_fr", "road_rl", "road_rr"], ["z_front_axle"])
+    c = four.complex[0]
+    np.testing.assert_allclose(H[1], c[0] + c[1] - c[2] - c[3], rtol=1e-10)
+
+
+def test_frequency_response_errors():
+    bus = build_bus()
+    with pytest.raises(ParameterError, match=r"output\(s\) \['z_nowhere'\] not in system"):
+        frequency_response(bus, [1.0], outputs=["z_nowhere"])
+    with pytest.raises(ParameterError, match=r"omega = -1\.0 rad/s"):
+        frequency_response(bus, [1.0, -1.0])
+    with pytest.raises(ParameterError, match="continuous-time"):
+        frequency_response(ct.ss(bus.A, bus.B, bus.C, bus.D, 0.01), [1.0])
+    with pytest.raises(ParameterError, match=r"speed = 0\.0 m/s"):
+        harmonic_road_input([1.0], wheelbase=5.65, speed=0.0)
+
+
+def test_bode_and_amplitude_plots_draw_what_was_asked():
+    bus = build_bus()
+    cplt = bode(bus, ["road_fl", "force_p1"], ["a_p1"], np.logspace(0, 2, 50), hz=True,
+                natural_frequencies=[10.0, 21.2])
+    assert cplt.axes.shape == (2, 2)
+    omega = np.linspace(0.1, 30, 100)
+    fig = plot_seat_amplitude(omega, {"damped": seat_displacement_amplitude(omega)})
+    assert len(fig.axes) == 3
