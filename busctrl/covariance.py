@@ -1,0 +1,416 @@
+"""Road-driven state-space model of the bus, stationary covariance and H2 norms.
+
+:func:`road_driven_system` puts the road in front of the bus as linear systems driven by
+white noise, and ISO 2631-1 Wk filters behind its seat accelerations::
+
+    noise_left  ─► G(s) ─► road_fl, road_rate_fl ─┬──────────────► bus ─► z_s, a_s, ...
+                                                  └► Padé(l/V) ─► road_rl, road_rate_rl
+    noise_right ─► G(s) ─► road_fr, road_rate_fr ─┬──────────────►
+                                                  └► Padé(l/V) ─► road_rr, road_rate_rr
+    force_<seat> ───────────────────────────────────────────────►     a_s ─► Wk(s) ─► aw_s
+
+``G`` is :func:`busctrl.shaping.road_shaping_filter` (left and right tracks independent,
+each its own copy), the delay :func:`busctrl.shaping.wheelbase_delay` and ``Wk``
+:func:`busctrl.comfort.wk_filter`. The noises are **unit-intensity** white noise
+(``E[w(t)w(t+τ)ᵀ] = I δ(τ)``), so the stationary state covariance solves
+
+.. math::
+
+    A X + X A^T + B_w B_w^T = 0 \\qquad (\\text{control.lyap}),
+
+and an output ``y = C x`` has variance ``C X Cᵀ``: the two-sided integral
+``∫|H(jω)|² dω/2π``, i.e. the squared H2 norm from the noises to ``y``.
+
+Band limiting
+-------------
+The road PSD is defined on its band only (0.5–50 Hz for the paper) and the spectral
+method (:mod:`busctrl.spectral`) integrates over that band. :func:`stationary_covariance`
+with ``band_hz`` returns the covariance of the same process restricted to the band, from
+the frequency-limited Gramian (Gawronski, *Advanced Structural Dynamics and Active
+Control of Structures*, 2004, §2.8):
+
+.. math::
+
+    X_{[\\omega_1, \\omega_2]} = (S_2 - S_1) X + X (S_2 - S_1)^T,\\qquad
+    S(\\omega) = \\operatorname{Re} \\frac{j}{2\\pi}
+        \\log\\big((A + j\\omega I)(A - j\\omega I)^{-1}\\big),
+
+with ``X`` from :func:`control.lyap`. So both methods integrate the same band; they differ
+only by the shaping filter's fit error and the Padé phase error.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+
+import control as ct
+import numpy as np
+import scipy.linalg
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES
+from busctrl.shaping import (
+    DEFAULT_SHAPING_ORDER,
+    check_road,
+    pade_order_for,
+    road_shaping_filter,
+    wheelbase_delay,
+)
+
+__all__ = [
+    "NOISE_INPUTS",
+    "road_driven_system",
+    "stationary_covariance",
+    "output_covariance",
+    "output_rms",
+    "h2_norm",
+    "check_stable",
+    "covariance_seat_rms",
+]
+
+#: Names of the white-noise inputs of :func:`road_driven_system` (unit intensity).
+NOISE_INPUTS: tuple[str, ...] = ("noise_left", "noise_right")
+
+# An eigenvalue with real part above -_MARGIN·max(1, |λ|) counts as marginal.
+_MARGIN = 1e-10
+
+
+def _track_delay(delay: ct.StateSpace, front: str, rear: str, name: str) -> ct.StateSpace:
+    """The delay applied to a road displacement and, exactly, to its rate.
+
+    With ``x' = A x + B r``, ``r_d = C x + D r`` the delayed rate is
+    ``ṙ_d = C A x + C B r + D ṙ`` (no differentiation of noise: ``r`` is the shaping
+    filter's output, whose rate is its own strictly proper output ``ṙ``).
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (delay.A, delay.B, delay.C, delay.D))
+    Bx = np.hstack([B, np.zeros_like(B)])
+    Cx = np.vstack([C, C @ A])
+    Dx = np.array([[D[0, 0], 0.0], [(C @ B)[0, 0], D[0, 0]]])
+    return ct.ss(A, Bx, Cx, Dx, inputs=[f"road_{front}", f"road_rate_{front}"],
+                 outputs=[f"road_{rear}", f"road_rate_{rear}"],
+                 states=[f"{name}_x{k + 1}" for k in range(A.shape[0])], name=name)
+
+
+def _relabel(sys: ct.StateSpace, *, inputs: list[str], outputs: list[str], name: str) -> ct.StateSpace:
+    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=outputs,
+                 states=[f"{name}_x{k + 1}" for k in range(sys.nstates)], name=name)
+
+
+def road_driven_system(
+    bus: ct.StateSpace,
+    road: object,
+    *,
+    wheelbase: float,
+    pade_order: int | None = None,
+    shaping_order: int = DEFAULT_SHAPING_ORDER,
+    name: str = "road_driven_bus",
+) -> ct.StateSpace:
+    """The bus driven by white noise through the road shaping filters and wheelbase delays.
+
+    Parameters
+    ----------
+    bus : control.StateSpace
+        From :func:`busctrl.build_bus` (inputs ``road_<wheel>``, ``road_rate_<wheel>``,
+        ``force_<seat>``; outputs including ``a_<seat>``).
+    road : road object
+        ``.psd``, ``.band_hz``, ``.speed`` (:mod:`busctrl.road`), e.g.
+        :func:`busctrl.road.paper_road`.
+    wheelbase : float
+        ``l`` [m]; the rear delay is ``l / road.speed``.
+    pade_order : int, optional
+        Order of each Padé delay; default :func:`busctrl.shaping.pade_order_for` (phase
+        error below 1° up to 15 Hz: order 18 at 80 km/h).
+    shaping_order : int
+        Poles of each road shaping filter.
+    name : str
+        Name of the system.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``noise_left``, ``noise_right`` (unit-intensity white noise), then
+        ``force_<seat>`` [N]. Outputs: every output of ``bus``, then ``aw_<seat>``
+        (Wk-weighted seat acceleration [m/s²]) for each seat, then the road signals
+        ``road_<wheel>`` [m] and ``road_rate_<wheel>`` [m/s]. States: the bus's, then
+        ``road_left_x*``, ``road_right_x*``, ``delay_left_x*``, ``delay_right_x*``,
+        ``wk_<seat>_x*``. Informational attributes (lost if the system is transformed):
+        ``shaping_fit`` (:class:`busctrl.shaping.ShapingFit`), ``pade_order``,
+        ``band_hz``.
+
+    Examples
+    --------
+    >>> from busctrl import build_bus, BusParameters
+    >>> from busctrl.road import paper_road
+    >>> from busctrl.covariance import road_driven_system, output_rms
+    >>> sys = road_driven_system(build_bus(), paper_road(), wheelbase=BusParameters().wheelbase)
+    >>> sys.input_labels[:2]
+    ['noise_left', 'noise_right']
+    >>> rms = output_rms(sys, ["aw_driver"], band_hz=(0.5, 50.0))
+    """
+    from busctrl.comfort import wk_filter
+
+    if not isinstance(bus, ct.StateSpace) or not bus.isctime():
+        raise ParameterError(f"bus = {bus!r}: expected a continuous-time control.StateSpace from build_bus")
+    band = check_road(road)
+    try:
+        l = float(wheelbase)
+    except (TypeError, ValueError):
+        l = float("nan")
+    if not (math.isfinite(l) and l > 0):
+        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a positive finite number")
+    needed = [f"road_{w}" for w in ("fl", "fr", "rl", "rr")] + [f"road_rate_{w}" for w in ("fl", "fr", "rl", "rr")]
+    missing = [s for s in needed if s not in bus.input_labels]
+    if missing:
+        raise ParameterError(f"bus {bus.name!r} lacks road input(s) {missing}; build it with busctrl.build_bus")
+    delay_s = l / float(road.speed)  # type: ignore[attr-defined]
+    order = pade_order_for(delay_s) if pade_order is None else pade_order
+    shaping = road_shaping_filter(road, order=shaping_order)
+    delay = wheelbase_delay(delay_s, order=order)
+    wk = ct.tf2ss(wk_filter())
+
+    blocks: list[ct.StateSpace] = [bus]
+    for side, front, rear in (("left", "fl", "rl"), ("right", "fr", "rr")):
+        blocks.append(_relabel(shaping, inputs=[f"noise_{side}"],
+                               outputs=[f"road_{front}", f"road_rate_{front}"], name=f"road_{side}"))
+        blocks.append(_track_delay(delay, front, rear, f"delay_{side}"))
+    seats = [s for s in SEAT_NAMES if f"a_{s}" in bus.output_labels]
+    for seat in seats:
+        blocks.append(_relabel(wk, inputs=[f"a_{seat}"], outputs=[f"aw_{seat}"], name=f"wk_{seat}"))
+    forces = [u for u in bus.input_labels if u.startswith("force_")]
+    outputs = list(bus.output_labels) + [f"aw_{s}" for s in seats] + needed
+    sys = ct.interconnect(blocks, inplist=list(NOISE_INPUTS) + forces, outlist=outputs,
+                          inputs=list(NOISE_INPUTS) + forces, outputs=outputs, name=name)
+    sys = ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=sys.input_labels, outputs=sys.output_labels,
+                states=sys.state_labels, name=name)
+    sys.shaping_fit = shaping.shaping_fit
+    sys.pade_order = order
+    sys.band_hz = band
+    return sys
+
+
+def check_stable(sys: ct.StateSpace) -> None:
+    """Raise :class:`ParameterError` unless ``sys`` is continuous-time and strictly stable.
+
+    A pole with real part above ``-1e-10·max(1, |λ|)`` counts as marginal (an integrator,
+    an undamped mode): its stationary covariance and H2 norm are infinite, and
+    :func:`control.system_norm` would return ``inf`` with only a warning.
+    """
+    if not isinstance(sys, ct.StateSpace) or not sys.isctime():
+        raise ParameterError(f"sys = {sys!r}: expected a continuous-time control.StateSpace")
+    if sys.nstates == 0:
+        return
+    lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
+    worst = lam[np.argmax(lam.real + _MARGIN * np.maximum(1.0, np.abs(lam)))]
+    if worst.real >= 0:
+        raise ParameterError(f"system {sys.name!r} is unstable (pole {worst:.6g} rad/s): "
+                             "no stationary covariance, infinite H2 norm")
+    if worst.real > -_MARGIN * max(1.0, abs(worst)):
+        raise ParameterError(f"system {sys.name!r} is marginally stable (pole {worst:.6g} rad/s): "
+                             "stationary covariance and H2 norm are infinite; use strictly stable filters")
+
+
+def _select(labels: Sequence[str], wanted: Sequence[str] | str | None, kind: str, sysname: str) -> list[int]:
+    if wanted is None:
+        return list(range(len(labels)))
+    if isinstance(wanted, str):
+        wanted = [wanted]
+    missing = [w for w in wanted if w not in labels]
+    if missing:
+        raise ParameterError(f"{kind}(s) {missing} not in system {sysname!r}; available: {list(labels)}")
+    return [list(labels).index(w) for w in wanted]
+
+
+def _noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None) -> list[int]:
+    if inputs is None:
+        inputs = [u for u in NOISE_INPUTS if u in sys.input_labels] or None
+    return _select(sys.input_labels, inputs, "input", sys.name)
+
+
+def _band_operator(A: np.ndarray, omega: float) -> np.ndarray:
+    """``S(ω) = Re (j/2π) log((A + jωI)(A − jωI)⁻¹)`` (real for real ``A``)."""
+    n = A.shape[0]
+    eye = np.eye(n)
+    M = np.linalg.solve((A - 1j * omega * eye).T, (A + 1j * omega * eye).T).T  # (A + jω)(A − jω)⁻¹
+    with warnings.catch_warnings():
+        # scipy warns when its error estimate exceeds 1000·eps (seen: ~4e-13 on the bus);
+        # the result is checked against spectral quadrature in tests/test_covariance.py.
+        warnings.filterwarnings("ignore", message="logm result may be inaccurate")
+        log_m = scipy.linalg.logm(M)
+    return (1j / (2 * np.pi) * log_m).real
+
+
+def _check_band(band_hz: Sequence[float]) -> tuple[float, float]:
+    try:
+        lo, hi = (float(b) for b in band_hz)
+    except (TypeError, ValueError):
+        raise ParameterError(f"band_hz = {band_hz!r}: expected (f_min, f_max) in Hz") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise ParameterError(f"band_hz = ({lo!r}, {hi!r}) Hz: need 0 <= f_min < f_max, both finite")
+    return lo, hi
+
+
+def stationary_covariance(
+    sys: ct.StateSpace,
+    *,
+    inputs: Sequence[str] | None = None,
+    band_hz: Sequence[float] | None = None,
+) -> np.ndarray:
+    """Stationary state covariance under unit-intensity white noise on ``inputs``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Strictly stable, continuous time.
+    inputs : sequence of str, optional
+        The white-noise inputs; by default :data:`NOISE_INPUTS` when ``sys`` has them,
+        else all inputs.
+    band_hz : (float, float), optional
+        Restrict the noise to this band [Hz] (frequency-limited Gramian, see module
+        notes); ``None`` for the full spectrum.
+
+    Returns
+    -------
+    ndarray, shape (n_states, n_states)
+        ``X`` with ``A X + X Aᵀ + B Bᵀ = 0`` (:func:`control.lyap`), or its band-limited
+        part; symmetric.
+
+    Raises
+    ------
+    ParameterError
+        If ``sys`` is not strictly stable (see :func:`check_stable`) or an input is unknown.
+    """
+    check_stable(sys)
+    A = np.asarray(sys.A, dtype=float)
+    B = np.asarray(sys.B, dtype=float)[:, _noise_inputs(sys, inputs)]
+    Q = B @ B.T
+    X = ct.lyap(A, (Q + Q.T) / 2)
+    X = (X + X.T) / 2
+    if band_hz is None:
+        return X
+    lo, hi = _check_band(band_hz)
+    S = _band_operator(A, 2 * np.pi * hi)
+    if lo > 0:
+        S = S - _band_operator(A, 2 * np.pi * lo)
+    Xb = S @ X + X @ S.T
+    return (Xb + Xb.T) / 2
+
+
+def output_covariance(
+    sys: ct.StateSpace,
+    outputs: Sequence[str] | None = None,
+    *,
+    inputs: Sequence[str] | None = None,
+    band_hz: Sequence[float] | None = None,
+) -> np.ndarray:
+    """Covariance of ``outputs`` under unit-intensity white noise on ``inputs``, shape (n_out, n_out).
+
+    Raises
+    ------
+    ParameterError
+        If an output has direct feedthrough from a noise input (infinite variance), or as
+        :func:`stationary_covariance`.
+    """
+    i_out = _select(sys.output_labels, outputs, "output", sys.name)
+    i_in = _noise_inputs(sys, inputs)
+    D = np.asarray(sys.D, dtype=float)[np.ix_(i_out, i_in)]
+    if np.any(D != 0):
+        bad = [sys.output_labels[i_out[r]] for r in np.nonzero(np.any(D != 0, axis=1))[0]]
+        raise ParameterError(f"output(s) {bad} of {sys.name!r} have direct feedthrough from white noise: "
+                             "infinite variance (filter the noise first)")
+    X = stationary_covariance(sys, inputs=[sys.input_labels[i] for i in i_in], band_hz=band_hz)
+    C = np.asarray(sys.C, dtype=float)[i_out]
+    Y = C @ X @ C.T
+    return (Y + Y.T) / 2
+
+
+def output_rms(
+    sys: ct.StateSpace,
+    outputs: Sequence[str],
+    *,
+    inputs: Sequence[str] | None = None,
+    band_hz: Sequence[float] | None = None,
+) -> dict[str, float]:
+    """RMS of each output [its unit] under unit-intensity white noise: ``sqrt(diag(C X Cᵀ))``.
+
+    See :func:`output_covariance` for the parameters.
+    """
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    Y = output_covariance(sys, outputs, inputs=inputs, band_hz=band_hz)
+    return {name: float(math.sqrt(max(Y[k, k], 0.0))) for k, name in enumerate(outputs)}
+
+
+def h2_norm(
+    sys: ct.StateSpace,
+    *,
+    inputs: Sequence[str] | None = None,
+    outputs: Sequence[str] | None = None,
+) -> float:
+    """H2 norm ``sqrt(trace(C X Cᵀ))`` from the controllability Gramian ``X`` (:func:`control.lyap`).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Strictly stable, continuous time.
+    inputs, outputs : sequence of str, optional
+        Sub-system; all inputs and outputs by default (not only the noises).
+
+    Returns
+    -------
+    float
+        ``‖G‖₂`` [output unit per unit-intensity input]; equals
+        ``control.system_norm(G, p=2)`` for the same sub-system.
+
+    Raises
+    ------
+    ParameterError
+        For an unstable or marginally stable system or a direct feedthrough (the H2 norm is
+        infinite; :func:`control.system_norm` would return ``inf`` with a warning).
+    """
+    i_in = _select(sys.input_labels, inputs, "input", sys.name)
+    i_out = _select(sys.output_labels, outputs, "output", sys.name)
+    Y = output_covariance(sys, [sys.output_labels[i] for i in i_out], inputs=[sys.input_labels[i] for i in i_in])
+    return float(math.sqrt(max(np.trace(Y), 0.0)))
+
+
+def covariance_seat_rms(
+    bus: ct.StateSpace,
+    road: object,
+    *,
+    wheelbase: float,
+    pade_order: int | None = None,
+    shaping_order: int = DEFAULT_SHAPING_ORDER,
+    band_limited: bool = True,
+) -> dict[str, dict[str, float]]:
+    """Seat RMS values from the stationary covariance of :func:`road_driven_system`.
+
+    Parameters
+    ----------
+    bus : control.StateSpace
+        From :func:`busctrl.build_bus`.
+    road : road object
+        See :func:`road_driven_system`.
+    wheelbase : float
+        ``l`` [m].
+    pade_order, shaping_order : int
+        See :func:`road_driven_system`.
+    band_limited : bool
+        Integrate over the road band only (default; what the spectral method does) or
+        over the shaping filter's full spectrum.
+
+    Returns
+    -------
+    dict
+        ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
+        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for each seat of the bus.
+    """
+    sys = road_driven_system(bus, road, wheelbase=wheelbase, pade_order=pade_order, shaping_order=shaping_order)
+    seats = [s for s in SEAT_NAMES if f"aw_{s}" in sys.output_labels]
+    names = [f"{q}_{s}" for s in seats for q in ("z", "a", "aw", "travel")]
+    band = sys.band_hz if band_limited else None
+    rms = output_rms(sys, names, band_hz=band)
+    return {s: {"displacement_rms_m": rms[f"z_{s}"], "acceleration_rms_m_s2": rms[f"a_{s}"],
+                "weighted_acceleration_rms_m_s2": rms[f"aw_{s}"], "travel_rms_m": rms[f"travel_{s}"]}
+            for s in seats}
