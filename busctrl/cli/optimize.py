@@ -1,0 +1,121 @@
+"""``busctrl optimize``: absorber design by the paper's method (and, later, beyond it).
+
+Extending this command (developer C)
+------------------------------------
+Methods are entries of :data:`METHODS`: a name maps to a :class:`Method` with
+
+* ``add_arguments(parser)``: adds the method's own options (may be ``None``); options
+  shared by several methods should be added once, in :func:`register`, guarded by a
+  check that they are not already there;
+* ``run(args, params) -> dict``: runs the design and returns the JSON document, which
+  must contain ``"absorbers"`` keyed by seat (``mass_kg``, ``stiffness_N_m``,
+  ``damping_N_s_m``, see :func:`absorbers_json`) and may add keys (the beyond-the-paper
+  methods add ``"objective"``: ``{seat: {"before": ..., "after": ...}}``);
+* ``table(doc) -> str``: the human-readable form printed without ``--json``.
+
+``--method`` accepts every name of :data:`METHOD_CHOICES`; a choice with no entry in
+:data:`METHODS` yet exits with status 2 and says so. To add ``h2``, write
+``_h2_method = Method(add_arguments=..., run=..., table=...)`` and put it in
+``METHODS`` (or register it from another module with ``METHODS["h2"] = ...``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.errors import ParameterError
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, save_absorbers
+
+__all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
+
+#: Every name ``--method`` accepts (h2, hinf and seat are developer C's).
+METHOD_CHOICES: tuple[str, ...] = ("paper", "h2", "hinf", "seat")
+
+
+@dataclass(frozen=True)
+class Method:
+    """One design method of ``busctrl optimize`` (module docstring)."""
+
+    run: Callable[[argparse.Namespace, BusParameters], dict[str, Any]]
+    table: Callable[[dict[str, Any]], str]
+    add_arguments: Callable[[argparse.ArgumentParser], None] | None = None
+
+
+def absorbers_json(absorbers: Mapping[str, Absorber]) -> dict[str, dict[str, float]]:
+    """``{seat: {"mass_kg", "stiffness_N_m", "damping_N_s_m"}}`` for the JSON output."""
+    return {seat: {"mass_kg": float(a.mass), "stiffness_N_m": float(a.stiffness), "damping_N_s_m": float(a.damping)}
+            for seat, a in absorbers.items()}
+
+
+def _json_to_absorbers(doc: Mapping[str, Mapping[str, float]]) -> dict[str, Absorber]:
+    return {s: Absorber(v["mass_kg"], v["stiffness_N_m"], v["damping_N_s_m"]) for s, v in doc.items()}
+
+
+# ---------------------------------------------------------------------------------------- paper
+def _paper_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("--method paper")
+    group.add_argument("--protocol", choices=("in_turn", "simultaneous"), default="in_turn",
+                       help="how the seats are swept: in turn to a fixed point (default) or all three sharing "
+                            "one value (see busctrl.design.paper)")
+
+
+def _paper_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+    from tqdm import tqdm
+
+    from busctrl.design.paper import paper_optimization
+
+    with tqdm(desc="paper sweep", unit="design", disable=None, leave=False) as bar:
+        result = paper_optimization(params, protocol=args.protocol, progress=bar.update)
+    return {"absorbers": absorbers_json(result.absorbers), "paper": absorbers_json(PAPER_ABSORBERS)}
+
+
+def _paper_table(doc: dict[str, Any]) -> str:
+    ours, paper = _json_to_absorbers(doc["absorbers"]), _json_to_absorbers(doc["paper"])
+    lines = ["paper's method (undamped model, 0-30 rad/s peak), reproduced vs eq. 24",
+             f"{'seat':<7} {'m [kg]':>8} {'eq.24':>7} {'k [N/m]':>9} {'eq.24':>7} {'c [N·s/m]':>10} {'eq.24':>7}"]
+    for s in SEAT_NAMES:
+        a, b = ours[s], paper[s]
+        lines.append(f"{s:<7} {a.mass:>8.1f} {b.mass:>7.1f} {a.stiffness:>9.0f} {b.stiffness:>7.0f} "
+                     f"{a.damping:>10.1f} {b.damping:>7.1f}")
+    return "\n".join(lines)
+
+
+#: The dispatch table: method name -> Method. Developer C adds "h2", "hinf", "seat".
+METHODS: dict[str, Method] = {
+    "paper": Method(run=_paper_run, table=_paper_table, add_arguments=_paper_arguments),
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "optimize", help="design seat absorbers (the paper's method, and beyond)",
+        description="Design the three seat absorbers. --method paper reproduces the paper's Section 4 sweep "
+                    "(stiffness 100-1000 N/m, then mass, minimising each seat's largest displacement amplitude "
+                    "of the undamped model over 0-30 rad/s) and prints it beside eq. 24.")
+    parser.add_argument("--method", choices=METHOD_CHOICES, default="paper", help="design method (default: paper)")
+    parser.add_argument("--save", metavar="FILE.toml", default=None,
+                        help="also write the designed absorbers to a TOML file (busctrl.load_absorbers reads it)")
+    add_params_argument(parser)
+    add_json_argument(parser)
+    for method in METHODS.values():
+        if method.add_arguments is not None:
+            method.add_arguments(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    method = METHODS.get(args.method)
+    if method is None:
+        raise ParameterError(f"--method {args.method}: not implemented yet (available: {sorted(METHODS)})")
+    doc = method.run(args, load_params(args))
+    if args.save is not None:
+        save_absorbers(_json_to_absorbers(doc["absorbers"]), args.save)
+    if args.json:
+        print_json(doc)
+    else:
+        print(method.table(doc))
+    return 0
