@@ -1,0 +1,427 @@
+"""Fast design evaluation: the bus's seat-port response computed once, seats coupled by impedance.
+
+Design loops change only what hangs on the three seat-base points of the body: each
+seat's cushion (stiffness ``k_s``, damping ``c_s``), its occupant mass ``m_s`` and an
+optional absorber (``m_a``, ``k_a``, ``c_a``). :class:`SeatPortModel` therefore splits
+the bus into
+
+* the **base structure**: body and axles (7 DOF) with the suspensions and tyres, but
+  without the seat masses and cushions, solved once on a frequency grid for
+
+  - ``x0_t(ω)`` (3,): the seat-base (body point) displacements per unit displacement of
+    road track ``t`` (left: wheels fl, rl; right: fr, rr; rear wheels delayed by ``l/V``;
+    the tyre dampers see the road velocity ``jω r``), and
+  - ``G(ω)`` (3, 3): the receptance between the three seat-base points (displacement of
+    point ``i`` per newton pushed up at point ``j``);
+
+* three **seat chains** that each act on their base point through a driving-point
+  dynamic stiffness ``Z_i(ω)``.
+
+Derivation. An absorber on seat mass ``x_s`` obeys ``−ω² m_a x_a = −κ_a (x_a − x_s)``
+with ``κ_a = k_a + jω c_a``, so ``x_a = T_a x_s``, ``T_a = κ_a / (κ_a − ω² m_a)``, and the
+force it puts on the seat is ``f = κ_a (x_a − x_s) = −Z_a x_s`` with
+
+.. math::
+
+    Z_a(ω) = \\frac{(k_a + jωc_a)(−ω² m_a)}{−ω² m_a + jωc_a + k_a}.
+
+The seat mass obeys ``−ω² m_s x_s = −κ_s (x_s − x_b) − Z_a x_s`` (``κ_s = k_s + jω c_s``),
+so ``x_s = T_s x_b`` with ``T_s = κ_s / (κ_s − ω² m_s + Z_a)``, and the cushion pushes
+the body point up with ``κ_s (x_s − x_b) = −Z_s x_b``, ``Z_s = κ_s (1 − T_s)``. With
+``Z = diag(Z_s)`` the base-point displacements satisfy ``x_b = x0 − G Z x_b``, i.e.
+
+.. math::
+
+    x_b = (I + G Z)^{-1} x_0 ,
+
+a 3×3 solve per frequency and track instead of a 26-state system. Everything else is
+exact algebra: :func:`rebuilt_seat_rms` evaluates the same quantity by building the
+13-DOF bus with :func:`busctrl.build_bus` (``control.interconnect``) and the two agree
+to round-off (the tests ask for 1e-9).
+
+Random-road statistics (:class:`SpectralEvaluator`) integrate the one-sided response
+PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band on a logarithmic grid with Simpson's
+rule in ``ln f`` (odd number of points).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.integrate
+
+from busctrl.errors import ParameterError
+from busctrl.matrices import PAPER_DOFS, assemble
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+
+__all__ = [
+    "QUANTITIES",
+    "SeatElements",
+    "SeatPortModel",
+    "PortResponse",
+    "SpectralEvaluator",
+    "seat_elements",
+    "rebuilt_seat_rms",
+    "track_inputs",
+]
+
+#: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
+QUANTITIES: dict[str, str] = {
+    "weighted_acceleration": "weighted_acceleration_rms_m_s2",
+    "acceleration": "acceleration_rms_m_s2",
+    "displacement": "displacement_rms_m",
+}
+#: Units of each objective quantity's RMS.
+QUANTITY_UNITS: dict[str, str] = {"weighted_acceleration": "m/s²", "acceleration": "m/s²", "displacement": "m"}
+
+
+@dataclass(frozen=True)
+class SeatElements:
+    """What hangs on one seat-base point: occupant-seat mass, cushion and an optional absorber.
+
+    Attributes
+    ----------
+    mass : float
+        Seat plus occupant mass ``m_s`` [kg].
+    stiffness, damping : float
+        Cushion ``k_s`` [N/m] and ``c_s`` [N·s/m].
+    absorber : Absorber or None
+        Absorber hung under the seat mass.
+    """
+
+    mass: float
+    stiffness: float
+    damping: float
+    absorber: Absorber | None = None
+
+
+def seat_elements(params: BusParameters | None = None,
+                  absorbers: Mapping[str, Absorber] | None = None) -> dict[str, SeatElements]:
+    """The :class:`SeatElements` of every seat of ``params`` with ``absorbers`` (by seat name)."""
+    p = BusParameters() if params is None else params
+    absorbers = check_absorbers(absorbers)
+    out = {}
+    for seat in SEAT_NAMES:
+        s = p.seat(seat)
+        out[seat] = SeatElements(s.mass, s.stiffness, s.damping, absorbers.get(seat))
+    return out
+
+
+def track_inputs(omega: np.ndarray, *, wheelbase: float, speed: float) -> np.ndarray:
+    """Wheel road displacements per unit displacement of each track.
+
+    Returns
+    -------
+    ndarray of complex, shape (2, 4, n_freq)
+        ``[track, wheel, ω]`` for tracks ``left, right`` and wheels ``fl, fr, rl, rr``;
+        the rear wheel sees its track ``l/V`` later (factor ``exp(−jω l/V)``).
+    """
+    if not (np.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed = {speed!r} m/s: must be a positive finite number")
+    delay = np.exp(-1j * omega * wheelbase / speed)
+    r = np.zeros((2, 4, omega.size), dtype=complex)
+    r[0, 0], r[0, 2] = 1.0, delay  # left track: fl, rl
+    r[1, 1], r[1, 3] = 1.0, delay  # right track: fr, rr
+    return r
+
+
+@dataclass(frozen=True)
+class PortResponse:
+    """Complex responses of a coupled design per unit track displacement.
+
+    Attributes
+    ----------
+    seat, base : ndarray of complex, shape (2, 3, n_freq)
+        Seat-mass and seat-base displacement ``[track, seat, ω]`` [m/m].
+    absorber : ndarray of complex, shape (2, 3, n_freq)
+        Absorber-mass displacement [m/m]; equal to ``seat`` where a seat has no absorber
+        (so the stroke ``absorber − seat`` is zero there).
+    """
+
+    seat: np.ndarray
+    base: np.ndarray
+    absorber: np.ndarray
+
+
+class SeatPortModel:
+    """The base structure's seat-port response on a frequency grid, for fast coupling.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        The bus (the paper's by default). Only the body, axles, suspensions, tyres and
+        the seat positions enter; seat masses, cushions and absorbers are coupled later.
+    omega : array_like, shape (n_freq,)
+        Frequencies [rad/s], > 0.
+    suspension_damping : bool
+        ``False`` for the paper's undamped model.
+    speed : float
+        Forward speed [m/s] (sets the wheelbase delay).
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n_freq,)
+    track_response : ndarray of complex, shape (2, 3, n_freq)
+        ``x0``: seat-base displacement per unit track displacement, seats removed.
+    receptance : ndarray of complex, shape (n_freq, 3, 3)
+        ``G``: seat-base displacement [m] per newton up at each seat-base point.
+    """
+
+    def __init__(self, params: BusParameters | None = None, omega: Any = None, *,
+                 suspension_damping: bool = True, speed: float | None = None) -> None:
+        from busctrl.frequency import PAPER_SPEED
+
+        self.params = BusParameters() if params is None else params
+        self.speed = PAPER_SPEED if speed is None else float(speed)
+        self.suspension_damping = bool(suspension_damping)
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise ParameterError("omega: expected a non-empty 1-D array of positive finite frequencies [rad/s]")
+        self.omega = w
+        self._base = self._base_structure()
+        self.track_response, self.receptance = self._solve(w)
+        self._g = self.receptance.transpose(1, 2, 0).copy()  # (3, 3, n)
+        self._x0 = self.track_response
+        self._jw, self._w2 = 1j * w, w**2
+
+    def _base_structure(self) -> dict[str, np.ndarray]:
+        full = assemble(self.params, None, suspension_damping=self.suspension_damping)
+        seat_idx = [PAPER_DOFS.index(f"z_{s}") for s in SEAT_NAMES]
+        rest = [i for i in range(len(full.dofs)) if i not in seat_idx]
+        ports = -full.force_input[rest, :]  # body-point vectors b_j (force_input = e_seat − b)
+        k = np.array([self.params.seat(s).stiffness for s in SEAT_NAMES])
+        c = np.array([self.params.seat(s).damping for s in SEAT_NAMES])
+        # remove the cushions: each added k·(e−b)(e−b)ᵀ, whose base block is k·b·bᵀ
+        return {
+            "mass": full.mass[np.ix_(rest, rest)],
+            "stiffness": full.stiffness[np.ix_(rest, rest)] - (ports * k) @ ports.T,
+            "damping": full.damping[np.ix_(rest, rest)] - (ports * c) @ ports.T,
+            "road_stiffness": full.road_stiffness[rest], "road_damping": full.road_damping[rest],
+            "ports": ports,
+        }
+
+    def _solve(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        b = self._base
+        s = 1j * w[:, None, None]
+        dyn = b["stiffness"] + s * b["damping"] + s**2 * b["mass"]  # (n, 7, 7)
+        r = track_inputs(w, wheelbase=self.params.wheelbase, speed=self.speed)  # (2, 4, n)
+        f_road = (np.einsum("dw,twn->ndt", b["road_stiffness"], r)
+                  + 1j * w[:, None, None] * np.einsum("dw,twn->ndt", b["road_damping"], r))  # (n, 7, 2)
+        rhs = np.concatenate([np.broadcast_to(b["ports"], (w.size, *b["ports"].shape)), f_road], axis=2)
+        x = np.linalg.solve(dyn, rhs)  # (n, 7, 5)
+        at_ports = np.einsum("dj,ndk->njk", b["ports"], x)  # (n, 3, 5)
+        receptance = np.ascontiguousarray(at_ports[:, :, :3])
+        track = np.moveaxis(at_ports[:, :, 3:], (0, 1, 2), (2, 1, 0))  # (2, 3, n)
+        return np.ascontiguousarray(track), receptance
+
+    def respond(self, seats: Mapping[str, SeatElements]) -> PortResponse:
+        """Couple the seat chains ``seats`` (one per seat name) and return the responses."""
+        missing = [s for s in SEAT_NAMES if s not in seats]
+        if missing:
+            raise ParameterError(f"seats: no SeatElements for {missing}; need all of {list(SEAT_NAMES)}")
+        jw, w2 = self._jw, self._w2
+        col = np.array([[seats[s].mass, seats[s].stiffness, seats[s].damping] for s in SEAT_NAMES])[:, :, None]
+        kappa_s = col[:, 1] + jw * col[:, 2]  # (3, n)
+        t_a = np.ones((3, jw.size), dtype=complex)
+        z_a = np.zeros((3, jw.size), dtype=complex)
+        fitted = [i for i, s in enumerate(SEAT_NAMES) if seats[s].absorber is not None]
+        if fitted:
+            ab = np.array([[seats[SEAT_NAMES[i]].absorber.mass, seats[SEAT_NAMES[i]].absorber.stiffness,
+                            seats[SEAT_NAMES[i]].absorber.damping] for i in fitted])[:, :, None]
+            kappa_a = ab[:, 1] + jw * ab[:, 2]
+            t_a[fitted] = kappa_a / (kappa_a - w2 * ab[:, 0])
+            z_a[fitted] = -w2 * ab[:, 0] * t_a[fitted]  # = κ_a (−ω² m_a) / (κ_a − ω² m_a)
+        t_s = kappa_s / (kappa_s - w2 * col[:, 0] + z_a)
+        z_s = kappa_s * (1.0 - t_s)  # (3, n)
+        base = _solve3(self._g, z_s, self._x0)  # (2, 3, n)
+        seat = t_s * base
+        return PortResponse(seat=seat, base=base, absorber=t_a * seat)
+
+
+def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """Solve ``(I + G·diag(z)) x = x0`` at every frequency by the adjugate (Cramer's rule).
+
+    ``g`` (3, 3, n), ``z`` (3, n), ``x0`` (n_rhs, 3, n) -> (n_rhs, 3, n). For 3×3 systems
+    elementwise arithmetic along the frequency axis is several times faster than a batched
+    LAPACK solve. The tests compare it with :func:`numpy.linalg.solve`; the determinant
+    of ``I + G Z`` is that of the coupled dynamic stiffness divided by the base
+    structure's and seat chains' ones, non-zero for a damped design at real frequencies.
+    """
+    a = g * z[None, :, :]
+    a00, a01, a02 = a[0, 0] + 1.0, a[0, 1], a[0, 2]
+    a10, a11, a12 = a[1, 0], a[1, 1] + 1.0, a[1, 2]
+    a20, a21, a22 = a[2, 0], a[2, 1], a[2, 2] + 1.0
+    c00 = a11 * a22 - a12 * a21
+    c01 = a12 * a20 - a10 * a22
+    c02 = a10 * a21 - a11 * a20
+    inv_det = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
+    b0, b1, b2 = x0[:, 0], x0[:, 1], x0[:, 2]
+    x = np.empty_like(x0)
+    x[:, 0] = c00 * b0 + (a02 * a21 - a01 * a22) * b1 + (a01 * a12 - a02 * a11) * b2
+    x[:, 1] = c01 * b0 + (a00 * a22 - a02 * a20) * b1 + (a02 * a10 - a00 * a12) * b2
+    x[:, 2] = c02 * b0 + (a01 * a20 - a00 * a21) * b1 + (a00 * a11 - a01 * a10) * b2
+    x *= inv_det
+    return x
+
+
+def _log_grid(band_hz: tuple[float, float], n_freq: int) -> np.ndarray:
+    f_min, f_max = (float(v) for v in band_hz)
+    if not (0 < f_min < f_max and np.isfinite(f_max)):
+        raise ParameterError(f"band_hz = {band_hz!r} Hz: need 0 < f_min < f_max")
+    if n_freq < 3:
+        raise ParameterError(f"n_freq = {n_freq!r}: need at least 3 frequencies")
+    n = n_freq + 1 - n_freq % 2  # odd, for Simpson's rule
+    return np.geomspace(f_min, f_max, n)
+
+
+class SpectralEvaluator:
+    """Random-road seat RMS values of many designs, fast.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        The bus (the paper's by default).
+    road : object, optional
+        A road with ``.psd(f_hz)`` [m²/Hz, one-sided, per track], ``.band_hz`` and
+        ``.speed`` [m/s] (:mod:`busctrl.road`); ``busctrl.road.paper_road()`` by default.
+    suspension_damping : bool
+        ``False`` for the paper's undamped model.
+    n_freq : int
+        Grid points over the road band (made odd); 2001 resolves absorber damping ratios
+        down to about 0.01 to better than 1e-4 relative.
+
+    Attributes
+    ----------
+    f_hz : ndarray, shape (n_freq,)
+        The logarithmic grid [Hz].
+    quadrature : ndarray, shape (n_freq,)
+        ``w_k`` with ``∫ S(f) df ≈ Σ_k w_k S(f_k)`` [Hz] (Simpson in ``ln f``, times ``f``).
+    model : SeatPortModel
+    """
+
+    def __init__(self, params: BusParameters | None = None, *, road: Any = None,
+                 suspension_damping: bool = True, n_freq: int = 2001) -> None:
+        from busctrl.comfort import wk_weighting
+        from busctrl.road import paper_road
+
+        self.params = BusParameters() if params is None else params
+        self.road = paper_road() if road is None else road
+        self.suspension_damping = bool(suspension_damping)
+        self.f_hz = _log_grid(self.road.band_hz, int(n_freq))
+        omega = 2 * np.pi * self.f_hz
+        ln_f = np.log(self.f_hz)
+        simpson = scipy.integrate.simpson(np.eye(self.f_hz.size), x=ln_f, axis=1)
+        psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
+        self.quadrature = simpson * self.f_hz
+        self.psd = psd
+        self._weight = self.quadrature * psd  # ∫ |H|² Φ df ≈ Σ weight·|H|²
+        self._acc = -(omega**2)
+        self._wk = np.asarray(wk_weighting(self.f_hz)) * self._acc
+        self.model = SeatPortModel(self.params, omega, suspension_damping=self.suspension_damping,
+                                   speed=self.road.speed)
+        self.evaluations = 0
+
+    def _ms(self, h: np.ndarray) -> np.ndarray:
+        """Mean square per seat of responses ``h`` (2, 3, n) per unit track."""
+        return (h.real**2 + h.imag**2).sum(axis=0) @ self._weight
+
+    def response(self, seats: Mapping[str, SeatElements]) -> PortResponse:
+        """The coupled complex responses of design ``seats`` on :attr:`f_hz`."""
+        self.evaluations += 1
+        return self.model.respond(seats)
+
+    def rms(self, absorbers: Mapping[str, Absorber] | None = None, *,
+            seats: Mapping[str, SeatElements] | None = None,
+            quantities: tuple[str, ...] | None = None) -> dict[str, dict[str, float]]:
+        """RMS responses of one design, keyed by seat then by quantity.
+
+        Parameters
+        ----------
+        absorbers : mapping of seat name to Absorber, optional
+            Absorbers on the bus of :attr:`params` (ignored when ``seats`` is given).
+        seats : mapping of seat name to SeatElements, optional
+            The full seat chains (for seat design).
+        quantities : tuple of str, optional
+            Subset of ``displacement_rms_m``, ``acceleration_rms_m_s2``,
+            ``weighted_acceleration_rms_m_s2``, ``travel_rms_m``, ``stroke_rms_m``; all by
+            default.
+
+        Returns
+        -------
+        dict
+            ``{seat: {quantity_key: value}}``, SI units (m, m/s²).
+        """
+        chains = seat_elements(self.params, absorbers) if seats is None else seats
+        r = self.response(chains)
+        return self.rms_of(r, quantities)
+
+    def rms_of(self, r: PortResponse, quantities: tuple[str, ...] | None = None) -> dict[str, dict[str, float]]:
+        """RMS values of an already computed :class:`PortResponse` (see :meth:`rms`)."""
+        wanted = quantities or ("displacement_rms_m", "acceleration_rms_m_s2", "weighted_acceleration_rms_m_s2",
+                                "travel_rms_m", "stroke_rms_m")
+        signal = {
+            "displacement_rms_m": lambda: r.seat,
+            "acceleration_rms_m_s2": lambda: r.seat * self._acc,
+            "weighted_acceleration_rms_m_s2": lambda: r.seat * self._wk,
+            "travel_rms_m": lambda: r.seat - r.base,
+            "stroke_rms_m": lambda: r.absorber - r.seat,
+        }
+        unknown = [q for q in wanted if q not in signal]
+        if unknown:
+            raise ParameterError(f"quantities: unknown {unknown}; valid: {list(signal)}")
+        values = {q: np.sqrt(self._ms(signal[q]())) for q in wanted}
+        return {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(SEAT_NAMES)}
+
+
+def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absorber] | None = None, *,
+                     params: BusParameters | None = None,
+                     response: str = "busctrl") -> dict[str, dict[str, float]]:
+    """The same RMS values as :meth:`SpectralEvaluator.rms`, the obvious (slow) way.
+
+    Builds the whole bus with :func:`busctrl.build_bus` (``control.interconnect``), takes
+    its frequency response from the road inputs on the evaluator's grid, forms the two
+    track responses and integrates with the same quadrature. Used by the tests and by
+    ``benchmarks/bench_design_evaluation.py`` as the reference.
+
+    Parameters
+    ----------
+    evaluator : SpectralEvaluator
+        Supplies the bus (unless ``params`` is given), road, grid and quadrature.
+    absorbers : mapping of seat name to Absorber, optional
+    params : BusParameters, optional
+        A different bus (e.g. other seat parameters) on the same grid.
+    response : {"busctrl", "control"}
+        Frequency response by :func:`busctrl.frequency.frequency_response` (modal) or by
+        :func:`control.frequency_response`.
+    """
+    from busctrl.frequency import frequency_response
+    from busctrl.model import build_bus, road_inputs
+
+    p = evaluator.params if params is None else params
+    absorbers = check_absorbers(absorbers)
+    bus = build_bus(p, absorbers, suspension_damping=evaluator.suspension_damping)
+    omega = 2 * np.pi * evaluator.f_hz
+    outputs = [f"{q}_{s}" for q in ("z", "travel") for s in SEAT_NAMES] + [f"stroke_{s}" for s in absorbers]
+    if response == "busctrl":
+        h = frequency_response(bus, omega, inputs=road_inputs(), outputs=outputs)  # (n_out, 8, n)
+    elif response == "control":
+        import control as ct
+
+        h = np.asarray(ct.frequency_response(bus[outputs, road_inputs()], omega).complex)
+    else:
+        raise ParameterError(f"response = {response!r}: expected 'busctrl' or 'control'")
+    r = track_inputs(omega, wheelbase=p.wheelbase, speed=evaluator.road.speed)  # (2, 4, n)
+    per_track = np.einsum("iwn,twn->tin", h[:, :4], r) + 1j * omega * np.einsum("iwn,twn->tin", h[:, 4:], r)
+    z, travel = per_track[:, 0:3], per_track[:, 3:6]
+    stroke = np.zeros_like(z)
+    for k, s in enumerate(absorbers):
+        stroke[:, SEAT_NAMES.index(s)] = per_track[:, 6 + k]
+    values = {
+        "displacement_rms_m": z, "acceleration_rms_m_s2": z * evaluator._acc,
+        "weighted_acceleration_rms_m_s2": z * evaluator._wk, "travel_rms_m": travel, "stroke_rms_m": stroke,
+    }
+    rms = {q: np.sqrt(evaluator._ms(v)) for q, v in values.items()}
+    return {seat: {q: float(rms[q][i]) for q in rms} for i, seat in enumerate(SEAT_NAMES)}
