@@ -1,0 +1,109 @@
+"""``busctrl rms``: seat RMS on the random road by the spectral, covariance or simulation method."""
+
+from __future__ import annotations
+
+import argparse
+
+from busctrl.cli._common import (
+    add_absorbers_argument,
+    add_json_argument,
+    add_params_argument,
+    load_absorbers_arg,
+    load_params,
+    print_json,
+)
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES
+from busctrl.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
+
+__all__ = ["register", "run", "make_road"]
+
+_ROADS = ["johannesson"] + [f"iso-{c}" for c in "ABCDEFGH"]
+
+
+def make_road(name: str, speed_kmh: float):
+    """The road of ``--road`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed_kmh`` [km/h]."""
+    from busctrl.road import iso8608_road, paper_road
+
+    speed = float(speed_kmh) / 3.6
+    if not speed > 0:
+        raise ParameterError(f"--speed-kmh = {speed_kmh!r} km/h: must be positive")
+    if name == "johannesson":
+        return paper_road(speed)
+    if name.lower().startswith("iso-"):
+        return iso8608_road(name, speed)
+    raise ParameterError(f"--road = {name!r}: expected one of {', '.join(_ROADS)}")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "rms", help="seat RMS displacement, acceleration, Wk-weighted acceleration and travel on a random road",
+        description="RMS seat response on the random road (eq. 23 or ISO 8608), left and right tracks "
+                    "independent, rear wheels delayed by l/V. Methods: spectral (response PSD integrated over "
+                    "the road band, exact delay), covariance (Lyapunov equation of the bus with a fitted road "
+                    "shaping filter and Padé delays, limited to the road band), simulation (a synthesized road, "
+                    "one period long, and a time simulation; adds VDV).")
+    add_absorbers_argument(parser)
+    add_params_argument(parser)
+    parser.add_argument("--undamped", action="store_true",
+                        help="the paper's undamped model: suspension dampers zero (seat and tyre damping stay)")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    parser.add_argument("--method", choices=METHODS, default="spectral", help="how to compute (default spectral)")
+    parser.add_argument("--seed", type=int, default=0, help="simulation: random-phase seed (default 0)")
+    parser.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",
+                        help=f"simulation: analysed record length [s] (default {DEFAULT_DURATION_S:g})")
+    parser.add_argument("--sample-rate-hz", type=float, default=200.0,
+                        help="simulation: sampling rate [Hz] (default 200)")
+    parser.add_argument("--compare", action="store_true",
+                        help="compute all three methods and print their agreement (relative to spectral)")
+    parser.add_argument("--plot", metavar="FILE.png", default=None,
+                        help="also save the seat PSDs (Wk-weighted acceleration and displacement) to FILE.png")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from busctrl.psdplot import plot_seat_psd
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for ax, quantity in zip(axes, ("weighted_acceleration", "displacement"), strict=True):
+        plot_seat_psd(params, absorbers, suspension_damping=not undamped, road=road, quantity=quantity, ax=ax)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = load_params(args)
+    absorbers = load_absorbers_arg(args.absorbers)
+    road = make_road(args.road, args.speed_kmh)
+    sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
+    if args.plot:
+        _plot(args.plot, params, absorbers, args.undamped, road)
+    if args.compare:
+        cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
+                              methods=METHODS, **sim)
+        if args.json:
+            print_json({"reference": cmp.methods[0], "methods": list(cmp.methods), "rows": cmp.rows()})
+        else:
+            print(cmp.table())
+        return 0
+    kwargs = sim if args.method == "simulation" else {}
+    result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
+                      **kwargs)
+    if args.json:
+        print_json({"method": args.method, "seats": result})
+        return 0
+    keys = list(SEAT_STATISTICS) + (["vdv_m_s1_75"] if args.method == "simulation" else [])
+    print(f"method: {args.method}")
+    print(f"{'seat':<8}" + "".join(f"{k:>33}" for k in keys))
+    for seat in SEAT_NAMES:
+        print(f"{seat:<8}" + "".join(f"{result[seat][k]:>33.5g}" for k in keys))
+    return 0

@@ -1,0 +1,126 @@
+"""Plots of random-road response PSDs (matplotlib).
+
+:func:`plot_response_psd` draws the one-sided PSD of named outputs of any system with the
+bus's road inputs; :func:`plot_seat_psd` draws, for the bus as configured, the PSD of one
+seat statistic (displacement, acceleration, Wk-weighted acceleration or travel) for all
+three seats. Both return the :class:`matplotlib.axes.Axes` they drew on, so curves for
+several configurations can share one figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import control as ct
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+from busctrl.shaping import check_road
+from busctrl.spectral import response_psd
+
+__all__ = ["plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
+
+#: Seat quantities of :func:`plot_seat_psd`: output prefix and PSD unit.
+SEAT_QUANTITIES: dict[str, tuple[str, str]] = {
+    "displacement": ("z", "m²/Hz"),
+    "acceleration": ("a", "(m/s²)²/Hz"),
+    "weighted_acceleration": ("aw", "(m/s²)²/Hz"),
+    "travel": ("travel", "m²/Hz"),
+}
+
+
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    return ax
+
+
+def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
+                      f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "",
+                      unit: str = "unit²/Hz", **line_kw: object):
+    """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.spectral.response_psd`).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The bus, or any system with its road inputs.
+    outputs : sequence of str
+        Output names (``aw_<seat>`` for Wk-weighted seat accelerations).
+    road : road object
+        See :mod:`busctrl.road`.
+    wheelbase : float
+        ``l`` [m].
+    f_hz : ndarray, optional
+        Frequencies [Hz]; 2000 log-spaced points across the road band by default.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; a new figure by default.
+    label_prefix : str
+        Prepended to each curve's label (the output name).
+    unit : str
+        Unit shown on the y axis.
+    **line_kw
+        Passed to :meth:`matplotlib.axes.Axes.loglog`.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    lo, hi = check_road(road)
+    f = np.geomspace(lo, hi, 2000) if f_hz is None else np.asarray(f_hz, dtype=float)
+    S = response_psd(sys, f, outputs, road, wheelbase=wheelbase)
+    ax = _axes(ax)
+    for name, row in zip(outputs, S, strict=True):
+        ax.loglog(f, row, label=f"{label_prefix}{name}", **line_kw)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"one-sided PSD [{unit}]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def plot_seat_psd(params: BusParameters | None = None, absorbers: Mapping[str, Absorber] | None = None, *,
+                  suspension_damping: bool = True, road: object | None = None,
+                  quantity: str = "weighted_acceleration", seats: Sequence[str] = SEAT_NAMES,
+                  f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "", **line_kw: object):
+    """PSD of one seat quantity for the seats of the bus as configured, on the random road.
+
+    Parameters
+    ----------
+    params, absorbers, suspension_damping :
+        As :func:`busctrl.build_bus`.
+    road : road object, optional
+        :func:`busctrl.road.paper_road` by default.
+    quantity : {"displacement", "acceleration", "weighted_acceleration", "travel"}
+        Which seat signal.
+    seats : sequence of str
+        Seat names.
+    f_hz, ax, label_prefix, **line_kw :
+        As :func:`plot_response_psd`.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from busctrl import PAPER_ABSORBERS
+    >>> from busctrl.psdplot import plot_seat_psd
+    >>> ax = plot_seat_psd(label_prefix="no absorbers: ")
+    >>> ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
+    """
+    from busctrl.model import build_bus
+    from busctrl.road import paper_road
+
+    if quantity not in SEAT_QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r}: expected one of {list(SEAT_QUANTITIES)}")
+    params = BusParameters() if params is None else params
+    road = paper_road() if road is None else road
+    prefix, unit = SEAT_QUANTITIES[quantity]
+    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+    ax = plot_response_psd(bus, [f"{prefix}_{s}" for s in seats], road, wheelbase=params.wheelbase, f_hz=f_hz,
+                           ax=ax, label_prefix=label_prefix, unit=unit, **line_kw)
+    ax.set_title(f"seat {quantity.replace('_', ' ')} PSD on the random road")
+    return ax

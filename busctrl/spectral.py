@@ -1,0 +1,554 @@
+"""Random-road statistics in the frequency domain, and seat RMS by three methods.
+
+Road model (``MODEL.md`` item 5): the left and right tracks are independent, each with the
+one-sided temporal PSD ``Φ(f)`` of the road (:mod:`busctrl.road`, [m²/Hz]); the rear
+wheel of a track sees the front wheel's profile ``T = l/V`` later, and the tyre damper
+sees the road velocity, ``road_rate = jω·road``. For an output ``y`` of the bus the
+transfer from a track's profile is
+
+.. math::
+
+    H_{track}(j\\omega) = H_{r_f} + j\\omega H_{\\dot r_f}
+        + \\big(H_{r_r} + j\\omega H_{\\dot r_r}\\big)\\, e^{-j\\omega T}
+
+(the delay exact), and the one-sided response PSD sums the two independent tracks:
+
+.. math::
+
+    S_y(f) = \\big(|H_{left}|^2 + |H_{right}|^2\\big)\\, \\Phi(f), \\qquad
+    \\sigma_y^2 = \\int_{f_{min}}^{f_{max}} S_y(f)\\, df .
+
+Wk-weighted seat accelerations are named ``aw_<seat>``: ``S_aw = |Wk(j2πf)|² S_a``
+(:func:`busctrl.comfort.wk_weighting`).
+
+Integration: trapezoidal on a grid that is log-spaced across the band plus a cluster of
+points across the half-power band of every lightly damped pole of the bus; the grid is
+refined (density doubled) until no variance changes by more than ``rtol`` (default
+0.1 %), so the reported RMS is converged to better than about 0.05 %.
+
+:func:`seat_rms` computes the four seat statistics of the contracts (displacement,
+absolute acceleration, Wk-weighted acceleration, seat travel) by this spectral integral,
+by the stationary covariance of :mod:`busctrl.covariance`, or from a long time
+simulation of a synthesized road (:mod:`busctrl.road`, :mod:`busctrl.simulation`).
+:func:`compare_methods` tabulates their agreement.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.frequency import frequency_response
+from busctrl.layout import WHEELS
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+from busctrl.shaping import check_road
+
+__all__ = [
+    "METHODS",
+    "SEAT_STATISTICS",
+    "SpectralStatistics",
+    "MethodComparison",
+    "track_transfer",
+    "response_psd",
+    "frequency_grid",
+    "spectral_statistics",
+    "spectral_rms",
+    "seat_rms",
+    "simulation_seat_statistics",
+    "compare_methods",
+    "harmonics_for",
+    "DEFAULT_DURATION_S",
+]
+
+#: The methods of :func:`seat_rms`.
+METHODS: tuple[str, ...] = ("spectral", "covariance", "simulation")
+#: Keys of each seat's statistics and the bus output each comes from (``aw`` = Wk-weighted).
+SEAT_STATISTICS: dict[str, str] = {
+    "displacement_rms_m": "z",
+    "acceleration_rms_m_s2": "a",
+    "weighted_acceleration_rms_m_s2": "aw",
+    "travel_rms_m": "travel",
+}
+
+_TRACKS = (("fl", "rl"), ("fr", "rr"))  # left, right: (front wheel, rear wheel)
+_BASE_POINTS_PER_DECADE = 200
+_CLUSTER_HALF_WIDTH = 10.0  # in units of the pole's decay rate |Re λ|
+_CLUSTER_POINTS = 41
+_LIGHT_DAMPING = 0.3  # poles with damping ratio below this get a cluster
+_SETTLE_S = 20.0  # simulation: discarded start-up [s]
+
+#: Default analysed record length of the simulation method [s].
+DEFAULT_DURATION_S: float = 400.0
+
+
+def _check_wheelbase(wheelbase: float) -> float:
+    try:
+        l = float(wheelbase)
+    except (TypeError, ValueError):
+        l = float("nan")
+    if not (math.isfinite(l) and l >= 0):
+        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a finite number >= 0")
+    return l
+
+
+def _check_f(f_hz: Sequence[float] | np.ndarray) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    if f.ndim != 1 or f.size == 0:
+        raise ParameterError(f"f_hz: expected a non-empty 1-D array of frequencies [Hz], got shape {f.shape}")
+    if not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise ParameterError("f_hz: frequencies must be finite and >= 0 Hz")
+    return f
+
+
+def _split_outputs(sys: ct.StateSpace, outputs: Sequence[str]) -> tuple[list[str], list[str | None]]:
+    """Bus outputs needed, and for each requested output the seat whose Wk it takes (or None)."""
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    labels = list(sys.output_labels)
+    needed: list[str] = []
+    weighted: list[str | None] = []
+    for name in outputs:
+        if name in labels:
+            base, seat = name, None
+        elif name.startswith("aw_") and f"a_{name[3:]}" in labels:
+            base, seat = f"a_{name[3:]}", name[3:]
+        else:
+            raise ParameterError(f"output {name!r} not in system {sys.name!r} (nor aw_<seat> for an a_<seat> "
+                                 f"output); available: {labels}")
+        needed.append(base)
+        weighted.append(seat)
+    return needed, weighted
+
+
+def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], *,
+                   delay_s: float) -> np.ndarray:
+    """Transfer from each track's road profile to ``outputs``, with the exact rear delay.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        With inputs ``road_<wheel>`` and ``road_rate_<wheel>`` (:func:`busctrl.build_bus`).
+    f_hz : array_like, shape (n_f,)
+        Frequencies [Hz].
+    outputs : sequence of str
+        Output names of ``sys``.
+    delay_s : float
+        Rear-wheel delay ``l/V`` [s].
+
+    Returns
+    -------
+    ndarray of complex, shape (n_out, 2, n_f)
+        ``[:, 0]`` the left track (``fl``, ``rl``), ``[:, 1]`` the right (``fr``, ``rr``)
+        [output unit per m of road].
+    """
+    f = _check_f(f_hz)
+    w = 2 * np.pi * f
+    inputs = [f"road_{x}" for x in WHEELS] + [f"road_rate_{x}" for x in WHEELS]
+    H = frequency_response(sys, w, inputs=inputs, outputs=list(outputs))
+    idx = {name: k for k, name in enumerate(inputs)}
+    delay = np.exp(-1j * np.mod(w * delay_s, 2 * np.pi))
+    out = np.empty((H.shape[0], 2, f.size), dtype=complex)
+    for t, (front, rear) in enumerate(_TRACKS):
+        h_front = H[:, idx[f"road_{front}"]] + 1j * w * H[:, idx[f"road_rate_{front}"]]
+        h_rear = H[:, idx[f"road_{rear}"]] + 1j * w * H[:, idx[f"road_rate_{rear}"]]
+        out[:, t] = h_front + h_rear * delay
+    return out
+
+
+def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
+                 wheelbase: float) -> np.ndarray:
+    """One-sided PSD of ``outputs`` under the random road, both tracks summed.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The bus (:func:`busctrl.build_bus`) or any system with its road inputs.
+    f_hz : array_like, shape (n_f,)
+        Frequencies [Hz]; the PSD is zero where the road's is (outside its band).
+    outputs : sequence of str
+        Output names of ``sys``; ``aw_<seat>`` gives the Wk-weighted ``a_<seat>``.
+    road : road object
+        ``.psd(f_hz)`` [m²/Hz], ``.band_hz``, ``.speed`` [m/s] (:mod:`busctrl.road`).
+    wheelbase : float
+        ``l`` [m]; the rear delay is ``l/V``.
+
+    Returns
+    -------
+    ndarray, shape (n_out, n_f)
+        [output unit²/Hz].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from busctrl import build_bus
+    >>> from busctrl.road import paper_road
+    >>> from busctrl.spectral import response_psd
+    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road(), wheelbase=5.65)
+    >>> S.shape
+    (2, 2)
+    """
+    from busctrl.comfort import wk_weighting
+
+    check_road(road)
+    f = _check_f(f_hz)
+    l = _check_wheelbase(wheelbase)
+    needed, weighted = _split_outputs(sys, outputs)
+    H = track_transfer(sys, f, needed, delay_s=l / float(road.speed))  # type: ignore[attr-defined]
+    S = np.sum(np.abs(H) ** 2, axis=1) * np.asarray(road.psd(f), dtype=float)[None, :]  # type: ignore[attr-defined]
+    if any(seat is not None for seat in weighted):
+        wk2 = np.abs(wk_weighting(f)) ** 2
+        for k, seat in enumerate(weighted):
+            if seat is not None:
+                S[k] *= wk2
+    return S
+
+
+def frequency_grid(sys: ct.StateSpace, band_hz: Sequence[float], *, density: int = 1) -> np.ndarray:
+    """Integration grid over ``band_hz`` [Hz] that resolves the lightly damped poles of ``sys``.
+
+    ``200·density`` log-spaced points per decade, plus, for each pole ``λ`` with damping
+    ratio below 0.3 whose damped frequency lies in the band, ``41·density`` points spread
+    uniformly over ``Im λ ± 10|Re λ|`` (the half-power band is ``± |Re λ|``).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Sorted, unique, including both band edges [Hz].
+    """
+    lo, hi = (float(b) for b in band_hz)
+    density = int(density)
+    n_base = max(2, math.ceil(_BASE_POINTS_PER_DECADE * density * math.log10(hi / lo)) + 1)
+    parts = [np.geomspace(lo, hi, n_base)]
+    lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float)) if sys.nstates else np.zeros(0)
+    for p in lam[lam.imag > 0]:
+        zeta = -p.real / abs(p)
+        f_d = p.imag / (2 * np.pi)
+        width = _CLUSTER_HALF_WIDTH * abs(p.real) / (2 * np.pi)
+        if zeta < _LIGHT_DAMPING and lo - width < f_d < hi + width:
+            parts.append(f_d + width * np.linspace(-1.0, 1.0, _CLUSTER_POINTS * density))
+    f = np.unique(np.concatenate(parts))
+    f = f[(f >= lo) & (f <= hi)]
+    return np.unique(np.concatenate([[lo], f, [hi]]))
+
+
+@dataclass(frozen=True)
+class SpectralStatistics:
+    """Result of :func:`spectral_statistics`.
+
+    Attributes
+    ----------
+    rms : dict of str to float
+        RMS of each output [its unit].
+    n_points : int
+        Size of the final frequency grid.
+    relative_change : float
+        Largest relative change of a variance in the last refinement (< ``rtol``).
+    """
+
+    rms: dict[str, float]
+    n_points: int
+    relative_change: float
+
+
+def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
+                        rtol: float = 1e-3, max_refinements: int = 6) -> SpectralStatistics:
+    """RMS of ``outputs`` by integrating :func:`response_psd` over the road band, to convergence.
+
+    The grid (:func:`frequency_grid`) is refined, density 1, 2, 4, ..., until the largest
+    relative change of any variance is below ``rtol``.
+
+    Raises
+    ------
+    ParameterError
+        If the integral has not converged after ``max_refinements`` doublings.
+    """
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    band = check_road(road)
+    if not (math.isfinite(rtol) and rtol > 0):
+        raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
+    previous = None
+    change = math.inf
+    for level in range(max_refinements + 1):
+        f = frequency_grid(sys, band, density=2**level)
+        S = response_psd(sys, f, outputs, road, wheelbase=wheelbase)
+        variance = np.trapezoid(S, f, axis=1)
+        if previous is not None:
+            scale = np.where(previous > 0, previous, 1.0)
+            change = float(np.max(np.abs(variance - previous) / scale))
+            if change < rtol:
+                break
+        previous = variance
+    else:
+        raise ParameterError(f"spectral integral not converged to rtol = {rtol} after {max_refinements} "
+                             f"refinements (last change {change:.2e}); raise max_refinements")
+    rms = {name: float(math.sqrt(max(v, 0.0))) for name, v in zip(outputs, variance, strict=True)}
+    return SpectralStatistics(rms=rms, n_points=int(f.size), relative_change=change)
+
+
+def spectral_rms(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
+                 rtol: float = 1e-3) -> dict[str, float]:
+    """RMS of ``outputs`` [their units] from the response PSD over the road band.
+
+    Shorthand for ``spectral_statistics(...).rms``; see :func:`spectral_statistics`.
+    """
+    return spectral_statistics(sys, outputs, road, wheelbase=wheelbase, rtol=rtol).rms
+
+
+def _seat_outputs(seats: Sequence[str]) -> list[str]:
+    return [f"{q}_{s}" for s in seats for q in SEAT_STATISTICS.values()]
+
+
+def _seat_table(values: Mapping[str, float], seats: Sequence[str]) -> dict[str, dict[str, float]]:
+    return {s: {key: values[f"{q}_{s}"] for key, q in SEAT_STATISTICS.items()} for s in seats}
+
+
+def harmonics_for(duration_s: float, band_hz: Sequence[float]) -> int:
+    """Number of road harmonics that makes a record of ``duration_s`` exactly one period.
+
+    ``N = round(duration_s·(f_max − f_min))``, so the synthesis grid spacing is
+    ``Δf = 1/duration_s``. Over one whole period the cross terms between different
+    harmonics average to zero exactly, so a linear output's mean square is
+    ``Σ |H(f_i)|² A_i²/2`` plus the left/right terms ``Re(H_L H_R*)·A_i²·cos(α_i − β_i)``
+    of random sign: the only scatter left, of relative size about ``1/sqrt(B·T)`` for an
+    output whose PSD is ``B`` [Hz] wide, as for a Gaussian process of the same length.
+    """
+    lo, hi = (float(b) for b in band_hz)
+    return max(1, round(float(duration_s) * (hi - lo)))
+
+
+def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, wheelbase: float,
+                               duration_s: float = DEFAULT_DURATION_S, sample_rate_hz: float = 200.0,
+                               seed: int | np.random.Generator = 0, n_harmonics: int | None = None,
+                               progress: bool = False) -> dict[str, dict[str, float]]:
+    """Seat statistics from a time simulation on a synthesized road.
+
+    The road (:func:`busctrl.road.synthesize`, seeded random phases) drives the bus from
+    rest (:func:`busctrl.simulation.simulate`) for ``20 s + duration_s``; the first 20 s
+    (start-up transient: the slowest mode of the damped bus, with or without the paper's
+    absorbers, decays by more than ``e^-10`` within it) are discarded. The Wk weighting
+    is applied to the whole record (:func:`busctrl.comfort.weight_signal`) before the cut.
+
+    Parameters
+    ----------
+    duration_s : float
+        Analysed record length [s] (default 400 s).
+    sample_rate_hz : float
+        [Hz], more than twice the road's upper band edge; 200 Hz gives 15 or more samples
+        per period to every mode of the bus (below 14 Hz).
+    seed : int or numpy.random.Generator
+        Random phases of the road.
+    n_harmonics : int, optional
+        Road harmonics; default :func:`harmonics_for` (the analysed record is then exactly
+        one period of the road: 19 800 harmonics for 400 s of the paper's road, and the
+        RMS scatters from seed to seed by about 1–1.5 %, 1σ).
+
+    Returns
+    -------
+    dict
+        As :func:`seat_rms`, plus ``"vdv_m_s1_75"`` (VDV of the analysed record
+        [m/s^1.75]) per seat.
+    """
+    from busctrl.comfort import vdv, weight_signal
+    from busctrl.road import synthesize
+    from busctrl.simulation import simulate
+
+    band = check_road(road)
+    if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
+        raise ParameterError(f"duration_s = {duration_s!r} s: must be a positive finite number")
+    if not (isinstance(sample_rate_hz, (int, float)) and math.isfinite(sample_rate_hz)
+            and sample_rate_hz > 2 * band[1]):
+        raise ParameterError(f"sample_rate_hz = {sample_rate_hz!r} Hz: must exceed twice the road's upper "
+                             f"band edge ({2 * band[1]} Hz)")
+    fs = float(sample_rate_hz)
+    if n_harmonics is None:
+        n_harmonics = harmonics_for(duration_s, band)
+    n_settle = round(_SETTLE_S * fs)
+    n_keep = round(duration_s * fs)
+    t = np.arange(n_settle + n_keep) / fs
+    profile = synthesize(road, t, wheelbase=wheelbase, rng=seed, n_harmonics=n_harmonics)
+    seats = [s for s in SEAT_NAMES if f"a_{s}" in bus.output_labels]
+    names = [f"{q}_{s}" for s in seats for q in ("z", "a", "travel")]
+    resp = simulate(bus, profile, outputs=names, progress=progress)
+    y = {name: resp.outputs[k] for k, name in enumerate(names)}
+    out: dict[str, dict[str, float]] = {}
+    for s in seats:
+        aw = weight_signal(y[f"a_{s}"], fs, "k")[n_settle:]
+        keep = {q: y[f"{q}_{s}"][n_settle:] for q in ("z", "a", "travel")}
+        out[s] = {
+            "displacement_rms_m": float(np.sqrt(np.mean(keep["z"] ** 2))),
+            "acceleration_rms_m_s2": float(np.sqrt(np.mean(keep["a"] ** 2))),
+            "weighted_acceleration_rms_m_s2": float(np.sqrt(np.mean(aw**2))),
+            "travel_rms_m": float(np.sqrt(np.mean(keep["travel"] ** 2))),
+            "vdv_m_s1_75": float(vdv(aw, fs, weighting=None)),
+        }
+    return out
+
+
+def _check_method(method: str) -> str:
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r}: expected one of {list(METHODS)}")
+    return method
+
+
+def seat_rms(
+    params: BusParameters | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    suspension_damping: bool = True,
+    road: object | None = None,
+    method: str = "spectral",
+    duration_s: float = DEFAULT_DURATION_S,
+    sample_rate_hz: float = 200.0,
+    seed: int | np.random.Generator = 0,
+    pade_order: int | None = None,
+) -> dict[str, dict[str, float]]:
+    """RMS seat response of the bus on a random road, by one of three methods.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        The paper's bus by default.
+    absorbers : mapping of seat name to Absorber, optional
+        Seat absorbers (e.g. :data:`~busctrl.PAPER_ABSORBERS`); none by default.
+    suspension_damping : bool
+        ``False`` for the paper's "undamped model".
+    road : road object, optional
+        :func:`busctrl.road.paper_road` (80 km/h) by default.
+    method : {"spectral", "covariance", "simulation"}
+        ``"spectral"``: integral of the response PSD over the road band, exact delay
+        (:func:`spectral_statistics`, converged to 0.1 %). ``"covariance"``: Lyapunov
+        covariance of :func:`busctrl.covariance.road_driven_system` restricted to the road
+        band (fitted shaping filter, Padé delay). ``"simulation"``: a synthesized road and
+        a time simulation (:func:`simulation_seat_statistics`), which adds VDV.
+    duration_s, sample_rate_hz, seed :
+        Simulation only: analysed record length [s] (default 400 s, one period of the
+        synthesized road, see :func:`harmonics_for`), sampling rate [Hz], random-phase seed.
+    pade_order : int, optional
+        Covariance only: Padé order of the wheelbase delay (default
+        :func:`busctrl.shaping.pade_order_for`).
+
+    Returns
+    -------
+    dict
+        ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
+        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for ``driver``, ``p1``, ``p2``
+        [m, m/s², m/s², m]; the simulation method adds ``"vdv_m_s1_75"`` [m/s^1.75].
+
+    Examples
+    --------
+    >>> from busctrl.spectral import seat_rms
+    >>> r = seat_rms()
+    >>> sorted(r["driver"])
+    ['acceleration_rms_m_s2', 'displacement_rms_m', 'travel_rms_m', 'weighted_acceleration_rms_m_s2']
+    """
+    from busctrl.model import build_bus
+    from busctrl.road import paper_road
+
+    _check_method(method)
+    params = BusParameters() if params is None else params
+    if not isinstance(params, BusParameters):
+        raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
+    road = paper_road() if road is None else road
+    check_road(road)
+    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+    seats = list(SEAT_NAMES)
+    if method == "spectral":
+        rms = spectral_rms(bus, _seat_outputs(seats), road, wheelbase=params.wheelbase)
+        return _seat_table(rms, seats)
+    if method == "covariance":
+        from busctrl.covariance import covariance_seat_rms
+
+        return covariance_seat_rms(bus, road, wheelbase=params.wheelbase, pade_order=pade_order)
+    return simulation_seat_statistics(bus, road, wheelbase=params.wheelbase, duration_s=duration_s,
+                                      sample_rate_hz=sample_rate_hz, seed=seed)
+
+
+@dataclass(frozen=True)
+class MethodComparison:
+    """Seat statistics by several methods and their relative differences to the first.
+
+    Attributes
+    ----------
+    methods : tuple of str
+        The methods, reference first.
+    results : dict
+        ``{method: {seat: {statistic: value}}}`` as :func:`seat_rms`.
+    """
+
+    methods: tuple[str, ...]
+    results: dict[str, dict[str, dict[str, float]]]
+
+    def relative_difference(self, method: str, seat: str, statistic: str) -> float:
+        """``value(method) / value(reference) − 1`` [-]."""
+        ref = self.results[self.methods[0]][seat][statistic]
+        return self.results[method][seat][statistic] / ref - 1.0
+
+    def max_relative_difference(self, method: str, statistics: Sequence[str] | None = None) -> float:
+        """Largest ``|relative_difference|`` of ``method`` over seats and ``statistics`` (all by default)."""
+        stats = list(SEAT_STATISTICS) if statistics is None else list(statistics)
+        return max(abs(self.relative_difference(method, s, q)) for s in self.results[method] for q in stats)
+
+    def rows(self) -> list[dict[str, object]]:
+        """One row per seat and statistic: values by method and differences to the reference [%]."""
+        ref = self.methods[0]
+        out = []
+        for seat in self.results[ref]:
+            for stat in SEAT_STATISTICS:
+                row: dict[str, object] = {"seat": seat, "statistic": stat}
+                for m in self.methods:
+                    row[m] = self.results[m][seat][stat]
+                for m in self.methods[1:]:
+                    row[f"{m}_vs_{ref}_percent"] = 100.0 * self.relative_difference(m, seat, stat)
+                out.append(row)
+        return out
+
+    def table(self) -> str:
+        """The comparison as a fixed-width text table."""
+        ref = self.methods[0]
+        head = f"{'seat':<7}{'statistic':<32}" + "".join(f"{m:>13}" for m in self.methods)
+        head += "".join(f"{m[:4] + ' vs ' + ref[:4]:>15}" for m in self.methods[1:])
+        lines = [head]
+        for row in self.rows():
+            line = f"{row['seat']:<7}{row['statistic']:<32}" + "".join(f"{row[m]:>13.5g}" for m in self.methods)
+            line += "".join(f"{row[f'{m}_vs_{ref}_percent']:>14.3f}%" for m in self.methods[1:])
+            lines.append(line)
+        return "\n".join(lines)
+
+
+def compare_methods(
+    params: BusParameters | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    suspension_damping: bool = True,
+    road: object | None = None,
+    methods: Sequence[str] = ("spectral", "covariance"),
+    **kwargs: object,
+) -> MethodComparison:
+    """Seat statistics by several :func:`seat_rms` methods, the first as reference.
+
+    ``kwargs`` go to :func:`seat_rms` (``duration_s``, ``sample_rate_hz``, ``seed``,
+    ``pade_order``).
+
+    Examples
+    --------
+    >>> from busctrl.spectral import compare_methods
+    >>> cmp = compare_methods()
+    >>> cmp.max_relative_difference("covariance") < 0.02
+    True
+    """
+    methods = tuple(_check_method(m) for m in methods)
+    if not methods:
+        raise ParameterError("methods: give at least one method")
+    allowed = {"duration_s", "sample_rate_hz", "seed", "pade_order"}
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise TypeError(f"compare_methods() got unexpected keyword argument(s) {unknown}")
+    results = {m: seat_rms(params, absorbers, suspension_damping=suspension_damping, road=road, method=m,
+                           **kwargs) for m in methods}  # type: ignore[arg-type]
+    return MethodComparison(methods=methods, results=results)
