@@ -76,6 +76,7 @@ __all__ = [
     "SeatPeak",
     "paper_optimization",
     "peak_seat_amplitude",
+    "resonance_grid",
 ]
 
 #: The paper's optimisation band, "0-30 Hz" in its text, in fact 0-30 rad/s.
@@ -143,6 +144,28 @@ class _SeatResponse:
             g = np.transpose(x[:, self._seats, :], (1, 2, 0))
         d = np.exp(-s * self._delay)
         return np.abs(g[:, 0] + s * g[:, 1] + d * (g[:, 2] + s * g[:, 3]))
+
+
+def resonance_grid(poles: np.ndarray, band: Sequence[float], *, coarse_step: float = 0.05,
+                   pole_points: int = 17) -> np.ndarray:
+    """Frequencies [rad/s] that resolve every resonance of ``poles`` in ``band``.
+
+    A uniform grid of step ``coarse_step`` [rad/s] plus, for each pole ``λ`` with
+    ``|Im λ|`` in the band, ``pole_points`` points ``Im λ + t·|Re λ|``, ``t`` in [−4, 4].
+    Sorted, unique, clipped to the band; use it to plot lightly damped responses.
+
+    Parameters
+    ----------
+    poles : ndarray of complex, shape (n,)
+        Poles of the system [rad/s].
+    band : (float, float)
+        Frequency band [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (n_freq,)
+    """
+    return _sample_grid(np.asarray(poles, dtype=complex), _check_band(band), coarse_step, pole_points)
 
 
 def _sample_grid(poles: np.ndarray, band: tuple[float, float], coarse_step: float, pole_points: int) -> np.ndarray:

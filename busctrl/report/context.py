@@ -193,7 +193,8 @@ class ReportContext:
         return np.random.default_rng(self.seed + offset)
 
     @staticmethod
-    def table(headers: Sequence[str], rows: Iterable[Sequence[Any]], *, digits: int = 4) -> str:
+    def table(headers: Sequence[str], rows: Iterable[Sequence[Any]], *, digits: int = 4,
+              formats: Sequence[str | None] | None = None) -> str:
         """A Markdown pipe table; floats shown with ``digits`` significant digits.
 
         Parameters
@@ -202,6 +203,10 @@ class ReportContext:
             Column headings (put units in them: ``"k [N/m]"``).
         rows : iterable of sequences
             Cells: str as is, int as is, float formatted with ``digits`` significant digits.
+        digits : int
+            Significant digits of float cells.
+        formats : sequence of str or None, optional
+            Per-column format spec overriding ``digits`` for numeric cells (``"+.1f"``).
         """
         def cell(v: Any) -> str:
             if isinstance(v, str):
@@ -216,7 +221,9 @@ class ReportContext:
 
         lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
         for r in rows:
-            cells = [cell(v) for v in r]
+            cells = [format(v, formats[j]) if formats is not None and formats[j] and isinstance(
+                v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) else cell(v)
+                for j, v in enumerate(r)]
             if len(cells) != len(headers):
                 raise ValueError(f"table row {cells} has {len(cells)} cells, headers have {len(headers)}")
             lines.append("| " + " | ".join(cells) + " |")

@@ -1,0 +1,41 @@
+"""``busctrl reproduce``: regenerate the paper's tables and figures into one report folder."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+
+from busctrl.cli._common import add_params_argument, load_params
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "reproduce", help="regenerate every table and figure of the paper into a report folder",
+        description="Write the paper's Table 4, Figures 4-13, eq. 24 beside the reproduced optimum, tables of "
+                    "peak and RMS seat response with and without absorbers, the errata, and the sections beyond "
+                    "the paper, as PNG files plus report.md and a self-contained report.html. The folder is "
+                    "written to a temporary place first and moved into position only when complete; an existing "
+                    "folder is replaced only if it is an earlier busctrl report.")
+    parser.add_argument("--out", metavar="DIR", default="busctrl-report",
+                        help="report folder (default: busctrl-report)")
+    parser.add_argument("--seed", type=int, default=2024, help="seed of the random road realisations (default 2024)")
+    parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
+    add_params_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from busctrl.report.build import ReportSectionError, build_report
+
+    try:
+        result = build_report(args.out, params=load_params(args), seed=args.seed, progress=not args.no_progress)
+    except ReportSectionError as exc:
+        traceback.print_exception(exc.__cause__ or exc, file=sys.stderr)
+        print(f"busctrl reproduce: error: {exc}; no report written", file=sys.stderr)
+        return 1
+    print(f"wrote {result.path / 'report.html'} and report.md with {len(result.figures)} figures "
+          f"in {result.seconds:.1f} s")
+    return 0
