@@ -177,11 +177,21 @@ class SeatPortModel:
         self.params = BusParameters() if params is None else params
         self.speed = PAPER_SPEED if speed is None else float(speed)
         self.suspension_damping = bool(suspension_damping)
-        w = np.atleast_1d(np.asarray(omega, dtype=float))
+        self._base = self._base_structure()
+        self._setup(np.atleast_1d(np.asarray(omega, dtype=float)))
+
+    def at(self, omega: Any) -> SeatPortModel:
+        """The same base structure on other frequencies ``omega`` [rad/s] (no reassembly)."""
+        new = object.__new__(SeatPortModel)
+        new.params, new.speed, new.suspension_damping, new._base = (self.params, self.speed,
+                                                                   self.suspension_damping, self._base)
+        new._setup(np.atleast_1d(np.asarray(omega, dtype=float)))
+        return new
+
+    def _setup(self, w: np.ndarray) -> None:
         if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
             raise ParameterError("omega: expected a non-empty 1-D array of positive finite frequencies [rad/s]")
         self.omega = w
-        self._base = self._base_structure()
         self.track_response, self.receptance = self._solve(w)
         self._g = self.receptance.transpose(1, 2, 0).copy()  # (3, 3, n)
         self._x0 = self.track_response

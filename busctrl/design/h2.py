@@ -1,0 +1,340 @@
+"""H2-optimal seat absorbers on the damped bus under a random road.
+
+:func:`h2_absorbers` chooses the stiffness and damping of the absorbers under the seats
+(their masses fixed: the mass budget, by default the paper's 15/10/10 kg) to minimise a
+random-road objective
+
+.. math::
+
+    J = \\sum_{s \\in \\text{seats}} w_s\\, \\mathrm{RMS}_s(q),
+
+with ``q`` the Wk-weighted seat acceleration (default), the seat acceleration or the seat
+displacement, optionally subject to ``RMS(stroke_s) <= max_stroke_rms_m`` for every
+absorber. The RMS values are exactly those of ``busctrl.spectral.seat_rms`` (the same
+one-sided response PSD of two independent tracks with the exact wheelbase delay,
+integrated over the road band), evaluated fast by seat-port coupling
+(:mod:`busctrl.design.coupling`), so an optimisation costs a few thousand evaluations of
+well under a millisecond each.
+
+Design variables, per absorber, are ``ln f_a`` and ``ln ζ_a`` with ``f_a = sqrt(k/m)/2π``
+[Hz] and ``ζ_a = c / (2 sqrt(k m))``: both well scaled. :func:`scipy.optimize.minimize`
+(L-BFGS-B, or SLSQP with a stroke bound) runs from several starts: the classical H2
+tuning of each absorber to its seat (:func:`busctrl.design.den_hartog.h2_white_noise_force`
+with ``μ = m_a/m_s`` on the seat's fixed-base frequency) and a seeded Latin hypercube over
+the bounds. The best local optimum is returned with every start's outcome.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.optimize
+import scipy.stats
+
+from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SeatElements, SpectralEvaluator, seat_elements
+from busctrl.design.den_hartog import h2_white_noise_force
+from busctrl.errors import ParameterError
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_seat_name
+
+__all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
+           "multistart", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
+
+#: Bounds on the absorber's fixed-base natural frequency ``sqrt(k/m)/2π`` [Hz].
+TUNING_BOUNDS_HZ: tuple[float, float] = (0.3, 20.0)
+#: Bounds on the absorber damping ratio ``c/(2 sqrt(k m))`` [-].
+DAMPING_RATIO_BOUNDS: tuple[float, float] = (0.01, 1.0)
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """An optimised design, its objective before and after, and the optimiser's report.
+
+    Attributes
+    ----------
+    method : str
+        ``"h2"``, ``"hinf"`` or ``"seat"``.
+    objective : str
+        The quantity (``"weighted_acceleration"``, ``"acceleration"``, ``"displacement"``).
+    unit : str
+        Its unit (``"m/s²"`` or ``"m"``).
+    weights : dict of str to float
+        Seat weights ``w_s`` of the objective.
+    absorbers : dict of str to Absorber
+        The absorbers of the design (empty for a seat-only design).
+    params : BusParameters
+        The bus of the design (seat stiffness and damping changed by a seat design).
+    before, after : dict of str to float
+        The objective quantity per seat (all three seats) for the reference design
+        (the bus without absorbers, with its own seats) and for the optimum, in ``unit``
+        (RMS for ``h2``/``seat``, peak amplitude for ``hinf``).
+    objective_before, objective_after : float
+        The scalar objective ``J`` of reference and optimum.
+    stroke_rms_m : dict of str to float
+        Absorber stroke RMS of the optimum [m] (random-road methods; empty for ``hinf``).
+    optimizer_result : scipy.optimize.OptimizeResult
+        scipy's report of the best start.
+    starts : list of dict
+        Every start: ``x0``, ``x``, ``fun``, ``success``, ``message``, ``nfev``.
+    evaluations : int
+        Objective evaluations over all starts.
+    """
+
+    method: str
+    objective: str
+    unit: str
+    weights: dict[str, float]
+    absorbers: dict[str, Absorber]
+    params: BusParameters
+    before: dict[str, float]
+    after: dict[str, float]
+    objective_before: float
+    objective_after: float
+    stroke_rms_m: dict[str, float]
+    optimizer_result: scipy.optimize.OptimizeResult
+    starts: list[dict[str, Any]] = field(default_factory=list)
+    evaluations: int = 0
+
+    def reduction_percent(self) -> dict[str, float]:
+        """``100·(before − after)/before`` per seat [%]."""
+        return {s: 100.0 * (self.before[s] - self.after[s]) / self.before[s] for s in self.before}
+
+    def as_json(self) -> dict[str, Any]:
+        """The ``busctrl optimize --json`` form: absorbers (and seats) plus objective before/after."""
+        out: dict[str, Any] = {
+            "method": self.method,
+            "absorbers": {s: {"mass_kg": a.mass, "stiffness_N_m": a.stiffness, "damping_N_s_m": a.damping}
+                          for s, a in self.absorbers.items()},
+            "objective": {s: {"before": self.before[s], "after": self.after[s]} for s in self.before},
+            "objective_name": self.objective,
+            "objective_unit": self.unit,
+            "weights": dict(self.weights),
+            "total": {"before": self.objective_before, "after": self.objective_after},
+            "optimizer": {"success": bool(self.optimizer_result.success),
+                          "message": str(self.optimizer_result.message),
+                          "starts": len(self.starts), "evaluations": self.evaluations},
+        }
+        if self.stroke_rms_m:
+            out["stroke_rms_m"] = dict(self.stroke_rms_m)
+        if self.method == "seat":
+            out["seats"] = {s: {"stiffness_N_m": self.params.seat(s).stiffness,
+                                "damping_N_s_m": self.params.seat(s).damping} for s in SEAT_NAMES}
+        return out
+
+
+def check_quantity(objective: str) -> str:
+    """Return ``objective`` if it is one of :data:`~busctrl.design.coupling.QUANTITIES`."""
+    if objective not in QUANTITIES:
+        raise ParameterError(f"objective = {objective!r}: must be one of {list(QUANTITIES)}")
+    return objective
+
+
+def seat_weights(seats: Sequence[str] | Mapping[str, float] | None) -> dict[str, float]:
+    """Seat weights: a sequence of names (weight 1 each), a mapping, or all three seats."""
+    if seats is None:
+        seats = SEAT_NAMES
+    weights = dict(seats) if isinstance(seats, Mapping) else {s: 1.0 for s in seats}
+    if not weights:
+        raise ParameterError("seats: need at least one seat in the objective")
+    for s, w in weights.items():
+        check_seat_name(s)
+        if not (np.isfinite(w) and w > 0):
+            raise ParameterError(f"weight of seat {s!r} = {w!r} (dimensionless): must be positive and finite")
+    return {s: float(w) for s, w in weights.items()}
+
+
+def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None) -> dict[str, float]:
+    """Absorber masses [kg] by seat: the paper's (default), one mass for all, three, or a mapping."""
+    if masses is None:
+        return {s: a.mass for s, a in PAPER_ABSORBERS.items()}
+    if isinstance(masses, Mapping):
+        out = dict(masses)
+    elif np.ndim(masses) == 0:
+        out = {s: float(masses) for s in SEAT_NAMES}  # type: ignore[arg-type]
+    else:
+        values = list(masses)  # type: ignore[arg-type]
+        if len(values) != len(SEAT_NAMES):
+            raise ParameterError(f"masses = {values!r} kg: give one mass or one per seat {list(SEAT_NAMES)}")
+        out = dict(zip(SEAT_NAMES, values))
+    for s, m in out.items():
+        check_seat_name(s)
+        if not (isinstance(m, (int, float, np.floating)) and np.isfinite(m) and m > 0):
+            raise ParameterError(f"absorber mass of seat {s!r} = {m!r} kg: must be a positive finite number")
+    return {s: float(m) for s, m in out.items()}
+
+
+def multistart(fun: Callable[[np.ndarray], float], bounds: np.ndarray, starts: Sequence[np.ndarray], *,
+               constraints: Callable[[np.ndarray], np.ndarray] | None = None,
+               method: str | None = None) -> tuple[scipy.optimize.OptimizeResult, list[dict[str, Any]]]:
+    """Run :func:`scipy.optimize.minimize` from every start; return the best result and all outcomes.
+
+    Parameters
+    ----------
+    fun : callable
+        Objective of the variables ``x`` (n,).
+    bounds : ndarray, shape (n, 2)
+        Lower and upper bound of each variable.
+    starts : sequence of ndarray, shape (n,)
+        Start points (clipped into the bounds).
+    constraints : callable, optional
+        ``g(x) >= 0`` elementwise; switches to SLSQP.
+    method : str, optional
+        A scipy method; default L-BFGS-B (SLSQP with constraints).
+    """
+    if method is None:
+        method = "SLSQP" if constraints is not None else "L-BFGS-B"
+    options = {"L-BFGS-B": {"ftol": 1e-13, "gtol": 1e-9, "maxiter": 500},
+               "SLSQP": {"ftol": 1e-12, "maxiter": 300},
+               "Nelder-Mead": {"xatol": 1e-6, "fatol": 1e-10, "maxiter": 4000}}.get(method, {})
+    kwargs: dict[str, Any] = {"method": method, "bounds": scipy.optimize.Bounds(bounds[:, 0], bounds[:, 1]),
+                              "options": options}
+    if constraints is not None:
+        kwargs["constraints"] = [{"type": "ineq", "fun": constraints}]
+    best, outcomes = None, []
+    for x0 in starts:
+        x0 = np.clip(np.asarray(x0, dtype=float), bounds[:, 0], bounds[:, 1])
+        res = scipy.optimize.minimize(fun, x0, **kwargs)
+        feasible = constraints is None or bool(np.all(constraints(res.x) >= -1e-9))
+        outcomes.append({"x0": x0.tolist(), "x": res.x.tolist(), "fun": float(res.fun), "success": bool(res.success),
+                         "feasible": feasible, "message": str(res.message), "nfev": int(res.nfev)})
+        if feasible and (best is None or res.fun < best.fun):
+            best = res
+    if best is None:
+        raise ParameterError("no start reached a feasible design: the stroke bound is too tight for these masses")
+    return best, outcomes
+
+
+def _absorber_from(mass: float, ln_f: float, ln_zeta: float) -> Absorber:
+    omega = 2 * np.pi * np.exp(ln_f)
+    stiffness = mass * omega**2
+    return Absorber(mass=mass, stiffness=float(stiffness), damping=float(2.0 * np.exp(ln_zeta) * mass * omega))
+
+
+def _absorber_variables(absorber: Absorber) -> tuple[float, float]:
+    omega = np.sqrt(absorber.stiffness / absorber.mass)
+    return float(np.log(omega / (2 * np.pi))), float(np.log(absorber.damping / (2.0 * absorber.mass * omega)))
+
+
+def _classical_start(params: BusParameters, masses: Mapping[str, float]) -> np.ndarray:
+    x = []
+    for s, m in masses.items():
+        seat = params.seat(s)
+        f, zeta = h2_white_noise_force(m / seat.mass)
+        x += [np.log(f * np.sqrt(seat.stiffness / seat.mass) / (2 * np.pi)), np.log(zeta)]
+    return np.array(x)
+
+
+def latin_starts(bounds: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
+    """``n`` seeded Latin-hypercube points inside ``bounds`` (n_vars, 2)."""
+    if n <= 0:
+        return []
+    sample = scipy.stats.qmc.LatinHypercube(d=bounds.shape[0], seed=seed).random(n)
+    return list(scipy.stats.qmc.scale(sample, bounds[:, 0], bounds[:, 1]))
+
+
+def h2_absorbers(
+    params: BusParameters | None = None,
+    *,
+    masses: float | Sequence[float] | Mapping[str, float] | None = None,
+    objective: str = "weighted_acceleration",
+    seats: Sequence[str] | Mapping[str, float] | None = None,
+    max_stroke_rms_m: float | None = None,
+    road: Any = None,
+    suspension_damping: bool = True,
+    n_starts: int = 6,
+    seed: int = 0,
+    n_freq: int = 2001,
+    evaluator: SpectralEvaluator | None = None,
+) -> DesignResult:
+    """Optimise absorber stiffness and damping for a random-road objective.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        The bus (the paper's by default).
+    masses : float, sequence of 3 floats or mapping seat -> float, optional
+        Absorber masses [kg]; the seats named get an absorber. Default: the paper's
+        15, 10, 10 kg under driver, p1, p2.
+    objective : {"weighted_acceleration", "acceleration", "displacement"}
+        The seat quantity whose RMS enters ``J``.
+    seats : sequence of seat names or mapping seat -> weight, optional
+        Seats in the objective and their weights (default: all three, weight 1).
+    max_stroke_rms_m : float, optional
+        Upper bound on every absorber's stroke RMS [m].
+    road : road object, optional
+        :mod:`busctrl.road` road (``paper_road()`` by default, the paper's speed).
+    suspension_damping : bool
+        ``False`` for the undamped model.
+    n_starts : int
+        Starts in addition to the classical tuning (Latin hypercube, seeded by ``seed``).
+    n_freq : int
+        Frequency grid of the evaluator.
+    evaluator : SpectralEvaluator, optional
+        Reuse one (its bus, road and grid win over ``params``, ``road``, ``n_freq``).
+
+    Returns
+    -------
+    DesignResult
+        ``before`` is the bus without absorbers; ``after`` the optimum.
+
+    Examples
+    --------
+    >>> from busctrl.design.h2 import h2_absorbers
+    >>> result = h2_absorbers(seats=["p1"], masses={"p1": 10.0}, n_starts=0)
+    >>> result.after["p1"] < 0.9 * result.before["p1"]
+    True
+    """
+    objective = check_quantity(objective)
+    weights = seat_weights(seats)
+    masses = absorber_masses(masses)
+    ev = evaluator or SpectralEvaluator(params, road=road, suspension_damping=suspension_damping, n_freq=n_freq)
+    p = ev.params
+    key = QUANTITIES[objective]
+    if max_stroke_rms_m is not None and not (np.isfinite(max_stroke_rms_m) and max_stroke_rms_m > 0):
+        raise ParameterError(f"max_stroke_rms_m = {max_stroke_rms_m!r} m: must be a positive finite number")
+    base_chains = seat_elements(p, None)
+    order = list(masses)
+
+    def design(x: np.ndarray) -> dict[str, Absorber]:
+        return {s: _absorber_from(masses[s], x[2 * i], x[2 * i + 1]) for i, s in enumerate(order)}
+
+    cache: dict[bytes, dict[str, dict[str, float]]] = {}
+
+    def values(x: np.ndarray) -> dict[str, dict[str, float]]:
+        k = np.asarray(x, dtype=float).tobytes()
+        if k not in cache:
+            if len(cache) > 64:
+                cache.clear()
+            chains = {s: SeatElements(c.mass, c.stiffness, c.damping, design(x).get(s))
+                      for s, c in base_chains.items()}
+            cache[k] = ev.rms(seats=chains, quantities=(key, "stroke_rms_m"))
+        return cache[k]
+
+    def total(v: dict[str, dict[str, float]]) -> float:
+        return sum(w * v[s][key] for s, w in weights.items())
+
+    def fun(x: np.ndarray) -> float:
+        return float(np.log(total(values(x))))
+
+    constraints = None
+    if max_stroke_rms_m is not None:
+        def constraints(x: np.ndarray) -> np.ndarray:
+            v = values(x)
+            return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in order])
+
+    bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
+    starts = [_classical_start(p, masses), *latin_starts(bounds, n_starts, seed)]
+    n0 = ev.evaluations
+    best, outcomes = multistart(fun, bounds, starts, constraints=constraints)
+    before = ev.rms(None, quantities=(key,))
+    after_all = ev.rms(design(best.x), quantities=(key, "stroke_rms_m"))
+    return DesignResult(
+        method="h2", objective=objective, unit=QUANTITY_UNITS[objective], weights=weights,
+        absorbers=design(best.x), params=p,
+        before={s: before[s][key] for s in SEAT_NAMES}, after={s: after_all[s][key] for s in SEAT_NAMES},
+        objective_before=total(before), objective_after=total(after_all),
+        stroke_rms_m={s: after_all[s]["stroke_rms_m"] for s in order},
+        optimizer_result=best, starts=outcomes, evaluations=ev.evaluations - n0,
+    )

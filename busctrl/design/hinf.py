@@ -1,0 +1,200 @@
+"""H-infinity (minimax) seat absorbers: the largest seat amplitude over a frequency band.
+
+:func:`hinf_absorbers` minimises
+
+.. math::
+
+    J = \\max_{s \\in \\text{seats}}\\; w_s \\max_{ω \\in \\text{band}} |q_s(jω)|,
+
+``q`` the seat displacement or absolute acceleration amplitude under the paper's harmonic
+road (same amplitude at every wheel, left and right in phase, rear wheels delayed by
+``l/V``), for the damped or the undamped model. The paper's own criterion is this with
+``q`` = displacement on the undamped model over 0-30 rad/s, optimised one parameter at
+a time; here stiffness and damping of all absorbers are optimised jointly.
+
+Peak resolution. The undamped model's body modes are very lightly damped (damping
+ratios near 5e-4), so a uniform grid alone underestimates peaks. :func:`seat_peaks`
+samples a uniform grid (``step``), then zooms on every sampled local maximum within a
+factor ``zoom_fraction`` of the largest: ``zoom_rounds`` rounds of 21 points on the
+bracket between the neighbouring samples, each shrinking it tenfold. All evaluations
+couple the absorbers to the seat-port model (:mod:`busctrl.design.coupling`) at the
+needed frequencies, so no model is rebuilt. The max is non-smooth, hence Nelder-Mead
+(bounded, on ``ln f_a``, ``ln ζ_a``) from several starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from busctrl.design.coupling import SeatElements, SeatPortModel, seat_elements
+from busctrl.design.h2 import (
+    DAMPING_RATIO_BOUNDS,
+    TUNING_BOUNDS_HZ,
+    DesignResult,
+    _absorber_from,
+    _classical_start,
+    absorber_masses,
+    latin_starts,
+    multistart,
+    seat_weights,
+)
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+
+__all__ = ["hinf_absorbers", "seat_peaks", "HINF_QUANTITIES"]
+
+#: Amplitude quantities of the minimax objective and their units.
+HINF_QUANTITIES: dict[str, str] = {"displacement": "m", "acceleration": "m/s²"}
+
+
+def _amplitude(model: SeatPortModel, chains: Mapping[str, SeatElements], quantity: str, amplitude: float) -> np.ndarray:
+    r = model.respond(chains)
+    z = amplitude * np.abs(r.seat[0] + r.seat[1])  # both tracks in phase: (3, n)
+    return z * model._w2 if quantity == "acceleration" else z
+
+
+def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quantity: str = "displacement",
+               amplitude: float = 0.02, zoom_fraction: float = 0.1, zoom_rounds: int = 5,
+               weights: np.ndarray | None = None) -> np.ndarray:
+    """Largest harmonic-road amplitude of each seat over ``model.omega``, peaks refined.
+
+    Parameters
+    ----------
+    model : SeatPortModel
+        Its ``omega`` is the uniform search grid [rad/s] (sorted).
+    chains : mapping of seat name to SeatElements
+        The design.
+    quantity : {"displacement", "acceleration"}
+    amplitude : float
+        Road amplitude [m].
+    zoom_fraction : float
+        Local maxima above this fraction of a seat's sampled maximum are refined.
+    zoom_rounds : int
+        Refinement rounds (each shrinks the bracket tenfold).
+    weights : ndarray, shape (3,), optional
+        With weights, only local maxima within ``zoom_fraction`` of the largest *weighted*
+        sampled peak over all seats are refined (what the minimax objective needs); a
+        seat of weight 0 is not refined.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Peak amplitude per seat in ``SEAT_NAMES`` order [m or m/s²].
+    """
+    if quantity not in HINF_QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r}: must be one of {list(HINF_QUANTITIES)}")
+    w = model.omega
+    amp = _amplitude(model, chains, quantity, amplitude)  # (3, n)
+    peaks = amp.max(axis=1)
+    if weights is None:
+        floor = zoom_fraction * peaks
+    else:
+        with np.errstate(divide="ignore"):
+            floor = zoom_fraction * np.max(weights * peaks) / np.asarray(weights, dtype=float)
+    interior = (amp[:, 1:-1] >= amp[:, :-2]) & (amp[:, 1:-1] >= amp[:, 2:]) & (amp[:, 1:-1] >= floor[:, None])
+    seat_idx, k = np.nonzero(interior)
+    if k.size == 0:
+        return peaks
+    k = k + 1
+    lo, hi = w[k - 1], w[k + 1]
+    t = np.linspace(0.0, 1.0, 21)
+    for _ in range(zoom_rounds):
+        grid = lo[:, None] + (hi - lo)[:, None] * t[None, :]  # (n_peaks, 21)
+        sub = _amplitude(model.at(grid.ravel()), chains, quantity, amplitude)  # (3, n_peaks·21)
+        vals = sub.reshape(3, len(k), 21)[seat_idx, np.arange(len(k))]  # (n_peaks, 21)
+        best = vals.argmax(axis=1)
+        np.maximum.at(peaks, seat_idx, vals.max(axis=1))
+        step = (hi - lo) / 20
+        centre = grid[np.arange(len(k)), best]
+        lo, hi = np.maximum(centre - step, w[0]), np.minimum(centre + step, w[-1])
+    return peaks
+
+
+def hinf_absorbers(
+    params: BusParameters | None = None,
+    *,
+    masses: float | Sequence[float] | Mapping[str, float] | None = None,
+    objective: str = "displacement",
+    seats: Sequence[str] | Mapping[str, float] | None = None,
+    band_rad_s: tuple[float, float] = (0.1, 30.0),
+    step_rad_s: float = 0.02,
+    suspension_damping: bool = True,
+    speed: float | None = None,
+    amplitude: float = 0.02,
+    n_starts: int = 3,
+    seed: int = 0,
+) -> DesignResult:
+    """Minimise the largest seat amplitude over a band under the harmonic road.
+
+    Parameters
+    ----------
+    params : BusParameters, optional
+        The bus (the paper's by default).
+    masses : optional
+        Absorber masses [kg] as for :func:`~busctrl.design.h2.h2_absorbers` (default the
+        paper's).
+    objective : {"displacement", "acceleration"}
+        Seat displacement [m] or absolute acceleration [m/s²] amplitude.
+    seats : sequence or mapping seat -> weight, optional
+        Seats whose (weighted) peak enters the max (default all three).
+    band_rad_s : (float, float)
+        The band [rad/s], low end > 0 (the paper's 0-30 rad/s by default).
+    step_rad_s : float
+        Uniform grid step [rad/s] before peak refinement.
+    suspension_damping : bool
+        ``False`` for the paper's undamped model.
+    speed : float, optional
+        Speed [m/s] (the paper's 80 km/h by default); amplitude [m] (2 cm).
+    n_starts, seed :
+        Latin-hypercube starts besides the classical tuning.
+
+    Returns
+    -------
+    DesignResult
+        ``before``/``after`` are peak amplitudes per seat without absorbers and with the
+        optimum; ``stroke_rms_m`` is empty.
+    """
+    if objective not in HINF_QUANTITIES:
+        raise ParameterError(f"objective = {objective!r}: --method hinf accepts {list(HINF_QUANTITIES)}")
+    lo, hi = (float(b) for b in band_rad_s)
+    if not (0 < lo < hi and np.isfinite(hi)):
+        raise ParameterError(f"band_rad_s = {band_rad_s!r} rad/s: need 0 < low < high")
+    if not (step_rad_s > 0 and (hi - lo) / step_rad_s <= 2e5):
+        raise ParameterError(f"step_rad_s = {step_rad_s!r} rad/s: must be positive and give at most 2e5 points")
+    weights = seat_weights(seats)
+    masses = absorber_masses(masses)
+    p = BusParameters() if params is None else params
+    grid = np.linspace(lo, hi, int(np.ceil((hi - lo) / step_rad_s)) + 1)
+    model = SeatPortModel(p, grid, suspension_damping=suspension_damping, speed=speed)
+    base = seat_elements(p, None)
+    order = list(masses)
+    w_vec = np.array([weights.get(s, 0.0) for s in SEAT_NAMES])
+    count = [0]
+
+    def design(x: np.ndarray) -> dict[str, Absorber]:
+        return {s: _absorber_from(masses[s], x[2 * i], x[2 * i + 1]) for i, s in enumerate(order)}
+
+    def peaks_of(absorbers: Mapping[str, Absorber], weights: np.ndarray | None = None) -> np.ndarray:
+        count[0] += 1
+        chains = {s: SeatElements(c.mass, c.stiffness, c.damping, absorbers.get(s)) for s, c in base.items()}
+        return seat_peaks(model, chains, quantity=objective, amplitude=amplitude, weights=weights,
+                          zoom_fraction=0.1 if weights is None else 0.5)
+
+    def fun(x: np.ndarray) -> float:
+        # refine only the peaks that can set the max (sampled within a factor 2 of it)
+        return float(np.log(np.max(w_vec * peaks_of(design(x), w_vec))))
+
+    bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
+    starts = [_classical_start(p, masses), *latin_starts(bounds, n_starts, seed)]
+    best, outcomes = multistart(fun, bounds, starts, method="Nelder-Mead")
+    before, after = peaks_of({}), peaks_of(design(best.x))
+    return DesignResult(
+        method="hinf", objective=objective, unit=HINF_QUANTITIES[objective], weights=weights,
+        absorbers=design(best.x), params=p,
+        before=dict(zip(SEAT_NAMES, before.tolist())), after=dict(zip(SEAT_NAMES, after.tolist())),
+        objective_before=float(np.max(w_vec * before)), objective_after=float(np.max(w_vec * after)),
+        stroke_rms_m={}, optimizer_result=best, starts=outcomes, evaluations=count[0],
+    )
+
