@@ -1,0 +1,276 @@
+"""One interface for everything that acts at a seat: the seat device.
+
+A *seat device* is a python-control system (linear :class:`control.StateSpace` or
+nonlinear :func:`control.nlsys`) whose inputs are motions measured at one seat and
+whose single output ``force`` [N] acts at that seat. :func:`equip` joins the devices to
+the bus with :func:`control.interconnect`, so that swapping a strategy changes one
+argument::
+
+    equip({"p1": skyhook_damper("p1")})          # semi-active passenger seat
+    equip({"p1": passive_seat(40e3, 900.0)})     # a stiffer-damped passive seat
+
+Device signals (seat-local names, no seat suffix)
+-------------------------------------------------
+``z``, ``v``, ``a``
+    Seat mass displacement [m], velocity [m/s], absolute acceleration [m/s²].
+``travel``, ``travel_rate``
+    Seat relative to its body point [m], [m/s].
+``z_base``, ``v_base``, ``a_base``
+    The body point under the seat [m], [m/s], [m/s²].
+``stroke``, ``stroke_rate``, ``v_absorber``
+    Absorber relative to the seat [m], [m/s] and absorber velocity [m/s] (absorber
+    port only).
+
+Ports and sign convention
+-------------------------
+``port="seat"``: the force acts between seat mass and body point, **up on the seat and
+down on the body** (the bus input ``force_<seat>``). A damper there gives
+``force = −c·travel_rate``; the power it absorbs, ``−force·travel_rate``, is ≥ 0.
+
+``port="absorber"``: the force acts between the absorber mass and the seat mass, up on
+the absorber and down on the seat (input ``force_absorber_<seat>`` of
+:func:`seat_port_bus`). A damper there gives ``force = −c·stroke_rate``.
+
+A device may also *replace* part of the passive seat (``cushion_stiffness``,
+``cushion_damping``: the bus is built with these values, typically zero where the
+device supplies that element) and *bring* an absorber mass (``absorber``: built into
+the bus, its passive spring and damper included).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.model import build_bus, road_inputs
+from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers, check_seat_name
+
+__all__ = [
+    "SEAT_SIGNALS",
+    "ABSORBER_SIGNALS",
+    "SeatDevice",
+    "seat_port_bus",
+    "equip",
+    "passive_seat",
+    "passive_absorber",
+    "linear_seat_device",
+    "device_force_name",
+]
+
+#: Seat-local signals a seat-port device may read.
+SEAT_SIGNALS: tuple[str, ...] = ("z", "v", "a", "travel", "travel_rate", "z_base", "v_base", "a_base")
+#: Extra signals available at the absorber port.
+ABSORBER_SIGNALS: tuple[str, ...] = ("stroke", "stroke_rate", "v_absorber")
+
+
+@dataclass(frozen=True)
+class SeatDevice:
+    """A device at one seat: its python-control system and what it changes in the bus.
+
+    Attributes
+    ----------
+    system : control.InputOutputSystem or None
+        Inputs: a subset of :data:`SEAT_SIGNALS` (plus :data:`ABSORBER_SIGNALS` at the
+        absorber port); one output ``force`` [N]. ``None`` for a purely structural
+        device (a passive absorber built into the bus).
+    port : {"seat", "absorber"}
+        Where the force acts (see the module docstring for the signs).
+    cushion_stiffness, cushion_damping : float or None
+        If given, the seat cushion is built with this stiffness [N/m] / damping
+        [N·s/m] instead of the bus parameters' value (the device supplies the rest).
+    absorber : Absorber or None
+        An absorber mass the device brings, built into the bus under the seat.
+    label : str
+        Short human-readable description, e.g. ``"skyhook (on-off)"``.
+    """
+
+    system: ct.InputOutputSystem | None
+    port: str = "seat"
+    cushion_stiffness: float | None = None
+    cushion_damping: float | None = None
+    absorber: Absorber | None = None
+    label: str = ""
+    info: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.port not in ("seat", "absorber"):
+            raise ParameterError(f"port = {self.port!r}: expected 'seat' or 'absorber'")
+        if self.port == "absorber" and self.absorber is None:
+            raise ParameterError("an absorber-port device needs an absorber (mass, stiffness, damping)")
+        if self.system is not None:
+            allowed = set(SEAT_SIGNALS) | (set(ABSORBER_SIGNALS) if self.port == "absorber" else set())
+            bad = sorted(set(self.system.input_labels) - allowed)
+            if bad:
+                raise ParameterError(f"device inputs {bad} are not seat signals; allowed: {sorted(allowed)}")
+            if list(self.system.output_labels) != ["force"]:
+                raise ParameterError(f"device outputs {self.system.output_labels}: expected exactly ['force']")
+
+    @property
+    def is_linear(self) -> bool:
+        """True if the device system is linear (or absent)."""
+        return self.system is None or isinstance(self.system, ct.StateSpace)
+
+
+def device_force_name(seat: str, device: SeatDevice) -> str:
+    """Name of the bus input (and of the equipped system's output) carrying the device force."""
+    return f"force_{seat}" if device.port == "seat" else f"force_absorber_{seat}"
+
+
+def seat_port_bus(
+    params: BusParameters | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    suspension_damping: bool = True,
+) -> ct.StateSpace:
+    """:func:`busctrl.build_bus` plus the absorber port of every seat with an absorber.
+
+    Adds the input ``force_absorber_<seat>`` [N] (up on the absorber mass, down on the
+    seat mass) and the outputs ``v_absorber_<seat>`` [m/s] and ``stroke_rate_<seat>``
+    [m/s] (absorber minus seat). Everything else is the bus of ``build_bus``.
+    """
+    absorbers = check_absorbers(absorbers)
+    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+    if not absorbers:
+        return bus
+    p = BusParameters() if params is None else params
+    states = list(bus.state_labels)
+    outputs = list(bus.output_labels)
+    A, B, C, D = (np.asarray(m, float) for m in (bus.A, bus.B, bus.C, bus.D))
+    new_b, new_c, _new_d_rows = [], [], []
+    for seat, ab in absorbers.items():
+        i_abs, i_seat = states.index(f"z_absorber_{seat}_rate"), states.index(f"z_{seat}_rate")
+        col = np.zeros(A.shape[0])
+        col[i_abs], col[i_seat] = 1.0 / ab.mass, -1.0 / p.seat(seat).mass
+        new_b.append(col)
+        v_abs, stroke_rate = np.zeros(A.shape[0]), np.zeros(A.shape[0])
+        v_abs[i_abs] = 1.0
+        stroke_rate[i_abs], stroke_rate[i_seat] = 1.0, -1.0
+        new_c += [v_abs, stroke_rate]
+    B_new = np.hstack([B, np.array(new_b).T])
+    D_new = np.hstack([D, np.zeros((D.shape[0], len(new_b)))])
+    # The seat's absolute acceleration feels the absorber force directly (-1/m_seat).
+    for j, seat in enumerate(absorbers):
+        D_new[outputs.index(f"a_{seat}"), B.shape[1] + j] = -1.0 / p.seat(seat).mass
+    C_new = np.vstack([C, np.array(new_c)])
+    D_new = np.vstack([D_new, np.zeros((len(new_c), B_new.shape[1]))])
+    out_new = outputs + [name for s in absorbers for name in (f"v_absorber_{s}", f"stroke_rate_{s}")]
+    return ct.ss(A, B_new, C_new, D_new, inputs=list(bus.input_labels) + [f"force_absorber_{s}" for s in absorbers],
+                 outputs=out_new, states=states, name=bus.name)
+
+
+def _bus_with_devices(params: BusParameters, absorbers: Mapping[str, Absorber] | None,
+                      devices: Mapping[str, SeatDevice]) -> tuple[BusParameters, dict[str, Absorber]]:
+    """Bus parameters and absorbers as modified by the devices."""
+    changes: dict[str, float] = {}
+    merged = dict(check_absorbers(absorbers))
+    for seat, dev in devices.items():
+        check_seat_name(seat)
+        if not isinstance(dev, SeatDevice):
+            raise ParameterError(f"devices[{seat!r}] = {dev!r}: expected a SeatDevice")
+        if dev.cushion_stiffness is not None:
+            changes[f"{seat}_seat_stiffness"] = dev.cushion_stiffness
+        if dev.cushion_damping is not None:
+            changes[f"{seat}_seat_damping"] = dev.cushion_damping
+        if dev.absorber is not None:
+            merged[seat] = dev.absorber
+    return params.replace(**changes), merged
+
+
+def equip(
+    devices: Mapping[str, SeatDevice],
+    params: BusParameters | None = None,
+    *,
+    absorbers: Mapping[str, Absorber] | None = None,
+    suspension_damping: bool = True,
+    name: str = "equipped_bus",
+) -> ct.InputOutputSystem:
+    """The bus with seat devices connected by :func:`control.interconnect`.
+
+    Parameters
+    ----------
+    devices : mapping of seat name to SeatDevice
+        At most one device per seat; seats without a device keep their passive seat.
+    params : BusParameters, optional
+        The bus (the paper's by default).
+    absorbers : mapping of seat name to Absorber, optional
+        Passive absorbers of the bus; a device's own absorber replaces the one at its seat.
+    suspension_damping : bool
+        As for :func:`busctrl.build_bus`.
+
+    Returns
+    -------
+    control.InputOutputSystem
+        A ``LinearICSystem`` if every device is linear, else a nonlinear
+        ``InterconnectedSystem``. Inputs: the eight road inputs plus ``force_<seat>`` of
+        every seat whose seat port is still free (for an outer controller). Outputs:
+        every output of :func:`seat_port_bus` plus the device forces, named
+        ``force_<seat>`` / ``force_absorber_<seat>`` [N].
+    """
+    params = BusParameters() if params is None else params
+    p_bus, abs_bus = _bus_with_devices(params, absorbers, devices)
+    bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
+    bus = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
+                states=bus.state_labels, name="bus")
+    systems: list[ct.InputOutputSystem] = [bus]
+    connections, outlist, outputs = [], [f"bus.{o}" for o in bus.output_labels], list(bus.output_labels)
+    driven = set()
+    for seat, dev in devices.items():
+        if dev.system is None:
+            continue
+        dname = f"device_{seat}"
+        sys_copy = dev.system.copy(name=dname)
+        systems.append(sys_copy)
+        for sig in dev.system.input_labels:
+            connections.append([f"{dname}.{sig}", f"bus.{sig}_{seat}"])
+        force = device_force_name(seat, dev)
+        connections.append([f"bus.{force}", f"{dname}.force"])
+        driven.add(force)
+        outlist.append(f"{dname}.force")
+        outputs.append(force)
+    free_forces = [f"force_{s}" for s in SEAT_NAMES if f"force_{s}" not in driven]
+    ext_inputs = road_inputs() + free_forces
+    return ct.interconnect(systems, connections=connections, inplist=[f"bus.{u}" for u in ext_inputs],
+                           inputs=ext_inputs, outlist=outlist, outputs=outputs, name=name,
+                           check_unused=False)
+
+
+def linear_seat_device(gains: Mapping[str, float], *, label: str = "", port: str = "seat",
+                       **kw: object) -> SeatDevice:
+    """A static linear device ``force = Σ gain·signal`` (gains keyed by seat-local signal)."""
+    names = list(gains)
+    sys = ct.ss(np.zeros((0, 0)), np.zeros((0, len(names))), np.zeros((1, 0)),
+                np.array([[float(gains[n]) for n in names]]), inputs=names, outputs=["force"], name="linear_device")
+    return SeatDevice(sys, port=port, label=label, **kw)  # type: ignore[arg-type]
+
+
+def passive_seat(stiffness: float, damping: float) -> SeatDevice:
+    """A passive seat with any stiffness [N/m] and damping [N·s/m].
+
+    The bus is built with a zero cushion at that seat and the device supplies
+    ``force = −k·travel − c·travel_rate``.
+    """
+    k, c = float(stiffness), float(damping)
+    if not (np.isfinite(k) and k > 0):
+        raise ParameterError(f"stiffness = {stiffness!r} N/m: must be a positive finite number")
+    if not (np.isfinite(c) and c >= 0):
+        raise ParameterError(f"damping = {damping!r} N·s/m: must be a finite number >= 0")
+    # The cushion stiffness must stay positive for the bus parameters; the device then
+    # supplies the difference, so the seat's total stiffness is exactly k.
+    return SeatDevice(
+        ct.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.array([[-(k - 1.0), -c]]),
+              inputs=["travel", "travel_rate"], outputs=["force"], name="passive_seat"),
+        cushion_stiffness=1.0, cushion_damping=0.0, label=f"passive seat k={k:g} N/m, c={c:g} N·s/m",
+        info={"stiffness_N_m": k, "damping_N_s_m": c})
+
+
+def passive_absorber(absorber: Absorber) -> SeatDevice:
+    """A passive absorber under the seat: mass, spring and damper, built into the bus."""
+    if not isinstance(absorber, Absorber):
+        raise ParameterError(f"absorber = {absorber!r}: expected an Absorber")
+    return SeatDevice(None, absorber=absorber, label=f"passive absorber m={absorber.mass:g} kg",
+                      info={"mass_kg": absorber.mass, "stiffness_N_m": absorber.stiffness,
+                            "damping_N_s_m": absorber.damping})

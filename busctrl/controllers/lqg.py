@@ -1,0 +1,252 @@
+"""LQG: the LQR gain acting on a Kalman estimate from noisy seat sensors.
+
+Sensors, per controlled seat (plant outputs): a seat accelerometer (``a_<seat>``
+[m/s²]), a seat travel sensor (``travel_<seat>`` [m]) and an accelerometer on the body
+at the seat base (``a_base_<seat>`` [m/s²]). Each has white measurement noise of the RMS
+given in :class:`SensorNoise`, at the estimator's sample rate.
+
+Estimation is discrete-time, as on a real controller: the plant (bus, road shaping
+filters, Padé delays, Wk filters) is discretised at ``dt`` (zero-order hold on the force,
+the road noise as sampled continuous white noise, covariance by Van Loan's method), the
+steady-state Kalman gain comes from :func:`control.dlqe` and the filter that runs in
+simulation is :class:`filterpy.kalman.KalmanFilter` (``predict``/``update`` cycle; in
+long records its ``*_steadystate`` variants with the converged gain, which the tests
+show equals the Riccati gain).
+
+Gains: ``control.dlqe`` returns the *predictor* gain ``L`` (``x̂[k+1|k] = A x̂[k|k−1] + B u
++ L (y − C x̂[k|k−1] − D u)``) and the prior covariance ``P``; filterpy uses the *filter*
+gain ``K = P Cᵀ (C P Cᵀ + R)⁻¹`` (``x̂[k|k] = x̂[k|k−1] + K (y − C x̂[k|k−1] − D u)``), and
+``L = A K``. The force is ``u_k = −K_lqr x̂[k|k]``.
+
+For covariance analysis the same design is also built in continuous time
+(:func:`control.lqe` with the sensor noise intensity ``R·dt``): :func:`lqg_closed_loop`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+import scipy.linalg
+from filterpy.kalman import KalmanFilter
+
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, lqr_design
+from busctrl.errors import ParameterError
+
+__all__ = ["SENSORS", "SensorNoise", "LQGDesign", "lqg_design", "kalman_filter", "lqg_closed_loop",
+           "discrete_noise_covariance"]
+
+#: Sensor kinds, as seat-local output names.
+SENSORS: tuple[str, ...] = ("a", "travel", "a_base")
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """RMS measurement noise of each sensor at ``sample_rate_hz``.
+
+    Defaults: a good MEMS accelerometer (~0.02 m/s² RMS over 500 Hz, i.e. about
+    1 mm/s²/√Hz), a potentiometric travel sensor with 0.2 mm RMS noise.
+
+    Attributes
+    ----------
+    seat_accelerometer_m_s2, base_accelerometer_m_s2 : float
+        [m/s²]
+    travel_m : float
+        [m]
+    sample_rate_hz : float
+        Estimator sample rate [Hz].
+    """
+
+    seat_accelerometer_m_s2: float = 0.02
+    travel_m: float = 2e-4
+    base_accelerometer_m_s2: float = 0.02
+    sample_rate_hz: float = 1000.0
+
+    def __post_init__(self) -> None:
+        for name in ("seat_accelerometer_m_s2", "travel_m", "base_accelerometer_m_s2", "sample_rate_hz"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"SensorNoise.{name} = {v!r}: must be a positive finite number")
+
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return 1.0 / self.sample_rate_hz
+
+    def std(self, sensor: str) -> float:
+        """RMS noise of a sensor kind (``"a"``, ``"travel"``, ``"a_base"``)."""
+        return {"a": self.seat_accelerometer_m_s2, "travel": self.travel_m,
+                "a_base": self.base_accelerometer_m_s2}[sensor]
+
+
+@dataclass(frozen=True)
+class LQGDesign:
+    """An LQG design: LQR gain, sensors, discrete Kalman filter and its checks.
+
+    Attributes
+    ----------
+    lqr : LQRDesign
+    sensors : tuple of str
+        Plant output names measured, e.g. ``("a_p1", "travel_p1", "a_base_p1")``.
+    noise_std : ndarray, shape (n_y,)
+        Measurement noise RMS of each sensor.
+    dt : float
+        Sample time [s].
+    F, G_u : ndarray
+        Discrete plant ``x[k+1] = F x[k] + G_u u[k] + w[k]``.
+    H, D_u : ndarray
+        ``y[k] = H x[k] + D_u u[k] + v[k]``.
+    Qd, Rd : ndarray
+        Covariances of ``w[k]`` (Van Loan) and ``v[k]``.
+    kalman_gain : ndarray, shape (n_x, n_y)
+        Steady-state filter gain ``K`` (filterpy's ``K``).
+    prior_covariance : ndarray, shape (n_x, n_x)
+        Steady-state prior covariance ``P`` (from :func:`control.dlqe`).
+    predictor_gain : ndarray, shape (n_x, n_y)
+        ``L`` from :func:`control.dlqe`; equals ``F @ kalman_gain``.
+    continuous_gain : ndarray, shape (n_x, n_y)
+        :func:`control.lqe` gain for the continuous-time design.
+    regulator_poles, estimator_poles : ndarray
+        Discrete closed-loop eigenvalues ``eig(F − G_u K_lqr)`` and ``eig((I − K H) F)``.
+    """
+
+    lqr: LQRDesign
+    sensors: tuple[str, ...]
+    noise_std: np.ndarray
+    dt: float
+    F: np.ndarray
+    G_u: np.ndarray
+    H: np.ndarray
+    D_u: np.ndarray
+    Qd: np.ndarray
+    Rd: np.ndarray
+    kalman_gain: np.ndarray
+    prior_covariance: np.ndarray
+    predictor_gain: np.ndarray
+    continuous_gain: np.ndarray
+    regulator_poles: np.ndarray
+    estimator_poles: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        """True if the discrete regulator and estimator are both stable (separation principle)."""
+        return bool(np.max(np.abs(self.regulator_poles)) < 1 and np.max(np.abs(self.estimator_poles)) < 1)
+
+
+def discrete_noise_covariance(A: np.ndarray, Bw: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(exp(A dt), ∫₀^dt e^{Aτ} Bw Bwᵀ e^{Aᵀτ} dτ)`` by Van Loan's method.
+
+    The state transition and covariance of the discrete process noise for
+    unit-intensity continuous white noise through ``Bw``.
+    """
+    n = A.shape[0]
+    M = np.block([[-A, Bw @ Bw.T], [np.zeros((n, n)), A.T]]) * dt
+    E = scipy.linalg.expm(M)
+    F = E[n:, n:].T
+    Qd = F @ E[:n, n:]
+    return F, (Qd + Qd.T) / 2
+
+
+def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weights: LQRWeights | None = None,
+               noise: SensorNoise | None = None,
+               noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> LQGDesign:
+    """LQR gain plus a discrete steady-state Kalman filter on the seat sensors.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        As for :func:`~busctrl.controllers.lqr.lqr_design`, with the ``noise_inputs``
+        (unit-intensity white noise) and the sensor outputs ``a_<s>``, ``travel_<s>``,
+        ``a_base_<s>`` of the controlled seats.
+    seats, weights
+        As for :func:`~busctrl.controllers.lqr.lqr_design`.
+    noise : SensorNoise, optional
+    noise_inputs : sequence of str
+
+    Returns
+    -------
+    LQGDesign
+    """
+    noise = SensorNoise() if noise is None else noise
+    reg = lqr_design(plant, seats=seats, weights=weights)
+    sensors = tuple(f"{kind}_{s}" for s in reg.seats for kind in SENSORS)
+    std = np.array([noise.std(kind) for _ in reg.seats for kind in SENSORS])
+    iy = _index(plant.output_labels, sensors, "output")
+    iu = _index(plant.input_labels, reg.forces, "input")
+    iw = _index(plant.input_labels, list(noise_inputs), "input")
+    A, B, C, D = (np.asarray(m, float) for m in (plant.A, plant.B, plant.C, plant.D))
+    if np.any(D[np.ix_(iy, iw)] != 0):
+        raise ParameterError("a sensor output has white-noise feedthrough; the Kalman filter needs H x + D u")
+    dt = noise.dt
+    F, Qd = discrete_noise_covariance(A, B[:, iw], dt)
+    # Zero-order hold on the force: G_u = ∫₀^dt e^{Aτ} dτ B_u.
+    n, nu = A.shape[0], len(iu)
+    E = scipy.linalg.expm(np.block([[A, B[:, iu]], [np.zeros((nu, n + nu))]]) * dt)
+    G_u = E[:n, n:]
+    H, D_u = C[iy], D[np.ix_(iy, iu)]
+    Rd = np.diag(std ** 2)
+    L, P, _ = ct.dlqe(F, np.eye(n), H, Qd, Rd)
+    L, P = np.asarray(L), np.asarray((P + P.T) / 2)
+    S = H @ P @ H.T + Rd
+    K_f = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹ (S symmetric)
+    L_c, _, _ = ct.lqe(A, B[:, iw], H, np.eye(len(iw)), Rd * dt)
+    reg_poles = np.linalg.eigvals(F - G_u @ reg.gain)
+    est_poles = np.linalg.eigvals((np.eye(n) - K_f @ H) @ F)
+    return LQGDesign(reg, sensors, std, dt, F, G_u, H, D_u, Qd, Rd, K_f, P, L, np.asarray(L_c),
+                     reg_poles, est_poles)
+
+
+def kalman_filter(design: LQGDesign, *, steady_state: bool = True) -> KalmanFilter:
+    """A :class:`filterpy.kalman.KalmanFilter` for the design's discrete plant.
+
+    ``x`` starts at zero. With ``steady_state`` its ``P`` and ``K`` are set to the
+    converged (Riccati) values, ready for ``predict_steadystate``/``update_steadystate``;
+    otherwise ``P`` starts at the stationary open-loop state covariance and the ordinary
+    ``predict``/``update`` cycle converges to the same gain.
+
+    Measurements passed to ``update`` must have the force feedthrough removed:
+    ``z = y − D_u u``.
+    """
+    n, m = design.H.shape[1], design.H.shape[0]
+    kf = KalmanFilter(dim_x=n, dim_z=m, dim_u=design.G_u.shape[1])
+    kf.F, kf.B, kf.H = design.F.copy(), design.G_u.copy(), design.H.copy()
+    kf.Q, kf.R = design.Qd.copy(), design.Rd.copy()
+    kf.x = np.zeros((n, 1))
+    if steady_state:
+        kf.P = design.prior_covariance.copy()
+        kf.K = design.kalman_gain.copy()
+    else:
+        kf.P = scipy.linalg.solve_discrete_lyapunov(design.F, design.Qd)
+    return kf
+
+
+def lqg_closed_loop(plant: ct.StateSpace, design: LQGDesign, *,
+                    noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
+                    name: str = "lqg_closed_loop") -> ct.StateSpace:
+    """Continuous-time LQG loop (``control.lqe`` gain) for covariance analysis.
+
+    States ``[x, x̂]``; inputs the road noises and one unit-intensity noise per sensor
+    (``sensor_noise_<sensor>``, scaled by the sensor's noise intensity ``std²·dt``), so
+    that :func:`~busctrl.controllers.lqr.covariance_metrics` with all of them as
+    ``noise_inputs`` gives the stationary statistics. Outputs: the plant outputs and the
+    forces ``force_<seat>``.
+    """
+    A, B, C, D = (np.asarray(m, float) for m in (plant.A, plant.B, plant.C, plant.D))
+    iu = _index(plant.input_labels, design.lqr.forces, "input")
+    iw = _index(plant.input_labels, list(noise_inputs), "input")
+    iy = _index(plant.output_labels, design.sensors, "output")
+    K, L = design.lqr.gain, design.continuous_gain
+    Bu, Bw, Hy = B[:, iu], B[:, iw], C[iy]
+    n, ny = A.shape[0], len(iy)
+    sqrt_r = np.diag(design.noise_std * np.sqrt(design.dt))
+    # x' = A x − Bu K x̂ + Bw w ;  x̂' = (A − Bu K − L H) x̂ + L H x + L v   (D u cancels in the innovation)
+    Acl = np.block([[A, -Bu @ K], [L @ Hy, A - Bu @ K - L @ Hy]])
+    Bcl = np.block([[Bw, np.zeros((n, ny))], [np.zeros((n, len(iw))), L @ sqrt_r]])
+    Ccl = np.vstack([np.hstack([C, -D[:, iu] @ K]), np.hstack([np.zeros((len(iu), n)), -K])])
+    Dcl = np.zeros((Ccl.shape[0], Bcl.shape[1]))
+    inputs = list(noise_inputs) + [f"sensor_noise_{s}" for s in design.sensors]
+    states = list(plant.state_labels) + [f"estimate_{s}" for s in plant.state_labels]
+    return ct.ss(Acl, Bcl, Ccl, Dcl, inputs=inputs, outputs=list(plant.output_labels) + list(design.lqr.forces),
+                 states=states, name=name)

@@ -1,0 +1,283 @@
+"""Active seat actuators by LQR on the bus and its road shaping filter.
+
+The plant is any linear system with the seat force inputs ``force_<seat>`` [N] and the
+performance outputs ``aw_<seat>`` (ISO 2631-1 Wk-weighted seat acceleration [m/s²]),
+``a_<seat>`` (seat acceleration [m/s²]) and ``travel_<seat>`` [m]: the bus with its
+road shaping filters, wheelbase delays and Wk filters
+(:func:`busctrl.covariance.road_driven_system`), or a small test problem.
+
+Cost
+----
+For the controlled seats ``S``, with the weights of :class:`LQRWeights`,
+
+.. math::
+
+    J = \\sum_{s \\in S} E\\left[ q_{aw}\\, a_{w,s}^2 + q_a\\, a_s^2 + q_t\\, \\mathrm{travel}_s^2
+        + r\\, f_s^2 \\right],
+
+with ``z = C_z x + D_z u`` the stacked performance outputs and ``W = diag(q)``:
+``Q = C_zᵀ W C_z`` (symmetrised, python-control issue #1174), ``R = D_zᵀ W D_z + r I`` and
+the cross term ``N = C_zᵀ W D_z``. ``N`` is non-zero because the force reaches the seat
+acceleration directly (``a_s = … + f_s/m_s``): dropping it would give the optimum of a
+different cost. The Wk filter is strictly proper, so ``aw`` has no feedthrough.
+
+The weights are normalised by reference sizes: ``q_aw = weight / (1 m/s²)²``,
+``q_t = weight / (travel_ref)²``, ``r = weight / (force_ref)²``.
+
+Full-state feedback ``f = −K x`` uses every plant state, the road filter and Padé
+states included (they carry the road seen by the front wheels, i.e. a preview for the
+rear). The gain on the bus states alone equals the LQR gain of the bus without the road
+model (the road states are not controllable); the rest is a road feed-forward.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES, check_seat_name
+
+__all__ = ["LQRWeights", "LQRDesign", "lqr_weights", "lqr_design", "closed_loop", "is_stable",
+           "covariance_metrics", "UnstableClosedLoop"]
+
+
+class UnstableClosedLoop(ValueError):
+    """A closed loop is unstable: its statistics do not exist and it must not be simulated."""
+
+
+@dataclass(frozen=True)
+class LQRWeights:
+    """Weights of the LQR cost (see the module docstring), per controlled seat.
+
+    Attributes
+    ----------
+    weighted_acceleration : float
+        Weight on ``(aw / 1 m/s²)²``.
+    acceleration : float
+        Weight on the unweighted ``(a / 1 m/s²)²`` (brings the cross term ``N``).
+    travel : float
+        Weight on ``(travel / travel_ref_m)²``.
+    force : float
+        Weight on ``(force / force_ref_N)²``.
+    travel_ref_m : float
+        Reference seat travel [m].
+    force_ref_N : float
+        Reference actuator force [N].
+    """
+
+    weighted_acceleration: float = 1.0
+    acceleration: float = 0.0
+    travel: float = 0.05
+    force: float = 0.02
+    travel_ref_m: float = 0.01
+    force_ref_N: float = 100.0
+
+    def __post_init__(self) -> None:
+        for name in ("weighted_acceleration", "acceleration", "travel", "force", "travel_ref_m", "force_ref_N"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ParameterError(f"LQRWeights.{name} = {v!r}: must be a finite number >= 0")
+        if not self.force > 0:
+            raise ParameterError(f"LQRWeights.force = {self.force!r}: must be > 0 (R must be positive definite)")
+        if not (self.travel_ref_m > 0 and self.force_ref_N > 0):
+            raise ParameterError("LQRWeights.travel_ref_m and force_ref_N must be > 0")
+
+
+@dataclass(frozen=True)
+class LQRDesign:
+    """A full-state LQR design.
+
+    Attributes
+    ----------
+    gain : ndarray, shape (n_u, n_x)
+        ``K`` in ``f = −K x`` [N per state unit].
+    seats : tuple of str
+        Controlled seats; ``forces`` are their inputs ``force_<seat>``.
+    Q, R, N : ndarray
+        The weights passed to :func:`control.lqr` (Q symmetrised).
+    riccati : ndarray, shape (n_x, n_x)
+        The Riccati solution ``P``.
+    poles : ndarray
+        Closed-loop poles [rad/s].
+    weights : LQRWeights
+    states : tuple of str
+        Plant state names (the order of the gain's columns).
+    """
+
+    gain: np.ndarray
+    seats: tuple[str, ...]
+    forces: tuple[str, ...]
+    Q: np.ndarray
+    R: np.ndarray
+    N: np.ndarray
+    riccati: np.ndarray
+    poles: np.ndarray
+    weights: LQRWeights
+    states: tuple[str, ...] = field(default=())
+
+    @property
+    def stable(self) -> bool:
+        """True if every closed-loop pole has a negative real part."""
+        return bool(np.max(self.poles.real) < 0)
+
+
+def _index(labels: Sequence[str], names: Sequence[str], what: str) -> list[int]:
+    missing = [n for n in names if n not in labels]
+    if missing:
+        raise ParameterError(f"plant has no {what} {missing}; it has {list(labels)}")
+    return [list(labels).index(n) for n in names]
+
+
+def _seats(seats: str | Sequence[str]) -> tuple[str, ...]:
+    if isinstance(seats, str):
+        seats = SEAT_NAMES if seats == "all" else (seats,)
+    out = tuple(check_seat_name(s) for s in seats)
+    if not out or len(set(out)) != len(out):
+        raise ParameterError(f"seats = {seats!r}: expected distinct seat names")
+    return out
+
+
+def lqr_weights(plant: ct.StateSpace, seats: Sequence[str], weights: LQRWeights
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``Q, R, N`` of the cost and the force input indices, for ``plant``.
+
+    ``Q`` is symmetrised as ``(Q + Qᵀ)/2``: ``C_zᵀ W C_z`` is symmetric in exact arithmetic
+    but not always to the last bit, and :func:`control.lqr` rejects any asymmetry above
+    machine epsilon (python-control issue #1174).
+    """
+    iu = _index(plant.input_labels, [f"force_{s}" for s in seats], "input")
+    names, w = [], []
+    for s in seats:
+        for sig, q in ((f"aw_{s}", weights.weighted_acceleration), (f"a_{s}", weights.acceleration),
+                       (f"travel_{s}", weights.travel / weights.travel_ref_m ** 2)):
+            if q > 0:
+                names.append(sig)
+                w.append(q)
+    iy = _index(plant.output_labels, names, "output")
+    Cz = np.asarray(plant.C, float)[iy]
+    Dz = np.asarray(plant.D, float)[np.ix_(iy, iu)]
+    W = np.diag(w)
+    Q = Cz.T @ W @ Cz
+    Q = (Q + Q.T) / 2
+    R = Dz.T @ W @ Dz + weights.force / weights.force_ref_N ** 2 * np.eye(len(iu))
+    R = (R + R.T) / 2
+    N = Cz.T @ W @ Dz
+    return Q, R, N, np.array(iu)
+
+
+def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
+               weights: LQRWeights | None = None) -> LQRDesign:
+    """Full-state LQR for the seat actuators of ``plant`` (:func:`control.lqr` with ``N``).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Inputs include ``force_<seat>`` and outputs ``aw_<seat>``, ``a_<seat>``,
+        ``travel_<seat>`` for the controlled seats (those with a non-zero weight).
+    seats : "all", a seat name or a sequence of seat names
+        Seats with an actuator.
+    weights : LQRWeights, optional
+
+    Returns
+    -------
+    LQRDesign
+    """
+    seats = _seats(seats)
+    weights = LQRWeights() if weights is None else weights
+    Q, R, N, iu = lqr_weights(plant, seats, weights)
+    B = np.asarray(plant.B, float)[:, iu]
+    K, P, E = ct.lqr(np.asarray(plant.A, float), B, Q, R, N)
+    return LQRDesign(np.asarray(K), seats, tuple(f"force_{s}" for s in seats), Q, R, N, np.asarray(P),
+                     np.asarray(E), weights, tuple(plant.state_labels))
+
+
+def is_stable(sys: ct.StateSpace) -> bool:
+    """True if every pole of the continuous-time ``sys`` has a negative real part."""
+    return bool(sys.nstates == 0 or np.max(np.linalg.eigvals(np.asarray(sys.A, float)).real) < 0)
+
+
+def closed_loop(plant: ct.StateSpace, gain: np.ndarray, forces: Sequence[str], *,
+                name: str = "lqr_closed_loop") -> ct.StateSpace:
+    """``plant`` under ``f = −K x`` (``forces`` the controlled inputs, in the gain's row order).
+
+    The closed loop keeps the plant's other inputs and all its outputs, and adds the
+    actuator forces as outputs (named as the inputs they drive). Stability is *not*
+    assumed: check :func:`is_stable` (or :attr:`LQRDesign.stable`) before using it.
+    """
+    A, B, C, D = (np.asarray(m, float) for m in (plant.A, plant.B, plant.C, plant.D))
+    K = np.asarray(gain, float)
+    iu = _index(plant.input_labels, list(forces), "input")
+    if K.shape != (len(iu), A.shape[0]):
+        raise ParameterError(f"gain has shape {K.shape}; expected ({len(iu)}, {A.shape[0]}) (forces x states)")
+    keep = [i for i in range(B.shape[1]) if i not in iu]
+    Acl = A - B[:, iu] @ K
+    Ccl = np.vstack([C - D[:, iu] @ K, -K])
+    Dcl = np.vstack([D[:, keep], np.zeros((len(iu), len(keep)))])
+    return ct.ss(Acl, B[:, keep], Ccl, Dcl, inputs=[plant.input_labels[i] for i in keep],
+                 outputs=list(plant.output_labels) + list(forces), states=list(plant.state_labels), name=name)
+
+
+def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
+                       noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> dict[str, dict[str, float]]:
+    """Stationary seat statistics of a closed loop driven by unit-intensity white noise.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Stable closed loop with the ``noise_inputs`` and outputs ``aw_<s>``, ``a_<s>``,
+        ``travel_<s>``, ``travel_rate_<s>`` and (optionally) ``force_<s>``.
+    seats : sequence of str
+
+    Returns
+    -------
+    dict
+        ``{seat: {"weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m",
+        "force_rms_N", "mean_power_W"}}``; ``mean_power_W = −E[force·travel_rate]`` is the
+        mean power the actuator absorbs (negative: it injects power). Seats without a
+        ``force_<s>`` output get zero force and power.
+
+    Raises
+    ------
+    UnstableClosedLoop
+        If ``sys`` is not stable.
+    """
+    if not is_stable(sys):
+        poles = np.linalg.eigvals(np.asarray(sys.A, float))
+        raise UnstableClosedLoop(f"closed loop is unstable: largest pole real part {np.max(poles.real):.4g} rad/s")
+    iw = _index(sys.input_labels, list(noise_inputs), "input")
+    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
+    Bw = B[:, iw]
+    X = ct.lyap(A, Bw @ Bw.T)
+    X = (X + X.T) / 2
+    labels = list(sys.output_labels)
+    out: dict[str, dict[str, float]] = {}
+
+    def row(name: str) -> np.ndarray:
+        i = labels.index(name)
+        if np.any(D[i, iw] != 0):
+            raise ParameterError(f"output {name!r} has white-noise feedthrough: its variance is infinite")
+        return C[i]
+
+    for s in seats:
+        res = {}
+        for key, sig in (("weighted_acceleration_rms_m_s2", f"aw_{s}"), ("acceleration_rms_m_s2", f"a_{s}"),
+                         ("travel_rms_m", f"travel_{s}")):
+            c = row(sig)
+            res[key] = float(np.sqrt(max(c @ X @ c, 0.0)))
+        if f"force_{s}" in labels:
+            cf, cv = row(f"force_{s}"), row(f"travel_rate_{s}")
+            res["force_rms_N"] = float(np.sqrt(max(cf @ X @ cf, 0.0)))
+            res["mean_power_W"] = float(-(cf @ X @ cv))
+        else:
+            res["force_rms_N"], res["mean_power_W"] = 0.0, 0.0
+        out[s] = res
+    return out
+
+
+def metrics_from_mapping(metrics: Mapping[str, Mapping[str, float]]) -> dict[str, dict[str, float]]:
+    """A plain-``dict`` copy of a seat-metrics mapping (for JSON)."""
+    return {s: {k: float(v) for k, v in m.items()} for s, m in metrics.items()}
