@@ -1,0 +1,39 @@
+"""busctrl.simulation.simulate against control.forced_response: 13-DOF bus, 100 s at 1 kHz.
+
+Both integrate the same sampled inputs (the paper's random road under all four wheels,
+linear between samples) for every output of ``build_bus(absorbers=PAPER_ABSORBERS)``.
+``max_rel_diff`` is the largest difference of any output relative to that output's peak.
+"""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+from _timing import best_time
+
+from busctrl import PAPER_ABSORBERS, BusParameters, build_bus
+from busctrl.road import paper_road, synthesize
+from busctrl.simulation import simulate
+
+NAME = "time_simulation"
+
+
+def run() -> dict:
+    params = BusParameters()
+    bus = build_bus(params, PAPER_ABSORBERS)
+    t = np.arange(100_001) * 1e-3  # 100 s at 1 kHz
+    profile = synthesize(paper_road(), t, wheelbase=params.wheelbase, rng=2026)
+    simulate(bus, profile)  # warm-up (eigen-decomposition caches, thread pool)
+    t_fast, fast = best_time(lambda: simulate(bus, profile), repeat=7)
+    u = np.asarray(fast.inputs)
+    t_ref, ref = best_time(lambda: ct.forced_response(bus, t, u), repeat=3)
+    y_fast, y_ref = np.asarray(fast.outputs), np.asarray(ref.outputs)
+    peak = np.max(np.abs(y_ref), axis=1)
+    rel = np.max(np.abs(y_fast - y_ref), axis=1) / peak
+    return {
+        "ratio": t_ref / t_fast,
+        "baseline": "control.forced_response, 13-DOF bus, all 45 outputs, 100 s at 1 kHz",
+        "max_rel_diff": float(np.max(rel)),
+        "seconds": t_fast,
+        "baseline_seconds": t_ref,
+    }
