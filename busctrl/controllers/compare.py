@@ -1,0 +1,114 @@
+"""Presenting a strategy comparison: a text table, a plot, and the plain verdicts."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from busctrl.controllers.strategies import Comparison
+
+__all__ = ["format_table", "plot_comparison", "verdicts"]
+
+_COLUMNS = (
+    ("a_w [m/s²]", "weighted_acceleration_rms_m_s2", 1.0, "{:.3f}"),
+    ("a [m/s²]", "acceleration_rms_m_s2", 1.0, "{:.3f}"),
+    ("travel [mm]", "travel_rms_m", 1e3, "{:.2f}"),
+    ("force [N]", "force_rms_N", 1.0, "{:.1f}"),
+    ("power [W]", "mean_power_W", 1.0, "{:+.2f}"),
+    ("VDV [m/s^1.75]", "vdv_m_s1_75", 1.0, "{:.3f}"),
+)
+
+
+def format_table(comp: Comparison) -> str:
+    """A text table per seat and strategy (RMS values; power absorbed, negative = injected)."""
+    lines = []
+    head = f"{'strategy':<18} {'method':<10} " + " ".join(f"{h:>15}" for h, *_ in _COLUMNS)
+    for seat in comp.seats:
+        lines += [f"seat {seat}", head]
+        for name, r in comp.results.items():
+            if not r.stable:
+                lines.append(f"{name:<18} {'-':<10} UNSTABLE closed loop (not evaluated)")
+                continue
+            m = r.metrics[seat]
+            cells = []
+            for _, key, scale, fmt in _COLUMNS:
+                text = fmt.format(m[key] * scale)
+                std = r.simulation[seat].get(key + "_std") if not r.linear else None
+                cells.append(f"{text + (f'±{std * scale:.2g}' if std else ''):>15}")
+            method = "covariance" if r.linear else "simulation"
+            lines.append(f"{name:<18} {method:<10} " + " ".join(cells))
+        lines.append("")
+    lines.append(f"simulation: {len(comp.seeds)} road(s) (seeds {list(comp.seeds)}), {comp.duration_s:g} s at "
+                 f"{comp.sample_rate_hz:g} Hz; VDV always from simulation; ± is the spread over seeds")
+    lines += verdicts(comp)
+    return "\n".join(lines)
+
+
+def verdicts(comp: Comparison) -> list[str]:
+    """One plain sentence per acceptance check, with its numbers."""
+    acc, out = comp.acceptance, []
+    if "lqr_vs_best_passive_seat" in acc:
+        a = acc["lqr_vs_best_passive_seat"]
+        parts = [f"{s}: {v['reduction_percent']:.1f} % lower a_w, travel {1e3 * v['travel_rms_m']:.1f} mm, "
+                 f"force {v['force_rms_N']:.0f} N RMS" for s, v in a["seats"].items()]
+        out.append(f"LQR vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 40 % and < 15 mm): "
+                   + "; ".join(parts))
+    if "semi_active_vs_best_passive_seat" in acc:
+        a = acc["semi_active_vs_best_passive_seat"]
+        parts = [f"{s}: {v['improvement_percent']:.1f} % (best constant damping {v['best_passive_damping_N_s_m']:.0f}"
+                 " N·s/m)" for s, v in a["seats"].items()]
+        line = f"semi-active vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): " + \
+            "; ".join(parts)
+        if not a["pass"]:
+            line += (". Why not: the best constant damping already sits near the top of the semi-active range "
+                     "(the stiff 3.4 Hz passenger seats resonate inside the Wk band, so heavy damping is nearly "
+                     "optimal), and a damper that can only dissipate gains little beyond it; an active actuator "
+                     "(LQR) is needed for large reductions.")
+        out.append(line)
+    if "lqg_vs_lqr" in acc:
+        a = acc["lqg_vs_lqr"]
+        parts = [f"{s}: +{v['excess_percent']:.1f} %" for s, v in a["seats"].items()]
+        out.append(f"LQG vs LQR ({'PASS' if a['pass'] else 'FAIL'}: within 25 %): " + "; ".join(parts))
+    return out
+
+
+def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = None) -> Any:
+    """Wk-weighted acceleration PSDs (left) and time histories (right), one row per seat.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    n = len(comp.seats)
+    fig, axes = plt.subplots(n, 2, figsize=(13, 3.2 * n), squeeze=False)
+    t0, t1 = window_s if window_s is not None else (comp.duration_s - 4.0, comp.duration_s)
+    for i, seat in enumerate(comp.seats):
+        ax_p, ax_t = axes[i]
+        for name, r in comp.results.items():
+            if seat not in r.psd:
+                continue
+            f, p = r.psd[seat]
+            keep = (f >= 0.3) & (f <= 50)
+            ax_p.loglog(f[keep], p[keep], label=name, lw=1)
+            t, aw = r.history[seat]
+            sel = (t >= t0) & (t <= t1)
+            ax_t.plot(t[sel], aw[sel], label=name, lw=0.8)
+        ax_p.set(xlabel="frequency [Hz]", ylabel="PSD of a_w [(m/s²)²/Hz]", title=f"{seat}: Wk-weighted acceleration")
+        ax_t.set(xlabel="time [s]", ylabel="a_w [m/s²]", title=f"{seat}: time history (seed {comp.seeds[0]})")
+        ax_p.grid(True, which="both", alpha=0.3)
+        ax_t.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def summary_numbers(comp: Comparison) -> dict[str, Any]:
+    """The numbers of :meth:`Comparison.as_json`'s ``strategies`` block (for reports)."""
+    return {n: {s: dict(r.metrics[s]) for s in comp.seats} for n, r in comp.results.items() if r.stable}
+
+
+def _finite(x: float) -> bool:
+    return bool(np.isfinite(x))
