@@ -167,7 +167,9 @@ def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None
 
 def multistart(fun: Callable[[np.ndarray], float], bounds: np.ndarray, starts: Sequence[np.ndarray], *,
                constraints: Callable[[np.ndarray], np.ndarray] | None = None,
-               method: str | None = None) -> tuple[scipy.optimize.OptimizeResult, list[dict[str, Any]]]:
+               method: str | None = None,
+               progress: Callable[[int], Any] | None = None) -> tuple[scipy.optimize.OptimizeResult,
+                                                                      list[dict[str, Any]]]:
     """Run :func:`scipy.optimize.minimize` from every start; return the best result and all outcomes.
 
     Parameters
@@ -182,6 +184,8 @@ def multistart(fun: Callable[[np.ndarray], float], bounds: np.ndarray, starts: S
         ``g(x) >= 0`` elementwise; switches to SLSQP.
     method : str, optional
         A scipy method; default L-BFGS-B (SLSQP with constraints).
+    progress : callable, optional
+        Called with 1 after each start (e.g. ``tqdm.update``).
     """
     if method is None:
         method = "SLSQP" if constraints is not None else "L-BFGS-B"
@@ -201,6 +205,8 @@ def multistart(fun: Callable[[np.ndarray], float], bounds: np.ndarray, starts: S
                          "feasible": feasible, "message": str(res.message), "nfev": int(res.nfev)})
         if feasible and (best is None or res.fun < best.fun):
             best = res
+        if progress is not None:
+            progress(1)
     if best is None:
         raise ParameterError("no start reached a feasible design: the stroke bound is too tight for these masses")
     return best, outcomes
@@ -247,6 +253,8 @@ def h2_absorbers(
     seed: int = 0,
     n_freq: int = 2001,
     evaluator: SpectralEvaluator | None = None,
+    start: Mapping[str, Absorber] | None = None,
+    progress: Callable[[int], Any] | None = None,
 ) -> DesignResult:
     """Optimise absorber stiffness and damping for a random-road objective.
 
@@ -273,6 +281,11 @@ def h2_absorbers(
         Frequency grid of the evaluator.
     evaluator : SpectralEvaluator, optional
         Reuse one (its bus, road and grid win over ``params``, ``road``, ``n_freq``).
+    start : mapping seat -> Absorber, optional
+        A start design (its stiffness and damping; masses from ``masses``) replacing the
+        classical-tuning start, e.g. the optimum of a neighbouring mass in a trade study.
+    progress : callable, optional
+        Called with 1 after each start.
 
     Returns
     -------
@@ -325,9 +338,15 @@ def h2_absorbers(
             return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in order])
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
-    starts = [_classical_start(p, masses), *latin_starts(bounds, n_starts, seed)]
+    if start is None:
+        first = _classical_start(p, masses)
+    else:
+        first = np.concatenate([_absorber_variables(Absorber(masses[s], start[s].stiffness * masses[s]
+                                                             / start[s].mass, start[s].damping * masses[s]
+                                                             / start[s].mass)) for s in order])
+    starts = [first, *latin_starts(bounds, n_starts, seed)]
     n0 = ev.evaluations
-    best, outcomes = multistart(fun, bounds, starts, constraints=constraints)
+    best, outcomes = multistart(fun, bounds, starts, constraints=constraints, progress=progress)
     before = ev.rms(None, quantities=(key,))
     after_all = ev.rms(design(best.x), quantities=(key, "stroke_rms_m"))
     return DesignResult(

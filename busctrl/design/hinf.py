@@ -24,7 +24,8 @@ needed frequencies, so no model is rebuilt. The max is non-smooth, hence Nelder-
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -125,6 +126,7 @@ def hinf_absorbers(
     amplitude: float = 0.02,
     n_starts: int = 3,
     seed: int = 0,
+    progress: Callable[[int], Any] | None = None,
 ) -> DesignResult:
     """Minimise the largest seat amplitude over a band under the harmonic road.
 
@@ -149,6 +151,8 @@ def hinf_absorbers(
         Speed [m/s] (the paper's 80 km/h by default); amplitude [m] (2 cm).
     n_starts, seed :
         Latin-hypercube starts besides the classical tuning.
+    progress : callable, optional
+        Called with 1 after each start.
 
     Returns
     -------
@@ -188,7 +192,7 @@ def hinf_absorbers(
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
     starts = [_classical_start(p, masses), *latin_starts(bounds, n_starts, seed)]
-    best, outcomes = multistart(fun, bounds, starts, method="Nelder-Mead")
+    best, outcomes = multistart(fun, bounds, starts, method="Nelder-Mead", progress=progress)
     before, after = peaks_of({}), peaks_of(design(best.x))
     return DesignResult(
         method="hinf", objective=objective, unit=HINF_QUANTITIES[objective], weights=weights,

@@ -74,6 +74,7 @@ def seat_design(
     seed: int = 0,
     n_freq: int = 2001,
     evaluator: SpectralEvaluator | None = None,
+    progress: Any = None,
 ) -> DesignResult:
     """Optimise seat cushion stiffness and damping (and optionally absorbers) for a random road.
 
@@ -91,7 +92,7 @@ def seat_design(
         ``with_absorbers``; default the paper's).
     with_absorbers : bool
         Also design absorbers of ``masses`` jointly with the seats.
-    objective, seats, max_stroke_rms_m, road, suspension_damping, n_starts, seed, n_freq, evaluator :
+    objective, seats, max_stroke_rms_m, road, suspension_damping, n_starts, seed, n_freq, evaluator, progress :
         As for :func:`~busctrl.design.h2.h2_absorbers`.
 
     Returns
@@ -143,7 +144,7 @@ def seat_design(
                               for s in design_seats] + ([_classical_start(p, masses_)] if masses_ else []))
     starts = [nominal, *latin_starts(bounds, n_starts, seed)]
     n0 = ev.evaluations
-    best, outcomes = multistart(fun, bounds, starts, constraints=constraints)
+    best, outcomes = multistart(fun, bounds, starts, constraints=constraints, progress=progress)
     final = chains(best.x)
     new_params = p.replace(**{f"{s}_seat_{attr}": getattr(final[s], attr)
                               for s in design_seats for attr in ("stiffness", "damping")})

@@ -1,0 +1,108 @@
+"""Mass trade study: how much an H2-optimal absorber buys per kilogram.
+
+:func:`mass_trade_study` repeats :func:`busctrl.design.h2.h2_absorbers` for absorber
+masses over a range (default 1-30 kg, the same mass under every seat), from the heaviest
+down, continuing each optimisation from the previous mass's optimum scaled to the new
+mass (same tuning frequency and damping ratio), so one start per mass suffices after
+the first (which has the classical start and two Latin-hypercube starts). All designs
+share one :class:`~busctrl.design.coupling.SpectralEvaluator`; a progress bar shows the
+sweep.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from busctrl.design.coupling import SpectralEvaluator
+from busctrl.design.h2 import DesignResult, h2_absorbers
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES
+
+__all__ = ["MassTradeStudy", "mass_trade_study"]
+
+
+@dataclass(frozen=True)
+class MassTradeStudy:
+    """Objective reduction against absorber mass.
+
+    Attributes
+    ----------
+    masses_kg : ndarray, shape (n_mass,)
+        Absorber mass under each seat [kg].
+    reduction_percent : dict of str to ndarray, shape (n_mass,)
+        ``100·(before − after)/before`` per seat [%].
+    designs : list of DesignResult
+        The optimum at each mass.
+    """
+
+    masses_kg: np.ndarray
+    reduction_percent: dict[str, np.ndarray]
+    designs: list[DesignResult]
+
+    def plot(self, ax: Any = None) -> Any:
+        """Reduction against mass, one line per seat; returns the figure."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(6.5, 4.0))
+        else:
+            fig = ax.figure
+        for seat in SEAT_NAMES:
+            ax.plot(self.masses_kg, self.reduction_percent[seat], marker=".", label=seat)
+        d = self.designs[0]
+        ax.set_xlabel("absorber mass under each seat [kg]")
+        ax.set_ylabel(f"reduction of RMS {d.objective.replace('_', ' ')} [%]")
+        ax.set_title("H2-optimal absorbers: reduction against mass (damped bus, random road)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(title="seat")
+        fig.tight_layout()
+        return fig
+
+
+def mass_trade_study(
+    masses_kg: Sequence[float] | np.ndarray | None = None,
+    *,
+    objective: str = "weighted_acceleration",
+    seats: Sequence[str] | Mapping[str, float] | None = None,
+    max_stroke_rms_m: float | None = None,
+    evaluator: SpectralEvaluator | None = None,
+    progress: bool = True,
+    **evaluator_kwargs: Any,
+) -> MassTradeStudy:
+    """H2-optimal absorbers for each mass of ``masses_kg`` (default 1, 2, ..., 30 kg).
+
+    Parameters
+    ----------
+    masses_kg : sequence of float, optional
+        Absorber masses [kg], > 0, the same under every seat.
+    objective, seats, max_stroke_rms_m :
+        As for :func:`~busctrl.design.h2.h2_absorbers`.
+    evaluator : SpectralEvaluator, optional
+        Shared evaluator; otherwise built from ``evaluator_kwargs`` (``params``, ``road``,
+        ``suspension_damping``, ``n_freq``).
+    progress : bool
+        Show a tqdm progress bar.
+    """
+    from tqdm import tqdm
+
+    masses = np.arange(1.0, 31.0) if masses_kg is None else np.asarray(masses_kg, dtype=float)
+    if masses.ndim != 1 or masses.size == 0 or not np.all(np.isfinite(masses) & (masses > 0)):
+        raise ParameterError(f"masses_kg = {masses_kg!r} kg: need a non-empty list of positive masses")
+    ev = evaluator or SpectralEvaluator(**evaluator_kwargs)
+    found: dict[int, DesignResult] = {}
+    previous = None
+    # heaviest first: its optimum is broad and easy; lighter absorbers continue from it
+    for i in tqdm(np.argsort(-masses, kind="stable"), desc="mass trade study", unit="mass",
+                  disable=not progress, leave=False):
+        d = h2_absorbers(masses=float(masses[i]), objective=objective, seats=seats,
+                         max_stroke_rms_m=max_stroke_rms_m, evaluator=ev,
+                         n_starts=0 if previous is not None else 2, start=previous)
+        found[int(i)] = d
+        previous = d.absorbers
+    designs = [found[i] for i in range(masses.size)]
+    reduction = {s: np.array([d.reduction_percent()[s] for d in designs]) for s in SEAT_NAMES}
+    return MassTradeStudy(masses_kg=masses, reduction_percent=reduction, designs=designs)
