@@ -89,6 +89,11 @@ METHODS: dict[str, Method] = {
     "paper": Method(run=_paper_run, table=_paper_table, add_arguments=_paper_arguments),
 }
 
+# h2, hinf, seat (developer C): defined in busctrl/cli/_design_methods.py
+from busctrl.cli._design_methods import beyond_methods  # noqa: E402
+
+METHODS.update(beyond_methods(Method))
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(

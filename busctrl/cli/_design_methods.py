@@ -1,0 +1,163 @@
+"""The beyond-the-paper methods of ``busctrl optimize``: ``h2``, ``hinf`` and ``seat``.
+
+:func:`beyond_methods` returns their entries for :data:`busctrl.cli.optimize.METHODS`.
+Shared options (added once): ``--objective``, ``--seats``, ``--mass-kg``,
+``--max-stroke-rms-m``, ``--undamped``, ``--road``, ``--speed-kmh``, ``--starts``, ``--seed``;
+``hinf`` adds ``--band-rad-s``, ``seat`` adds ``--with-absorbers``. The JSON document is
+:meth:`busctrl.design.h2.DesignResult.as_json`: ``"absorbers"`` keyed by seat (``mass_kg``,
+``stiffness_N_m``, ``damping_N_s_m``) and ``"objective"``: ``{seat: {"before", "after"}}``
+in the unit of the chosen objective (``"objective_unit"``): RMS [m/s² or m] for ``h2`` and
+``seat``, peak amplitude for ``hinf``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES, BusParameters, check_seat_name
+
+__all__ = ["beyond_methods"]
+
+_OBJECTIVES = ("weighted_acceleration", "acceleration", "displacement")
+
+
+def _arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("--method h2 | hinf | seat")
+    group.add_argument("--objective", choices=_OBJECTIVES, default=None,
+                       help="seat quantity to minimise: RMS on the random road (h2, seat; default "
+                            "weighted_acceleration, ISO 2631-1 Wk) or peak amplitude under the harmonic road "
+                            "(hinf; default displacement)")
+    group.add_argument("--seats", default="driver,p1,p2", metavar="driver,p1,p2",
+                       help="seats in the objective, equal weights (default: all three)")
+    group.add_argument("--mass-kg", default=None, metavar="M|M1,M2,M3",
+                       help="absorber mass under every seat, or one per seat driver,p1,p2 [kg] "
+                            "(default: the paper's 15,10,10)")
+    group.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
+                       help="upper bound on each absorber's stroke RMS [m] (h2, seat)")
+    group.add_argument("--undamped", action="store_true",
+                       help="design on the undamped model (suspension dampers zero); default: the damped bus")
+    group.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                       help="random road for h2 and seat (default: the paper's eq. 23)")
+    group.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    group.add_argument("--starts", type=int, default=4, metavar="N",
+                       help="Latin-hypercube starts besides the classical tuning (default 4)")
+    group.add_argument("--seed", type=int, default=0, help="seed of the start points (default 0)")
+    group.add_argument("--band-rad-s", default="0.1:30", metavar="LOW:HIGH",
+                       help="hinf: frequency band [rad/s] (default 0.1:30, the paper's 0-30 rad/s)")
+    group.add_argument("--with-absorbers", action="store_true",
+                       help="seat: design absorbers of --mass-kg together with the seats")
+
+
+def _seats(text: str) -> list[str]:
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise ParameterError(f"--seats {text!r}: give at least one of {', '.join(SEAT_NAMES)}")
+    return [check_seat_name(s) for s in names]
+
+
+def _masses(text: str | None) -> Any:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ParameterError(f"--mass-kg {text!r}: expected M or M1,M2,M3 in kg") from None
+    if len(values) not in (1, len(SEAT_NAMES)):
+        raise ParameterError(f"--mass-kg {text!r}: give one mass or three (driver,p1,p2) [kg]")
+    return values[0] if len(values) == 1 else values
+
+
+def _band(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ParameterError(f"--band-rad-s {text!r}: expected LOW:HIGH in rad/s") from None
+    return lo, hi
+
+
+def _starts(args: argparse.Namespace) -> int:
+    if args.starts < 0:
+        raise ParameterError(f"--starts {args.starts}: must be >= 0")
+    return int(args.starts)
+
+
+def _progress(total: int, desc: str):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="start", disable=None, leave=False)
+
+
+def _h2_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+    from busctrl.cli.rms import make_road
+    from busctrl.design.h2 import h2_absorbers
+
+    n = _starts(args)
+    with _progress(n + 1, "h2 design") as bar:
+        result = h2_absorbers(params, masses=_masses(args.mass_kg), objective=args.objective or "weighted_acceleration",
+                              seats=_seats(args.seats), max_stroke_rms_m=args.max_stroke_rms_m,
+                              road=make_road(args.road, args.speed_kmh), suspension_damping=not args.undamped,
+                              n_starts=n, seed=args.seed, progress=bar.update)
+    return result.as_json()
+
+
+def _hinf_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+    from busctrl.design.hinf import hinf_absorbers
+
+    objective = args.objective or "displacement"
+    if objective == "weighted_acceleration":
+        raise ParameterError("--method hinf: --objective must be displacement or acceleration (peak amplitudes)")
+    if args.max_stroke_rms_m is not None:
+        raise ParameterError("--method hinf: --max-stroke-rms-m applies to the random-road methods h2 and seat")
+    n = _starts(args)
+    with _progress(n + 1, "hinf design") as bar:
+        result = hinf_absorbers(params, masses=_masses(args.mass_kg), objective=objective, seats=_seats(args.seats),
+                                band_rad_s=_band(args.band_rad_s), suspension_damping=not args.undamped,
+                                speed=args.speed_kmh / 3.6, n_starts=n, seed=args.seed, progress=bar.update)
+    return result.as_json()
+
+
+def _seat_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+    from busctrl.cli.rms import make_road
+    from busctrl.design.seat import seat_design
+
+    n = _starts(args)
+    with _progress(n + 1, "seat design") as bar:
+        result = seat_design(params, masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
+                             objective=args.objective or "weighted_acceleration", seats=_seats(args.seats),
+                             max_stroke_rms_m=args.max_stroke_rms_m, road=make_road(args.road, args.speed_kmh),
+                             suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
+                             progress=bar.update)
+    return result.as_json()
+
+
+def _table(doc: dict[str, Any]) -> str:
+    unit = doc["objective_unit"]
+    kind = "peak" if doc["method"] == "hinf" else "RMS"
+    lines = [f"--method {doc['method']}: {kind} {doc['objective_name'].replace('_', ' ')} [{unit}], "
+             f"weights {doc['weights']}; optimiser: {doc['optimizer']['message']} "
+             f"({doc['optimizer']['starts']} starts, {doc['optimizer']['evaluations']} evaluations)"]
+    if doc["absorbers"]:
+        lines.append(f"{'seat':<7} {'m [kg]':>8} {'k [N/m]':>10} {'c [N·s/m]':>10} {'stroke RMS [mm]':>16}")
+        for s, a in doc["absorbers"].items():
+            stroke = doc.get("stroke_rms_m", {}).get(s)
+            text = f"{1e3 * stroke:>16.2f}" if stroke is not None else f"{'-':>16}"
+            lines.append(f"{s:<7} {a['mass_kg']:>8.2f} {a['stiffness_N_m']:>10.1f} {a['damping_N_s_m']:>10.2f} {text}")
+    if "seats" in doc:
+        lines.append(f"{'seat':<7} {'k_s [N/m]':>10} {'c_s [N·s/m]':>12}")
+        for s, v in doc["seats"].items():
+            lines.append(f"{s:<7} {v['stiffness_N_m']:>10.1f} {v['damping_N_s_m']:>12.2f}")
+    lines.append(f"{'seat':<7} {'before':>11} {'after':>11} {'change':>8}")
+    for s, v in doc["objective"].items():
+        lines.append(f"{s:<7} {v['before']:>11.5g} {v['after']:>11.5g} {100 * (v['after'] / v['before'] - 1):>7.1f}%")
+    return "\n".join(lines)
+
+
+def beyond_methods(method_class: type) -> dict[str, Any]:
+    """``{"h2": Method, "hinf": Method, "seat": Method}`` built with ``method_class``."""
+    return {
+        "h2": method_class(run=_h2_run, table=_table, add_arguments=_arguments),
+        "hinf": method_class(run=_hinf_run, table=_table),
+        "seat": method_class(run=_seat_run, table=_table),
+    }

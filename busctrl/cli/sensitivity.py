@@ -1,0 +1,62 @@
+"""``busctrl sensitivity``: which bus and seat parameters drive seat comfort."""
+
+from __future__ import annotations
+
+import argparse
+
+from busctrl.cli._common import (
+    add_absorbers_argument,
+    add_json_argument,
+    add_params_argument,
+    load_absorbers_arg,
+    load_params,
+    print_json,
+)
+from busctrl.errors import ParameterError
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "sensitivity", help="normalised sensitivity of each seat's Wk-weighted RMS acceleration to every parameter",
+        description="d ln(a_w) / d ln(p) of every seat's ISO 2631-1 Wk-weighted RMS acceleration on the random "
+                    "road, for every bus and seat parameter, from analytic (adjoint) derivatives; sorted by the "
+                    "largest magnitude over the seats.")
+    add_params_argument(parser)
+    add_absorbers_argument(parser)
+    parser.add_argument("--undamped", action="store_true", help="the undamped model (suspension dampers zero)")
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="random road (default: the paper's eq. 23)")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    parser.add_argument("--top", type=int, default=None, metavar="N", help="show only the N largest (table, plot)")
+    parser.add_argument("--plot", metavar="FILE.png", default=None, help="write a bar chart to FILE.png")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from busctrl.cli.rms import make_road
+    from busctrl.design.sensitivity import weighted_acceleration_sensitivity
+
+    if args.top is not None and args.top < 1:
+        raise ParameterError(f"--top {args.top}: must be >= 1")
+    if args.plot is not None and not args.plot.lower().endswith(".png"):
+        raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
+    result = weighted_acceleration_sensitivity(load_params(args), load_absorbers_arg(args.absorbers),
+                                               suspension_damping=not args.undamped,
+                                               road=make_road(args.road, args.speed_kmh))
+    if args.plot is not None:
+        fig = result.plot(top=args.top or 15)
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    if args.json:
+        doc = result.as_json()
+        if args.top is not None:
+            doc["sensitivity"] = doc["sensitivity"][:args.top]
+        print_json(doc)
+    else:
+        print(result.table(args.top))
+    return 0
