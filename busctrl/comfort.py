@@ -144,7 +144,7 @@ def weighting_filter(name: str = "k", *, inputs: str = "a", outputs: str = "a_w"
     Returns
     -------
     control.TransferFunction
-        Proper, stable, SISO; order 6 (Wk) or 4 (Wd).
+        Strictly proper, stable, SISO; order 8 (Wk) or 6 (Wd).
     """
     p = _params(name)
     w1, w2, w3, w4 = (2 * np.pi * p[k] for k in ("f1", "f2", "f3", "f4"))
@@ -163,7 +163,7 @@ def weighting_filter(name: str = "k", *, inputs: str = "a", outputs: str = "a_w"
 
 
 def wk_filter(*, inputs: str = "a", outputs: str = "a_w", name: str = "Wk") -> ct.TransferFunction:
-    """ISO 2631-1 Wk as an analogue :class:`control.TransferFunction` (6th order).
+    """ISO 2631-1 Wk as an analogue :class:`control.TransferFunction` (8th order).
 
     Examples
     --------
@@ -177,7 +177,7 @@ def wk_filter(*, inputs: str = "a", outputs: str = "a_w", name: str = "Wk") -> c
 
 
 def wd_filter(*, inputs: str = "a", outputs: str = "a_w", name: str = "Wd") -> ct.TransferFunction:
-    """ISO 2631-1 Wd (horizontal) as an analogue :class:`control.TransferFunction` (4th order)."""
+    """ISO 2631-1 Wd (horizontal) as an analogue :class:`control.TransferFunction` (6th order)."""
     return weighting_filter("d", inputs=inputs, outputs=outputs, name_sys=name)
 
 

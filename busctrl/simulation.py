@@ -22,9 +22,9 @@ Python loop over time steps. Outputs are ``y = Re(2·CV η) + D u`` over one mod
 pair. On the 13-DOF bus it agrees with :func:`control.forced_response` to about 1e-10
 relative to each output's peak, 10-30 times faster (benchmark ``time_simulation``).
 
-If ``A`` is defective or its eigenvectors are badly conditioned, or the time grid is not
-uniform, :func:`simulate` falls back to :func:`control.forced_response` (same result,
-slower).
+If ``A`` is defective or its eigenvectors are badly conditioned, :func:`simulate` falls
+back to :func:`control.forced_response` (same result, slower). The time grid must be
+uniform.
 """
 
 from __future__ import annotations
@@ -278,14 +278,15 @@ def simulate(
             raise ParameterError(f"x0: expected shape ({A.shape[0]},), got {x0.shape}")
     t = profile.t
     dt = _uniform_step(t)
-    result = None
-    if dt is not None:
-        result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=return_states, progress=progress)
-    if result is None:  # non-uniform grid or ill-conditioned modes: python-control's own solver
+    if dt is None:
+        raise ParameterError("profile.t: the time grid must be uniform (equally spaced to 1e-9 of a step) "
+                             "and have at least 2 samples")
+    result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=return_states, progress=progress)
+    if result is None:  # defective or ill-conditioned modes: python-control's own (looping) solver
         sub = ct.ss(A, B, C, D)
         r = ct.forced_response(sub, t, u, X0=0.0 if x0 is None else x0, return_x=True)
-        y, x = np.asarray(r.outputs).reshape(len(out_idx), t.size), (np.asarray(r.states) if return_states
-                                                                      else None)
+        y = np.asarray(r.outputs).reshape(len(out_idx), t.size)
+        x = np.asarray(r.states).reshape(A.shape[0], t.size) if return_states else None
     else:
         y, x = result
     return ct.TimeResponseData(
