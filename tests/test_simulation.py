@@ -1,0 +1,139 @@
+"""Time simulation: against control.forced_response, the exact sinusoidal steady state and the PSD."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+
+import busctrl.simulation as simulation
+from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
+from busctrl.frequency import frequency_response
+from busctrl.model import road_inputs
+from busctrl.road import JohannessonRoad, paper_road, synthesize
+from busctrl.simulation import simulate
+
+PARAMS = BusParameters()
+L = PARAMS.wheelbase
+
+
+def quarter_car() -> ct.StateSpace:
+    """A 1-DOF mass on a tyre spring and damper: m z'' = k (r − z) + c (r' − z')."""
+    m, k, c = 400.0, 2.0e5, 1.5e3
+    A = [[0, 1], [-k / m, -c / m]]
+    B = [[0, 0], [k / m, c / m]]
+    C = [[1, 0], [-k / m, -c / m]]
+    D = [[0, 0], [k / m, c / m]]
+    return ct.ss(A, B, C, D, inputs=["road_fl", "road_rate_fl"], outputs=["z", "a"], name="qc")
+
+
+def rel_to_peak(y, ref):
+    y, ref = np.asarray(y), np.asarray(ref)
+    return np.max(np.abs(y - ref), axis=-1) / np.max(np.abs(ref), axis=-1)
+
+
+def test_small_system_matches_forced_response():
+    # same first-order-hold model of the input: the two agree to rounding (1e-10 of the peak)
+    t = np.arange(20_000) * 5e-4
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=3, n_harmonics=400)
+    sys = quarter_car()
+    resp = simulate(sys, prof)
+    ref = ct.forced_response(sys, t, prof.as_inputs()[[0, 4]])
+    assert resp.output_labels == ["z", "a"]
+    assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
+
+
+def test_bus_with_absorbers_matches_forced_response_with_forces_and_states(monkeypatch):
+    # the 13-DOF bus, 5 s at 1 kHz, a seat force, and blocks of 777 samples (block boundaries
+    # must be seamless): 1e-9 of each output's peak
+    monkeypatch.setattr(simulation, "_CHUNK", 777)
+    bus = build_bus(PARAMS, PAPER_ABSORBERS)
+    t = np.arange(5001) * 1e-3
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=4)
+    force = 50.0 * np.sin(2 * np.pi * 1.5 * t)
+    resp = simulate(bus, prof, forces={"driver": force}, return_states=True, progress=True)
+    u = np.zeros((bus.ninputs, t.size))
+    u[:8] = prof.as_inputs()
+    u[bus.input_labels.index("force_driver")] = force
+    ref = ct.forced_response(bus, t, u, return_x=True)
+    assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-9)
+    np.testing.assert_allclose(resp.states, ref.states, rtol=0, atol=1e-9 * np.abs(ref.states).max())
+    np.testing.assert_array_equal(resp.inputs, u)
+
+
+def test_single_harmonic_reaches_the_exact_steady_state():
+    # One harmonic per track (N = 1 at 2.5 Hz): after the transient (60 s; slowest bus mode decays
+    # faster than e^{-0.5 t}) every seat output equals Re(Σ_j H_j(jω) c_j e^{jωt}) with the
+    # frequency response of busctrl.frequency. The simulation's only error is the linear
+    # interpolation of the input between samples, ~(ωh)²/12 = 2e-6 at h = 2e-4 s: allow 2e-5.
+    road = JohannessonRoad(band_hz=(2.0, 3.0))
+    h = 2e-4
+    t = np.arange(int(60 / h) + 1) * h
+    prof = synthesize(road, t, wheelbase=L, rng=5, n_harmonics=1)
+    bus = build_bus(PARAMS)
+    outs = ["z_driver", "a_driver", "z_p1", "a_p2", "travel_p2"]
+    resp = simulate(bus, prof, outputs=outs)
+    f, amp = prof.f_hz[0], prof.amplitude[0]
+    w = 2 * np.pi * f
+    c_front = amp * np.exp(1j * prof.phases[:, 0])
+    c = np.concatenate([c_front, c_front * np.exp(-1j * w * prof.delay)])  # fl, fr, rl, rr
+    u = np.concatenate([c, 1j * w * c])
+    H = frequency_response(bus, [w], inputs=road_inputs(), outputs=outs)[:, :, 0]
+    steady = np.real((H @ u)[:, None] * np.exp(1j * w * t)[None, :])
+    late = t > 50
+    assert np.all(rel_to_peak(np.asarray(resp.outputs)[:, late], steady[:, late]) < 2e-5)
+
+
+def test_long_record_mean_square_matches_the_harmonic_spectrum():
+    # Seat displacement and acceleration over 200 s at 1 kHz (first 20 s dropped): the mean
+    # square of the steady response is Σ_i |Σ_j H_j(Ω_i) c_ij|²/2 plus cross terms between
+    # harmonics that average out as 1/(T·ΔΩ) = 1/(180·0.02475) ~ 0.2 per pair with random
+    # phases; 5 % (the issue's criterion for the simulation method) holds with margin.
+    road = paper_road()
+    t = np.arange(200_001) * 1e-3
+    prof = synthesize(road, t, wheelbase=L, rng=6)
+    bus = build_bus(PARAMS)
+    outs = ["z_driver", "a_driver", "z_p2", "a_p1"]
+    resp = simulate(bus, prof, outputs=outs)
+    keep = t >= 20
+    ms_sim = np.mean(np.asarray(resp.outputs)[:, keep] ** 2, axis=1)
+    w = 2 * np.pi * prof.f_hz
+    c_front = prof.amplitude * np.exp(1j * prof.phases)  # (2, N)
+    c = np.vstack([c_front, c_front * np.exp(-1j * w * prof.delay)])
+    u = np.vstack([c, 1j * w * c])  # (8, N)
+    H = frequency_response(bus, w, inputs=road_inputs(), outputs=outs)  # (4, 8, N)
+    ms_exact = np.sum(np.abs(np.einsum("ijk,jk->ik", H, u)) ** 2, axis=1) / 2
+    np.testing.assert_allclose(ms_sim, ms_exact, rtol=0.05)
+
+
+def test_outputs_are_indexed_by_name():
+    t = np.arange(1000) * 1e-3
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=1)
+    bus = build_bus(PARAMS)
+    full = simulate(bus, prof)
+    some = simulate(bus, prof, outputs=["a_p1", "z_driver"])
+    assert some.outputs.shape == (2, t.size)
+    np.testing.assert_allclose(some.outputs[0], full.outputs[full.output_labels.index("a_p1")], rtol=1e-13,
+                               atol=1e-15)
+    np.testing.assert_array_equal(some.time, t)
+
+
+def test_bad_inputs_are_rejected():
+    t = np.arange(100) * 1e-3
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=1)
+    bus = build_bus(PARAMS)
+    with pytest.raises(ParameterError, match="none of the road inputs"):
+        simulate(ct.ss([[-1]], [[1]], [[1]], [[0]], inputs="u", outputs="y"), prof)
+    with pytest.raises(ParameterError, match="not in system"):
+        simulate(bus, prof, outputs=["z_nowhere"])
+    with pytest.raises(ParameterError, match=r"forces\['driver'\]: expected shape \(100,\)"):
+        simulate(bus, prof, forces={"driver": np.zeros(5)})
+    with pytest.raises(ParameterError, match="input 'seat9' not in system"):
+        simulate(bus, prof, forces={"seat9": 0.0})
+    with pytest.raises(ParameterError, match="continuous-time"):
+        simulate(ct.c2d(quarter_car(), 1e-3), prof)
+    with pytest.raises(ParameterError, match="RoadProfile"):
+        simulate(bus, prof.as_inputs())
+    uneven = synthesize(paper_road(), np.sort(np.random.default_rng(0).uniform(0, 1, 50)), wheelbase=L, rng=1)
+    with pytest.raises(ParameterError, match="must be uniform"):
+        simulate(bus, uneven)
