@@ -202,12 +202,13 @@ def check_stable(sys: ct.StateSpace) -> None:
     if sys.nstates == 0:
         return
     lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
-    worst = lam[np.argmax(lam.real + _MARGIN * np.maximum(1.0, np.abs(lam)))]
-    if worst.real >= 0:
-        raise ParameterError(f"system {sys.name!r} is unstable (pole {worst:.6g} rad/s): "
+    margin = _MARGIN * np.maximum(1.0, np.abs(lam))
+    worst = int(np.argmax(lam.real + margin))
+    if lam[worst].real > margin[worst]:
+        raise ParameterError(f"system {sys.name!r} is unstable (pole {lam[worst]:.6g} rad/s): "
                              "no stationary covariance, infinite H2 norm")
-    if worst.real > -_MARGIN * max(1.0, abs(worst)):
-        raise ParameterError(f"system {sys.name!r} is marginally stable (pole {worst:.6g} rad/s): "
+    if lam[worst].real > -margin[worst]:
+        raise ParameterError(f"system {sys.name!r} is marginally stable (pole {lam[worst]:.6g} rad/s): "
                              "stationary covariance and H2 norm are infinite; use strictly stable filters")
 
 
@@ -228,14 +229,25 @@ def _noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None) -> list[int]
     return _select(sys.input_labels, inputs, "input", sys.name)
 
 
-def _band_operator(A: np.ndarray, omega: float) -> np.ndarray:
-    """``S(ω) = Re (j/2π) log((A + jωI)(A − jωI)⁻¹)`` (real for real ``A``)."""
+def _band_operator(A: np.ndarray, omega_lo: float, omega_hi: float) -> np.ndarray:
+    """``S(ω_hi) − S(ω_lo)`` with ``S(ω) = Re (j/2π) log((A + jωI)(A − jωI)⁻¹)``.
+
+    The two matrices ``M(ω)`` are rational functions of ``A`` and commute, and for a
+    stable ``A`` the arguments of their eigenvalues lie in ``(−π, 0)``, so
+    ``log M(ω_hi) − log M(ω_lo) = log(M(ω_hi) M(ω_lo)⁻¹)``: one matrix logarithm.
+    """
     n = A.shape[0]
     eye = np.eye(n)
-    M = np.linalg.solve((A - 1j * omega * eye).T, (A + 1j * omega * eye).T).T  # (A + jω)(A − jω)⁻¹
+
+    def cayley(omega: float) -> np.ndarray:  # (A + jω)(A − jω)⁻¹
+        return np.linalg.solve((A - 1j * omega * eye).T, (A + 1j * omega * eye).T).T
+
+    M = cayley(omega_hi)
+    if omega_lo > 0:
+        M = np.linalg.solve(cayley(omega_lo).T, M.T).T
     with warnings.catch_warnings():
         # scipy warns when its error estimate exceeds 1000·eps (seen: ~4e-13 on the bus);
-        # the result is checked against spectral quadrature in tests/test_covariance.py.
+        # the result is checked against quadrature in tests/test_covariance.py.
         warnings.filterwarnings("ignore", message="logm result may be inaccurate")
         log_m = scipy.linalg.logm(M)
     return (1j / (2 * np.pi) * log_m).real
@@ -290,9 +302,7 @@ def stationary_covariance(
     if band_hz is None:
         return X
     lo, hi = _check_band(band_hz)
-    S = _band_operator(A, 2 * np.pi * hi)
-    if lo > 0:
-        S = S - _band_operator(A, 2 * np.pi * lo)
+    S = _band_operator(A, 2 * np.pi * lo, 2 * np.pi * hi)
     Xb = S @ X + X @ S.T
     return (Xb + Xb.T) / 2
 

@@ -78,7 +78,7 @@ SEAT_STATISTICS: dict[str, str] = {
 _TRACKS = (("fl", "rl"), ("fr", "rr"))  # left, right: (front wheel, rear wheel)
 _BASE_POINTS_PER_DECADE = 200
 _CLUSTER_HALF_WIDTH = 10.0  # in units of the pole's decay rate |Re λ|
-_CLUSTER_POINTS = 41
+_CLUSTER_POINTS = 81
 _LIGHT_DAMPING = 0.3  # poles with damping ratio below this get a cluster
 _SETTLE_S = 20.0  # simulation: discarded start-up [s]
 
@@ -212,7 +212,7 @@ def frequency_grid(sys: ct.StateSpace, band_hz: Sequence[float], *, density: int
     """Integration grid over ``band_hz`` [Hz] that resolves the lightly damped poles of ``sys``.
 
     ``200·density`` log-spaced points per decade, plus, for each pole ``λ`` with damping
-    ratio below 0.3 whose damped frequency lies in the band, ``41·density`` points spread
+    ratio below 0.3 whose damped frequency lies in the band, ``81·density`` points spread
     uniformly over ``Im λ ± 10|Re λ|`` (the half-power band is ``± |Re λ|``).
 
     Returns
