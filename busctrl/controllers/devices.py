@@ -233,6 +233,9 @@ def equip(
         outputs.append(force)
     free_forces = [f"force_{s}" for s in SEAT_NAMES if f"force_{s}" not in driven]
     ext_inputs = road_inputs() + free_forces
+    if not connections:  # only structural devices: the bus itself, seat ports free
+        return ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
+                     states=bus.state_labels, name=name)[list(bus.output_labels), ext_inputs]
     return ct.interconnect(systems, connections=connections, inplist=[f"bus.{u}" for u in ext_inputs],
                            inputs=ext_inputs, outlist=outlist, outputs=outputs, name=name,
                            check_unused=False)

@@ -215,7 +215,9 @@ def kalman_filter(design: LQGDesign, *, steady_state: bool = True) -> KalmanFilt
     kf.Q, kf.R = design.Qd.copy(), design.Rd.copy()
     kf.x = np.zeros((n, 1))
     if steady_state:
-        kf.P = design.prior_covariance.copy()
+        # filterpy's P after an update is the posterior covariance (I − K H) P_prior.
+        kf.P = (np.eye(n) - design.kalman_gain @ design.H) @ design.prior_covariance
+        kf.P = (kf.P + kf.P.T) / 2
         kf.K = design.kalman_gain.copy()
     else:
         kf.P = scipy.linalg.solve_discrete_lyapunov(design.F, design.Qd)

@@ -95,6 +95,10 @@ def damping_range(seat: str, params: BusParameters | None = None, *, zeta_min: f
 
 def _law_system(law: str, up: str, low: str, rel: str, *, c_min: float, c_max: float, c_sky: float,
                 c_ground: float, alpha: float, on_off: bool, name: str) -> ct.NonlinearIOSystem:
+    if law not in LAWS:
+        raise ParameterError(f"law = {law!r}: expected one of {LAWS}")
+    if not 0.0 <= alpha <= 1.0:
+        raise ParameterError(f"alpha = {alpha!r}: the hybrid weight must be in [0, 1]")
     params = dict(c_min=c_min, c_max=c_max, c_sky=c_sky, c_ground=c_ground, alpha=alpha)
 
     def force(t: float, x: np.ndarray, u: np.ndarray, p: dict) -> np.ndarray:

@@ -1,0 +1,88 @@
+"""LQG: the Kalman filter's steady-state gain equals the Riccati solution; LQG is bounded by LQR."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+from _seat_on_base import seat_on_base
+from filterpy.kalman import KalmanFilter
+
+from busctrl.controllers.lqg import SensorNoise, discrete_noise_covariance, kalman_filter, lqg_closed_loop, lqg_design
+from busctrl.controllers.lqr import LQRWeights, closed_loop, covariance_metrics
+
+
+@pytest.fixture
+def design():
+    noise = SensorNoise(seat_accelerometer_m_s2=0.05, travel_m=5e-4, base_accelerometer_m_s2=0.05,
+                        sample_rate_hz=500.0)
+    return seat_on_base(), lqg_design(seat_on_base(), seats="p1", noise=noise, noise_inputs=["noise_left"])
+
+
+def test_filterpy_gain_converges_to_riccati():
+    # A damped oscillator sampled at 100 Hz with full-rank process noise: filterpy's
+    # predict/update cycle from P = I converges to the gain built from control.dlqe's P.
+    A = np.array([[0.0, 1.0], [-400.0, -8.0]])
+    F, Qd = discrete_noise_covariance(A, np.array([[0.2, 0.0], [0.0, 1.0]]), 0.01)
+    H, R = np.array([[1.0, 0.0]]), np.array([[1e-4]])
+    kf = KalmanFilter(dim_x=2, dim_z=1)
+    kf.F, kf.H, kf.Q, kf.R, kf.P = F, H, Qd, R, np.eye(2)
+    for _ in range(2000):  # the Riccati recursion converges geometrically; 2000 steps reach rounding
+        kf.predict()
+        kf.update(np.zeros((1, 1)))
+    L, P, _ = ct.dlqe(F, np.eye(2), H, Qd, R)
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
+    np.testing.assert_allclose(kf.P_prior, P, rtol=1e-9)  # rounding of two Riccati solutions
+    np.testing.assert_allclose(kf.K, K, rtol=1e-9)
+    np.testing.assert_allclose(L, F @ K, rtol=1e-9)  # dlqe's predictor gain is F times filterpy's
+
+
+def test_design_gains_agree_with_dlqe(design):
+    _, d = design
+    np.testing.assert_allclose(d.predictor_gain, d.F @ d.kalman_gain, rtol=1e-9,
+                               atol=1e-12 * np.abs(d.predictor_gain).max())
+    assert np.max(np.abs(d.estimator_poles)) < 1 and np.max(np.abs(d.regulator_poles)) < 1
+
+
+def test_steady_state_filter_is_a_fixed_point(design):
+    _, d = design
+    kf = kalman_filter(d, steady_state=True)
+    kf.predict(u=np.zeros((1, 1)))
+    kf.update(np.zeros((3, 1)))
+    # One full predict/update from the Riccati values leaves the gain unchanged.
+    np.testing.assert_allclose(kf.K, d.kalman_gain, rtol=1e-6, atol=1e-9 * np.abs(d.kalman_gain).max())
+    np.testing.assert_allclose(kf.P_prior, d.prior_covariance, rtol=1e-6,
+                               atol=1e-9 * np.abs(d.prior_covariance).max())
+
+
+def test_lqg_cost_bounded_below_by_lqr(design):
+    # Separation: the LQG cost is the LQR cost plus the estimation penalty, so never lower.
+    plant, d = design
+    w = d.lqr.weights
+    cl_lqr = closed_loop(plant, d.lqr.gain, d.lqr.forces)
+    cl_lqg = lqg_closed_loop(plant, d, noise_inputs=["noise_left"])
+    assert d.stable
+
+    def cost(m):
+        return (w.weighted_acceleration * m["weighted_acceleration_rms_m_s2"] ** 2
+                + w.travel * (m["travel_rms_m"] / w.travel_ref_m) ** 2
+                + w.force * (m["force_rms_N"] / w.force_ref_N) ** 2)
+
+    j_lqr = cost(covariance_metrics(cl_lqr, ["p1"], noise_inputs=["noise_left"])["p1"])
+    j_lqg = cost(covariance_metrics(cl_lqg, ["p1"], noise_inputs=cl_lqg.input_labels)["p1"])
+    assert j_lqr <= j_lqg
+    # With 100x less sensor noise the LQG approaches the LQR.
+    quiet = SensorNoise(seat_accelerometer_m_s2=5e-4, travel_m=5e-6, base_accelerometer_m_s2=5e-4,
+                        sample_rate_hz=500.0)
+    d2 = lqg_design(plant, seats="p1", noise=quiet, noise_inputs=["noise_left"], weights=LQRWeights())
+    cl2 = lqg_closed_loop(plant, d2, noise_inputs=["noise_left"])
+    j2 = cost(covariance_metrics(cl2, ["p1"], noise_inputs=cl2.input_labels)["p1"])
+    assert j_lqr <= j2 < j_lqg
+
+
+def test_continuous_lqe_is_stable(design):
+    plant, d = design
+    L = d.continuous_gain
+    H = np.asarray(plant.C)[[list(plant.output_labels).index(s) for s in d.sensors]]
+    assert np.max(np.linalg.eigvals(np.asarray(plant.A) - L @ H).real) < 0
+    assert isinstance(ct.ss(plant.A, plant.B, plant.C, plant.D), ct.StateSpace)

@@ -1,0 +1,141 @@
+"""LQR seat actuators: closed forms on small problems, the cross term, symmetrisation, stability."""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+from _seat_on_base import seat_on_base
+
+from busctrl.controllers.lqr import (
+    LQRWeights,
+    UnstableClosedLoop,
+    closed_loop,
+    covariance_metrics,
+    is_stable,
+    lqr_design,
+    lqr_weights,
+)
+from busctrl.controllers.stepping import discretize, run_closed_loop
+from busctrl.errors import ParameterError
+
+
+def test_velocity_lqr_is_a_skyhook_damper():
+    # A free mass on white force noise, v' = f/m + w, cost q v² + r f²: the ARE
+    # P²/(m² r) = q gives K = sqrt(q/r), i.e. an ideal skyhook damper c_sky = sqrt(q/r).
+    m, q, r = 90.0, 4.0, 1e-6
+    plant = ct.ss([[0.0]], [[1.0, 1 / m]], [[1.0], [0.0], [0.0]], np.zeros((3, 2)),
+                  inputs=["noise_left", "force_p1"], outputs=["aw_p1", "a_p1", "travel_p1"], states=["v"])
+    w = LQRWeights(weighted_acceleration=q, travel=0.0, force=r * 100.0 ** 2, force_ref_N=100.0)
+    design = lqr_design(plant, seats="p1", weights=w)
+    # Riccati solution to rounding (relative 1e-9: the ARE solver's accuracy).
+    assert design.gain[0, 0] == pytest.approx(np.sqrt(q / r), rel=1e-9)
+
+
+def test_lqr_cost_equals_riccati_trace_with_cross_term():
+    # The acceleration a = (−kδ − c(v − v_b) + f)/m has a D term in f, so the cost needs
+    # N = Cᵀ W D. Optimal cost J = tr(B_wᵀ P B_w) (Riccati) must equal the cost from the
+    # closed-loop covariance (Lyapunov), a second, independent computation.
+    plant = seat_on_base()
+    w = LQRWeights(weighted_acceleration=1.0, acceleration=0.5, travel=0.2, force=0.05)
+    design = lqr_design(plant, seats=["p1"], weights=w)
+    assert np.any(design.N != 0)
+    m = covariance_metrics(closed_loop(plant, design.gain, design.forces), ["p1"], noise_inputs=["noise_left"])["p1"]
+    cost = ((w.weighted_acceleration + w.acceleration) * m["acceleration_rms_m_s2"] ** 2
+            + w.travel * (m["travel_rms_m"] / w.travel_ref_m) ** 2 + w.force * (m["force_rms_N"] / w.force_ref_N) ** 2)
+    bw = np.asarray(plant.B)[:, [0]]
+    riccati = float(np.trace(bw.T @ design.riccati @ bw))
+    assert cost == pytest.approx(riccati, rel=1e-8)  # two exact methods; rounding in lyap/ARE only
+    # Ignoring N gives a different, worse gain for the same cost.
+    Q, R, _, iu = lqr_weights(plant, ["p1"], w)
+    K0, _, _ = ct.lqr(plant.A, np.asarray(plant.B)[:, iu], Q, R)
+    m0 = covariance_metrics(closed_loop(plant, K0, ["force_p1"]), ["p1"], noise_inputs=["noise_left"])["p1"]
+    cost0 = ((w.weighted_acceleration + w.acceleration) * m0["acceleration_rms_m_s2"] ** 2
+             + w.travel * (m0["travel_rms_m"] / w.travel_ref_m) ** 2
+             + w.force * (m0["force_rms_N"] / w.force_ref_N) ** 2)
+    assert cost0 > cost * (1 + 1e-6)
+
+
+def _seat_cost(plant, gain, w):
+    m = covariance_metrics(closed_loop(plant, gain, ["force_p1"]), ["p1"], noise_inputs=["noise_left"])["p1"]
+    return (_vel_var(plant, gain) * w.weighted_acceleration
+            + w.travel * (m["travel_rms_m"] / w.travel_ref_m) ** 2 + w.force * (m["force_rms_N"] / w.force_ref_N) ** 2)
+
+
+def _vel_var(plant, gain):
+    cl = closed_loop(plant, gain, ["force_p1"])
+    X = ct.lyap(cl.A, np.asarray(cl.B)[:, [0]] @ np.asarray(cl.B)[:, [0]].T)
+    c = np.asarray(cl.C)[list(cl.output_labels).index("v_p1")]
+    return float(c @ X @ c)
+
+
+def test_lqr_beats_every_skyhook_and_skyhook_bounds():
+    # Seat velocity cost q v² + travel + force weights: a skyhook damper f = −c v is one
+    # particular full-state feedback, so the LQR cost is a lower bound for every c.
+    plant = seat_on_base(aw_is_velocity=True)
+    w = LQRWeights(weighted_acceleration=1.0, travel=0.1, force=0.01)
+    design = lqr_design(plant, seats="p1", weights=w)
+    j_lqr = _seat_cost(plant, design.gain, w)
+    for c in (50.0, 200.0, 800.0, 3000.0):
+        sky = np.array([[0.0, c, 0.0, 0.0]])
+        assert j_lqr <= _seat_cost(plant, sky, w) * (1 + 1e-9)
+
+
+def test_passive_and_skyhook_closed_forms_on_white_base_velocity():
+    # Seat on a base whose velocity is white (intensity W): transmissibility
+    # (cs + k)/(ms² + cs + k) gives E[v²] = W (c² + k m)/(2 c m); an ideal skyhook with no
+    # passive damper, k/(ms² + c s + k), gives E[v²] = W k/(2 c).
+    m, k, c, W = 90.0, 40_000.0, 600.0, 1e-4
+    A = np.array([[0, 1], [-k / m, -c / m]])  # states δ, v; v_b = sqrt(W)·noise
+    passive = ct.ss(A, [[-np.sqrt(W)], [c / m * np.sqrt(W)]], [[0, 1]], [[0]])
+    X = ct.lyap(passive.A, passive.B @ passive.B.T)
+    assert X[1, 1] == pytest.approx(W * (c * c + k * m) / (2 * c * m), rel=1e-10)
+    sky = ct.ss(A, [[-np.sqrt(W)], [0.0]], [[0, 1]], [[0]])
+    X = ct.lyap(sky.A, sky.B @ sky.B.T)
+    assert X[1, 1] == pytest.approx(W * k / (2 * c), rel=1e-10)
+    # So the skyhook beats the best passive damper (c = sqrt(km), E[v²] = W sqrt(k/m)) whenever c > sqrt(km)/2.
+    c_sky = 1200.0
+    assert c_sky > np.sqrt(k * m) / 2 and W * k / (2 * c_sky) < W * np.sqrt(k / m)
+
+
+def test_q_symmetrisation_regression():
+    # python-control #1174: lqr refuses Q = Cᵀ W C asymmetric by rounding. Find such a case
+    # (seeded), check control.lqr does refuse it, and that lqr_weights symmetrises.
+    rng = np.random.default_rng(3)
+    C = rng.standard_normal((3, 4))
+    W = np.diag([1.0, 2.5, 0.3])
+    Q_raw = C.T @ W @ C
+    assert np.any(Q_raw != Q_raw.T)
+    with pytest.raises(Exception, match="symmetric"):
+        ct.lqr(-np.eye(4), np.ones((4, 1)), Q_raw, np.eye(1))
+    B = np.hstack([np.ones((4, 1)), rng.standard_normal((4, 1))])
+    plant = ct.ss(-np.eye(4) + 0.1 * rng.standard_normal((4, 4)), B, C, np.zeros((3, 2)),
+                  inputs=["noise_left", "force_p1"], outputs=["aw_p1", "a_p1", "travel_p1"])
+    Q, *_ = lqr_weights(plant, ["p1"], LQRWeights(weighted_acceleration=1.0, acceleration=2.5, travel=0.3,
+                                                        travel_ref_m=1.0))
+    assert np.array_equal(Q, Q.T)
+    lqr_design(plant, seats="p1", weights=LQRWeights(weighted_acceleration=1.0, acceleration=2.5, travel=0.3,
+                                                      travel_ref_m=1.0))
+
+
+def test_unstable_gain_reported_not_simulated():
+    plant = seat_on_base()
+    bad = np.array([[-2e5, 0.0, 0.0, 0.0]])  # positive travel feedback: a negative spring
+    cl = closed_loop(plant, bad, ["force_p1"])
+    assert not is_stable(cl)
+    with pytest.raises(UnstableClosedLoop, match="unstable"):
+        covariance_metrics(cl, ["p1"], noise_inputs=["noise_left"])
+    # The time stepper stops with an error instead of returning NaN.
+    dp = discretize(plant, 1e-3, road_inputs=["noise_left"], force_inputs=["force_p1"])
+    road = np.ones((1, 20000)) * 1e-3
+    with pytest.raises(FloatingPointError, match="unstable"):
+        run_closed_loop(dp, road, lambda k, y, x: -bad @ x)
+
+
+def test_weights_validation():
+    with pytest.raises(ParameterError, match="force"):
+        LQRWeights(force=0.0)
+    with pytest.raises(ParameterError, match="travel"):
+        LQRWeights(travel=-1.0)
+    with pytest.raises(ParameterError, match="no input"):
+        lqr_design(seat_on_base(), seats="driver")
