@@ -51,7 +51,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.integrate
 
 from busctrl.errors import ParameterError
 from busctrl.matrices import PAPER_DOFS, assemble
@@ -66,6 +65,7 @@ __all__ = [
     "seat_elements",
     "rebuilt_seat_rms",
     "track_inputs",
+    "simpson_weights",
 ]
 
 #: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
@@ -277,6 +277,24 @@ def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
     return x
 
 
+def simpson_weights(x: np.ndarray) -> np.ndarray:
+    """Weights ``w`` with ``w @ y == scipy.integrate.simpson(y, x=x)`` for a uniform grid of odd length.
+
+    Composite Simpson: ``h/3·[1, 4, 2, 4, ..., 2, 4, 1]``; computing the weights once turns
+    every later integral into one dot product (the tests compare with scipy).
+    """
+    n = x.size
+    if n < 3 or n % 2 == 0:
+        raise ParameterError(f"simpson_weights: need an odd number >= 3 of points, got {n}")
+    h = (x[-1] - x[0]) / (n - 1)
+    if not np.allclose(np.diff(x), h, rtol=1e-9, atol=0.0):
+        raise ParameterError("simpson_weights: the grid must be uniform")
+    w = np.full(n, 2.0)
+    w[1::2] = 4.0
+    w[0] = w[-1] = 1.0
+    return w * h / 3.0
+
+
 def _log_grid(band_hz: tuple[float, float], n_freq: int) -> np.ndarray:
     f_min, f_max = (float(v) for v in band_hz)
     if not (0 < f_min < f_max and np.isfinite(f_max)):
@@ -322,8 +340,7 @@ class SpectralEvaluator:
         self.suspension_damping = bool(suspension_damping)
         self.f_hz = _log_grid(self.road.band_hz, int(n_freq))
         omega = 2 * np.pi * self.f_hz
-        ln_f = np.log(self.f_hz)
-        simpson = scipy.integrate.simpson(np.eye(self.f_hz.size), x=ln_f, axis=1)
+        simpson = simpson_weights(np.log(self.f_hz))
         psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
         self.quadrature = simpson * self.f_hz
         self.psd = psd

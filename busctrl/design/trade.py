@@ -70,6 +70,7 @@ def mass_trade_study(
     seats: Sequence[str] | Mapping[str, float] | None = None,
     max_stroke_rms_m: float | None = None,
     evaluator: SpectralEvaluator | None = None,
+    n_starts: int = 2,
     progress: bool = True,
     **evaluator_kwargs: Any,
 ) -> MassTradeStudy:
@@ -84,6 +85,8 @@ def mass_trade_study(
     evaluator : SpectralEvaluator, optional
         Shared evaluator; otherwise built from ``evaluator_kwargs`` (``params``, ``road``,
         ``suspension_damping``, ``n_freq``).
+    n_starts : int
+        Latin-hypercube starts of the first (heaviest) design, besides the classical tuning.
     progress : bool
         Show a tqdm progress bar.
     """
@@ -100,7 +103,7 @@ def mass_trade_study(
                   disable=not progress, leave=False):
         d = h2_absorbers(masses=float(masses[i]), objective=objective, seats=seats,
                          max_stroke_rms_m=max_stroke_rms_m, evaluator=ev,
-                         n_starts=0 if previous is not None else 2, start=previous)
+                         n_starts=0 if previous is not None else n_starts, start=previous)
         found[int(i)] = d
         previous = d.absorbers
     designs = [found[i] for i in range(masses.size)]

@@ -1,0 +1,50 @@
+"""``busctrl optimize --method h2|hinf|seat`` and ``busctrl sensitivity``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from busctrl.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_optimize_h2_json(capsys):
+    doc = _json(capsys, ["optimize", "--method", "h2", "--objective", "acceleration", "--seats", "p1",
+                         "--mass-kg", "10", "--starts", "0", "--json"])
+    assert set(doc["absorbers"]) == {"driver", "p1", "p2"}
+    for a in doc["absorbers"].values():
+        assert set(a) == {"mass_kg", "stiffness_N_m", "damping_N_s_m"} and a["mass_kg"] == 10.0
+    assert set(doc["objective"]) == {"driver", "p1", "p2"}
+    assert doc["objective"]["p1"]["after"] < doc["objective"]["p1"]["before"]
+    assert doc["objective_unit"] == "m/s²"
+
+
+def test_optimize_seat_table(capsys):
+    assert main(["optimize", "--method", "seat", "--seats", "p2", "--starts", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "k_s [N/m]" in out and "p2" in out
+
+
+@pytest.mark.parametrize("argv", [
+    ["optimize", "--method", "hinf", "--objective", "weighted_acceleration"],
+    ["optimize", "--method", "h2", "--mass-kg", "1,2"],
+    ["optimize", "--method", "h2", "--seats", "rear"],
+    ["optimize", "--method", "seat", "--max-stroke-rms-m", "0.01"],
+])
+def test_optimize_bad_arguments_exit_2(capsys, argv):
+    assert main(argv) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_sensitivity_json_and_plot(capsys, tmp_path):
+    png = tmp_path / "sens.png"
+    doc = _json(capsys, ["sensitivity", "--json", "--top", "3", "--plot", str(png)])
+    assert len(doc["sensitivity"]) == 3
+    assert set(doc["weighted_rms_m_s2"]) == {"driver", "p1", "p2"}
+    assert png.stat().st_size > 1000

@@ -1,0 +1,47 @@
+"""Analytic (adjoint) sensitivities against finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from busctrl.design.coupling import SpectralEvaluator
+from busctrl.design.sensitivity import finite_difference_sensitivity, weighted_acceleration_sensitivity
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+
+
+@pytest.fixture(scope="module")
+def evaluator() -> SpectralEvaluator:
+    return SpectralEvaluator(n_freq=601)
+
+
+@pytest.mark.parametrize("absorbers", [None, PAPER_ABSORBERS])
+def test_analytic_equals_finite_differences(evaluator, absorbers):
+    result = weighted_acceleration_sensitivity(absorbers=absorbers, evaluator=evaluator)
+    scale = np.abs(result.sensitivity).max()
+    for i, name in enumerate(result.parameters):
+        fd = finite_difference_sensitivity(evaluator, name, absorbers)
+        for j, seat in enumerate(SEAT_NAMES):
+            # central differences with step 1e-4 p have truncation error ~1e-8 relative; 1e-4 of
+            # the value (or of the largest sensitivity, for values near zero) is the issue's bound
+            assert result.sensitivity[i, j] == pytest.approx(fd[seat], rel=1e-4, abs=1e-4 * scale), (name, seat)
+
+
+def test_table_sorted_and_plot(evaluator):
+    result = weighted_acceleration_sensitivity(evaluator=evaluator)
+    rows = result.sorted_rows()
+    mags = [max(abs(v) for v in s.values()) for _, s in rows]
+    assert mags == sorted(mags, reverse=True)
+    assert len(rows) == len(result.parameters) == len(result.values)
+    assert "p1_seat_stiffness" in result.table(5)
+    fig = result.plot(top=5)
+    assert len(fig.axes[0].patches) == 5 * len(SEAT_NAMES)
+    doc = result.as_json()
+    assert doc["sensitivity"][0]["parameter"] == rows[0][0]
+
+
+def test_a_seat_is_insensitive_to_another_seats_cushion(evaluator):
+    # the driver's cushion barely loads the 15.9 t body: p2's comfort cannot depend on it
+    result = weighted_acceleration_sensitivity(evaluator=evaluator, parameters=["driver_seat_stiffness"])
+    assert abs(result.sensitivity[0, SEAT_NAMES.index("p2")]) < 0.01
+    assert result.sensitivity[0, SEAT_NAMES.index("driver")] > 0.1  # a stiffer seat transmits more
