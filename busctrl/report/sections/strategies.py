@@ -1,0 +1,54 @@
+"""Report section: seat strategies compared (passive ... LQG), from ``busctrl compare``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+ORDER = 60
+TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats"
+
+
+def build(ctx: Any) -> str:
+    from busctrl.controllers.compare import plot_comparison, verdicts
+    from busctrl.controllers.strategies import METRICS, compare_strategies
+
+    seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
+    duration = 6.0 if ctx.fast else 16.0
+    comp = ctx.cached("strategies_comparison",
+                      lambda: compare_strategies(params=ctx.params, seeds=seeds, duration_s=duration))
+    parts = [
+        "Every strategy acts on the same bus (the paper's, damped) under the paper's random road at 80 km/h. "
+        "Linear strategies are evaluated exactly by covariance of the road-driven model (shaping filter, Padé "
+        f"wheelbase delay, Wk filters; `control.lyap`); every strategy is also simulated on the same {len(seeds)} "
+        f"synthesized road(s) of {duration:g} s (eqs 19-22, seeds {list(seeds)}), which gives the semi-active "
+        "results (mean ± spread over seeds) and every VDV. Power is the mean power the device absorbs "
+        "(negative: injected).\n",
+    ]
+    headers = ["strategy", "method", "a_w RMS [m/s²]", "a RMS [m/s²]", "travel RMS [mm]", "force RMS [N]",
+               "mean power [W]", "VDV [m/s^1.75]"]
+    for seat in comp.seats:
+        rows = []
+        for name, r in comp.results.items():
+            if not r.stable:
+                rows.append([name, "unstable", "-", "-", "-", "-", "-", "-"])
+                continue
+            m = r.metrics[seat]
+            for key in (*METRICS, "vdv_m_s1_75"):
+                ctx.record(f"strategies.{name}.{seat}.{key}", m[key])
+            rows.append([name, "covariance" if r.linear else "simulation", m[METRICS[0]], m[METRICS[1]],
+                         1e3 * m["travel_rms_m"], m["force_rms_N"], m["mean_power_W"], m["vdv_m_s1_75"]])
+        parts.append(f"### Seat {seat}\n\n" + ctx.table(headers, rows))
+    acc = comp.acceptance
+    for check, block in acc.items():
+        ctx.record(f"strategies.acceptance.{check}.pass", bool(block["pass"]))
+    if "best_passive_seat" in comp.results:
+        d = comp.results["best_passive_seat"].details["damping_N_s_m"]
+        parts.append("Best constant seat damping within the semi-active range: "
+                     + ", ".join(f"{s} {ctx.record(f'strategies.best_passive_seat.{s}.damping_N_s_m', v):.0f} N·s/m"
+                                 for s, v in d.items()) + ".\n")
+    parts.append("### Acceptance\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
+    fig = plot_comparison(comp)
+    parts.append(ctx.save_figure(fig, "strategies_comparison.png",
+                                 "Wk-weighted seat acceleration: PSDs (left) and the last 4 s of the first road "
+                                 "(right), every strategy on the same road."))
+    return "\n".join(parts)
