@@ -90,6 +90,7 @@ _ZOOM_ROUNDS = 4
 _ZOOM_POINTS = 21
 _CANDIDATE_FRACTION = 0.9
 _MAX_PASSES = 6
+_BLOCK = 96
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,11 @@ class _SeatResponse:
         """``|z_seat|`` [m], shape (3, n_freq), seats in ``SEAT_NAMES`` order."""
         s = 1j * omega
         if self._modal:
-            g = ((1.0 / (s[:, None] - self.poles[None, :])) @ self._residues_t).T.reshape(3, 4, omega.size)
+            resolvent = 1.0 / (s[:, None] - self.poles[None, :])  # (n_freq, 2n)
+            # small blocks keep each product below OpenBLAS's multithreading threshold: a threaded
+            # product this small is up to 100 times slower on a busy machine
+            g = np.concatenate([resolvent[i:i + _BLOCK] @ self._residues_t for i in range(0, omega.size, _BLOCK)])
+            g = g.T.reshape(3, 4, omega.size)
         else:  # pragma: no cover - ill-conditioned eigenvectors
             n2 = self._a.shape[0]
             x = np.linalg.solve(s[:, None, None] * np.eye(n2) - self._a, np.broadcast_to(self._b4, (omega.size, n2, 4)))

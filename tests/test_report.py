@@ -1,0 +1,268 @@
+"""``busctrl reproduce``: the report folder, its numbers, atomicity and the section plug-ins."""
+
+from __future__ import annotations
+
+import json
+import types
+
+import numpy as np
+import pytest
+
+import busctrl.report.sections as sections_pkg
+from busctrl.cli import main
+from busctrl.design.paper import paper_optimization, peak_seat_amplitude
+from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.report.build import MARKER, REPORT_FILES, ReportSectionError, build_report, is_report_folder
+from busctrl.report.context import ReportContext
+from busctrl.report.markdown import markdown_to_html
+from busctrl.report.sections import paper_design, paper_table4
+
+PAPER_FIGURES = range(4, 14)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    # fast=True: every section, every file, coarser sweep grids and shorter records; the default
+    # command (fast=False) is the same code with the full grids
+    out = tmp_path_factory.mktemp("reproduce") / "busctrl-report"
+    return build_report(out, fast=True, progress=False)
+
+
+# ------------------------------------------------------------------------ files
+def test_every_listed_file_is_written(report):
+    for name in REPORT_FILES:
+        assert (report.path / name).is_file(), name
+    for n in PAPER_FIGURES:
+        matches = [f for f in report.figures if f.startswith(f"fig{n:02d}_")]
+        assert len(matches) == 1, f"Fig. {n}"
+    for name in report.figures:
+        assert (report.path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    assert is_report_folder(report.path)
+    assert not list(report.path.parent.glob(".busctrl-report.partial-*"))  # no temporary folder left
+
+
+def test_html_is_self_contained(report):
+    html = (report.path / "report.html").read_text(encoding="utf-8")
+    assert html.count('src="data:image/png;base64,') == len(report.figures)
+    assert 'src="fig' not in html  # no reference to a file next to it
+    md = (report.path / "report.md").read_text(encoding="utf-8")
+    for name in report.figures:
+        assert f"]({name})" in md
+
+
+def test_report_has_every_required_part(report):
+    md = (report.path / "report.md").read_text(encoding="utf-8")
+    for heading in ("## Natural frequencies (Table 4)", "## Errata and discrepancies",
+                    "### Eq. 24 beside the reproduced optimum", "### Peak seat displacement amplitude",
+                    "### RMS seat displacement", "### RMS seat acceleration", "Wk-weighted RMS seat acceleration"):
+        assert heading in md, heading
+    for n in PAPER_FIGURES:
+        assert f"Fig. {n}:" in md
+
+
+def test_numbers_json_holds_every_record(report):
+    assert json.loads((report.path / "numbers.json").read_text()) == report.records
+
+
+# ------------------------------------------------------------------------ numbers = library
+def test_table4_numbers_equal_the_library(report):
+    modes = modal_analysis()
+    for i, w in enumerate(modes.omega_rad_s, start=1):
+        assert report.records[f"table4.omega_rad_s.{i}"] == w
+        assert report.records[f"table4.f_hz.{i}"] == pytest.approx(w / (2 * np.pi), rel=1e-15)
+    assert report.records["table4.paper_printed"] == list(PAPER_TABLE4_RAD_S)
+    # the erratum: rad/s agree to the printed digit, Hz are off by 2π
+    assert report.records["errata.table4_max_rel_diff_as_rad_s"] < 0.01
+    assert report.records["errata.table4_max_rel_diff_as_hz"] > 0.8
+
+
+def test_optimum_equals_the_library(report):
+    k_grid, m_grid = paper_design.grids(True)
+    lib = paper_optimization(stiffness_grid=k_grid, mass_grid=m_grid)
+    for seat in SEAT_NAMES:
+        assert report.records[f"design.optimum.{seat}.stiffness_N_m"] == lib.absorbers[seat].stiffness
+        assert report.records[f"design.optimum.{seat}.mass_kg"] == lib.absorbers[seat].mass
+    md = (report.path / "report.md").read_text(encoding="utf-8")
+    assert f"| driver | {lib.absorbers['driver'].mass:.2f} | 15.00 |" in md  # the table shows them
+
+
+def test_peak_table_equals_the_library(report):
+    for label, damped in (("undamped", False), ("damped", True)):
+        none = peak_seat_amplitude(suspension_damping=damped)
+        eq24 = peak_seat_amplitude(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+        for seat in SEAT_NAMES:
+            assert report.records[f"harmonic.peak.{label}.none.{seat}_m"] == none[seat].amplitude_m
+            assert report.records[f"harmonic.peak.{label}.eq24.{seat}_m"] == eq24[seat].amplitude_m
+            change = 100 * (eq24[seat].amplitude_m - none[seat].amplitude_m) / none[seat].amplitude_m
+            assert report.records[f"harmonic.peak.{label}.eq24.{seat}_change_percent"] == pytest.approx(change,
+                                                                                                     rel=1e-12)
+
+
+def test_rms_tables_equal_the_library(report):
+    from busctrl.spectral import seat_rms
+
+    for label, damped in (("undamped", False), ("damped", True)):
+        lib = seat_rms(absorbers=dict(PAPER_ABSORBERS), suspension_damping=damped)
+        for seat in SEAT_NAMES:
+            for key, value in lib[seat].items():
+                if key == "travel_rms_m":
+                    continue
+                assert report.records[f"random.rms.{label}.eq24.{seat}.{key}"] == value
+
+
+def test_rms_second_method_agrees(report):
+    # spectral vs covariance on the damped bus with eq. 24: issue 3 requires 2 %
+    for seat in SEAT_NAMES:
+        a = report.records[f"random.rms.damped.eq24.{seat}.weighted_acceleration_rms_m_s2"]
+        b = report.records[f"random.rms.damped.eq24.{seat}.weighted_acceleration_rms_m_s2_covariance"]
+        assert b == pytest.approx(a, rel=0.02)
+
+
+def test_paper_reductions_belong_to_the_undamped_model(report):
+    # MODEL.md item 7: large cuts on the undamped model, a few percent on the damped bus
+    for seat in SEAT_NAMES:
+        undamped = report.records[f"random.rms.undamped.eq24.{seat}.acceleration_rms_m_s2_change_percent"]
+        damped = report.records[f"random.rms.damped.eq24.{seat}.acceleration_rms_m_s2_change_percent"]
+        assert undamped < -20.0
+        assert -10.0 < damped < 0.0
+
+
+# ------------------------------------------------------------------------ atomicity, refusal
+def _section(order, title, body="text\n", error=None):
+    def build(ctx):
+        if error is not None:
+            raise error
+        ctx.record(f"fake.{order}", order)
+        return body
+
+    return types.SimpleNamespace(ORDER=order, TITLE=title, build=build, __name__=f"fake{order}")
+
+
+def test_failing_section_leaves_no_report(tmp_path):
+    out = tmp_path / "rep"
+    with pytest.raises(ReportSectionError, match=r"fake2.*boom"):
+        build_report(out, progress=False, sections=[_section(1, "ok"), _section(2, "bad", error=KeyError("boom"))])
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []  # the temporary folder is gone too
+
+
+def test_failing_section_keeps_the_previous_report(tmp_path):
+    out = tmp_path / "rep"
+    build_report(out, progress=False, sections=[_section(1, "first", body="first version\n")])
+    before = (out / "report.md").read_text()
+    with pytest.raises(ReportSectionError):
+        build_report(out, progress=False, sections=[_section(1, "x", error=RuntimeError("no"))])
+    assert (out / "report.md").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def test_replaces_an_earlier_report(tmp_path):
+    out = tmp_path / "rep"
+    build_report(out, progress=False, sections=[_section(1, "first", body="first version\n")])
+    build_report(out, progress=False, sections=[_section(1, "second", body="second version\n")])
+    assert "second version" in (out / "report.md").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def test_refuses_a_folder_that_is_not_a_report(tmp_path):
+    out = tmp_path / "thesis"
+    out.mkdir()
+    (out / "chapter1.tex").write_text("precious")
+    with pytest.raises(FileExistsError, match="not a busctrl report"):
+        build_report(out, progress=False, sections=[_section(1, "x")])
+    assert (out / "chapter1.tex").read_text() == "precious"
+    assert sorted(p.name for p in out.iterdir()) == ["chapter1.tex"]
+
+
+def test_refuses_a_file(tmp_path):
+    out = tmp_path / "report"
+    out.write_text("a file")
+    with pytest.raises(FileExistsError, match="not a folder"):
+        build_report(out, progress=False, sections=[_section(1, "x")])
+
+
+def test_accepts_an_empty_folder(tmp_path):
+    out = tmp_path / "empty"
+    out.mkdir()
+    build_report(out, progress=False, sections=[_section(1, "x")])
+    assert (out / MARKER).is_file()
+
+
+# ------------------------------------------------------------------------ command line
+@pytest.fixture
+def one_section(monkeypatch):
+    monkeypatch.setattr(sections_pkg, "discover_sections", lambda: [paper_table4])
+
+
+def test_cli_reproduce_writes_the_report(tmp_path, one_section, capsys):
+    out = tmp_path / "busctrl-report"
+    assert main(["reproduce", "--out", str(out), "--no-progress"]) == 0
+    assert all((out / f).is_file() for f in REPORT_FILES)
+    assert "report.html" in capsys.readouterr().out
+
+
+def test_cli_reproduce_refuses_non_report_folder(tmp_path, one_section, capsys):
+    (tmp_path / "data.csv").write_text("1,2")
+    assert main(["reproduce", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "not a busctrl report" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data.csv"]
+
+
+def test_cli_reproduce_fails_loudly_on_a_broken_section(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sections_pkg, "discover_sections",
+                        lambda: [paper_table4, _section(99, "broken", error=ZeroDivisionError("x"))])
+    out = tmp_path / "rep"
+    assert main(["reproduce", "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert "fake99" in err and "ZeroDivisionError" in err and "no report written" in err
+    assert not out.exists()
+
+
+# ------------------------------------------------------------------------ plug-in interface
+def test_discovered_sections_are_ordered_and_complete():
+    found = sections_pkg.discover_sections()
+    orders = [m.ORDER for m in found]
+    assert orders == sorted(orders)
+    names = {m.__name__.rsplit(".", 1)[-1] for m in found}
+    assert {"paper_table4", "paper_harmonic", "paper_design", "paper_absorbers", "paper_random",
+            "paper_random_absorbers", "errata"} <= names
+    assert len({m.TITLE for m in found}) == len(found)
+
+
+def test_context_record_and_figure_rules(tmp_path):
+    import matplotlib.pyplot as plt
+
+    ctx = ReportContext(tmp_path)
+    assert ctx.record("a.b", np.float64(1.5)) == 1.5 and type(ctx.records["a.b"]) is float
+    with pytest.raises(ValueError, match="twice"):
+        ctx.record("a.b", 2.0)
+    with pytest.raises(ValueError, match="record key"):
+        ctx.record("bad key", 1.0)
+    fig, _ = plt.subplots()
+    md = ctx.save_figure(fig, "x.png", "A caption.")
+    assert md.startswith("![A caption.](x.png)") and (tmp_path / "x.png").is_file()
+    with pytest.raises(ValueError, match="plain name"):
+        ctx.save_figure(plt.figure(), "../x.png", "no")
+    assert ctx.cached("k", lambda: [1]) is ctx.cached("k", lambda: [2])
+
+
+def test_context_table():
+    text = ReportContext.table(["a", "b [m]", "c [%]"], [["x|y", 0.0123456, 12.345]], digits=3,
+                               formats=[None, None, "+.1f"])
+    assert text.splitlines() == ["| a | b [m] | c [%] |", "|---|---|---|", "| x\\|y | 0.0123 | +12.3 |"]
+
+
+def test_markdown_converter(tmp_path):
+    import base64
+
+    png = b"\x89PNG\r\n\x1a\nfake"
+    (tmp_path / "f.png").write_bytes(png)
+    html = markdown_to_html("## T *i*\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n- **x**\n- `y<z`\n\n![cap](f.png)\n",
+                            base_dir=tmp_path)
+    assert '<h2 id="t-i">T <em>i</em></h2>' in html
+    assert "<table><thead><tr><th>a</th><th>b</th></tr></thead><tbody><tr><td>1</td><td>2</td></tr>" in html
+    assert "<li><strong>x</strong></li><li><code>y&lt;z</code></li>" in html
+    assert base64.b64encode(png).decode() in html
+    with pytest.raises(FileNotFoundError):
+        markdown_to_html("![x](missing.png)", base_dir=tmp_path)
