@@ -77,6 +77,8 @@ ISO8608_N0: float = 0.1
 #: Each class spans a factor 4 (A < 32e-6, B 32e-6-128e-6, ...).
 ISO8608_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
 
+_FFT_BLOCK = 2**20  # samples per FFT block of a long record
+
 
 def _check_positive(name: str, value: float, unit: str) -> float:
     try:
@@ -383,11 +385,18 @@ def harmonic_sum(coefficients: np.ndarray, f_hz: np.ndarray, t: np.ndarray, *,
         raise ParameterError("method = 'fft' needs a uniform time grid t and uniformly spaced frequencies")
     # Take out the start time and the carrier F0: c_m exp(j2π f_m (t0 + k dt))
     #   = [c_m exp(j2π f_m t0)] · exp(j2π F0 k dt) · exp(j2π (m ΔΩ dt) k)
-    k = np.arange(t.size)
-    cm = c * np.exp(2j * np.pi * np.mod(f * t[0], 1.0))
-    y = _uniform_grid_sum(cm, df * dt, t.size)
-    carrier = np.exp(2j * np.pi * np.mod(f[0] * dt * k, 1.0))
-    return (y * carrier).real
+    # Long records go in blocks of _FFT_BLOCK samples (bounded memory); each block restarts at its
+    # own t0, so the result is the same sum.
+    out = np.empty((c.shape[0], t.size))
+    for start in range(0, t.size, _FFT_BLOCK):
+        n_b = min(_FFT_BLOCK, t.size - start)
+        k = np.arange(n_b)
+        t0 = t[0] + start * dt
+        cm = c * np.exp(2j * np.pi * np.mod(f * t0, 1.0))
+        y = _uniform_grid_sum(cm, df * dt, n_b)
+        carrier = np.exp(2j * np.pi * np.mod(f[0] * dt * k, 1.0))
+        out[:, start:start + n_b] = (y * carrier).real
+    return out
 
 
 def _direct_sum(c: np.ndarray, f: np.ndarray, t: np.ndarray, block: int = 4096) -> np.ndarray:

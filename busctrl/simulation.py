@@ -41,7 +41,7 @@ import scipy.signal
 from busctrl.errors import ParameterError
 from busctrl.road import RoadProfile, _uniform_step
 
-__all__ = ["simulate", "modal_foh_response"]
+__all__ = ["modal_foh_response", "seat_statistics", "simulate"]
 
 _MAX_EIGVEC_CONDITION = 1e8
 _CHUNK = 32_768  # samples per block (cache-sized; one progress-bar step per block)
@@ -297,3 +297,62 @@ def simulate(
         issiso=False, squeeze=False, return_x=return_states,
         title=f"Road response of {sys.name}", sysname=sys.name,
     )
+
+
+def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None = None, *,
+                    settle_s: float = 0.0) -> dict[str, dict[str, float | str | None]]:
+    """Per-seat statistics of a simulated record (from ``t0 + settle_s`` on).
+
+    Needs the outputs ``z_<seat>`` and ``a_<seat>`` (and uses ``travel_<seat>`` if present).
+
+    Returns
+    -------
+    dict
+        ``{seat: {"displacement_rms_m", "displacement_peak_m", "acceleration_rms_m_s2",
+        "acceleration_peak_m_s2", "weighted_acceleration_rms_m_s2" (Wk), "vdv_m_s1_75" (Wk),
+        "mtvv_m_s2" (Wk, 1 s), "crest_factor" (Wk), "comfort_reaction", ["travel_rms_m"]}}``.
+        Peaks are of ``|signal|``; MTVV is None for a record shorter than 1 s and the crest
+        factor None for a zero signal. The Wk weighting is applied to the whole record (from rest)
+        before the settling time is cut off.
+    """
+    from busctrl.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
+    from busctrl.parameters import SEAT_NAMES
+
+    seats = list(SEAT_NAMES if seats is None else seats)
+    t = np.asarray(response.time)
+    dt = _uniform_step(t)
+    if dt is None:
+        raise ParameterError("response.time: the time grid must be uniform")
+    fs = 1.0 / dt
+    if not (math.isfinite(settle_s) and 0 <= settle_s < t[-1] - t[0]):
+        raise ParameterError(f"settle_s = {settle_s!r} s: must be >= 0 and shorter than the record")
+    keep = t >= t[0] + settle_s - 1e-9 * dt
+    labels = list(response.output_labels)
+    y = np.asarray(response.outputs)
+
+    def signal(name: str) -> np.ndarray:
+        if name not in labels:
+            raise ParameterError(f"output {name!r} not in the response; available: {labels}")
+        return y[labels.index(name)]
+
+    stats: dict[str, dict[str, float | str | None]] = {}
+    for seat in seats:
+        z, a = signal(f"z_{seat}"), signal(f"a_{seat}")
+        aw = weight_signal(a, fs, "k")[keep]
+        z, a = z[keep], a[keep]
+        a_w = float(np.sqrt(np.mean(aw**2)))
+        entry: dict[str, float | str | None] = {
+            "displacement_rms_m": float(np.sqrt(np.mean(z**2))),
+            "displacement_peak_m": float(np.max(np.abs(z))),
+            "acceleration_rms_m_s2": float(np.sqrt(np.mean(a**2))),
+            "acceleration_peak_m_s2": float(np.max(np.abs(a))),
+            "weighted_acceleration_rms_m_s2": a_w,
+            "vdv_m_s1_75": float(vdv(aw, fs, None)),
+            "mtvv_m_s2": float(mtvv(aw, fs, None)) if aw.size >= round(fs) else None,
+            "crest_factor": float(crest_factor(aw, fs, None)) if a_w > 0 else None,
+            "comfort_reaction": comfort_reaction(a_w),
+        }
+        if f"travel_{seat}" in labels:
+            entry["travel_rms_m"] = float(np.sqrt(np.mean(signal(f"travel_{seat}")[keep] ** 2)))
+        stats[seat] = entry
+    return stats

@@ -1,0 +1,114 @@
+"""``busctrl road``: a random road profile pair (front and rear, left and right) and its PSD (Fig. 4)."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.errors import ParameterError
+
+__all__ = ["register", "run", "road_summary"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "road", help="synthesize a random road profile and compare its PSD with eq. 23 (Fig. 4)",
+        description="Random road by eqs 19-22: N harmonics with random phases, independent left and right "
+                    "tracks, rear wheels l/V later (exact phase shift). Prints the profile RMS and peaks and "
+                    "the model's RMS; --plot draws the profile pair and the PSD against eq. 23.")
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    parser.add_argument("--seed", type=int, default=0, help="random-phase seed (default 0)")
+    parser.add_argument("--duration", type=float, default=120.0, metavar="S", help="record length [s] (default 120)")
+    parser.add_argument("--sample-rate-hz", type=float, default=1000.0, help="sampling rate [Hz] (default 1000)")
+    parser.add_argument("--n-harmonics", type=int, default=2000, help="N in eq. 19 (default 2000)")
+    add_params_argument(parser)
+    parser.add_argument("--plot", metavar="FILE.png", default=None, help="save the Fig. 4 style plot")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def time_grid(duration_s: float, sample_rate_hz: float) -> np.ndarray:
+    """``t = k/fs`` for ``k = 0..round(duration·fs)`` [s]."""
+    if not (np.isfinite(duration_s) and duration_s > 0):
+        raise ParameterError(f"--duration = {duration_s!r} s: must be positive")
+    if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise ParameterError(f"--sample-rate-hz = {sample_rate_hz!r} Hz: must be positive")
+    return np.arange(round(duration_s * sample_rate_hz) + 1) / sample_rate_hz
+
+
+def _road_name(road) -> str:
+    from busctrl.road import ISO8608Road, JohannessonRoad
+
+    if isinstance(road, ISO8608Road):
+        return f"iso-{road.road_class}"
+    return "johannesson" if isinstance(road, JohannessonRoad) else type(road).__name__
+
+
+def road_summary(profile) -> dict:
+    """Summary numbers of a :class:`~busctrl.road.RoadProfile` (what ``busctrl road --json`` prints)."""
+    from busctrl.plots_road import profile_psd
+
+    road = profile.road
+    f, p = profile_psd(profile)
+    lo, hi = road.band_hz
+    band = (f >= lo) & (f <= hi)
+    ratio = p[:, band] / road.psd(f[band])[None, :]
+    return {
+        "road": _road_name(road),
+        "speed_m_s": road.speed,
+        "band_hz": list(road.band_hz),
+        "n_harmonics": int(profile.f_hz.size),
+        "duration_s": float(profile.t[-1] - profile.t[0]),
+        "delay_s": profile.delay,
+        "model_rms_m": road.rms(),
+        "harmonic_rms_m": float(np.sqrt(profile.mean_square_exact())),
+        "wheels": {
+            w: {"rms_m": float(np.sqrt(np.mean(profile.displacement[i] ** 2))),
+                "peak_m": float(np.max(np.abs(profile.displacement[i]))),
+                "velocity_rms_m_s": float(np.sqrt(np.mean(profile.velocity[i] ** 2)))}
+            for i, w in enumerate(profile.wheels)
+        },
+        # Welch estimate over eq. 23 in the band, geometric mean per track (1 = perfect)
+        "psd_ratio_geomean": {"left": float(np.exp(np.mean(np.log(ratio[0])))),
+                              "right": float(np.exp(np.mean(np.log(ratio[1]))))},
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    from busctrl.cli.rms import make_road
+    from busctrl.road import synthesize
+
+    road = make_road(args.road, args.speed_kmh)
+    params = load_params(args)
+    t = time_grid(args.duration, args.sample_rate_hz)
+    profile = synthesize(road, t, wheelbase=params.wheelbase, rng=args.seed, n_harmonics=args.n_harmonics)
+    summary = road_summary(profile)
+    summary["seed"] = args.seed
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from busctrl.plots_road import plot_road_profile
+
+        fig = plot_road_profile(profile)
+        fig.savefig(args.plot, dpi=120)
+        plt.close(fig)
+    if args.json:
+        print_json(summary)
+        return 0
+    print(f"road {summary['road']} at {road.speed * 3.6:g} km/h, band {road.band_hz[0]:g}-{road.band_hz[1]:g} Hz, "
+          f"N = {summary['n_harmonics']}, seed {args.seed}, {summary['duration_s']:g} s")
+    print(f"model RMS {1e3 * summary['model_rms_m']:.3f} mm; harmonics RMS {1e3 * summary['harmonic_rms_m']:.3f} mm; "
+          f"rear delay l/V = {summary['delay_s']:.4f} s")
+    print(f"{'wheel':>6} {'RMS [mm]':>10} {'peak [mm]':>10} {'vel. RMS [m/s]':>15}")
+    for w, s in summary["wheels"].items():
+        print(f"{w:>6} {1e3 * s['rms_m']:>10.3f} {1e3 * s['peak_m']:>10.3f} {s['velocity_rms_m_s']:>15.4f}")
+    g = summary["psd_ratio_geomean"]
+    print(f"Welch PSD / eq. 23 (geometric mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
+    return 0

@@ -1,0 +1,113 @@
+"""``busctrl simulate``: seat displacement and acceleration on a random road (Figs 5, 12, 13)."""
+
+from __future__ import annotations
+
+import argparse
+
+from busctrl.cli._common import (
+    add_absorbers_argument,
+    add_json_argument,
+    add_params_argument,
+    load_absorbers_arg,
+    load_params,
+    print_json,
+)
+from busctrl.parameters import SEAT_NAMES
+
+__all__ = ["register", "run", "simulate_seats"]
+
+_PROGRESS_SAMPLES = 500_000  # show a progress bar from this record length on
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "simulate", help="seat time histories on a synthesized random road (Figs 5, 12, 13)",
+        description="Time simulation of the bus on a random road (eqs 19-23; left and right independent, rear "
+                    "wheels l/V later, tyre damping sees the road velocity), by exact discretisation. Prints per "
+                    "seat RMS and peak displacement and acceleration, Wk-weighted RMS, VDV, MTVV and the "
+                    "ISO 2631-1 comfort label.")
+    add_absorbers_argument(parser)
+    add_params_argument(parser)
+    parser.add_argument("--undamped", action="store_true",
+                        help="the paper's undamped model: suspension dampers zero (seat and tyre damping stay)")
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    parser.add_argument("--seed", type=int, default=0, help="random-phase seed (default 0)")
+    parser.add_argument("--duration", type=float, default=20.0, metavar="S", help="record length [s] (default 20)")
+    parser.add_argument("--sample-rate-hz", type=float, default=1000.0, help="sampling rate [Hz] (default 1000)")
+    parser.add_argument("--settle", type=float, default=0.0, metavar="S",
+                        help="leave the first S seconds out of the statistics (default 0: the whole record)")
+    parser.add_argument("--compare", action="store_true",
+                        help="also simulate without absorbers on the same road and plot both (Figs 12, 13)")
+    parser.add_argument("--plot", metavar="FILE.png", default=None, help="save the seat time histories")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed: int, progress: bool = False):
+    """Simulate the seat outputs of one configuration; returns ``(profile, TimeResponseData)``."""
+    from busctrl.model import build_bus
+    from busctrl.road import synthesize
+    from busctrl.simulation import simulate
+
+    profile = synthesize(road, t, wheelbase=params.wheelbase, rng=seed)
+    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+    outputs = [f"{q}_{s}" for s in SEAT_NAMES for q in ("z", "a", "travel")]
+    return profile, simulate(bus, profile, outputs=outputs, progress=progress)
+
+
+def run(args: argparse.Namespace) -> int:
+    from busctrl.cli.rms import make_road
+    from busctrl.cli.road import time_grid
+    from busctrl.simulation import seat_statistics
+
+    params = load_params(args)
+    absorbers = load_absorbers_arg(args.absorbers)
+    road = make_road(args.road, args.speed_kmh)
+    t = time_grid(args.duration, args.sample_rate_hz)
+    progress = t.size >= _PROGRESS_SAMPLES
+    damping = not args.undamped
+    _, resp = simulate_seats(params, absorbers, suspension_damping=damping, road=road, t=t, seed=args.seed,
+                             progress=progress)
+    runs = {("with absorbers" if absorbers else "without absorbers"): resp}
+    if args.compare and absorbers:
+        _, runs["without absorbers"] = simulate_seats(params, {}, suspension_damping=damping, road=road, t=t,
+                                                      seed=args.seed, progress=progress)
+    stats = {label: seat_statistics(r, settle_s=args.settle) for label, r in runs.items()}
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from busctrl.plots_road import plot_seat_time_histories
+
+        fig = plot_seat_time_histories(dict(reversed(list(runs.items()))))
+        model = "undamped" if args.undamped else "damped"
+        fig.suptitle(f"Seats on the random road ({args.road}, {args.speed_kmh:g} km/h, seed {args.seed}), "
+                     f"{model} model", y=1.02)
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+    main_label = next(iter(runs))
+    if args.json:
+        out = {"absorbers": args.absorbers, "undamped": bool(args.undamped), "road": args.road,
+               "speed_m_s": road.speed, "seed": args.seed, "duration_s": float(t[-1]),
+               "sample_rate_hz": args.sample_rate_hz, "settle_s": args.settle, "seats": stats[main_label]}
+        if len(stats) > 1:
+            out["seats_without_absorbers"] = stats["without absorbers"]
+        print_json(out)
+        return 0
+    for label, st in stats.items():
+        print(f"{label} ({'undamped' if args.undamped else 'damped'} model), {t[-1]:g} s at "
+              f"{args.sample_rate_hz:g} Hz, seed {args.seed}:")
+        print(f"{'seat':>7} {'z RMS [mm]':>11} {'z peak [mm]':>12} {'a RMS':>8} {'a peak':>8} {'a_w RMS':>8} "
+              f"{'VDV':>7} {'MTVV':>7}  comfort (ISO 2631-1)")
+        for seat, s in st.items():
+            mt = "-" if s["mtvv_m_s2"] is None else f"{s['mtvv_m_s2']:.3f}"
+            print(f"{seat:>7} {1e3 * s['displacement_rms_m']:>11.3f} {1e3 * s['displacement_peak_m']:>12.3f} "
+                  f"{s['acceleration_rms_m_s2']:>8.3f} {s['acceleration_peak_m_s2']:>8.3f} "
+                  f"{s['weighted_acceleration_rms_m_s2']:>8.3f} {s['vdv_m_s1_75']:>7.3f} {mt:>7}  "
+                  f"{s['comfort_reaction']}")
+    print("accelerations in m/s², VDV in m/s^1.75")
+    return 0

@@ -1,0 +1,138 @@
+"""Plots of road profiles and seat time histories (the paper's Figs 4, 5, 12 and 13).
+
+Every function returns a :class:`matplotlib.figure.Figure` and never calls ``show``;
+matplotlib is imported lazily.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import control as ct
+import numpy as np
+import scipy.signal
+
+from busctrl.errors import ParameterError
+from busctrl.road import RoadProfile
+
+__all__ = ["plot_road_profile", "plot_seat_time_histories", "profile_psd"]
+
+
+def profile_psd(profile: RoadProfile, *, segment_s: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+    """Welch estimate of the one-sided PSD of the two front tracks [m²/Hz].
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        Uniformly sampled profile.
+    segment_s : float
+        Welch segment length [s] (Hann window, 50 % overlap), at most the record length.
+
+    Returns
+    -------
+    f_hz : ndarray, shape (n_f,)
+    psd : ndarray, shape (2, n_f)
+        Rows ``fl`` (left) and ``fr`` (right).
+    """
+    t = profile.t
+    if t.size < 16:
+        raise ParameterError(f"profile: {t.size} samples are too few for a PSD estimate")
+    fs = (t.size - 1) / (t[-1] - t[0])
+    nper = int(min(t.size, max(16, round(segment_s * fs))))
+    f, p = scipy.signal.welch(profile.displacement[:2], fs=fs, nperseg=nper, axis=-1)
+    return f, p
+
+
+def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s: float = 40.0):
+    """Fig. 4: front (solid) and rear (dashed) wheel profiles, left and right, and the PSD.
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The profile to show.
+    window_s : float
+        Length of the time window plotted from the start [s].
+    segment_s : float
+        Welch segment [s] for the PSD panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: left track, right track (``mm`` against ``s``), and the Welch PSD of the
+        front tracks against eq. 23 (log-log).
+    """
+    import matplotlib.pyplot as plt
+
+    t = profile.t
+    show = t <= t[0] + window_s
+    fig, axes = plt.subplots(3, 1, figsize=(9, 9))
+    for ax, side, (front, rear) in zip(axes[:2], ("left", "right"), (("fl", "rl"), ("fr", "rr")), strict=True):
+        ax.plot(t[show], 1e3 * profile.wheel(front)[show], "-", lw=1.0, label=f"front {side}")
+        ax.plot(t[show], 1e3 * profile.wheel(rear)[show], "--", lw=1.0, label=f"rear {side} (l/V later)")
+        ax.set_ylabel("road height [mm]")
+        ax.set_xlabel("t [s]")
+        ax.set_title(f"{side} track")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    f, p = profile_psd(profile, segment_s=segment_s)
+    lo, hi = profile.road.band_hz
+    band = (f >= lo) & (f <= hi)
+    ax = axes[2]
+    ax.loglog(f[band], p[0, band], lw=0.8, label="synthesized, left (Welch)")
+    ax.loglog(f[band], p[1, band], lw=0.8, label="synthesized, right (Welch)")
+    fm = np.geomspace(lo, hi, 200)
+    ax.loglog(fm, profile.road.psd(fm), "k--", lw=1.5, label="eq. 23 / model PSD")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("PSD [m²/Hz]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle(f"Random road profile at {profile.road.speed * 3.6:.0f} km/h (N = {profile.f_hz.size})")
+    fig.tight_layout()
+    return fig
+
+
+def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats: Sequence[str] = ("driver", "p1",
+                                                                                                     "p2"), *,
+                             window_s: float | None = None):
+    """Figs 5, 12, 13: seat displacement (left) and acceleration (right) against time.
+
+    Parameters
+    ----------
+    responses : mapping of label to control.TimeResponseData
+        One or more simulations (e.g. ``{"without absorbers": r0, "with absorbers": r1}``)
+        with outputs ``z_<seat>`` and ``a_<seat>``.
+    seats : sequence of str
+        Seats to show, one row each.
+    window_s : float, optional
+        Show only the first ``window_s`` seconds.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if not responses:
+        raise ParameterError("responses: need at least one simulation to plot")
+    fig, axes = plt.subplots(len(seats), 2, figsize=(12, 2.8 * len(seats)), squeeze=False)
+    styles = ["-", "--", ":", "-."]
+    for k, (label, resp) in enumerate(responses.items()):
+        t = np.asarray(resp.time)
+        show = slice(None) if window_s is None else t <= t[0] + window_s
+        labels = list(resp.output_labels)
+        y = np.asarray(resp.outputs)
+        for row, seat in enumerate(seats):
+            for col, (sig, scale, unit) in enumerate(((f"z_{seat}", 1e3, "mm"), (f"a_{seat}", 1.0, "m/s²"))):
+                if sig not in labels:
+                    raise ParameterError(f"responses[{label!r}]: output {sig!r} missing; have {labels}")
+                ax = axes[row, col]
+                ax.plot(t[show], scale * y[labels.index(sig)][show], styles[k % len(styles)], lw=0.8, label=label)
+                ax.set_ylabel(f"{sig} [{unit}]")
+                ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    axes[0, 0].set_title("seat displacement")
+    axes[0, 1].set_title("seat absolute acceleration")
+    axes[0, 1].legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    return fig
