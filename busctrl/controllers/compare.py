@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from busctrl.controllers.strategies import Comparison
 
 __all__ = ["format_table", "plot_comparison", "verdicts"]
@@ -61,10 +59,14 @@ def verdicts(comp: Comparison) -> list[str]:
         line = f"semi-active vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): " + \
             "; ".join(parts)
         if not a["pass"]:
-            line += (". Why not: the best constant damping already sits near the top of the semi-active range "
-                     "(the stiff 3.4 Hz passenger seats resonate inside the Wk band, so heavy damping is nearly "
-                     "optimal), and a damper that can only dissipate gains little beyond it; an active actuator "
-                     "(LQR) is needed for large reductions.")
+            ranges = comp.results["best_passive_seat"].details.get("range_N_s_m", {})
+            where = [f"{s} {100 * v['best_passive_damping_N_s_m'] / ranges[s][1]:.0f} %"
+                     for s, v in a["seats"].items() if s in ranges]
+            line += (". Why not: the best constant damping already sits near the top of the semi-active range ("
+                     + ", ".join(where) + " of c_max), i.e. heavy damping is nearly optimal for these stiff seats "
+                     "whose resonance (about 3.4 Hz for the passengers) lies inside the Wk band; a damper that can "
+                     "only dissipate, bounded by the same c_max, gains little beyond that constant setting, while "
+                     "an active actuator (LQR) can.")
         out.append(line)
     if "lqg_vs_lqr" in acc:
         a = acc["lqg_vs_lqr"]
@@ -103,12 +105,3 @@ def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = 
     axes[0][0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return fig
-
-
-def summary_numbers(comp: Comparison) -> dict[str, Any]:
-    """The numbers of :meth:`Comparison.as_json`'s ``strategies`` block (for reports)."""
-    return {n: {s: dict(r.metrics[s]) for s in comp.seats} for n, r in comp.results.items() if r.stable}
-
-
-def _finite(x: float) -> bool:
-    return bool(np.isfinite(x))

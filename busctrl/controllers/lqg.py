@@ -32,7 +32,7 @@ import numpy as np
 import scipy.linalg
 from filterpy.kalman import KalmanFilter
 
-from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, lqr_design
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, _seats, lqr_design
 from busctrl.errors import ParameterError
 
 __all__ = ["SENSORS", "SensorNoise", "LQGDesign", "lqg_design", "kalman_filter", "lqg_closed_loop",
@@ -151,7 +151,8 @@ def discrete_noise_covariance(A: np.ndarray, Bw: np.ndarray, dt: float) -> tuple
 
 def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weights: LQRWeights | None = None,
                noise: SensorNoise | None = None,
-               noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> LQGDesign:
+               noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
+               sensor_seats: str | Sequence[str] | None = None) -> LQGDesign:
     """LQR gain plus a discrete steady-state Kalman filter on the seat sensors.
 
     Parameters
@@ -164,6 +165,10 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
         As for :func:`~busctrl.controllers.lqr.lqr_design`.
     noise : SensorNoise, optional
     noise_inputs : sequence of str
+    sensor_seats : "all", a seat name, a sequence of seat names, or None
+        Seats carrying the three sensors; ``None`` (default): the controlled seats.
+        Instrumenting every seat helps a controller at the rear seat, whose road the
+        front seats feel first.
 
     Returns
     -------
@@ -171,8 +176,9 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     """
     noise = SensorNoise() if noise is None else noise
     reg = lqr_design(plant, seats=seats, weights=weights)
-    sensors = tuple(f"{kind}_{s}" for s in reg.seats for kind in SENSORS)
-    std = np.array([noise.std(kind) for _ in reg.seats for kind in SENSORS])
+    instrumented = reg.seats if sensor_seats is None else _seats(sensor_seats)
+    sensors = tuple(f"{kind}_{s}" for s in instrumented for kind in SENSORS)
+    std = np.array([noise.std(kind) for _ in instrumented for kind in SENSORS])
     iy = _index(plant.output_labels, sensors, "output")
     iu = _index(plant.input_labels, reg.forces, "input")
     iw = _index(plant.input_labels, list(noise_inputs), "input")

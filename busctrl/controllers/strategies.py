@@ -18,7 +18,8 @@ Strategies (:data:`STRATEGIES`):
 ``lqr``
     Full-state LQR seat actuators (:mod:`busctrl.controllers.lqr`).
 ``lqg``
-    The LQR gain on a Kalman estimate from noisy seat sensors (:mod:`busctrl.controllers.lqg`).
+    The LQR gain on a Kalman estimate from noisy sensors (seat accelerometer, travel sensor, base
+    accelerometer) at every seat, even when fewer seats are actuated (:mod:`busctrl.controllers.lqg`).
 
 Two evaluations
 ---------------
@@ -393,7 +394,7 @@ def compare_strategies(
             design = lqr_design(model, seats=seats, weights=weights)
             results["lqr"] = _evaluate_lqr(design, model, params, profiles, t, seats, fs, n0)
         if "lqg" in strategies:
-            gdesign = lqg_design(model, seats=seats, weights=weights, noise=noise)
+            gdesign = lqg_design(model, seats=seats, weights=weights, noise=noise, sensor_seats="all")
             results["lqg"] = _evaluate_lqg(gdesign, model, params, profiles, t, seats, fs, n0, seeds)
     ordered = {n: results[n] for n in STRATEGIES if n in results}
     comp = Comparison(seats, ordered, tuple(int(s) for s in seeds), float(duration_s), fs)
