@@ -115,9 +115,9 @@ def test_long_record_mean_square_matches_psd(rng):
 @pytest.mark.parametrize(
     ("road", "t", "n"),
     [
-        (paper_road(), np.arange(20_000) * 1e-3, 2000),  # general grid: chirp-z (Bluestein)
+        (paper_road(), np.arange(6_000) * 1e-3, 2000),  # general grid: chirp-z (Bluestein)
         (paper_road(), 3.7 + np.arange(5_000) * 7e-4, 300),  # offset start, odd step
-        (JohannessonRoad(band_hz=(0.5, 50.5)), np.arange(20_000) * 1e-3, 100),  # aligned: ΔΩ·dt = 1/2000
+        (JohannessonRoad(band_hz=(0.5, 50.5)), np.arange(5_000) * 1e-3, 100),  # aligned: ΔΩ·dt = 1/2000
         (paper_road(), np.arange(1_000) * 1e-3, 2000),  # fewer samples than harmonics
     ],
 )
@@ -241,3 +241,46 @@ def test_bad_synthesis_inputs_are_rejected():
         paper_road().psd([-1.0])
     assert isinstance(paper_road(), PowerLawRoad)
     assert ISO8608_CLASSES["B"] == 4 * ISO8608_CLASSES["A"]
+
+
+def test_long_records_are_synthesized_in_blocks(monkeypatch):
+    # blocks restart the chirp-z at their own t0: identical to one transform (1e-11 of the peak)
+    import busctrl.road as road_module
+
+    t = 2.0 + np.arange(9000) * 1e-3
+    whole = synthesize(paper_road(), t, wheelbase=L, rng=12).as_inputs()
+    monkeypatch.setattr(road_module, "_FFT_BLOCK", 2500)
+    blocked = synthesize(paper_road(), t, wheelbase=L, rng=12).as_inputs()
+    np.testing.assert_allclose(blocked, whole, rtol=0, atol=1e-11 * np.abs(whole).max())
+
+
+def test_cli_road_json_matches_the_library(capsys, tmp_path):
+    import json
+
+    from busctrl.cli import main
+
+    png = tmp_path / "road.png"
+    assert main(["road", "--json", "--seed", "3", "--duration", "20", "--plot", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert png.stat().st_size > 0
+    t = np.arange(20_001) / 1000.0
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=3)
+    for i, w in enumerate(prof.wheels):
+        assert out["wheels"][w]["rms_m"] == pytest.approx(np.sqrt(np.mean(prof.displacement[i] ** 2)), rel=1e-12)
+        assert out["wheels"][w]["peak_m"] == pytest.approx(np.max(np.abs(prof.displacement[i])), rel=1e-12)
+    assert out["model_rms_m"] == pytest.approx(paper_road().rms(), rel=1e-14)
+    assert out["delay_s"] == pytest.approx(L / PAPER_SPEED, rel=1e-14)
+    assert out["road"] == "johannesson" and out["seed"] == 3
+    # the Welch estimate scatters around eq. 23; averaged over ~2000 bins its ratio is within 10 % of 1
+    assert 0.9 < out["psd_ratio_mean"]["left"] < 1.1
+    assert 0.9 < out["psd_ratio_mean"]["right"] < 1.1
+
+
+def test_cli_road_rejects_bad_input(capsys):
+    from busctrl.cli import main
+
+    assert main(["road", "--road", "iso-Q"]) == 2
+    assert "unknown ISO 8608 class" in capsys.readouterr().err
+    assert main(["road", "--speed-kmh", "0"]) == 2
+    assert main(["road", "--n-harmonics", "0"]) == 2
+    assert "n_harmonics = 0" in capsys.readouterr().err

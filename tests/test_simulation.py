@@ -137,3 +137,55 @@ def test_bad_inputs_are_rejected():
     uneven = synthesize(paper_road(), np.sort(np.random.default_rng(0).uniform(0, 1, 50)), wheelbase=L, rng=1)
     with pytest.raises(ParameterError, match="must be uniform"):
         simulate(bus, uneven)
+
+
+def test_seat_statistics_closed_forms():
+    # a hand-made response: z = 0.01 sin(2π·2t), a = 3 sin(2π·5t) over 10 s at 500 Hz
+    fs, T = 500.0, 10.0
+    t = np.arange(int(T * fs)) / fs
+    z = 0.01 * np.sin(2 * np.pi * 2 * t)
+    a = 3.0 * np.sin(2 * np.pi * 5 * t)
+    resp = ct.TimeResponseData(t, np.vstack([z, a]), output_labels=["z_driver", "a_driver"], issiso=False)
+    from busctrl.comfort import wk_weighting
+    from busctrl.simulation import seat_statistics
+
+    s = seat_statistics(resp, ["driver"], settle_s=5.0)["driver"]
+    assert s["displacement_rms_m"] == pytest.approx(0.01 / np.sqrt(2), rel=1e-12)
+    assert s["acceleration_peak_m_s2"] == pytest.approx(3.0, rel=1e-12)
+    # from rest, after 5 s the weighted sine is in steady state to ~1e-5 (see test_comfort)
+    assert s["weighted_acceleration_rms_m_s2"] == pytest.approx(3 * abs(wk_weighting(5.0)) / np.sqrt(2), rel=1e-4)
+    assert s["comfort_reaction"] == "very uncomfortable to extremely uncomfortable"  # 2.2 m/s²
+    with pytest.raises(ParameterError, match="settle_s"):
+        seat_statistics(resp, ["driver"], settle_s=20.0)
+
+
+def test_cli_simulate_json_matches_the_library(capsys, tmp_path):
+    import json
+
+    from busctrl.cli import main
+    from busctrl.simulation import seat_statistics
+
+    png = tmp_path / "sim.png"
+    args = ["simulate", "--json", "--absorbers", "paper", "--duration", "4", "--seed", "2", "--compare",
+            "--plot", str(png)]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert png.stat().st_size > 0
+    t = np.arange(4001) / 1000.0
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=2)
+    resp = simulate(build_bus(PARAMS, PAPER_ABSORBERS), prof)
+    lib = seat_statistics(resp)
+    for seat in ("driver", "p1", "p2"):
+        for key in ("displacement_rms_m", "acceleration_peak_m_s2", "vdv_m_s1_75", "travel_rms_m"):
+            assert out["seats"][seat][key] == pytest.approx(lib[seat][key], rel=1e-9)
+        z = np.asarray(resp.outputs)[resp.output_labels.index(f"z_{seat}")]
+        assert out["seats"][seat]["displacement_rms_m"] == pytest.approx(np.sqrt(np.mean(z**2)), rel=1e-9)
+    assert set(out["seats_without_absorbers"]) == {"driver", "p1", "p2"}
+
+
+def test_cli_simulate_rejects_bad_input(capsys):
+    from busctrl.cli import main
+
+    assert main(["simulate", "--duration", "-1"]) == 2
+    assert "--duration" in capsys.readouterr().err
+    assert main(["simulate", "--absorbers", "maybe"]) == 2

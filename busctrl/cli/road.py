@@ -72,9 +72,9 @@ def road_summary(profile) -> dict:
                 "velocity_rms_m_s": float(np.sqrt(np.mean(profile.velocity[i] ** 2)))}
             for i, w in enumerate(profile.wheels)
         },
-        # Welch estimate over eq. 23 in the band, geometric mean per track (1 = perfect)
-        "psd_ratio_geomean": {"left": float(np.exp(np.mean(np.log(ratio[0])))),
-                              "right": float(np.exp(np.mean(np.log(ratio[1]))))},
+        # Welch estimate over eq. 23, averaged over the band's frequency bins, per track (1 = perfect;
+        # the arithmetic mean, because the periodogram's log is biased low)
+        "psd_ratio_mean": {"left": float(np.mean(ratio[0])), "right": float(np.mean(ratio[1]))},
     }
 
 
@@ -109,6 +109,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'wheel':>6} {'RMS [mm]':>10} {'peak [mm]':>10} {'vel. RMS [m/s]':>15}")
     for w, s in summary["wheels"].items():
         print(f"{w:>6} {1e3 * s['rms_m']:>10.3f} {1e3 * s['peak_m']:>10.3f} {s['velocity_rms_m_s']:>15.4f}")
-    g = summary["psd_ratio_geomean"]
-    print(f"Welch PSD / eq. 23 (geometric mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
+    g = summary["psd_ratio_mean"]
+    print(f"Welch PSD / eq. 23 (mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
     return 0
