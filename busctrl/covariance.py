@@ -52,8 +52,11 @@ import scipy.linalg
 from busctrl.errors import ParameterError
 from busctrl.parameters import SEAT_NAMES
 from busctrl.shaping import (
+    DEFAULT_PADE_FREQUENCY_HZ,
     DEFAULT_SHAPING_ORDER,
     check_road,
+    delay_phase_error_deg,
+    fit_road_psd,
     pade_order_for,
     road_shaping_filter,
     wheelbase_delay,
@@ -68,6 +71,7 @@ __all__ = [
     "h2_norm",
     "check_stable",
     "covariance_seat_rms",
+    "covariance_model_summary",
 ]
 
 #: Names of the white-noise inputs of :func:`road_driven_system` (unit intensity).
@@ -424,3 +428,32 @@ def covariance_seat_rms(
     return {s: {"displacement_rms_m": rms[f"z_{s}"], "acceleration_rms_m_s2": rms[f"a_{s}"],
                 "weighted_acceleration_rms_m_s2": rms[f"aw_{s}"], "travel_rms_m": rms[f"travel_{s}"]}
             for s in seats}
+
+
+def covariance_model_summary(road: object, *, wheelbase: float, pade_order: int | None = None,
+                             shaping_order: int = DEFAULT_SHAPING_ORDER) -> dict[str, float]:
+    """The approximations of the covariance method, for reports and ``busctrl rms --compare``.
+
+    Returns
+    -------
+    dict
+        ``shaping_order`` (poles per track), ``fit_max_error_db`` and ``fit_rms_error_db``
+        (``10 log10(2|G|²/Φ)`` over the road band [dB]), ``band_min_hz``, ``band_max_hz``,
+        ``delay_s`` (``l/V``), ``pade_order``, ``pade_check_hz`` (15 Hz: above the
+        frequency below which 99.9 % of every seat statistic's variance lies) and
+        ``pade_phase_error_deg`` (the delay's phase error there [deg]).
+    """
+    lo, hi = check_road(road)
+    fit = fit_road_psd(road, order=shaping_order)
+    try:
+        l = float(wheelbase)
+    except (TypeError, ValueError):
+        l = float("nan")
+    if not (math.isfinite(l) and l > 0):
+        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a positive finite number")
+    delay_s = l / float(road.speed)  # type: ignore[attr-defined]
+    order = pade_order_for(delay_s) if pade_order is None else pade_order
+    err = float(delay_phase_error_deg(delay_s, order, [DEFAULT_PADE_FREQUENCY_HZ])[0])
+    return {"shaping_order": fit.order, "fit_max_error_db": fit.max_error_db, "fit_rms_error_db": fit.rms_error_db,
+            "band_min_hz": lo, "band_max_hz": hi, "delay_s": delay_s, "pade_order": order,
+            "pade_check_hz": DEFAULT_PADE_FREQUENCY_HZ, "pade_phase_error_deg": err}

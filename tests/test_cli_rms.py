@@ -55,6 +55,9 @@ def test_compare_prints_all_methods(capsys):
     for row in out["rows"]:
         # acceptance for covariance vs spectral is 2 % (measured < 0.02 %)
         assert abs(row["covariance_vs_spectral_percent"]) < 2.0
+    assert out["covariance_model"]["pade_order"] == 18
+    assert out["covariance_model"]["fit_max_error_db"] < 0.05
+    assert abs(out["covariance_model"]["pade_phase_error_deg"]) < 1.0
 
 
 def test_table_and_plot(capsys, tmp_path):

@@ -88,12 +88,25 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         _plot(args.plot, params, absorbers, args.undamped, road)
     if args.compare:
+        from busctrl.covariance import covariance_model_summary
+
         cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
                               methods=METHODS, **sim)
+        model = covariance_model_summary(road, wheelbase=params.wheelbase)
+        model["simulation_duration_s"] = args.duration
+        model["simulation_sample_rate_hz"] = args.sample_rate_hz
         if args.json:
-            print_json({"reference": cmp.methods[0], "methods": list(cmp.methods), "rows": cmp.rows()})
+            print_json({"reference": cmp.methods[0], "methods": list(cmp.methods), "rows": cmp.rows(),
+                        "covariance_model": model})
         else:
             print(cmp.table())
+            print(f"covariance: shaping filter of order {model['shaping_order']} per track, fit error "
+                  f"{model['fit_max_error_db']:.4f} dB max ({model['fit_rms_error_db']:.4f} dB RMS) over "
+                  f"{model['band_min_hz']:g}-{model['band_max_hz']:g} Hz; Padé delay of order {model['pade_order']} "
+                  f"for l/V = {model['delay_s']:.4f} s, phase error {abs(model['pade_phase_error_deg']):.2f}° "
+                  f"at {model['pade_check_hz']:g} Hz; both integrate the road band only")
+            print(f"simulation: {args.duration:g} s record (one period of the synthesized road) at "
+                  f"{args.sample_rate_hz:g} Hz after 20 s settling, seed {args.seed}")
         return 0
     kwargs = sim if args.method == "simulation" else {}
     result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
