@@ -346,7 +346,7 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, wheelbase: f
     n_harmonics : int, optional
         Road harmonics; default :func:`harmonics_for` (the analysed record is then exactly
         one period of the road: 19 800 harmonics for 400 s of the paper's road, and the
-        RMS scatters from seed to seed by about 1–1.5 %, 1σ).
+        RMS scatters from seed to seed by about 1–1.6 %, 1σ).
 
     Returns
     -------
