@@ -19,14 +19,19 @@ from busctrl.report.markdown import markdown_to_html
 from busctrl.report.sections import paper_design, paper_table4
 
 PAPER_FIGURES = range(4, 14)
+#: The sections that reproduce the paper (developer B's); C's and D's sections test themselves.
+PAPER_SECTIONS = ("paper_table4", "paper_random", "paper_harmonic", "paper_design", "paper_absorbers",
+                  "paper_random_absorbers", "errata")
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    # fast=True: every section, every file, coarser sweep grids and shorter records; the default
-    # command (fast=False) is the same code with the full grids
+    # fast=True: coarser sweep grids and shorter records, same code as the default command (fast=False).
+    # Only the paper's sections: the strategy comparison alone takes ~25 s even in fast mode.
     out = tmp_path_factory.mktemp("reproduce") / "busctrl-report"
-    return build_report(out, fast=True, progress=False)
+    mods = [m for m in sections_pkg.discover_sections() if m.__name__.rsplit(".", 1)[-1] in PAPER_SECTIONS]
+    assert len(mods) == len(PAPER_SECTIONS)
+    return build_report(out, fast=True, progress=False, sections=mods)
 
 
 # ------------------------------------------------------------------------ files
