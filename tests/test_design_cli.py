@@ -17,7 +17,7 @@ def _json(capsys, argv):
 def test_optimize_h2_json(capsys):
     doc = _json(capsys, ["optimize", "--method", "h2", "--objective", "acceleration", "--seats", "p1",
                          "--mass-kg", "10", "--starts", "0", "--json"])
-    assert set(doc["absorbers"]) == {"driver", "p1", "p2"}
+    assert set(doc["absorbers"]) == {"p1"}  # one mass goes under the seats of the objective
     for a in doc["absorbers"].values():
         assert set(a) == {"mass_kg", "stiffness_N_m", "damping_N_s_m"} and a["mass_kg"] == 10.0
     assert set(doc["objective"]) == {"driver", "p1", "p2"}

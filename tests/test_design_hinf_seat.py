@@ -69,3 +69,29 @@ def test_seat_with_absorber_does_at_least_as_well(evaluator):
 def test_seat_design_stroke_bound_needs_absorbers(evaluator):
     with pytest.raises(ParameterError, match="stroke"):
         seat_design(evaluator=evaluator, max_stroke_rms_m=0.01)
+
+
+def test_hinf_result_is_a_local_optimum():
+    from busctrl.design.h2 import _absorber_variables
+
+    d = hinf_absorbers(masses={"p1": 10.0}, seats=["p1"], n_starts=0, step_rad_s=0.05)
+    model = SeatPortModel(omega=np.linspace(0.1, 30.0, int(np.ceil(29.9 / 0.05)) + 1))
+    base = seat_elements(None, None)
+
+    def peak(absorber):
+        chains = dict(base)
+        c = base["p1"]
+        chains["p1"] = type(c)(c.mass, c.stiffness, c.damping, absorber)
+        return seat_peaks(model, chains)[SEAT_NAMES.index("p1")]
+
+    best = peak(d.absorbers["p1"])
+    assert best == pytest.approx(d.after["p1"], rel=1e-9)
+    x = np.array(_absorber_variables(d.absorbers["p1"]))
+    for j in range(2):
+        for step in (-0.01, 0.01):  # ±1 % in f_a or ζ_a
+            y = x.copy()
+            y[j] += step
+            omega = 2 * np.pi * np.exp(y[0])
+            trial = type(d.absorbers["p1"])(10.0, 10.0 * omega**2, 2 * np.exp(y[1]) * 10.0 * omega)
+            # Nelder-Mead stops within ~1e-6 in ln f, ln ζ: a 1 % step cannot improve the peak
+            assert peak(trial) >= best * (1 - 1e-7), (j, step)

@@ -32,8 +32,8 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--seats", default="driver,p1,p2", metavar="driver,p1,p2",
                        help="seats in the objective, equal weights (default: all three)")
     group.add_argument("--mass-kg", default=None, metavar="M|M1,M2,M3",
-                       help="absorber mass under every seat, or one per seat driver,p1,p2 [kg] "
-                            "(default: the paper's 15,10,10)")
+                       help="absorber mass [kg] under each seat of --seats, or one per seat driver,p1,p2 "
+                            "(default: the paper's 15,10,10 under the seats of --seats)")
     group.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
                        help="upper bound on each absorber's stroke RMS [m] (h2, seat)")
     group.add_argument("--undamped", action="store_true",

@@ -145,14 +145,26 @@ def seat_weights(seats: Sequence[str] | Mapping[str, float] | None) -> dict[str,
     return {s: float(w) for s, w in weights.items()}
 
 
-def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None) -> dict[str, float]:
-    """Absorber masses [kg] by seat: the paper's (default), one mass for all, three, or a mapping."""
+def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None,
+                    seats: Sequence[str] = SEAT_NAMES) -> dict[str, float]:
+    """Absorber masses [kg] by seat: which seats get an absorber, and how heavy.
+
+    Parameters
+    ----------
+    masses : None, float, sequence of 3 floats or mapping seat -> float
+        ``None``: the paper's masses (15, 10, 10 kg) under the seats in ``seats``; one
+        float: that mass under every seat in ``seats``; three floats: under driver, p1,
+        p2 (all three, whatever ``seats``); a mapping: exactly those seats.
+    seats : sequence of str
+        The seats of the objective (absorbers elsewhere would be free variables the
+        objective does not see).
+    """
     if masses is None:
-        return {s: a.mass for s, a in PAPER_ABSORBERS.items()}
-    if isinstance(masses, Mapping):
+        out = {s: PAPER_ABSORBERS[s].mass for s in SEAT_NAMES if s in seats}
+    elif isinstance(masses, Mapping):
         out = dict(masses)
     elif np.ndim(masses) == 0:
-        out = {s: float(masses) for s in SEAT_NAMES}  # type: ignore[arg-type]
+        out = {s: masses for s in SEAT_NAMES if s in seats}  # type: ignore[misc]
     else:
         values = list(masses)  # type: ignore[arg-type]
         if len(values) != len(SEAT_NAMES):
@@ -263,8 +275,9 @@ def h2_absorbers(
     params : BusParameters, optional
         The bus (the paper's by default).
     masses : float, sequence of 3 floats or mapping seat -> float, optional
-        Absorber masses [kg]; the seats named get an absorber. Default: the paper's
-        15, 10, 10 kg under driver, p1, p2.
+        Absorber masses [kg] (:func:`absorber_masses`): by default the paper's 15, 10,
+        10 kg under each seat of the objective; one float goes under each seat of the
+        objective; three floats or a mapping say exactly where.
     objective : {"weighted_acceleration", "acceleration", "displacement"}
         The seat quantity whose RMS enters ``J``.
     seats : sequence of seat names or mapping seat -> weight, optional
@@ -301,7 +314,7 @@ def h2_absorbers(
     """
     objective = check_quantity(objective)
     weights = seat_weights(seats)
-    masses = absorber_masses(masses)
+    masses = absorber_masses(masses, list(weights))
     ev = evaluator or SpectralEvaluator(params, road=road, suspension_damping=suspension_damping, n_freq=n_freq)
     p = ev.params
     key = QUANTITIES[objective]

@@ -168,7 +168,7 @@ def hinf_absorbers(
     if not (step_rad_s > 0 and (hi - lo) / step_rad_s <= 2e5):
         raise ParameterError(f"step_rad_s = {step_rad_s!r} rad/s: must be positive and give at most 2e5 points")
     weights = seat_weights(seats)
-    masses = absorber_masses(masses)
+    masses = absorber_masses(masses, list(weights))
     p = BusParameters() if params is None else params
     grid = np.linspace(lo, hi, int(np.ceil((hi - lo) / step_rad_s)) + 1)
     model = SeatPortModel(p, grid, suspension_damping=suspension_damping, speed=speed)

@@ -107,7 +107,7 @@ def seat_design(
     p = ev.params
     key = QUANTITIES[objective]
     design_seats = list(weights) if design_seats is None else [check_seat_name(s) for s in design_seats]
-    masses_ = absorber_masses(masses) if with_absorbers else {}
+    masses_ = absorber_masses(masses, list(weights)) if with_absorbers else {}
     if max_stroke_rms_m is not None and not masses_:
         raise ParameterError("max_stroke_rms_m: a stroke bound needs absorbers (with_absorbers=True)")
     base = seat_elements(p, None)
