@@ -20,7 +20,9 @@ def test_compare_json(capsys, tmp_path):
     assert plot.stat().st_size > 0
     lqr, bp = data["strategies"]["lqr"]["p1"], data["strategies"]["best_passive_seat"]["p1"]
     assert lqr["weighted_acceleration_rms_m_s2"] < bp["weighted_acceleration_rms_m_s2"]
-    assert data["strategies"]["semi_active"]["p1"]["mean_power_W"] > 0  # dissipative: absorbs power
+    for name in ("semi_active", "semi_active_skyhook"):
+        assert data["strategies"][name]["p1"]["mean_power_W"] > 0  # dissipative: absorbs power on average
+        assert data["simulation"][name]["p1"]["min_absorbed_power_W"] >= 0.0  # ... and at every step
     assert data["strategies"]["passive"]["p1"]["force_rms_N"] == 0.0
     assert "lqr_vs_best_passive_seat" in data["acceptance"]
 

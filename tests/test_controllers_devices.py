@@ -10,6 +10,7 @@ from busctrl import PAPER_ABSORBERS, Absorber, BusParameters, build_bus
 from busctrl.controllers.devices import SeatDevice, equip, linear_seat_device, passive_absorber, passive_seat
 from busctrl.controllers.semi_active import (
     LAWS,
+    clipped_damping,
     damping_command,
     damping_range,
     semi_active_absorber,
@@ -80,6 +81,17 @@ def test_damping_command_bounded(law, on_off, rng):
     assert np.all((c >= 50.0) & (c <= 900.0))
     if on_off:
         assert set(np.unique(c)) <= {50.0, 900.0}
+
+
+def test_clipped_damping_realises_dissipative_part(rng):
+    f_des, v_rel = 300.0 * rng.standard_normal(5000), rng.standard_normal(5000)
+    c = clipped_damping(f_des, v_rel, c_min=20.0, c_max=800.0)
+    assert np.all((c >= 20.0) & (c <= 800.0))
+    force = -c * v_rel
+    assert np.all(-force * v_rel >= 0.0)
+    # Where the wish is dissipative and within range it is met exactly.
+    ok = (f_des * v_rel < 0) & (-f_des / v_rel > 20.0) & (-f_des / v_rel < 800.0)
+    np.testing.assert_allclose(force[ok], f_des[ok], rtol=1e-12)
 
 
 def test_skyhook_closed_form_cases():

@@ -52,21 +52,23 @@ def verdicts(comp: Comparison) -> list[str]:
                  f"force {v['force_rms_N']:.0f} N RMS" for s, v in a["seats"].items()]
         out.append(f"LQR vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 40 % and < 15 mm): "
                    + "; ".join(parts))
-    if "semi_active_vs_best_passive_seat" in acc:
-        a = acc["semi_active_vs_best_passive_seat"]
+    for name in ("semi_active", "semi_active_skyhook"):
+        if f"{name}_vs_best_passive_seat" not in acc:
+            continue
+        a = acc[f"{name}_vs_best_passive_seat"]
         parts = [f"{s}: {v['improvement_percent']:.1f} % (best constant damping {v['best_passive_damping_N_s_m']:.0f}"
-                 " N·s/m)" for s, v in a["seats"].items()]
-        line = f"semi-active vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): " + \
-            "; ".join(parts)
+                 f" N·s/m; lowest absorbed power at any step {v['min_absorbed_power_W']:.3g} W)"
+                 for s, v in a["seats"].items()]
+        line = (f"{name} vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): "
+                + "; ".join(parts))
         if not a["pass"]:
             ranges = comp.results["best_passive_seat"].details.get("range_N_s_m", {})
             where = [f"{s} {100 * v['best_passive_damping_N_s_m'] / ranges[s][1]:.0f} %"
                      for s, v in a["seats"].items() if s in ranges]
             line += (". Why not: the best constant damping already sits near the top of the semi-active range ("
                      + ", ".join(where) + " of c_max), i.e. heavy damping is nearly optimal for these stiff seats "
-                     "whose resonance (about 3.4 Hz for the passengers) lies inside the Wk band; a damper that can "
-                     "only dissipate, bounded by the same c_max, gains little beyond that constant setting, while "
-                     "an active actuator (LQR) can.")
+                     "whose resonance (about 3.4 Hz for the passengers) lies inside the Wk band; this law, bounded "
+                     "by the same c_max and only able to dissipate, gains little beyond that constant setting.")
         out.append(line)
     if "lqg_vs_lqr" in acc:
         a = acc["lqg_vs_lqr"]

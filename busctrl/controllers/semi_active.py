@@ -17,6 +17,12 @@ groundhook
 hybrid
     ``c = α·c_skyhook + (1 − α)·c_groundhook`` (each part zero where its condition fails).
 
+clipped-optimal (:func:`clipped_damping`)
+    Track a desired (e.g. LQR) force ``f_des``: ``c = −f_des/v_rel`` when that is
+    positive (the force is dissipative), else ``c_min`` (Dyke et al., 1996). It needs the
+    desired force from a state-feedback design, so it lives in the comparison
+    (:mod:`busctrl.controllers.strategies`) rather than as a seat-local device.
+
 ``on_off=True`` replaces each requested coefficient by ``c_max`` wherever it is positive
 (the classical two-state damper). The result is always clipped to ``[c_min, c_max]``.
 
@@ -37,7 +43,8 @@ from busctrl.controllers.devices import SeatDevice
 from busctrl.errors import ParameterError
 from busctrl.parameters import Absorber, BusParameters, check_seat_name
 
-__all__ = ["LAWS", "damping_command", "semi_active_damper", "semi_active_absorber", "damping_range"]
+__all__ = ["LAWS", "damping_command", "clipped_damping", "semi_active_damper", "semi_active_absorber",
+           "damping_range"]
 
 LAWS: tuple[str, ...] = ("skyhook", "groundhook", "hybrid")
 
@@ -71,6 +78,27 @@ def damping_command(law: str, v_up: np.ndarray, v_low: np.ndarray, v_rel: np.nda
     c = weight_sky * sky + (1.0 - weight_sky) * ground
     if on_off:
         c = np.where(c > 0.0, c_max, c_min)
+    return np.clip(c, c_min, c_max)
+
+
+def clipped_damping(f_desired: np.ndarray, v_rel: np.ndarray, *, c_min: float | np.ndarray,
+                    c_max: float | np.ndarray) -> np.ndarray:
+    """Clipped-optimal damping [N·s/m]: the coefficient closest to realising ``f_desired``.
+
+    ``c = clip(−f_desired/v_rel, c_min, c_max)`` where ``f_desired·v_rel < 0``, else
+    ``c_min``; the damper force is then ``−c·v_rel`` (dissipative whatever ``f_desired``).
+
+    Parameters
+    ----------
+    f_desired : array_like [N]
+        Desired force (up on the upper mass).
+    v_rel : array_like [m/s]
+        Relative velocity across the damper.
+    c_min, c_max : float or array_like [N·s/m]
+    """
+    f, v = np.asarray(f_desired, float), np.asarray(v_rel, float)
+    safe = np.where(v == 0.0, 1.0, v)
+    c = np.where(f * v < 0.0, -f / safe, 0.0)
     return np.clip(c, c_min, c_max)
 
 

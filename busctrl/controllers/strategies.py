@@ -13,8 +13,14 @@ Strategies (:data:`STRATEGIES`):
     The best *constant* seat damping within the semi-active range of each seat
     (:func:`busctrl.controllers.semi_active.damping_range`), minimising that seat's
     Wk-weighted RMS acceleration by covariance (bounded scalar search).
+``semi_active_skyhook``
+    Seat-local semi-active dampers with the same range (continuous skyhook by default:
+    :func:`busctrl.controllers.semi_active.semi_active_damper`).
 ``semi_active``
-    Semi-active seat dampers with the same range (continuous skyhook by default).
+    Clipped-optimal semi-active seat dampers with the same range: the damper tracks the
+    force of a full-state LQR (designed on the bus whose seat damping is ``c_min``, weights
+    :data:`SEMI_ACTIVE_WEIGHTS`) whenever that force is dissipative
+    (:func:`busctrl.controllers.semi_active.clipped_damping`), else it sits at ``c_min``.
 ``lqr``
     Full-state LQR seat actuators (:mod:`busctrl.controllers.lqr`).
 ``lqg``
@@ -60,22 +66,26 @@ from busctrl.controllers.lqr import (
     is_stable,
     lqr_design,
 )
-from busctrl.controllers.semi_active import damping_range, semi_active_damper
+from busctrl.controllers.semi_active import clipped_damping, damping_range, semi_active_damper
 from busctrl.controllers.stepping import discretize, run_closed_loop, simulate_devices
 from busctrl.covariance import NOISE_INPUTS, road_driven_system
 from busctrl.errors import ParameterError
-from busctrl.model import road_inputs
+from busctrl.model import build_bus, road_inputs
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_seat_name
 from busctrl.road import paper_road, synthesize
+from busctrl.simulation import simulate
 
 __all__ = ["STRATEGIES", "METRICS", "StrategyResult", "Comparison", "compare_strategies", "best_passive_damping",
            "road_input_plant"]
 
 STRATEGIES: tuple[str, ...] = ("passive", "paper_absorber", "optimal_absorber", "best_passive_seat",
-                               "semi_active", "lqr", "lqg")
+                               "semi_active_skyhook", "semi_active", "lqr", "lqg")
 #: Metric keys per seat (JSON names, SI units in the names).
 METRICS: tuple[str, ...] = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m",
                             "force_rms_N", "mean_power_W")
+#: LQR weights of the clipped-optimal semi-active law: a heavier force weight than the active
+#: LQR, so that the desired force is one a damper can mostly realise.
+SEMI_ACTIVE_WEIGHTS = LQRWeights(force=0.3)
 _LINEAR = {"passive", "paper_absorber", "optimal_absorber", "best_passive_seat", "lqr", "lqg"}
 
 
@@ -319,7 +329,8 @@ def compare_strategies(
     dt = 1.0 / fs
     t = np.arange(round(duration_s * fs)) * dt
     n0 = round(settle_s * fs)
-    profiles = [synthesize(road, t, wheelbase=params.wheelbase, rng=int(seed)).as_inputs() for seed in seeds]
+    road_profiles = [synthesize(road, t, wheelbase=params.wheelbase, rng=int(seed)) for seed in seeds]
+    profiles = [prof.as_inputs() for prof in road_profiles]
     noise = SensorNoise(sample_rate_hz=fs) if sensor_noise is None else sensor_noise
     if abs(noise.sample_rate_hz - fs) > 1e-9 * fs:
         raise ParameterError("sensor_noise.sample_rate_hz must equal sample_rate_hz")
@@ -341,8 +352,9 @@ def compare_strategies(
         res = StrategyResult(name, description, True, details=details)
         res.covariance = covariance_metrics(cl, seats)
         per_seed = []
-        for i, road_in in enumerate(profiles):
-            r = simulate_devices({}, road_in, t, p, absorbers=absorbers)
+        bus = build_bus(p, absorbers)
+        for i, prof in enumerate(road_profiles):
+            r = simulate(bus, prof)  # linear and passive: the fast exact simulation of busctrl.simulation
             y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
             per_seed.append(_seat_stats(y, seats, fs, n0, {}))
             if i == 0:
@@ -372,10 +384,10 @@ def compare_strategies(
         linear_passive("best_passive_seat", "best constant seat damping within the semi-active range", p_best, None,
                        {"damping_N_s_m": {s: best[s][0] for s in seats},
                         "range_N_s_m": {s: list(ranges[s]) for s in seats}})
-    if "semi_active" in strategies:
+    if "semi_active_skyhook" in strategies:
         devices = {s: semi_active_damper(s, semi_active_law, params=params, on_off=semi_active_on_off)
                    for s in seats}
-        res = StrategyResult("semi_active", f"semi-active seat damper, {devices[seats[0]].label}", False,
+        res = StrategyResult("semi_active_skyhook", f"semi-active seat damper, {devices[seats[0]].label}", False,
                              details={s: dict(devices[s].info) for s in seats})
         per_seed = []
         for i, road_in in enumerate(profiles):
@@ -386,6 +398,26 @@ def compare_strategies(
                 _keep_traces(res, y, seats, fs, n0, t)
         res.simulation = _aggregate(per_seed)
         res.metrics = _headline(res, seats)
+        results["semi_active_skyhook"] = res
+    if "semi_active" in strategies:
+        p_min = params.replace(**{f"{s}_seat_damping": ranges[s][0] for s in seats})
+        model_min = model_for(p_min, None)
+        sdesign = lqr_design(model_min, seats=seats, weights=SEMI_ACTIVE_WEIGHTS)
+        c_lo = np.array([ranges[s][0] for s in seats])
+        c_hi = np.array([ranges[s][1] for s in seats])
+
+        def realise(f_des: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            c = clipped_damping(f_des, v_rel, c_min=c_lo, c_max=c_hi)
+            # The bus already has c_min; the controllable part adds (c − c_min).
+            return -(c - c_lo) * v_rel, -c * v_rel
+
+        res = StrategyResult("semi_active", "clipped-optimal semi-active seat damper (tracks an LQR force when "
+                             "dissipative)", False,
+                             details={"range_N_s_m": {s: list(ranges[s]) for s in seats},
+                                      "weights": _plain(SEMI_ACTIVE_WEIGHTS.__dict__)})
+        res.stable = sdesign.stable
+        if res.stable:
+            _simulate_state_feedback(res, sdesign, model_min, p_min, profiles, t, seats, fs, n0, realise)
         results["semi_active"] = res
     if "lqr" in strategies or "lqg" in strategies:
         model = model_for(params, None)
@@ -454,31 +486,49 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, params: BusParameters
         res.details["unstable"] = True
         return res
     res.covariance = covariance_metrics(cl, seats)
+    _simulate_state_feedback(res, design, model, params, profiles, t, seats, fs, n0, None)
+    return res
+
+
+def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.StateSpace, params: BusParameters,
+                             profiles: list[np.ndarray], t: np.ndarray, seats: Sequence[str], fs: float, n0: int,
+                             realise: Any) -> None:
+    """Simulate ``f = −K x`` (bus and Wk states exact, road-model states estimated).
+
+    ``realise(f_desired, travel_rate) -> (applied, reported)`` turns the desired forces
+    into the forces applied at the bus inputs and those reported (``None``: both desired).
+    """
     sim_sys = road_input_plant(seat_port_bus(params))
     idx = _state_map(model, sim_sys)
     K_sim = design.gain[:, idx]
     F_r, K_r, H_r, idx_r = _road_observer(model, fs)
     K_road = design.gain[:, idx_r]
     plant = discretize(sim_sys, 1.0 / fs, road_inputs=road_inputs(), force_inputs=design.forces)
+    i_rate = plant.output_index([f"travel_rate_{s}" for s in design.seats])
     per_seed = []
     for i, road_in in enumerate(profiles):
         xr = np.zeros(len(idx_r))
         meas = road_in[[0, 4, 1, 5]]  # road_fl, road_rate_fl, road_fr, road_rate_fr
+        reported = np.zeros((len(design.seats), road_in.shape[1]))
 
-        def controller(k: int, y: np.ndarray, x: np.ndarray, meas=meas) -> np.ndarray:
+        def controller(k: int, y: np.ndarray, x: np.ndarray, meas=meas, reported=reported) -> np.ndarray:
             nonlocal xr
             xr = F_r @ xr if k else xr
             xr = xr + K_r @ (meas[:, k] - H_r @ xr)
-            return -(K_sim @ x + K_road @ xr)
+            f = -(K_sim @ x + K_road @ xr)
+            if realise is None:
+                reported[:, k] = f
+                return f
+            applied, reported[:, k] = realise(f, y[i_rate])
+            return applied
 
-        y_arr, u = run_closed_loop(plant, road_in, controller)
+        y_arr, _ = run_closed_loop(plant, road_in, controller)
         y = {lab: y_arr[j] for j, lab in enumerate(plant.outputs)}
-        per_seed.append(_seat_stats(y, seats, fs, n0, {s: u[j] for j, s in enumerate(design.seats)}))
+        per_seed.append(_seat_stats(y, seats, fs, n0, {s: reported[j] for j, s in enumerate(design.seats)}))
         if i == 0:
             _keep_traces(res, y, seats, fs, n0, t)
     res.simulation = _aggregate(per_seed)
     res.metrics = _headline(res, seats)
-    return res
 
 
 def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters, profiles: list[np.ndarray],
@@ -541,15 +591,18 @@ def acceptance(comp: Comparison) -> dict[str, Any]:
         out["lqr_vs_best_passive_seat"] = {
             "seats": rows, "method": "covariance",
             "pass": all(v["reduction_percent"] >= 40 and v["travel_rms_m"] < 0.015 for v in rows.values())}
-    if "semi_active" in r and "best_passive_seat" in r:
+    for name in ("semi_active", "semi_active_skyhook"):
+        if name not in r or "best_passive_seat" not in r or not r[name].stable:
+            continue
         rows = {}
         for s in comp.seats:
             ref = r["best_passive_seat"].simulation[s][key]
-            val = r["semi_active"].simulation[s][key]
-            rows[s] = {"best_passive_seat": ref, "semi_active": val, "improvement_percent": 100 * (1 - val / ref),
-                       "best_passive_damping_N_s_m": r["best_passive_seat"].details["damping_N_s_m"][s]}
+            val = r[name].simulation[s][key]
+            rows[s] = {"best_passive_seat": ref, name: val, "improvement_percent": 100 * (1 - val / ref),
+                       "best_passive_damping_N_s_m": r["best_passive_seat"].details["damping_N_s_m"][s],
+                       "min_absorbed_power_W": r[name].simulation[s]["min_absorbed_power_W"]}
         passengers = [s for s in ("p1", "p2") if s in rows]
-        out["semi_active_vs_best_passive_seat"] = {
+        out[f"{name}_vs_best_passive_seat"] = {
             "seats": rows, "method": "simulation (same roads, mean over seeds)",
             "pass": bool(passengers) and all(rows[s]["improvement_percent"] >= 10 for s in passengers)}
     if "lqg" in r and "lqr" in r and r["lqg"].stable and r["lqr"].stable:
