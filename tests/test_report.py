@@ -89,7 +89,7 @@ def test_optimum_equals_the_library(report):
         assert report.records[f"design.optimum.{seat}.stiffness_N_m"] == lib.absorbers[seat].stiffness
         assert report.records[f"design.optimum.{seat}.mass_kg"] == lib.absorbers[seat].mass
     md = (report.path / "report.md").read_text(encoding="utf-8")
-    assert f"| driver | {lib.absorbers['driver'].mass:.2f} | 15.00 |" in md  # the table shows them
+    assert f"| driver | {lib.absorbers['driver'].mass:g} | 15 |" in md  # the table shows them
 
 
 def test_peak_table_equals_the_library(report):

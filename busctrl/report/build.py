@@ -197,7 +197,9 @@ def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float,
         "",
         f"Bus parameters: {'the paper’s (Tables 1-3, per MODEL.md)' if default else 'user-supplied (--params)'}; "
         f"random-road seed {ctx.seed}; {'FAST MODE (tests only: coarse grids)' if ctx.fast else 'full report'}; "
-        f"built in {seconds:.1f} s.",
+        f"built in {seconds:.1f} s."
+        + ("" if default else " The sentences of the text describe the paper's bus; with other parameters, "
+           "trust the numbers and the figures, which are computed."),
         "",
         "Frequencies: the paper's figures and Table 4 label rad/s as Hz (see *Errata and discrepancies*); "
         "here every frequency axis is in rad/s with the equivalent Hz on a secondary axis.",

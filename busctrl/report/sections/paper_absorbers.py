@@ -67,7 +67,7 @@ def build(ctx) -> str:
         "### Peak seat displacement amplitude, 0-30 rad/s, harmonic road\n\n"
         "Resolved at every resonance; *busctrl optimum* is the design of the previous section.\n\n"
         + ctx.table(["model", "seat", "no absorber [m]", "eq. 24 [m]", "change [%]", "busctrl optimum [m]",
-                     "change [%]"], rows)
+                     "change [%]"], rows, formats=[None, None, None, None, "+.1f", None, "+.1f"])
         + "\nOn the undamped model, the model the absorbers were tuned on, they cut the peaks by a large factor; on "
           "the damped bus the peaks are already two orders of magnitude lower and the absorbers change them "
           "far less.\n"

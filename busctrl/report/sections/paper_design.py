@@ -74,7 +74,6 @@ def build(ctx) -> str:
     ctx.record("design.stiffness_passes", result.extra.get("stiffness_passes"))
     k_lo, k_hi, k_step = result.stiffness_grid[0], result.stiffness_grid[-1], np.diff(result.stiffness_grid)[0]
     m_lo, m_hi, m_step = result.mass_grid[0], result.mass_grid[-1], np.diff(result.mass_grid)[0]
-    d_k = 100 * (result.absorbers["driver"].stiffness - 410.0) / 410.0
     return (
         "**Protocol** (`busctrl.design.paper.paper_optimization`, `busctrl optimize --method paper`): all three "
         f"absorbers start at m = {result.initial_mass:g} kg, c = {result.damping:g} N·s/m. Stage 1 sweeps the "
@@ -89,13 +88,30 @@ def build(ctx) -> str:
         f"{fig8}\n{fig9}\n"
         "### Eq. 24 beside the reproduced optimum\n\n"
         + ctx.table(["seat", "m busctrl [kg]", "m eq. 24 [kg]", "m simultaneous [kg]", "k busctrl [N/m]",
-                     "k eq. 24 [N/m]", "k simultaneous [N/m]", "k difference [%]", "c [N·s/m]"], rows)
+                     "k eq. 24 [N/m]", "k simultaneous [N/m]", "k difference [%]", "c [N·s/m]"], rows,
+                    formats=[None, "g", "g", "g", "g", "g", "g", "+.1f", "g"])
         + "\n*Simultaneous*: the alternative reading of the paper's text, in which the three absorbers share one "
           "k (then one m) at every point of the sweep and each seat keeps its own minimiser.\n\n"
-          f"The passengers' stiffness (620 N/m) and mass (10 kg) are reproduced, and the driver's stiffness to "
-          f"{d_k:+.0f} % ({result.absorbers['driver'].stiffness:g} against 410 N/m). The driver's 15 kg is **not** "
-          f"reproduced: the mass sweep gives {result.absorbers['driver'].mass:g} kg "
-          f"(the simultaneous reading gives {other.absorbers['driver'].mass:g} kg, with "
-          f"{other.absorbers['driver'].stiffness:g} N/m). We report what the model gives and keep the paper's "
-          "eq. 24 values, unchanged, for the figures that reproduce its Section 5.\n"
+        + _verdict(result, other)
     )
+
+
+def _verdict(result, other) -> str:
+    """Plain words on what is and is not reproduced, from the numbers (never assumed)."""
+    k_step = float(np.diff(result.stiffness_grid)[0])
+    words = []
+    for seat in SEAT_NAMES:
+        ours, paper = result.absorbers[seat], result.paper[seat]
+        dk = 100.0 * (ours.stiffness - paper.stiffness) / paper.stiffness
+        if abs(ours.stiffness - paper.stiffness) <= k_step:
+            k_text = f"k = {ours.stiffness:g} N/m reproduces {paper.stiffness:g} N/m to one grid step"
+        else:
+            k_text = f"k = {ours.stiffness:g} N/m against {paper.stiffness:g} N/m ({dk:+.0f} %)"
+        if ours.mass == paper.mass:
+            m_text = f"m = {ours.mass:g} kg as in eq. 24"
+        else:
+            m_text = (f"m = {ours.mass:g} kg, **not** the paper's {paper.mass:g} kg (simultaneous reading: "
+                      f"{other.absorbers[seat].mass:g} kg)")
+        words.append(f"- **{seat}**: {k_text}; {m_text}.")
+    return ("\n".join(words) + "\n\nWe report what the model gives and keep the paper's eq. 24 values, unchanged, "
+            "for the figures that reproduce its Section 5.\n")

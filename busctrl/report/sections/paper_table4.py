@@ -26,14 +26,19 @@ def build(ctx) -> str:
     return (
         "Undamped natural frequencies of the 10-DOF bus, `sqrt(eig(K, M))` of the matrices assembled from the "
         "geometry (`busctrl.modes.modal_analysis`), beside the values the paper prints in Table 4. "
-        "**The paper labels them Hz; they are rad/s** (they agree with ours to the printed digit in rad/s, "
-        "whereas in Hz the bus's body modes would sit at 6-10 Hz, far above a coach's ~1 Hz). "
+        "**The paper labels them Hz; they are rad/s** "
+        + ("(they agree with ours to the printed digit in rad/s, whereas in Hz the bus's body modes would sit at "
+           "6-10 Hz, far above a coach's ~1 Hz). " if worst < 1.0 else
+           f"(with these bus parameters ours differ from them by up to {worst:.1f} %). ")
+        +
         "The mode names are the degree of freedom with the largest share of the mode's kinetic energy.\n\n"
         + ctx.table(["mode", "dominant degree of freedom", "ω busctrl [rad/s]", "Table 4 as printed [\"Hz\"]",
-                     "difference [%]", "f busctrl [Hz]"], rows, digits=4)
+                     "difference [%]", "f busctrl [Hz]"], rows, digits=4,
+                    formats=[None, None, ".2f", ".1f", "+.2f", ".3f"])
         + f"\nLargest difference from the printed values: {worst:.2f} % (the printed values have one decimal).\n\n"
         "### With the eq. 24 absorbers (13-DOF)\n\n"
         "Not a table of the paper, but the natural frequencies marked in Fig. 10: the three absorber modes "
         "appear between 5 and 8 rad/s, around the body modes they are tuned against.\n\n"
-        + ctx.table(["mode", "dominant degree of freedom", "ω [rad/s]", "f [Hz]"], rows13, digits=4)
+        + ctx.table(["mode", "dominant degree of freedom", "ω [rad/s]", "f [Hz]"], rows13,
+                    formats=[None, None, ".2f", ".3f"])
     )
