@@ -25,10 +25,16 @@ def test_optimize_h2_json(capsys):
     assert doc["objective_unit"] == "m/s²"
 
 
-def test_optimize_seat_table(capsys):
-    assert main(["optimize", "--method", "seat", "--seats", "p2", "--starts", "0"]) == 0
+def test_optimize_seat_table_and_saved_params(capsys, tmp_path):
+    from busctrl.parameters import BusParameters
+
+    path = tmp_path / "bus.toml"
+    assert main(["optimize", "--method", "seat", "--seats", "p2", "--starts", "0", "--save-params", str(path)]) == 0
     out = capsys.readouterr().out
     assert "k_s [N/m]" in out and "p2" in out
+    saved = BusParameters.from_toml(path)
+    assert saved.p2_seat_stiffness != BusParameters().p2_seat_stiffness  # the designed seat
+    assert saved.p1_seat_stiffness == BusParameters().p1_seat_stiffness  # untouched
 
 
 @pytest.mark.parametrize("argv", [

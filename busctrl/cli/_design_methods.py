@@ -3,7 +3,7 @@
 :func:`beyond_methods` returns their entries for :data:`busctrl.cli.optimize.METHODS`.
 Shared options (added once): ``--objective``, ``--seats``, ``--mass-kg``,
 ``--max-stroke-rms-m``, ``--undamped``, ``--road``, ``--speed-kmh``, ``--starts``, ``--seed``;
-``hinf`` adds ``--band-rad-s``, ``seat`` adds ``--with-absorbers``. The JSON document is
+``hinf`` adds ``--band-rad-s``, ``seat`` adds ``--with-absorbers`` and ``--save-params``. The JSON document is
 :meth:`busctrl.design.h2.DesignResult.as_json`: ``"absorbers"`` keyed by seat (``mass_kg``,
 ``stiffness_N_m``, ``damping_N_s_m``) and ``"objective"``: ``{seat: {"before", "after"}}``
 in the unit of the chosen objective (``"objective_unit"``): RMS [m/s² or m] for ``h2`` and
@@ -48,6 +48,8 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                        help="hinf: frequency band [rad/s] (default 0.1:30, the paper's 0-30 rad/s)")
     group.add_argument("--with-absorbers", action="store_true",
                        help="seat: design absorbers of --mass-kg together with the seats")
+    group.add_argument("--save-params", metavar="FILE.toml", default=None,
+                       help="seat: write the bus with the designed seats to FILE.toml (BusParameters.to_toml)")
 
 
 def _seats(text: str) -> list[str]:
@@ -129,6 +131,8 @@ def _seat_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]
                              max_stroke_rms_m=args.max_stroke_rms_m, road=make_road(args.road, args.speed_kmh),
                              suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
                              progress=bar.update)
+    if args.save_params is not None:
+        result.params.to_toml(args.save_params)
     return result.as_json()
 
 
