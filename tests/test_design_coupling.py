@@ -132,3 +132,17 @@ def test_simpson_weights_equal_scipy(rng):
     x = np.log(np.geomspace(0.5, 50.0, 101))
     y = rng.normal(size=101)
     assert simpson_weights(x) @ y == pytest.approx(scipy.integrate.simpson(y, x=x), rel=1e-12)  # round-off
+
+
+def test_undamped_model_default_grid_resolves_body_modes():
+    from busctrl.spectral import seat_rms
+
+    # the undamped model's body modes have damping ratios ~5e-4: the default grid is 32001
+    # points there, and agrees with busctrl.spectral (converged to 0.1 %) to that tolerance
+    ev = SpectralEvaluator(suspension_damping=False)
+    assert ev.f_hz.size == 32001
+    fast = ev.rms(PAPER_ABSORBERS)
+    reference = seat_rms(absorbers=PAPER_ABSORBERS, suspension_damping=False)
+    for s in SEAT_NAMES:
+        for q, v in reference[s].items():
+            assert fast[s][q] == pytest.approx(v, rel=1e-3)

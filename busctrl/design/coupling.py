@@ -58,6 +58,7 @@ from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorb
 
 __all__ = [
     "QUANTITIES",
+    "QUANTITY_UNITS",
     "SeatElements",
     "SeatPortModel",
     "PortResponse",
@@ -317,9 +318,11 @@ class SpectralEvaluator:
         ``.speed`` [m/s] (:mod:`busctrl.road`); ``busctrl.road.paper_road()`` by default.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
-    n_freq : int
-        Grid points over the road band (made odd); 2001 resolves absorber damping ratios
-        down to about 0.01 to better than 1e-4 relative.
+    n_freq : int, optional
+        Grid points over the road band (made odd). Default 2001 for the damped bus (a
+        design with absorber damping ratios down to 0.013 changes by < 1e-6 up to 8001
+        points) and 32001 for the undamped model, whose body modes have damping ratios
+        near 5e-4 (2001 points are 1 % off there; 32001 agree with 128001 to 1e-10).
 
     Attributes
     ----------
@@ -331,13 +334,15 @@ class SpectralEvaluator:
     """
 
     def __init__(self, params: BusParameters | None = None, *, road: Any = None,
-                 suspension_damping: bool = True, n_freq: int = 2001) -> None:
+                 suspension_damping: bool = True, n_freq: int | None = None) -> None:
         from busctrl.comfort import wk_weighting
         from busctrl.road import paper_road
 
         self.params = BusParameters() if params is None else params
         self.road = paper_road() if road is None else road
         self.suspension_damping = bool(suspension_damping)
+        if n_freq is None:
+            n_freq = 2001 if self.suspension_damping else 32001
         self.f_hz = _log_grid(self.road.band_hz, int(n_freq))
         omega = 2 * np.pi * self.f_hz
         simpson = simpson_weights(np.log(self.f_hz))

@@ -10,11 +10,12 @@ random-road objective
 
 with ``q`` the Wk-weighted seat acceleration (default), the seat acceleration or the seat
 displacement, optionally subject to ``RMS(stroke_s) <= max_stroke_rms_m`` for every
-absorber. The RMS values are exactly those of ``busctrl.spectral.seat_rms`` (the same
-one-sided response PSD of two independent tracks with the exact wheelbase delay,
-integrated over the road band), evaluated fast by seat-port coupling
-(:mod:`busctrl.design.coupling`), so an optimisation costs a few thousand evaluations of
-well under a millisecond each.
+absorber. The RMS values are the quantity ``busctrl.spectral.seat_rms`` computes (the
+same one-sided response PSD of two independent tracks with the exact wheelbase delay,
+integrated over the road band; the two integrations agree to about 1e-5, within the
+0.1 % that ``seat_rms`` states), evaluated fast by seat-port coupling
+(:mod:`busctrl.design.coupling`), so an optimisation costs a few hundred to a few
+thousand evaluations of under a millisecond each.
 
 Design variables, per absorber, are ``ln f_a`` and ``ln ζ_a`` with ``f_a = sqrt(k/m)/2π``
 [Hz] and ``ζ_a = c / (2 sqrt(k m))``: both well scaled. :func:`scipy.optimize.minimize`
@@ -263,7 +264,7 @@ def h2_absorbers(
     suspension_damping: bool = True,
     n_starts: int = 6,
     seed: int = 0,
-    n_freq: int = 2001,
+    n_freq: int | None = None,
     evaluator: SpectralEvaluator | None = None,
     start: Mapping[str, Absorber] | None = None,
     progress: Callable[[int], Any] | None = None,
@@ -290,8 +291,8 @@ def h2_absorbers(
         ``False`` for the undamped model.
     n_starts : int
         Starts in addition to the classical tuning (Latin hypercube, seeded by ``seed``).
-    n_freq : int
-        Frequency grid of the evaluator.
+    n_freq : int, optional
+        Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
     evaluator : SpectralEvaluator, optional
         Reuse one (its bus, road and grid win over ``params``, ``road``, ``n_freq``).
     start : mapping seat -> Absorber, optional

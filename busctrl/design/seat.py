@@ -72,7 +72,7 @@ def seat_design(
     suspension_damping: bool = True,
     n_starts: int = 4,
     seed: int = 0,
-    n_freq: int = 2001,
+    n_freq: int | None = None,
     evaluator: SpectralEvaluator | None = None,
     progress: Any = None,
 ) -> DesignResult:

@@ -140,7 +140,7 @@ def weighted_acceleration_sensitivity(
     *,
     suspension_damping: bool = True,
     road: Any = None,
-    n_freq: int = 2001,
+    n_freq: int | None = None,
     parameters: Sequence[str] | None = None,
     evaluator: SpectralEvaluator | None = None,
 ) -> SensitivityResult:
@@ -156,8 +156,8 @@ def weighted_acceleration_sensitivity(
         ``False`` for the undamped model (the suspension dampers' sensitivities are then 0).
     road : road object, optional
         ``busctrl.road.paper_road()`` by default.
-    n_freq : int
-        Grid of the evaluator.
+    n_freq : int, optional
+        Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
     parameters : sequence of str, optional
         Field names to differentiate (default: every field).
     evaluator : SpectralEvaluator, optional
