@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from busctrl.design.coupling import SeatPortModel, SpectralEvaluator, seat_elements
-from busctrl.design.hinf import hinf_absorbers, seat_peaks
+from busctrl.design.hinf import design_poles, hinf_absorbers, seat_peaks
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, BusParameters
 
 
 @pytest.mark.parametrize("damped", [True, False])
@@ -18,8 +18,11 @@ def test_seat_peaks_equal_paper_module(damped):
 
     # an independent peak finder (modal responses, pole-sampled grid, zoom) by developer B
     reference = peak_seat_amplitude(absorbers=PAPER_ABSORBERS, suspension_damping=damped, band=(0.1, 30.0))
-    model = SeatPortModel(omega=np.linspace(0.1, 30.0, 1496), suspension_damping=damped)
-    ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS))
+    # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
+    # design's poles add points across each resonance, the zoom does the rest
+    model = SeatPortModel(omega=np.linspace(0.1, 30.0, 300), suspension_damping=damped)
+    poles = design_poles(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped)
+    ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS), poles=poles)
     for i, s in enumerate(SEAT_NAMES):
         # both refine to < 1e-6 of the bracket; the peaks' curvature makes the heights agree closer
         assert ours[i] == pytest.approx(reference[s].amplitude_m, rel=1e-6)
@@ -82,7 +85,8 @@ def test_hinf_result_is_a_local_optimum():
         chains = dict(base)
         c = base["p1"]
         chains["p1"] = type(c)(c.mass, c.stiffness, c.damping, absorber)
-        return seat_peaks(model, chains)[SEAT_NAMES.index("p1")]
+        poles = design_poles(BusParameters(), {"p1": absorber})
+        return seat_peaks(model, chains, poles=poles)[SEAT_NAMES.index("p1")]
 
     best = peak(d.absorbers["p1"])
     assert best == pytest.approx(d.after["p1"], rel=1e-9)

@@ -41,8 +41,9 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
                        help="random road for h2 and seat (default: the paper's eq. 23)")
     group.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
-    group.add_argument("--starts", type=int, default=4, metavar="N",
-                       help="Latin-hypercube starts besides the classical tuning (default 4)")
+    group.add_argument("--starts", type=int, default=None, metavar="N",
+                       help="Latin-hypercube starts besides the classical tuning (default 4; hinf 2, "
+                            "its evaluations cost more)")
     group.add_argument("--seed", type=int, default=0, help="seed of the start points (default 0)")
     group.add_argument("--band-rad-s", default="0.1:30", metavar="LOW:HIGH",
                        help="hinf: frequency band [rad/s] (default 0.1:30, the paper's 0-30 rad/s)")
@@ -79,7 +80,9 @@ def _band(text: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _starts(args: argparse.Namespace) -> int:
+def _starts(args: argparse.Namespace, default: int = 4) -> int:
+    if args.starts is None:
+        return default
     if args.starts < 0:
         raise ParameterError(f"--starts {args.starts}: must be >= 0")
     return int(args.starts)
@@ -112,7 +115,7 @@ def _hinf_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]
         raise ParameterError("--method hinf: --objective must be displacement or acceleration (peak amplitudes)")
     if args.max_stroke_rms_m is not None:
         raise ParameterError("--method hinf: --max-stroke-rms-m applies to the random-road methods h2 and seat")
-    n = _starts(args)
+    n = _starts(args, default=2)
     with _progress(n + 1, "hinf design") as bar:
         result = hinf_absorbers(params, masses=_masses(args.mass_kg), objective=objective, seats=_seats(args.seats),
                                 band_rad_s=_band(args.band_rad_s), suspension_damping=not args.undamped,

@@ -14,7 +14,8 @@ a time; here stiffness and damping of all absorbers are optimised jointly.
 
 Peak resolution. The undamped model's body modes are very lightly damped (damping
 ratios near 5e-4), so a uniform grid alone underestimates peaks. :func:`seat_peaks`
-samples a uniform grid (``step``), then zooms on every sampled local maximum within a
+samples a uniform grid (``step``) plus 17 points across every pole of the design (one
+26×26 eigenvalue problem from :func:`busctrl.matrices.assemble`), then zooms on every sampled local maximum within a
 factor ``zoom_fraction`` of the largest: ``zoom_rounds`` rounds of 21 points on the
 bracket between the neighbouring samples, each shrinking it tenfold. All evaluations
 couple the absorbers to the seat-port model (:mod:`busctrl.design.coupling`) at the
@@ -42,9 +43,10 @@ from busctrl.design.h2 import (
     seat_weights,
 )
 from busctrl.errors import ParameterError
+from busctrl.matrices import assemble
 from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
 
-__all__ = ["hinf_absorbers", "seat_peaks", "HINF_QUANTITIES"]
+__all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
 
 #: Amplitude quantities of the minimax objective and their units.
 HINF_QUANTITIES: dict[str, str] = {"displacement": "m", "acceleration": "m/s²"}
@@ -56,9 +58,20 @@ def _amplitude(model: SeatPortModel, chains: Mapping[str, SeatElements], quantit
     return z * model._w2 if quantity == "acceleration" else z
 
 
+def design_poles(params: BusParameters, absorbers: Mapping[str, Absorber], *,
+                 suspension_damping: bool = True) -> np.ndarray:
+    """Poles ``λ`` (upper half-plane) of the bus with ``absorbers``, from the assembled M, C, K [rad/s]."""
+    m = assemble(params, absorbers, suspension_damping=suspension_damping)
+    n = m.mass.shape[0]
+    m_inv = np.linalg.inv(m.mass)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ m.stiffness, -m_inv @ m.damping]])
+    lam = np.linalg.eigvals(a)
+    return lam[lam.imag > 0]
+
+
 def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quantity: str = "displacement",
                amplitude: float = 0.02, zoom_fraction: float = 0.1, zoom_rounds: int = 5,
-               weights: np.ndarray | None = None) -> np.ndarray:
+               weights: np.ndarray | None = None, poles: np.ndarray | None = None) -> np.ndarray:
     """Largest harmonic-road amplitude of each seat over ``model.omega``, peaks refined.
 
     Parameters
@@ -78,6 +91,10 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
         With weights, only local maxima within ``zoom_fraction`` of the largest *weighted*
         sampled peak over all seats are refined (what the minimax objective needs); a
         seat of weight 0 is not refined.
+    poles : ndarray of complex, optional
+        Poles of the design (:func:`design_poles`): 17 points ``Im λ + t·|Re λ|``,
+        ``t = −4 … 4``, are added to the grid at every pole in the band, so that a
+        resonance narrower than the grid step is sampled across its peak.
 
     Returns
     -------
@@ -88,6 +105,16 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
         raise ParameterError(f"quantity = {quantity!r}: must be one of {list(HINF_QUANTITIES)}")
     w = model.omega
     amp = _amplitude(model, chains, quantity, amplitude)  # (3, n)
+    if poles is not None:
+        t = np.linspace(-4.0, 4.0, 17)
+        band = poles[(poles.imag >= w[0]) & (poles.imag <= w[-1])]
+        extra = (band.imag[:, None] + np.abs(band.real)[:, None] * t[None, :]).ravel()
+        extra = extra[(extra > w[0]) & (extra < w[-1])]
+        if extra.size:
+            w = np.concatenate([w, extra])
+            amp = np.concatenate([amp, _amplitude(model.at(extra), chains, quantity, amplitude)], axis=1)
+            order = np.argsort(w, kind="stable")
+            w, amp = w[order], amp[:, order]
     peaks = amp.max(axis=1)
     if weights is None:
         floor = zoom_fraction * peaks
@@ -120,7 +147,7 @@ def hinf_absorbers(
     objective: str = "displacement",
     seats: Sequence[str] | Mapping[str, float] | None = None,
     band_rad_s: tuple[float, float] = (0.1, 30.0),
-    step_rad_s: float = 0.02,
+    step_rad_s: float = 0.05,
     suspension_damping: bool = True,
     speed: float | None = None,
     amplitude: float = 0.02,
@@ -144,7 +171,9 @@ def hinf_absorbers(
     band_rad_s : (float, float)
         The band [rad/s], low end > 0 (the paper's 0-30 rad/s by default).
     step_rad_s : float
-        Uniform grid step [rad/s] before peak refinement.
+        Uniform grid step [rad/s] before peak refinement; every design's poles add
+        points across each resonance (:func:`seat_peaks`), so the step need not resolve
+        the sharpest peak.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
     speed : float, optional
@@ -183,8 +212,9 @@ def hinf_absorbers(
     def peaks_of(absorbers: Mapping[str, Absorber], weights: np.ndarray | None = None) -> np.ndarray:
         count[0] += 1
         chains = {s: SeatElements(c.mass, c.stiffness, c.damping, absorbers.get(s)) for s, c in base.items()}
+        poles = design_poles(p, absorbers, suspension_damping=suspension_damping)
         return seat_peaks(model, chains, quantity=objective, amplitude=amplitude, weights=weights,
-                          zoom_fraction=0.1 if weights is None else 0.5)
+                          zoom_fraction=0.1 if weights is None else 0.5, poles=poles)
 
     def fun(x: np.ndarray) -> float:
         # refine only the peaks that can set the max (sampled within a factor 2 of it)
