@@ -54,3 +54,17 @@ def test_sensitivity_json_and_plot(capsys, tmp_path):
     assert len(doc["sensitivity"]) == 3
     assert set(doc["weighted_rms_m_s2"]) == {"driver", "p1", "p2"}
     assert png.stat().st_size > 1000
+
+
+def test_trade_json_and_plot(capsys, tmp_path):
+    png = tmp_path / "trade.png"
+    doc = _json(capsys, ["trade", "--masses-kg", "5,10", "--seats", "p1", "--json", "--plot", str(png)])
+    assert [r["mass_kg"] for r in doc["studies"]] == [5.0, 10.0]
+    cuts = [r["reduction_percent"]["p1"] for r in doc["studies"]]
+    assert 0 < cuts[0] < cuts[1]  # a heavier absorber does better
+    assert png.stat().st_size > 1000
+
+
+def test_trade_bad_masses(capsys):
+    assert main(["trade", "--masses-kg", "5:1:1"]) == 2
+    assert main(["trade", "--masses-kg", "0,5"]) == 2

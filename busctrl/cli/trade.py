@@ -1,0 +1,85 @@
+"""``busctrl trade``: H2-optimal absorber reduction against absorber mass (a mass trade study)."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.errors import ParameterError
+from busctrl.parameters import SEAT_NAMES
+
+__all__ = ["register", "run"]
+
+
+def _masses(text: str) -> np.ndarray:
+    try:
+        if ":" in text:
+            start, stop, step = (float(v) for v in text.split(":"))
+            if not (step > 0 and stop >= start):
+                raise ValueError
+            values = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
+        else:
+            values = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise ParameterError(f"--masses-kg {text!r}: expected START:STOP:STEP or a list M1,M2,... [kg]") from None
+    return values
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "trade", help="mass trade study: H2-optimal absorbers' reduction against absorber mass",
+        description="For each absorber mass (the same under every seat of --seats), the H2-optimal stiffness and "
+                    "damping on the damped bus under the random road, and the reduction of each seat's RMS "
+                    "objective against the bus without absorbers.")
+    add_params_argument(parser)
+    parser.add_argument("--masses-kg", default="1:30:1", metavar="START:STOP:STEP|M1,M2,...",
+                        help="absorber masses [kg] (default 1:30:1)")
+    parser.add_argument("--objective", choices=("weighted_acceleration", "acceleration", "displacement"),
+                        default="weighted_acceleration", help="RMS seat quantity (default weighted_acceleration)")
+    parser.add_argument("--seats", default="driver,p1,p2", metavar="driver,p1,p2",
+                        help="seats in the objective, each with an absorber (default: all three)")
+    parser.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
+                        help="upper bound on each absorber's stroke RMS [m]")
+    parser.add_argument("--undamped", action="store_true", help="the undamped model (suspension dampers zero)")
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="random road (default: the paper's eq. 23)")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    parser.add_argument("--plot", metavar="FILE.png", default=None, help="write reduction against mass to FILE.png")
+    add_json_argument(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from busctrl.cli._design_methods import _seats
+    from busctrl.cli.rms import make_road
+    from busctrl.design.coupling import SpectralEvaluator
+    from busctrl.design.trade import mass_trade_study
+
+    if args.plot is not None and not args.plot.lower().endswith(".png"):
+        raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
+    evaluator = SpectralEvaluator(load_params(args), road=make_road(args.road, args.speed_kmh),
+                                  suspension_damping=not args.undamped)
+    study = mass_trade_study(_masses(args.masses_kg), objective=args.objective, seats=_seats(args.seats),
+                             max_stroke_rms_m=args.max_stroke_rms_m, evaluator=evaluator, progress=True)
+    if args.plot is not None:
+        import matplotlib.pyplot as plt
+
+        fig = study.plot()
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+    rows = []
+    for i, m in enumerate(study.masses_kg):
+        d = study.designs[i]
+        rows.append({"mass_kg": float(m),
+                     "reduction_percent": {s: float(study.reduction_percent[s][i]) for s in SEAT_NAMES},
+                     "absorbers": d.as_json()["absorbers"]})
+    if args.json:
+        print_json({"objective_name": args.objective, "studies": rows})
+    else:
+        print(f"H2-optimal absorbers: reduction of RMS {args.objective.replace('_', ' ')} [%]")
+        print(f"{'m [kg]':>7} " + " ".join(f"{s:>8}" for s in SEAT_NAMES))
+        for r in rows:
+            print(f"{r['mass_kg']:>7.2f} " + " ".join(f"{r['reduction_percent'][s]:>8.1f}" for s in SEAT_NAMES))
+    return 0
