@@ -139,3 +139,39 @@ def test_weights_validation():
         LQRWeights(travel=-1.0)
     with pytest.raises(ParameterError, match="no input"):
         lqr_design(seat_on_base(), seats="driver")
+
+
+def test_frequency_response_psd_integrates_to_covariance():
+    # Second method for a linear closed loop: ∫ 2|H(j2πf)|² df over all f = C X Cᵀ (lyap).
+    from busctrl.controllers.strategies import model_psd
+
+    plant = seat_on_base()
+    design = lqr_design(plant, seats="p1", weights=LQRWeights(acceleration=0.0))
+    cl = closed_loop(plant, design.gain, design.forces)
+    f = np.geomspace(1e-3, 1e4, 20001)
+    f, psd = model_psd(cl, "p1", ["noise_left"], f)
+    var = covariance_metrics(cl, ["p1"], noise_inputs=["noise_left"])["p1"]["weighted_acceleration_rms_m_s2"] ** 2
+    # The tails outside 1e-3..1e4 Hz and the trapezoid rule on 20001 log points: 1e-4.
+    assert np.trapezoid(psd, f) == pytest.approx(var, rel=1e-4)
+
+
+def test_comparison_reports_an_unstable_lqr_as_unstable():
+    import dataclasses
+
+    from busctrl import BusParameters
+    from busctrl.controllers.compare import format_table
+    from busctrl.controllers.devices import seat_port_bus
+    from busctrl.controllers.strategies import Comparison, _evaluate_lqr
+    from busctrl.covariance import road_driven_system
+    from busctrl.road import paper_road
+
+    p = BusParameters()
+    model = road_driven_system(seat_port_bus(p), paper_road(), wheelbase=p.wheelbase)
+    design = lqr_design(model, seats="p1")
+    bad = dataclasses.replace(design, gain=-20.0 * design.gain)  # positive feedback
+    assert not is_stable(closed_loop(model, bad.gain, bad.forces))
+    res = _evaluate_lqr(bad, model, p, [np.zeros((8, 10))], np.arange(10) * 1e-3, ("p1",), 1000.0, 0)
+    assert not res.stable and res.simulation == {} and res.covariance is None
+    comp = Comparison(("p1",), {"lqr": res}, (1,), 0.01, 1000.0)
+    assert comp.as_json()["strategies"]["lqr"] == {"unstable": True}
+    assert "UNSTABLE" in format_table(comp)

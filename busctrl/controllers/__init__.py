@@ -1,4 +1,32 @@
 """Seat devices and controllers: passive, semi-active, LQR and LQG, and their comparison.
 
 Not named ``control`` on purpose: that would shadow python-control.
+
+Modules
+-------
+:mod:`~busctrl.controllers.devices`
+    The seat-device interface (:class:`SeatDevice`, :func:`equip`) and passive devices.
+:mod:`~busctrl.controllers.semi_active`
+    Skyhook, groundhook, hybrid (continuous / on-off) and clipped-optimal dampers.
+:mod:`~busctrl.controllers.lqr`, :mod:`~busctrl.controllers.lqg`
+    Active seat actuators: full-state LQR and LQG with a filterpy Kalman filter.
+:mod:`~busctrl.controllers.stepping`
+    Fixed-step closed-loop simulation of the bus with per-step controllers.
+:mod:`~busctrl.controllers.strategies`, :mod:`~busctrl.controllers.compare`
+    The comparison behind ``busctrl compare`` and its presentation.
 """
+
+from busctrl.controllers.devices import SeatDevice, equip, passive_absorber, passive_seat, seat_port_bus
+from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, UnstableClosedLoop, closed_loop, lqr_design
+from busctrl.controllers.semi_active import semi_active_absorber, semi_active_damper
+from busctrl.controllers.stepping import simulate_devices
+from busctrl.controllers.strategies import STRATEGIES, Comparison, compare_strategies
+
+__all__ = [
+    "SeatDevice", "equip", "passive_seat", "passive_absorber", "seat_port_bus",
+    "semi_active_damper", "semi_active_absorber", "simulate_devices",
+    "LQRWeights", "LQRDesign", "lqr_design", "closed_loop", "UnstableClosedLoop",
+    "SensorNoise", "LQGDesign", "lqg_design", "lqg_closed_loop",
+    "STRATEGIES", "Comparison", "compare_strategies",
+]

@@ -77,8 +77,15 @@ def verdicts(comp: Comparison) -> list[str]:
     return out
 
 
+#: Strategies drawn in the time-history panels (all are drawn in the PSD panels).
+HISTORY_STRATEGIES: tuple[str, ...] = ("passive", "best_passive_seat", "semi_active", "lqr")
+
+
 def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = None) -> Any:
     """Wk-weighted acceleration PSDs (left) and time histories (right), one row per seat.
+
+    PSDs: thin lines are Welch estimates from the simulation (first road), dashed lines
+    the closed-loop frequency-response PSD of the linear strategies.
 
     Returns
     -------
@@ -91,19 +98,24 @@ def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = 
     t0, t1 = window_s if window_s is not None else (comp.duration_s - 4.0, comp.duration_s)
     for i, seat in enumerate(comp.seats):
         ax_p, ax_t = axes[i]
-        for name, r in comp.results.items():
+        for k, (name, r) in enumerate(comp.results.items()):
             if seat not in r.psd:
                 continue
+            color = f"C{k}"
             f, p = r.psd[seat]
             keep = (f >= 0.3) & (f <= 50)
-            ax_p.loglog(f[keep], p[keep], label=name, lw=1)
-            t, aw = r.history[seat]
-            sel = (t >= t0) & (t <= t1)
-            ax_t.plot(t[sel], aw[sel], label=name, lw=0.8)
+            ax_p.loglog(f[keep], p[keep], label=name, lw=0.8, color=color, alpha=0.6)
+            if seat in r.model_psd:
+                ax_p.loglog(*r.model_psd[seat], lw=1.6, ls="--", color=color)
+            if name in HISTORY_STRATEGIES:
+                t, aw = r.history[seat]
+                sel = (t >= t0) & (t <= t1)
+                ax_t.plot(t[sel], aw[sel], label=name, lw=0.9, color=color)
         ax_p.set(xlabel="frequency [Hz]", ylabel="PSD of a_w [(m/s²)²/Hz]", title=f"{seat}: Wk-weighted acceleration")
         ax_t.set(xlabel="time [s]", ylabel="a_w [m/s²]", title=f"{seat}: time history (seed {comp.seeds[0]})")
         ax_p.grid(True, which="both", alpha=0.3)
         ax_t.grid(True, alpha=0.3)
-    axes[0][0].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     return fig

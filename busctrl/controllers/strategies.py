@@ -76,7 +76,7 @@ from busctrl.road import paper_road, synthesize
 from busctrl.simulation import simulate
 
 __all__ = ["STRATEGIES", "METRICS", "StrategyResult", "Comparison", "compare_strategies", "best_passive_damping",
-           "road_input_plant"]
+           "road_input_plant", "model_psd"]
 
 STRATEGIES: tuple[str, ...] = ("passive", "paper_absorber", "optimal_absorber", "best_passive_seat",
                                "semi_active_skyhook", "semi_active", "lqr", "lqg")
@@ -113,6 +113,10 @@ class StrategyResult:
         ``{seat: (f_hz, psd)}`` of the Wk-weighted seat acceleration (from the first seed).
     history : dict
         ``{seat: (t, a_w)}`` Wk-weighted acceleration time history (first seed).
+    model_psd : dict
+        ``{seat: (f_hz, psd)}``: one-sided PSD of the Wk-weighted acceleration from the
+        closed loop's frequency response, ``2·Σ|H(j2πf)|²`` over its unit-intensity noise
+        inputs [(m/s²)²/Hz] (linear strategies).
     """
 
     name: str
@@ -125,6 +129,7 @@ class StrategyResult:
     details: dict[str, Any] = field(default_factory=dict)
     psd: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
     history: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
+    model_psd: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
 
 
 @dataclass
@@ -228,6 +233,20 @@ def best_passive_damping(model: ct.StateSpace, seat: str, c_nominal: float, c_ra
                                          method="bounded", options={"xatol": 1e-3})
     c_best = float(np.exp(res.x))
     return (c_best, float(res.fun)) if res.fun <= values[j] else (float(grid[j]), float(values[j]))
+
+
+MODEL_PSD_F_HZ = np.geomspace(0.3, 50.0, 160)
+
+
+def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: np.ndarray = MODEL_PSD_F_HZ
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a closed loop driven by unit-intensity noises.
+
+    The frequency-response counterpart of the covariance: ``∫ psd df`` over all
+    frequencies is the variance :func:`~busctrl.controllers.lqr.covariance_metrics` gives.
+    """
+    H = ct.frequency_response(cl[[f"aw_{seat}"], list(noise_inputs)], 2 * np.pi * f_hz).complex
+    return f_hz, 2.0 * np.sum(np.abs(H.reshape(len(noise_inputs), -1)) ** 2, axis=0)
 
 
 # ---------------------------------------------------------------------- simulation helpers
@@ -351,6 +370,7 @@ def compare_strategies(
         cl = closed_loop(model, np.zeros((0, model.nstates)), [])
         res = StrategyResult(name, description, True, details=details)
         res.covariance = covariance_metrics(cl, seats)
+        res.model_psd = {s: model_psd(cl, s, NOISE_INPUTS) for s in seats}
         per_seed = []
         bus = build_bus(p, absorbers)
         for i, prof in enumerate(road_profiles):
@@ -486,6 +506,7 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, params: BusParameters
         res.details["unstable"] = True
         return res
     res.covariance = covariance_metrics(cl, seats)
+    res.model_psd = {s: model_psd(cl, s, NOISE_INPUTS) for s in seats}
     _simulate_state_feedback(res, design, model, params, profiles, t, seats, fs, n0, None)
     return res
 
@@ -546,6 +567,7 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters
         res.details["unstable"] = True
         return res
     res.covariance = covariance_metrics(cl, seats, noise_inputs=cl.input_labels)
+    res.model_psd = {s: model_psd(cl, s, cl.input_labels) for s in seats}
     sim_sys = seat_port_bus(params)
     plant = discretize(sim_sys, design.dt, road_inputs=road_inputs(), force_inputs=design.lqr.forces)
     i_sens = plant.output_index(design.sensors)
