@@ -30,10 +30,14 @@ def run() -> dict:
     y_fast, y_ref = np.asarray(fast.outputs), np.asarray(ref.outputs)
     peak = np.max(np.abs(y_ref), axis=1)
     rel = np.max(np.abs(y_fast - y_ref), axis=1) / peak
+    # the everyday call: the nine seat outputs (z, a, travel) only
+    seats = [f"{q}_{s}" for s in ("driver", "p1", "p2") for q in ("z", "a", "travel")]
+    t_seats, _ = best_time(lambda: simulate(bus, profile, outputs=seats), repeat=7)
     return {
         "ratio": t_ref / t_fast,
-        "baseline": "control.forced_response, 13-DOF bus, all 45 outputs, 100 s at 1 kHz",
+        "baseline": f"control.forced_response, 13-DOF bus, all {bus.noutputs} outputs, 100 s at 1 kHz",
         "max_rel_diff": float(np.max(rel)),
         "seconds": t_fast,
         "baseline_seconds": t_ref,
+        "ratio_seat_outputs": t_ref / t_seats,
     }

@@ -29,6 +29,8 @@ uniform.
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -44,8 +46,43 @@ from busctrl.road import RoadProfile, _uniform_step
 __all__ = ["modal_foh_response", "seat_statistics", "simulate"]
 
 _MAX_EIGVEC_CONDITION = 1e8
-_CHUNK = 32_768  # samples per block (cache-sized; one progress-bar step per block)
+_CHUNK = 16_384  # samples per block (cache-sized; one progress-bar step per block)
 _POOL: ThreadPoolExecutor | None = None
+
+
+@functools.cache
+def _openblas_set_threads_local():
+    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (thread-local), or None."""
+    import ctypes
+    import glob
+
+    root = os.path.dirname(np.__file__)
+    patterns = [os.path.join(root, os.pardir, "numpy.libs", "*openblas*"), os.path.join(root, ".dylibs", "*openblas*")]
+    for path in (p for pattern in patterns for p in glob.glob(pattern)):
+        try:
+            fn = ctypes.CDLL(path).openblas_set_num_threads_local
+        except (OSError, AttributeError):
+            continue
+        fn.restype, fn.argtypes = ctypes.c_int, [ctypes.c_int]
+        return fn
+    return None
+
+
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """Run this thread's BLAS calls on one thread.
+
+    The block products here are mid-sized; OpenBLAS would spread each over all cores and, on
+    a busy machine, its spinning threads make them 10x slower. Thread-local, so other threads
+    are unaffected; a no-op when numpy's BLAS is not a recent OpenBLAS.
+    """
+    fn = _openblas_set_threads_local()
+    previous = fn(1) if fn is not None else None
+    try:
+        yield
+    finally:
+        if fn is not None:
+            fn(previous)
 
 
 def _pool() -> ThreadPoolExecutor:
@@ -102,7 +139,8 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     Returns
     -------
     (y, x) : ndarray (p, n_t) and ndarray (n, n_t) or None
-        Or ``None`` when ``A`` is not safely diagonalisable (the caller then falls back).
+        ``y`` is a transposed (Fortran-ordered) view of time-major storage. Or ``None`` when
+        ``A`` is not safely diagonalisable (the caller then falls back).
     """
     n = A.shape[0]
     n_t = u.shape[1]
@@ -129,10 +167,11 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     beta1 = dt * phi2  # weight of g_{k+1}
     beta0 = dt * (phi1 - phi2)  # weight of g_k
     # feedthrough only where D is non-zero (the bus has a few acceleration rows)
-    y = np.zeros((C.shape[0], n_t))
+    # outputs stored time-major, (n_t, p): each block's product lands contiguously (no extra copy)
+    y_tm = np.empty((n_t, C.shape[0]))
     rows_d, cols_d = np.flatnonzero(np.any(D != 0, axis=1)), np.flatnonzero(np.any(D != 0, axis=0))
-    if rows_d.size:
-        y[rows_d] = D[np.ix_(rows_d, cols_d)] @ u[cols_d]
+    D_sub = D[np.ix_(rows_d, cols_d)]
+    B_stack = np.vstack([Bm.real, Bm.imag])  # g = Bm u from one real product
     # Re(CV η) = [Re CV, −Im CV] @ [Re η; Im η]: one contiguous real product
     r = lam_k.size
     C_stack = np.hstack([CV.real, -CV.imag])
@@ -150,7 +189,9 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     for block, start in enumerate(starts):
         stop = min(start + _CHUNK, n_t)
         ub = u[:, start:stop]
-        g = Bm.real @ ub + 1j * (Bm.imag @ ub)  # (r, nb) complex from real BLAS products
+        G = B_stack @ ub
+        g = np.empty((r, stop - start), dtype=complex)
+        g.real, g.imag = G[:r], G[r:]
         parts = np.empty((2 * r, stop - start))
 
         def run_group(j: int, g=g, parts=parts, first=block == 0) -> None:
@@ -165,10 +206,13 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
 
         # lfilter releases the GIL: independent groups of modes run on a few threads
         list(_pool().map(run_group, range(len(groups))))
-        y[:, start:stop] += C_stack @ parts
+        yb = y_tm[start:stop]
+        np.matmul(parts.T, C_stack.T, out=yb)
+        if rows_d.size:
+            yb[:, rows_d] += ub[cols_d].T @ D_sub.T
         if x is not None:
             x[:, start:stop] = V_stack @ parts
-    return y, x
+    return y_tm.T, x
 
 
 def _input_matrix(sys: ct.StateSpace, profile: RoadProfile,
@@ -230,7 +274,7 @@ def simulate(
     return_states : bool
         Keep the state trajectory in the result (memory ``n_states·n_t``).
     progress : bool
-        tqdm progress bar over blocks of 32 768 samples (for long records).
+        tqdm progress bar over blocks of 16 384 samples (for long records).
 
     Returns
     -------
@@ -281,7 +325,8 @@ def simulate(
     if dt is None:
         raise ParameterError("profile.t: the time grid must be uniform (equally spaced to 1e-9 of a step) "
                              "and have at least 2 samples")
-    result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=return_states, progress=progress)
+    with _single_threaded_blas():
+        result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=return_states, progress=progress)
     if result is None:  # defective or ill-conditioned modes: python-control's own (looping) solver
         sub = ct.ss(A, B, C, D)
         r = ct.forced_response(sub, t, u, X0=0.0 if x0 is None else x0, return_x=True)
