@@ -19,8 +19,11 @@ with ``φ1(z) = (e^z − 1)/z`` and ``φ2(z) = (e^z − 1 − z)/z²`` (Taylor s
 ``|z|``). Each recurrence is a first-order IIR filter run along time by
 :func:`scipy.signal.lfilter` (one call per complex-conjugate pair of modes), so there is no
 Python loop over time steps. Outputs are ``y = Re(2·CV η) + D u`` over one mode of each
-pair. On the 13-DOF bus it agrees with :func:`control.forced_response` to about 1e-10
-relative to each output's peak, 10-30 times faster (benchmark ``time_simulation``).
+pair, computed block by block (16 384 samples) with single-threaded BLAS. On the 13-DOF
+bus it agrees with :func:`control.forced_response` to about 2e-13 relative to each
+output's peak; for 100 s at 1 kHz it is about 8-13 times faster with all 45 outputs and
+about 30 times faster for the nine seat outputs (benchmark ``time_simulation``; the
+numbers depend on machine load, as the output arrays themselves cost memory bandwidth).
 
 If ``A`` is defective or its eigenvectors are badly conditioned, :func:`simulate` falls
 back to :func:`control.forced_response` (same result, slower). The time grid must be

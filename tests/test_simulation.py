@@ -41,6 +41,11 @@ def test_small_system_matches_forced_response():
     ref = ct.forced_response(sys, t, prof.as_inputs()[[0, 4]])
     assert resp.output_labels == ["z", "a"]
     assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
+    # from a non-zero initial state
+    x0 = [0.01, -0.2]
+    resp = simulate(sys, prof, x0=x0)
+    ref = ct.forced_response(sys, t, prof.as_inputs()[[0, 4]], X0=x0)
+    assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
 
 
 def test_bus_with_absorbers_matches_forced_response_with_forces_and_states(monkeypatch):
@@ -104,6 +109,23 @@ def test_long_record_mean_square_matches_the_harmonic_spectrum():
     H = frequency_response(bus, w, inputs=road_inputs(), outputs=outs)  # (4, 8, N)
     ms_exact = np.sum(np.abs(np.einsum("ijk,jk->ik", H, u)) ** 2, axis=1) / 2
     np.testing.assert_allclose(ms_sim, ms_exact, rtol=0.05)
+
+
+@pytest.mark.parametrize(
+    "A",
+    [
+        [[-3.0, 0.0], [0.0, -40.0]],  # real modes only (weight 1, no conjugate pair)
+        [[-2.0, 1.0], [0.0, -2.0]],  # defective (Jordan block): falls back to forced_response
+    ],
+)
+def test_real_and_defective_modes_match_forced_response(A):
+    t = np.arange(3000) * 1e-3
+    prof = synthesize(paper_road(), t, wheelbase=L, rng=7, n_harmonics=200)
+    sys = ct.ss(A, [[1.0, 0.0], [0.5, 0.2]], [[1.0, 0.0], [0.3, 1.0]], [[0.0, 0.0], [0.0, 0.1]],
+                inputs=["road_rl", "road_rate_rr"], outputs=["p", "q"])
+    resp = simulate(sys, prof, x0=[0.001, 0.0])
+    ref = ct.forced_response(sys, t, prof.as_inputs()[[2, 7]], X0=[0.001, 0.0])
+    assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
 
 
 def test_outputs_are_indexed_by_name():
