@@ -151,8 +151,10 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     if n == 0:
         return D @ u, (np.zeros((0, n_t)) if return_states else None)
     lam, V = np.linalg.eig(A)
-    if not np.isfinite(np.linalg.cond(V)) or np.linalg.cond(V) > _MAX_EIGVEC_CONDITION:
+    cond = np.linalg.cond(V)
+    if not np.isfinite(cond) or cond > _MAX_EIGVEC_CONDITION:
         return None
+    lam, V = lam.astype(complex), V.astype(complex)  # eig returns real arrays when all modes are real
     # one mode per conjugate pair (weight 2), real modes weight 1
     keep = lam.imag >= 0
     pos = lam.imag > 0
