@@ -175,3 +175,24 @@ def test_comparison_reports_an_unstable_lqr_as_unstable():
     comp = Comparison(("p1",), {"lqr": res}, (1,), 0.01, 1000.0)
     assert comp.as_json()["strategies"]["lqr"] == {"unstable": True}
     assert "UNSTABLE" in format_table(comp)
+
+
+def test_bus_state_gain_does_not_depend_on_the_road_model():
+    # The road-model states are not controllable and the cost does not weight them, so the
+    # Riccati equation is block triangular: the gain on the bus and Wk states equals the
+    # LQR gain of the bus + Wk filters alone (no road model at all).
+    from busctrl import BusParameters
+    from busctrl.controllers.devices import seat_port_bus
+    from busctrl.controllers.strategies import _state_map, road_input_plant
+    from busctrl.covariance import road_driven_system
+    from busctrl.road import paper_road
+
+    p = BusParameters()
+    bus = seat_port_bus(p)
+    model = road_driven_system(bus, paper_road(), wheelbase=p.wheelbase)
+    plain = road_input_plant(bus)
+    idx = _state_map(model, plain)
+    k_full = lqr_design(model, seats="all").gain[:, idx]
+    k_plain = lqr_design(plain, seats="all").gain
+    # Two Riccati solutions of different size: agreement to the solver's accuracy.
+    np.testing.assert_allclose(k_full, k_plain, rtol=1e-6, atol=1e-8 * np.abs(k_plain).max())

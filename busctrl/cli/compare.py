@@ -30,6 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="seats that get the devices/actuators and are reported (default: all)")
     p.add_argument("--seeds", type=int, default=3, metavar="N", help="number of road realisations (default 3)")
     p.add_argument("--duration", type=float, default=16.0, metavar="S", help="record length [s] (default 16)")
+    p.add_argument("--strategies", default=None, metavar="LIST",
+                   help="comma-separated subset of the strategies (default: all but semi_active_absorber)")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="save PSDs and time histories")
     add_json_argument(p)
     p.set_defaults(func=run)
@@ -46,7 +48,10 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--duration {args.duration} s: must exceed 4 s (2 s settling are dropped)")
     if args.plot is not None and not args.plot.endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
-    comp = compare_strategies(seats, seeds=tuple(range(1, args.seeds + 1)), duration_s=args.duration)
+    kw = {}
+    if args.strategies is not None:
+        kw["strategies"] = tuple(s.strip() for s in args.strategies.split(",") if s.strip())
+    comp = compare_strategies(seats, seeds=tuple(range(1, args.seeds + 1)), duration_s=args.duration, **kw)
     if args.plot is not None:
         fig = plot_comparison(comp)
         fig.savefig(args.plot, dpi=110)

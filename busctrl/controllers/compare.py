@@ -21,12 +21,12 @@ _COLUMNS = (
 def format_table(comp: Comparison) -> str:
     """A text table per seat and strategy (RMS values; power absorbed, negative = injected)."""
     lines = []
-    head = f"{'strategy':<18} {'method':<10} " + " ".join(f"{h:>15}" for h, *_ in _COLUMNS)
+    head = f"{'strategy':<21} {'method':<10} " + " ".join(f"{h:>15}" for h, *_ in _COLUMNS)
     for seat in comp.seats:
         lines += [f"seat {seat}", head]
         for name, r in comp.results.items():
             if not r.stable:
-                lines.append(f"{name:<18} {'-':<10} UNSTABLE closed loop (not evaluated)")
+                lines.append(f"{name:<21} {'-':<10} UNSTABLE closed loop (not evaluated)")
                 continue
             m = r.metrics[seat]
             cells = []
@@ -35,7 +35,7 @@ def format_table(comp: Comparison) -> str:
                 std = r.simulation[seat].get(key + "_std") if not r.linear else None
                 cells.append(f"{text + (f'±{std * scale:.2g}' if std else ''):>15}")
             method = "covariance" if r.linear else "simulation"
-            lines.append(f"{name:<18} {method:<10} " + " ".join(cells))
+            lines.append(f"{name:<21} {method:<10} " + " ".join(cells))
         lines.append("")
     lines.append(f"simulation: {len(comp.seeds)} road(s) (seeds {list(comp.seeds)}), {comp.duration_s:g} s at "
                  f"{comp.sample_rate_hz:g} Hz; VDV always from simulation; ± is the spread over seeds")

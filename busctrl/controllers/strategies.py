@@ -23,6 +23,9 @@ Strategies (:data:`STRATEGIES`):
     (:func:`busctrl.controllers.semi_active.clipped_damping`), else it sits at ``c_min``.
 ``lqr``
     Full-state LQR seat actuators (:mod:`busctrl.controllers.lqr`).
+``semi_active_absorber`` (not run by default)
+    The H2-optimal absorbers with a controllable damper: skyhook on the absorber mass,
+    ``c_sky = 2 c_opt`` within ``[c_opt/2, 3 c_opt]`` (``c_opt`` the H2 design's damping).
 ``lqg``
     The LQR gain on a Kalman estimate from noisy sensors (seat accelerometer, travel sensor, base
     accelerometer) at every seat, even when fewer seats are actuated (:mod:`busctrl.controllers.lqg`).
@@ -66,7 +69,12 @@ from busctrl.controllers.lqr import (
     is_stable,
     lqr_design,
 )
-from busctrl.controllers.semi_active import clipped_damping, damping_range, semi_active_damper
+from busctrl.controllers.semi_active import (
+    clipped_damping,
+    damping_range,
+    semi_active_absorber,
+    semi_active_damper,
+)
 from busctrl.controllers.stepping import discretize, run_closed_loop, simulate_devices
 from busctrl.covariance import NOISE_INPUTS, road_driven_system
 from busctrl.errors import ParameterError
@@ -75,11 +83,13 @@ from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParamet
 from busctrl.road import paper_road, synthesize
 from busctrl.simulation import simulate
 
-__all__ = ["STRATEGIES", "METRICS", "StrategyResult", "Comparison", "compare_strategies", "best_passive_damping",
-           "road_input_plant", "model_psd"]
+__all__ = ["STRATEGIES", "ALL_STRATEGIES", "METRICS", "StrategyResult", "Comparison", "compare_strategies",
+           "best_passive_damping", "road_input_plant", "model_psd", "acceptance", "SEMI_ACTIVE_WEIGHTS"]
 
 STRATEGIES: tuple[str, ...] = ("passive", "paper_absorber", "optimal_absorber", "best_passive_seat",
                                "semi_active_skyhook", "semi_active", "lqr", "lqg")
+#: Every strategy :func:`compare_strategies` knows; the extra ones are not run by default.
+ALL_STRATEGIES: tuple[str, ...] = (*STRATEGIES, "semi_active_absorber")
 #: Metric keys per seat (JSON names, SI units in the names).
 METRICS: tuple[str, ...] = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m",
                             "force_rms_N", "mean_power_W")
@@ -335,9 +345,9 @@ def compare_strategies(
     Comparison
     """
     seats = tuple(check_seat_name(s) for s in seats)
-    unknown = sorted(set(strategies) - set(STRATEGIES))
+    unknown = sorted(set(strategies) - set(ALL_STRATEGIES))
     if unknown:
-        raise ParameterError(f"unknown strategies {unknown}; choose from {list(STRATEGIES)}")
+        raise ParameterError(f"unknown strategies {unknown}; choose from {list(ALL_STRATEGIES)}")
     if not seeds:
         raise ParameterError("seeds: need at least one seed")
     if not (duration_s > settle_s >= 0):
@@ -388,12 +398,12 @@ def compare_strategies(
     if "paper_absorber" in strategies:
         linear_passive("paper_absorber", "eq. 24 absorbers", params, dict(PAPER_ABSORBERS),
                        {"absorbers": dict(PAPER_ABSORBERS)})
-    if "optimal_absorber" in strategies:
-        if optimal_absorbers is None:
-            from busctrl.design.h2 import h2_absorbers
+    if optimal_absorbers is None and ("optimal_absorber" in strategies or "semi_active_absorber" in strategies):
+        from busctrl.design.h2 import h2_absorbers
 
-            masses = {s: PAPER_ABSORBERS[s].mass for s in seats}
-            optimal_absorbers = dict(h2_absorbers(params, masses=masses, seats=list(seats), n_starts=0).absorbers)
+        masses = {s: PAPER_ABSORBERS[s].mass for s in seats}
+        optimal_absorbers = dict(h2_absorbers(params, masses=masses, seats=list(seats), n_starts=0).absorbers)
+    if "optimal_absorber" in strategies:
         linear_passive("optimal_absorber", "H2-optimal absorbers, eq. 24 masses", params, optimal_absorbers,
                        {"absorbers": optimal_absorbers})
     ranges = {s: damping_range(s, params) for s in seats}
@@ -439,6 +449,30 @@ def compare_strategies(
         if res.stable:
             _simulate_state_feedback(res, sdesign, model_min, p_min, profiles, t, seats, fs, n0, realise)
         results["semi_active"] = res
+    if "semi_active_absorber" in strategies:
+        assert optimal_absorbers is not None
+        devices = {s: semi_active_absorber(optimal_absorbers[s], "skyhook", c_sky=2 * optimal_absorbers[s].damping,
+                                           c_min=optimal_absorbers[s].damping / 2,
+                                           c_max=3 * optimal_absorbers[s].damping) for s in seats}
+        res = StrategyResult("semi_active_absorber", "H2 absorbers with a skyhook-controlled damper", False,
+                             details={s: dict(devices[s].info) for s in seats})
+        per_seed = []
+        for i, road_in in enumerate(profiles):
+            r = simulate_devices(devices, road_in, t, params)
+            y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
+            # The absorber damper works across the stroke: its power uses stroke_rate.
+            st = _seat_stats(y, seats, fs, n0, {})
+            for s in seats:
+                f, v = y[f"force_absorber_{s}"][n0:], y[f"stroke_rate_{s}"][n0:]
+                st[s]["force_rms_N"] = float(np.sqrt(np.mean(f ** 2)))
+                st[s]["mean_power_W"] = float(-np.mean(f * v))
+                st[s]["min_absorbed_power_W"] = float(np.min(-f * v))
+            per_seed.append(st)
+            if i == 0:
+                _keep_traces(res, y, seats, fs, n0, t)
+        res.simulation = _aggregate(per_seed)
+        res.metrics = _headline(res, seats)
+        results["semi_active_absorber"] = res
     if "lqr" in strategies or "lqg" in strategies:
         model = model_for(params, None)
         weights = LQRWeights() if lqr_weights is None else lqr_weights
@@ -448,7 +482,7 @@ def compare_strategies(
         if "lqg" in strategies:
             gdesign = lqg_design(model, seats=seats, weights=weights, noise=noise, sensor_seats="all")
             results["lqg"] = _evaluate_lqg(gdesign, model, params, profiles, t, seats, fs, n0, seeds)
-    ordered = {n: results[n] for n in STRATEGIES if n in results}
+    ordered = {n: results[n] for n in ALL_STRATEGIES if n in results}
     comp = Comparison(seats, ordered, tuple(int(s) for s in seeds), float(duration_s), fs)
     comp.acceptance = acceptance(comp)
     return comp

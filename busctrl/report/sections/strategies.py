@@ -24,6 +24,7 @@ def build(ctx: Any) -> str:
         "results (mean ± spread over seeds) and every VDV. Power is the mean power the device absorbs "
         "(negative: injected).\n",
     ]
+    parts.append("Strategies:\n\n" + "\n".join(f"- `{n}`: {r.description}" for n, r in comp.results.items()) + "\n")
     headers = ["strategy", "method", "a_w RMS [m/s²]", "a RMS [m/s²]", "travel RMS [mm]", "force RMS [N]",
                "mean power [W]", "VDV [m/s^1.75]"]
     for seat in comp.seats:
