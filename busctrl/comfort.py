@@ -17,12 +17,19 @@ Wd      0.4    100    2.0    2.0    0.63   --     --     --     --
 
 Time series are weighted in the frequency domain (:func:`weight_signal`): the record,
 zero-padded by ``pad_s`` seconds, is multiplied by the analogue response ``W(j2πf)`` at
-the FFT frequencies. The result is the analogue filter's response to the band-limited
-(sinc-interpolated) input, started from rest: a sinusoid comes out with the analogue
-gain and phase to about 1e-12 (``tests/test_comfort.py``), and it agrees with
-:func:`control.forced_response` of :func:`wk_filter` (linear interpolation) to the
-interpolation error of the latter. Unlike a bilinear discretisation there is no
-frequency warping anywhere below the Nyquist frequency.
+the FFT frequencies, so there is no frequency warping anywhere below the Nyquist
+frequency (unlike a bilinear discretisation). Agreement with the analogue filter
+(``tests/test_comfort.py``):
+
+- ``pad_s = 0`` treats the record as one period of a periodic signal: a sine with a whole
+  number of periods comes out with the analogue gain and phase to ~1e-13.
+- With padding (default 20 s) the result is the response from rest. The band-limited
+  (sinc) interpretation of the record's abrupt start and end leaves tails decaying like
+  ``1/(π·fs·Δt)``: a sine reaches its analogue steady state to ~1e-6-3e-5 of its
+  amplitude in the record's interior (1 kHz sampling, 0.7-40 Hz).
+- Against :func:`control.forced_response` of :func:`wk_filter`, which interpolates the
+  input linearly, the difference is that interpolation error, ~(ωh)²/12 (1e-4 of the
+  peak for content up to 20 Hz at 2 kHz).
 
 Metrics (ISO 2631-1 §6): weighted RMS ``a_w``, the running-RMS maximum MTVV (linear
 integration over ``τ = 1 s``), the fourth-power vibration dose value VDV and the crest
