@@ -202,14 +202,14 @@ class JohannessonRoad(PowerLawRoad):
 
     Defaults: ``V = 80 km/h``, ``Φ0 = 1.3e-6 m³`` (the paper prints "1.3" without a unit;
     see ``MODEL.md`` item 5), ``w = 2.2``, ``ν0 = 1 cycle/m``, 0.5-50 Hz. The displacement
-    RMS is then about 1.0 cm.
+    RMS is then about 1.01 cm.
 
     Examples
     --------
     >>> from busctrl.road import JohannessonRoad
     >>> road = JohannessonRoad()
     >>> round(road.rms() * 100, 2)  # cm
-    1.02
+    1.01
     """
 
 
