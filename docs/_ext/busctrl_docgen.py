@@ -7,8 +7,8 @@ Nothing generated is committed. On ``builder-inited`` this writes into
     The degrees of freedom: side and rear views drawn from :class:`busctrl.BusParameters`.
 ``block_diagram.png``
     The interconnection of python-control blocks, drawn from :func:`busctrl.layout.bus_layout`.
-``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``
-    Tables included by the model and reproduction pages.
+``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``
+    Tables included by the model and reproduction pages, computed by busctrl.
 
 The pages include them with relative paths (``../_generated/...`` from a page in a folder,
 ``_generated/...`` from the top level).
@@ -267,12 +267,45 @@ def tables(out: Path) -> None:
                                        "utf-8")
 
 
+def reproduction_tables(out: Path) -> None:
+    """The paper's absorber sweep against eq. 24, and RMS with and without the eq. 24 absorbers."""
+    import busctrl
+    from busctrl.design.paper import paper_optimization
+    from busctrl.spectral import seat_rms
+
+    result = paper_optimization()
+    rows = []
+    for seat in busctrl.SEAT_NAMES:
+        a, b = result.absorbers[seat], result.paper[seat]
+        rows.append([seat, f"{a.stiffness:.0f}", f"{b.stiffness:.0f}", f"{100 * (a.stiffness / b.stiffness - 1):+.1f} %",
+                     f"{a.mass:.1f}", f"{b.mass:.1f}", f"{a.damping:g}"])
+    (out / "paper_design.md").write_text(
+        _md_table(["seat", "k model [N/m]", "k eq. 24 [N/m]", "difference", "m model [kg]", "m eq. 24 [kg]",
+                   "c [N·s/m]"], rows), "utf-8")
+
+    rows = []
+    for damped in (False, True):
+        before = seat_rms(suspension_damping=damped)
+        after = seat_rms(absorbers=busctrl.PAPER_ABSORBERS, suspension_damping=damped)
+        for seat in busctrl.SEAT_NAMES:
+            cells = ["damped" if damped else "undamped", seat]
+            for key in ("displacement_rms_m", "acceleration_rms_m_s2", "weighted_acceleration_rms_m_s2"):
+                b, a = before[seat][key], after[seat][key]
+                scale = 1000.0 if key == "displacement_rms_m" else 1.0
+                cells.append(f"{scale * b:.3g} → {scale * a:.3g} ({100 * (a / b - 1):+.1f} %)")
+            rows.append(cells)
+    (out / "rms_paper.md").write_text(
+        _md_table(["model", "seat", "displacement RMS [mm]", "acceleration RMS [m/s²]", "Wk-weighted RMS [m/s²]"],
+                  rows), "utf-8")
+
+
 def generate(app) -> None:
     out = Path(app.srcdir) / OUT_DIR_NAME
     out.mkdir(exist_ok=True)
     dof_figure(out / "dof.png")
     block_diagram(out / "block_diagram.png")
     tables(out)
+    reproduction_tables(out)
 
 
 def setup(app):
