@@ -438,8 +438,9 @@ def _uniform_grid_sum(c: np.ndarray, x: float, n_t: int) -> np.ndarray:
     rows, n = c.shape
     period = 1.0 / x
     L = round(period)
-    # Aligned grid: exp(j2π m k / L) exactly (phase drift over the record < 1e-13 rad).
-    if L >= 1 and 2 * np.pi * abs(x - 1.0 / L) * n * n_t < 1e-13:
+    # Aligned grid: exp(j2π m k / L) exactly (phase drift over the record < 1e-13 rad), when the
+    # period L is not much longer than the work itself.
+    if 1 <= L <= 4 * (n + n_t) and 2 * np.pi * abs(x - 1.0 / L) * n * n_t < 1e-13:
         folded = np.zeros((rows, L), dtype=complex)
         np.add.at(folded, (slice(None), np.arange(n) % L), c)
         one_period = scipy.fft.ifft(folded, axis=1) * L
