@@ -271,3 +271,42 @@ def test_markdown_converter(tmp_path):
     assert base64.b64encode(png).decode() in html
     with pytest.raises(FileNotFoundError):
         markdown_to_html("![x](missing.png)", base_dir=tmp_path)
+
+
+# ------------------------------------------------------------------------ worker processes
+def _strip_volatile(md: str) -> str:
+    # the header's date and build time and the timing table differ between runs
+    lines = md.split("## Build")[0].splitlines()
+    return "\n".join(line for line in lines if "reproduced from first principles" not in line
+                     and "built in" not in line)
+
+
+def test_worker_processes_give_the_same_report(tmp_path):
+    from busctrl.report.sections import errata
+
+    mods = [paper_table4, errata]  # errata needs the paper design: exercises a group's shared cache
+    one = build_report(tmp_path / "in_process", progress=False, fast=True, sections=mods, jobs=0)
+    two = build_report(tmp_path / "workers", progress=False, fast=True, sections=mods, jobs=2)
+    assert one.records == two.records  # exactly: the same deterministic code in another process
+    assert one.figures == two.figures
+    assert _strip_volatile((one.path / "report.md").read_text()) == _strip_volatile(
+        (two.path / "report.md").read_text())
+
+
+def test_failing_section_in_a_worker_fails_loudly(tmp_path, monkeypatch, capsys):
+    pkg = tmp_path / "modules"
+    pkg.mkdir()
+    (pkg / "busctrl_test_broken_section.py").write_text(
+        "ORDER = 70\nTITLE = 'Broken'\n\ndef build(ctx):\n    raise ArithmeticError('worker boom')\n")
+    monkeypatch.syspath_prepend(str(pkg))
+    import busctrl_test_broken_section as broken
+
+    out = tmp_path / "rep"
+    with pytest.raises(ReportSectionError, match=r"busctrl_test_broken_section.*worker boom"):
+        build_report(out, progress=False, sections=[paper_table4, broken], jobs=1)
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["modules"]
+    monkeypatch.setattr(sections_pkg, "discover_sections", lambda: [paper_table4, broken])
+    assert main(["reproduce", "--out", str(out), "--no-progress", "--jobs", "1"]) == 1
+    assert "worker boom" in capsys.readouterr().err
+    assert not out.exists()

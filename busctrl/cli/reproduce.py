@@ -23,6 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="report folder (default: busctrl-report)")
     parser.add_argument("--seed", type=int, default=2024, help="seed of the random road realisations (default 2024)")
     parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="worker processes for the report's section groups, each with a single-threaded "
+                             "BLAS (default: the CPUs available, at most 4)")
     add_params_argument(parser)
     parser.set_defaults(func=run)
 
@@ -31,7 +34,10 @@ def run(args: argparse.Namespace) -> int:
     from busctrl.report.build import ReportSectionError, build_report
 
     try:
-        result = build_report(args.out, params=load_params(args), seed=args.seed, progress=not args.no_progress)
+        if args.jobs is not None and args.jobs < 1:
+            raise ValueError(f"--jobs = {args.jobs}: must be >= 1")
+        result = build_report(args.out, params=load_params(args), seed=args.seed, progress=not args.no_progress,
+                              jobs=args.jobs)
     except ReportSectionError as exc:
         traceback.print_exception(exc.__cause__ or exc, file=sys.stderr)
         print(f"busctrl reproduce: error: {exc}; no report written", file=sys.stderr)

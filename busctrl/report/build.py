@@ -14,21 +14,25 @@ An existing target is replaced only if it is a busctrl report (it holds
 from __future__ import annotations
 
 import datetime as _dt
+import importlib
+import importlib.util
 import json
 import os
 import shutil
 import tempfile
 import time
+import types
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from busctrl.parameters import BusParameters
-from busctrl.report.context import ReportContext
+from busctrl.report.context import FigureRecord, ReportContext
 from busctrl.report.markdown import html_document
 
-__all__ = ["MARKER", "REPORT_FILES", "ReportResult", "ReportSectionError", "build_report", "is_report_folder"]
+__all__ = ["MARKER", "REPORT_FILES", "ReportResult", "ReportSectionError", "build_report", "default_jobs",
+           "is_report_folder"]
 
 #: Marker file identifying a folder written by ``busctrl reproduce``.
 MARKER = ".busctrl-report"
@@ -83,6 +87,15 @@ def _check_target(out: Path) -> None:
                               "overwrite it, choose another --out")
 
 
+def default_jobs() -> int:
+    """Worker processes used by default: the CPUs available to this process, at most 4."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        n = os.cpu_count() or 1
+    return max(1, min(4, n))
+
+
 def build_report(
     out: str | os.PathLike[str],
     *,
@@ -91,6 +104,7 @@ def build_report(
     fast: bool = False,
     progress: bool = True,
     sections: Sequence[Any] | None = None,
+    jobs: int | None = 0,
 ) -> ReportResult:
     """Build the report into folder ``out``.
 
@@ -109,6 +123,17 @@ def build_report(
     sections : sequence of modules, optional
         Section objects with ``ORDER``, ``TITLE``, ``build``; by default those
         discovered in :mod:`busctrl.report.sections`.
+    jobs : int or None
+        ``0`` (the default here) runs every section in this process, in order, with one
+        shared :class:`ReportContext`. ``N >= 1`` runs them in ``N`` fresh (spawned)
+        worker processes, each with a single-threaded BLAS (a threaded BLAS on these small
+        matrices is many times slower on a busy machine): the sections of one *group*
+        (optional module attribute ``GROUP: str``; a section without one is a group of its
+        own) run in order in one worker and share its context's
+        :meth:`~ReportContext.cached` values; groups are started latest ``ORDER`` first.
+        ``None``: :func:`default_jobs`. The report is the same either way (every section is
+        deterministic given ``seed``); sections that are not importable modules always run
+        in this process.
 
     Returns
     -------
@@ -121,36 +146,37 @@ def build_report(
     ReportSectionError
         A section raised; nothing is written at ``out``.
     """
-    from tqdm import tqdm
-
     from busctrl.report.sections import discover_sections
 
     start = time.perf_counter()
     out = Path(out).absolute()
     _check_target(out)
     mods = list(discover_sections() if sections is None else sorted(sections, key=lambda m: m.ORDER))
+    jobs = default_jobs() if jobs is None else int(jobs)
+    params = BusParameters() if params is None else params
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     try:
-        ctx = ReportContext(tmp, params=BusParameters() if params is None else params, seed=seed, fast=fast)
-        bodies: list[tuple[str, str]] = []
-        timing: dict[str, float] = {}
-        with tqdm(mods, desc="busctrl reproduce", unit="section", disable=not progress) as bar:
-            for mod in bar:
-                name = getattr(mod, "__name__", str(mod)).rsplit(".", 1)[-1]
-                bar.set_postfix_str(name)
-                t0 = time.perf_counter()
-                try:
-                    body = mod.build(ctx)
-                except Exception as exc:
-                    raise ReportSectionError(f"report section {name!r} ({mod.TITLE}) failed: "
-                                             f"{type(exc).__name__}: {exc}") from exc
-                if not isinstance(body, str):
-                    raise ReportSectionError(f"report section {name!r} returned {type(body).__name__}, not str")
-                timing[name] = time.perf_counter() - t0
-                bodies.append((mod.TITLE, body))
+        groups = _groups(mods)
+        if jobs >= 1 and all(_importable(m) for m in mods):
+            outputs = _run_parallel(groups, tmp, params, seed, fast, jobs, progress)
+        else:
+            outputs = _run_group(mods, ReportContext(tmp, params=params, seed=seed, fast=fast), progress)
+        order = {_name(m): i for i, m in enumerate(mods)}
+        outputs.sort(key=lambda o: order[o.name])
+        ctx = ReportContext(tmp, params=params, seed=seed, fast=fast)
+        for o in outputs:  # merge, refusing a number or a figure claimed by two sections
+            for key, value in o.records.items():
+                if key in ctx.records:
+                    raise ReportSectionError(f"report section {o.name!r} recorded {key!r}, already recorded")
+                ctx.records[key] = value
+            for fig in o.figures:
+                if any(f.filename == fig.filename for f in ctx.figures):
+                    raise ReportSectionError(f"report section {o.name!r} saved {fig.filename!r}, already saved")
+                ctx.figures.append(fig)
+        timing = {o.name: o.seconds for o in outputs}
         seconds = time.perf_counter() - start
-        markdown = _assemble(bodies, ctx, seconds, timing)
+        markdown = _assemble([(o.title, o.body) for o in outputs], ctx, seconds, timing)
         (tmp / "report.md").write_text(markdown, encoding="utf-8")
         (tmp / "report.html").write_text(html_document(markdown, title="busctrl: reproduction of the paper",
                                                        base_dir=tmp), encoding="utf-8")
@@ -163,6 +189,118 @@ def build_report(
         raise
     return ReportResult(out, dict(ctx.records), tuple(f.filename for f in ctx.figures),
                         time.perf_counter() - start, timing)
+
+
+@dataclass(frozen=True)
+class _SectionOutput:
+    name: str
+    title: str
+    body: str
+    records: dict[str, Any]
+    figures: tuple[FigureRecord, ...]
+    seconds: float
+
+
+def _name(mod: Any) -> str:
+    return getattr(mod, "__name__", str(mod)).rsplit(".", 1)[-1]
+
+
+def _importable(mod: Any) -> bool:
+    return isinstance(mod, types.ModuleType) and importlib.util.find_spec(mod.__name__) is not None
+
+
+def _groups(mods: list[Any]) -> list[list[Any]]:
+    groups: dict[str, list[Any]] = {}
+    for m in mods:
+        groups.setdefault(getattr(m, "GROUP", None) or f"__{_name(m)}", []).append(m)
+    return list(groups.values())
+
+
+def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool) -> list[_SectionOutput]:
+    """Run ``mods`` in order on ``ctx``; each section's own records and figures are kept apart."""
+    from tqdm import tqdm
+
+    outputs = []
+    with tqdm(mods, desc="busctrl reproduce", unit="section", disable=not progress) as bar:
+        for mod in bar:
+            name = _name(mod)
+            bar.set_postfix_str(name)
+            n_records, n_figures = len(ctx.records), len(ctx.figures)
+            t0 = time.perf_counter()
+            try:
+                body = mod.build(ctx)
+            except Exception as exc:
+                raise ReportSectionError(f"report section {name!r} ({mod.TITLE}) failed: "
+                                         f"{type(exc).__name__}: {exc}") from exc
+            if not isinstance(body, str):
+                raise ReportSectionError(f"report section {name!r} returned {type(body).__name__}, not str")
+            records = dict(list(ctx.records.items())[n_records:])
+            outputs.append(_SectionOutput(name, mod.TITLE, body, records, tuple(ctx.figures[n_figures:]),
+                                          time.perf_counter() - t0))
+    return outputs
+
+
+def _worker(module_names: list[str], out_dir: str, params: BusParameters, seed: int,
+            fast: bool) -> list[_SectionOutput]:
+    """Entry point of a worker process: run one group of sections."""
+    mods = [importlib.import_module(n) for n in module_names]
+    return _run_group(mods, ReportContext(Path(out_dir), params=params, seed=seed, fast=fast), progress=False)
+
+
+_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _quiet_worker() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+
+def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, seed: int, fast: bool, jobs: int,
+                  progress: bool) -> list[_SectionOutput]:
+    import multiprocessing
+    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+
+    from tqdm import tqdm
+
+    outputs: list[_SectionOutput] = []
+    started = sorted(groups, key=lambda g: -g[0].ORDER)  # later sections tend to be the heavier analyses
+    # one BLAS thread per worker: the workers already share the CPUs, and a threaded BLAS on
+    # small matrices is many times slower on an oversubscribed machine
+    saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
+    os.environ.update(dict.fromkeys(_THREAD_VARIABLES, "1"))
+    try:
+        pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_quiet_worker)
+        for _ in range(min(jobs, len(groups))):  # start the workers now, while the variables are set
+            pool.submit(int)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    with pool, \
+            tqdm(total=sum(len(g) for g in groups), desc="busctrl reproduce", unit="section",
+                 disable=not progress) as bar:
+        futures = {pool.submit(_worker, [m.__name__ for m in g], str(tmp), params, seed, fast): g for g in started}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_EXCEPTION)
+            for fut in done:
+                if fut.exception() is not None:
+                    for other in pending:
+                        other.cancel()
+                    exc = fut.exception()
+                    if isinstance(exc, ReportSectionError):
+                        raise exc
+                    names = [_name(m) for m in futures[fut]]
+                    raise ReportSectionError(f"report sections {names} failed in a worker process: "
+                                             f"{type(exc).__name__}: {exc}") from exc
+                outputs.extend(fut.result())
+                bar.update(len(futures[fut]))
+                bar.set_postfix_str(", ".join(_name(m) for m in futures[fut]))
+    return outputs
 
 
 def _now() -> str:

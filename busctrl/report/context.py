@@ -19,6 +19,12 @@ defines three names:
     with a non-zero exit status and leaves no report behind: do not catch your own
     errors to "skip" content.
 
+Optionally, ``GROUP: str``: sections of one group always run in one process, in order,
+and share :meth:`ReportContext.cached` results; ``busctrl reproduce`` runs different
+groups in parallel worker processes (a section without ``GROUP`` is a group of its
+own). Results that another section needs must therefore be shared through a common
+``GROUP``, or recomputed (deterministically) through ``cached`` in each.
+
 The Markdown a section may emit is deliberately limited, so that the report's own
 converter (:mod:`busctrl.report.markdown`) renders it in HTML: headings (``#``...),
 paragraphs, ``-`` bullet lists, pipe tables (header row, ``|---|`` separator row),
@@ -41,8 +47,9 @@ A minimal section module::
         return f"The H2 design cuts p1 by {value:.1f} %.\\n\\n{image}\\n"
 
 Shared, expensive results (the bus models, the reproduced paper optimum) are
-available through :meth:`ReportContext.cached`, so that several sections do not
-recompute them; the keys B provides are listed in :data:`SHARED_KEYS`.
+available through :meth:`ReportContext.cached`, so that several sections of one group
+do not recompute them; the keys B's sections (group ``"paper"``) fill are listed in
+:data:`SHARED_KEYS`.
 """
 
 from __future__ import annotations

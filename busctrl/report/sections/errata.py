@@ -10,6 +10,8 @@ from busctrl.report.sections.paper_design import paper_design
 
 ORDER = 90
 TITLE = "Errata and discrepancies"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 
 def build(ctx) -> str:

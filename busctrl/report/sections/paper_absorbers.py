@@ -12,6 +12,8 @@ from busctrl.report.sections.paper_harmonic import response_grid
 
 ORDER = 40
 TITLE = "The absorbers under the harmonic road (Figs 10 and 11)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 MODELS = (("undamped", False), ("damped", True))
 

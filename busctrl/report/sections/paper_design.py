@@ -10,6 +10,8 @@ from busctrl.report.plots import seat_figure
 
 ORDER = 30
 TITLE = "The paper's absorber optimisation (Figs 8 and 9, eq. 24)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 
 def grids(fast: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -12,6 +12,8 @@ from busctrl.report.plots import add_hz_axis, mark_frequencies, seat_figure
 
 ORDER = 20
 TITLE = "Harmonic road, 10-DOF bus (Figs 6 and 7)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 
 def response_grid(params, absorbers, band, *, fast: bool) -> np.ndarray:

@@ -11,6 +11,8 @@ from busctrl.report.plots import seat_figure
 
 ORDER = 15
 TITLE = "Random road, 10-DOF bus (Figs 4 and 5)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 #: Length and sampling of the plotted records [s], [Hz].
 RECORD_S, FAST_RECORD_S, SAMPLE_RATE_HZ = 20.0, 5.0, 1000.0

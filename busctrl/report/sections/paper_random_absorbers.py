@@ -9,6 +9,8 @@ from busctrl.report.sections.paper_random import road_profile, seat_time_respons
 
 ORDER = 45
 TITLE = "The absorbers on the random road (Figs 12 and 13, RMS tables)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 #: Statistic key of busctrl.spectral.seat_rms -> (table title, unit, scale, shown unit).
 METRICS = {

@@ -7,6 +7,8 @@ from busctrl.parameters import PAPER_ABSORBERS
 
 ORDER = 10
 TITLE = "Natural frequencies (Table 4)"
+#: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
+GROUP = "paper"
 
 
 def build(ctx) -> str:
