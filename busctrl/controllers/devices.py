@@ -209,6 +209,16 @@ def equip(
         every seat whose seat port is still free (for an outer controller). Outputs:
         every output of :func:`seat_port_bus` plus the device forces, named
         ``force_<seat>`` / ``force_absorber_<seat>`` [N].
+
+    Examples
+    --------
+    >>> from busctrl.controllers import equip, passive_seat, semi_active_damper
+    >>> stiff = equip({"p1": passive_seat(40e3, 2000.0)})  # linear
+    >>> type(stiff).__name__
+    'LinearICSystem'
+    >>> sky = equip({"p1": semi_active_damper("p1", "skyhook")})  # nonlinear
+    >>> type(sky).__name__, "force_p1" in sky.output_labels, "force_p1" in sky.input_labels
+    ('InterconnectedSystem', True, False)
     """
     params = BusParameters() if params is None else params
     p_bus, abs_bus = _bus_with_devices(params, absorbers, devices)

@@ -343,6 +343,13 @@ def compare_strategies(
     Returns
     -------
     Comparison
+
+    Examples
+    --------
+    >>> from busctrl.controllers import compare_strategies
+    >>> comp = compare_strategies(["p1"], strategies=["best_passive_seat", "lqr"], seeds=[1], duration_s=5.0)
+    >>> comp.acceptance["lqr_vs_best_passive_seat"]["pass"]
+    True
     """
     seats = tuple(check_seat_name(s) for s in seats)
     unknown = sorted(set(strategies) - set(ALL_STRATEGIES))
