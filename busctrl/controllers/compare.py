@@ -6,7 +6,7 @@ from typing import Any
 
 from busctrl.controllers.strategies import Comparison
 
-__all__ = ["format_table", "plot_comparison", "verdicts"]
+__all__ = ["format_table", "plot_comparison", "verdicts", "stability_line"]
 
 _COLUMNS = (
     ("a_w [m/s²]", "weighted_acceleration_rms_m_s2", 1.0, "{:.3f}"),
@@ -39,8 +39,25 @@ def format_table(comp: Comparison) -> str:
         lines.append("")
     lines.append(f"simulation: {len(comp.seeds)} road(s) (seeds {list(comp.seeds)}), {comp.duration_s:g} s at "
                  f"{comp.sample_rate_hz:g} Hz; VDV always from simulation; ± is the spread over seeds")
+    lines.append(stability_line(comp))
     lines += verdicts(comp)
     return "\n".join(lines)
+
+
+def stability_line(comp: Comparison) -> str:
+    """Closed-loop stability of every strategy, with the margin where there is a design."""
+    parts = []
+    for name, r in comp.results.items():
+        d = r.details
+        if "max_pole_real_rad_s" in d:
+            extra = f" (largest pole real part {d['max_pole_real_rad_s']:.3g} rad/s)"
+        elif "max_estimator_pole_abs" in d:
+            extra = (f" (discrete regulator |z| <= {d['max_regulator_pole_abs']:.6f}, "
+                     f"estimator |z| <= {d['max_estimator_pole_abs']:.6f})")
+        else:
+            extra = ""
+        parts.append(f"{name} {'stable' if r.stable else 'UNSTABLE'}{extra}")
+    return "closed-loop stability: " + "; ".join(parts)
 
 
 def verdicts(comp: Comparison) -> list[str]:

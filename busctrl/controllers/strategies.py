@@ -451,7 +451,8 @@ def compare_strategies(
         res = StrategyResult("semi_active", "clipped-optimal semi-active seat damper (tracks an LQR force when "
                              "dissipative)", False,
                              details={"range_N_s_m": {s: list(ranges[s]) for s in seats},
-                                      "weights": _plain(SEMI_ACTIVE_WEIGHTS.__dict__)})
+                                      "weights": _plain(SEMI_ACTIVE_WEIGHTS.__dict__),
+                                      "max_pole_real_rad_s": float(np.max(sdesign.poles.real))})
         res.stable = sdesign.stable
         if res.stable:
             _simulate_state_feedback(res, sdesign, model_min, p_min, profiles, t, seats, fs, n0, realise)

@@ -9,7 +9,7 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 
 def build(ctx: Any) -> str:
-    from busctrl.controllers.compare import plot_comparison, verdicts
+    from busctrl.controllers.compare import plot_comparison, stability_line, verdicts
     from busctrl.controllers.strategies import METRICS, compare_strategies
 
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
@@ -47,6 +47,9 @@ def build(ctx: Any) -> str:
         parts.append("Best constant seat damping within the semi-active range: "
                      + ", ".join(f"{s} {ctx.record(f'strategies.best_passive_seat.{s}.damping_N_s_m', v):.0f} N·s/m"
                                  for s, v in d.items()) + ".\n")
+    for name, r in comp.results.items():
+        ctx.record(f"strategies.{name}.stable", bool(r.stable))
+    parts.append(stability_line(comp).capitalize() + ".\n")
     parts.append("### Acceptance\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
     fig = plot_comparison(comp)
     parts.append(ctx.save_figure(fig, "strategies_comparison.png",
