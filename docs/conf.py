@@ -53,7 +53,6 @@ autosummary_imported_members = False
 autosummary_ignore_module_all = True  # so the package page lists its submodules (busctrl.__all__ names functions only)
 autodoc_typehints = "none"  # numpydoc docstrings carry the types (with units and shapes)
 autodoc_member_order = "bysource"
-autodoc_default_options = {"show-inheritance": False}
 numpydoc_show_class_members = False  # autosummary lists members; avoid duplicate entries
 numpydoc_show_inherited_class_members = False
 numpydoc_class_members_toctree = False
