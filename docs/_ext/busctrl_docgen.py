@@ -22,9 +22,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import FancyArrowPatch, FancyBboxPatch, Rectangle  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import FancyArrowPatch, FancyBboxPatch, Rectangle
 
 OUT_DIR_NAME = "_generated"
 
@@ -277,8 +277,9 @@ def reproduction_tables(out: Path) -> None:
     rows = []
     for seat in busctrl.SEAT_NAMES:
         a, b = result.absorbers[seat], result.paper[seat]
-        rows.append([seat, f"{a.stiffness:.0f}", f"{b.stiffness:.0f}", f"{100 * (a.stiffness / b.stiffness - 1):+.1f} %",
-                     f"{a.mass:.1f}", f"{b.mass:.1f}", f"{a.damping:g}"])
+        diff = 100 * (a.stiffness / b.stiffness - 1)
+        rows.append([seat, f"{a.stiffness:.0f}", f"{b.stiffness:.0f}", f"{diff:+.1f} %", f"{a.mass:.1f}",
+                     f"{b.mass:.1f}", f"{a.damping:g}"])
     (out / "paper_design.md").write_text(
         _md_table(["seat", "k model [N/m]", "k eq. 24 [N/m]", "difference", "m model [kg]", "m eq. 24 [kg]",
                    "c [N·s/m]"], rows), "utf-8")
@@ -312,3 +313,16 @@ def setup(app):
     # Before autosummary (priority 500) so that generated files exist when pages are read.
     app.connect("builder-inited", generate, priority=100)
     return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}
+
+
+if __name__ == "__main__":  # python docs/_ext/busctrl_docgen.py OUT_DIR [--svg]: the same files, outside Sphinx
+    import sys
+
+    target = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / OUT_DIR_NAME
+    target.mkdir(parents=True, exist_ok=True)
+    suffix = ".svg" if "--svg" in sys.argv else ".png"
+    dof_figure(target / f"dof{suffix}")
+    block_diagram(target / f"block_diagram{suffix}")
+    tables(target)
+    reproduction_tables(target)
+    print(f"wrote {sorted(p.name for p in target.iterdir())} to {target}")
