@@ -67,7 +67,8 @@ def verdicts(comp: Comparison) -> list[str]:
         a = acc["lqr_vs_best_passive_seat"]
         parts = [f"{s}: {v['reduction_percent']:.1f} % lower a_w, travel {1e3 * v['travel_rms_m']:.1f} mm, "
                  f"force {v['force_rms_N']:.0f} N RMS" for s, v in a["seats"].items()]
-        out.append(f"LQR vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 40 % and < 15 mm): "
+        out.append(f"LQR vs best passive seat, by covariance ({'PASS' if a['pass'] else 'FAIL'}: >= 40 % and "
+                   "< 15 mm): "
                    + "; ".join(parts))
     for name in ("semi_active", "semi_active_skyhook"):
         if f"{name}_vs_best_passive_seat" not in acc:
@@ -76,7 +77,8 @@ def verdicts(comp: Comparison) -> list[str]:
         parts = [f"{s}: {v['improvement_percent']:.1f} % (best constant damping {v['best_passive_damping_N_s_m']:.0f}"
                  f" N·s/m; lowest absorbed power at any step {v['min_absorbed_power_W']:.3g} W)"
                  for s, v in a["seats"].items()]
-        line = (f"{name} vs best passive seat ({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): "
+        line = (f"{name} vs best passive seat, both simulated on the same roads "
+                f"({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): "
                 + "; ".join(parts))
         if not a["pass"]:
             ranges = comp.results["best_passive_seat"].details.get("range_N_s_m", {})
@@ -90,7 +92,8 @@ def verdicts(comp: Comparison) -> list[str]:
     if "lqg_vs_lqr" in acc:
         a = acc["lqg_vs_lqr"]
         parts = [f"{s}: +{v['excess_percent']:.1f} %" for s, v in a["seats"].items()]
-        out.append(f"LQG vs LQR ({'PASS' if a['pass'] else 'FAIL'}: within 25 %): " + "; ".join(parts))
+        out.append(f"LQG vs LQR, by covariance ({'PASS' if a['pass'] else 'FAIL'}: within 25 %): "
+                   + "; ".join(parts))
     return out
 
 

@@ -596,7 +596,9 @@ def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.S
 
 def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters, profiles: list[np.ndarray],
                   t: np.ndarray, seats: Sequence[str], fs: float, n0: int, seeds: Sequence[int]) -> StrategyResult:
-    res = StrategyResult("lqg", "LQR gain on a discrete Kalman estimate (filterpy) from noisy seat sensors", True,
+    description = ("LQR gain on a discrete Kalman estimate (filterpy) from the noisy sensors "
+                   + ", ".join(design.sensors))
+    res = StrategyResult("lqg", description, True,
                          details={"sensors": list(design.sensors), "noise_std": design.noise_std.tolist(),
                                   "max_regulator_pole_abs": float(np.max(np.abs(design.regulator_poles))),
                                   "max_estimator_pole_abs": float(np.max(np.abs(design.estimator_poles))),
