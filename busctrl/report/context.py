@@ -70,8 +70,10 @@ __all__ = ["SHARED_KEYS", "FigureRecord", "ReportContext"]
 #: Keys of :meth:`ReportContext.cached` filled by B's own sections (build them through
 #: the same key and you get the same object): ``"paper_design"`` is the
 #: :class:`busctrl.design.paper.PaperDesignResult` of the default protocol, whose
-#: ``.absorbers`` is the reproduced optimum (``dict`` seat -> ``Absorber``).
-SHARED_KEYS: tuple[str, ...] = ("paper_design",)
+#: ``.absorbers`` is the reproduced optimum (``dict`` seat -> ``Absorber``);
+#: ``"paper_design_simultaneous"`` the same by the simultaneous protocol; ``"paper_road_profile"``
+#: the report's :class:`busctrl.road.RoadProfile` (seed ``ctx.seed``).
+SHARED_KEYS: tuple[str, ...] = ("paper_design", "paper_design_simultaneous", "paper_road_profile")
 
 _FILENAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")
 _KEY = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")

@@ -6,7 +6,7 @@ import numpy as np
 
 from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.report.sections.paper_design import paper_design
+from busctrl.report.sections.paper_design import paper_design, simultaneous_design
 
 ORDER = 90
 TITLE = "Errata and discrepancies"
@@ -23,6 +23,7 @@ def build(ctx) -> str:
     ctx.record("errata.table4_max_rel_diff_as_hz", rel_hz)
     design = paper_design(ctx)
     ours = design.absorbers
+    sim = simultaneous_design(ctx).absorbers
     rows = []
     for seat in SEAT_NAMES:
         for q, unit, mine, theirs in (("mass", "kg", ours[seat].mass, PAPER_ABSORBERS[seat].mass),
@@ -70,8 +71,8 @@ def build(ctx) -> str:
                     formats=[None, "g", "g", "+.1f", None])
         + "\n- The **driver's absorber mass** of 15 kg is not reproduced: the mass sweep on the undamped model gives "
           f"{ours['driver'].mass:g} kg (and {ours['driver'].stiffness:g} N/m, not 410 N/m). With the alternative "
-          "reading of the protocol (all absorbers sharing the swept value) the driver's optimum moves further "
-          "away (see the optimisation section). Nothing was tuned to close the gap.\n"
+          f"reading of the protocol (all absorbers sharing the swept value) the driver gets {sim['driver'].mass:g} kg "
+          f"and {sim['driver'].stiffness:g} N/m (see the optimisation section). Nothing was tuned to close the gap.\n"
         "- The paper's Section 5 reports \"significant reductions\" of seat acceleration under the random road. "
           "That holds for its undamped model; on the damped bus (the bus as built) the eq. 24 absorbers change the "
           "RMS seat acceleration by only a few percent (the random-road tables above).\n"

@@ -28,6 +28,13 @@ def paper_design(ctx):
                                                                  mass_grid=m_grid))
 
 
+def simultaneous_design(ctx):
+    """The design by the alternative, simultaneous reading of the protocol (cached)."""
+    k_grid, m_grid = grids(ctx.fast)
+    return ctx.cached("paper_design_simultaneous", lambda: paper_optimization(
+        ctx.params, stiffness_grid=k_grid, mass_grid=m_grid, protocol="simultaneous"))
+
+
 def _sweep_figure(ctx, result, which: str):
     if which == "stiffness":
         grid, sweep, unit, fig_no = result.stiffness_grid, result.stiffness_sweep, "N/m", 8
@@ -55,8 +62,7 @@ def _sweep_figure(ctx, result, which: str):
 
 def build(ctx) -> str:
     result = paper_design(ctx)
-    k_grid, m_grid = grids(ctx.fast)
-    other = paper_optimization(ctx.params, stiffness_grid=k_grid, mass_grid=m_grid, protocol="simultaneous")
+    other = simultaneous_design(ctx)
     fig8 = ctx.save_figure(_sweep_figure(ctx, result, "stiffness"), "fig08_stiffness_sweep.png",
                            "Fig. 8: largest displacement amplitude of each seat of the undamped 13-DOF bus over "
                            "0-30 rad/s against its absorber's stiffness (the other absorbers at their optimum); "
