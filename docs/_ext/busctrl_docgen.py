@@ -101,11 +101,14 @@ def dof_figure(path: Path) -> None:
         side.add_patch(Rectangle((s.x - 0.3, floor + 0.75), 0.6, 0.3, fc="C1", ec="k"))
         _spring_damper(side, s.x, floor + 1.05, floor + 1.55, gap=0.1, color="C2")
         side.add_patch(Rectangle((s.x - 0.2, floor + 1.55), 0.4, 0.2, fc="C2", ec="k", alpha=0.7))
-        _arrow(side, s.x + 0.38, floor + 0.9, 0.45, sym)
+        if seat == "driver":  # keep the label inside the body outline
+            _arrow(side, s.x - 0.38, floor + 0.9, 0.45, sym, dx_label=-0.45)
+        else:
+            _arrow(side, s.x + 0.38, floor + 0.9, 0.45, sym)
         side.text(s.x, roof + 0.1, f"{seat}\nx = {s.x:+.2f} m", ha="center", va="bottom", fontsize=8)
     side.text(x_rear + 0.1, roof - 0.25, "body: z, φ, θ", fontsize=9)
     s_d = p.seat("driver")
-    side.text(s_d.x - 0.35, floor + 1.65, "absorber (13-DOF)", color="C2", fontsize=8, ha="right", va="center")
+    side.text(s_d.x - 0.3, floor + 1.95, "absorber (13-DOF)", color="C2", fontsize=8, ha="right", va="center")
     _arrow(side, x_front + 0.2, -0.25, 0.0, "")
     side.annotate("", xy=(x_front + 0.9, 0.1), xytext=(x_front + 0.1, 0.1),
                   arrowprops={"arrowstyle": "-|>", "color": "k"})
@@ -132,9 +135,9 @@ def dof_figure(path: Path) -> None:
         s = p.seat(seat)
         rear.add_patch(Rectangle((Y(s.y) - 0.1, floor + 0.75), 0.2, 0.3, fc="C1", ec="k"))
         rear.plot([Y(s.y)] * 2, [floor, floor + 0.75], color="k", lw=1)
-        rear.text(Y(s.y), floor + (1.45 if seat == "p2" else 1.12), f"{seat} (y = {s.y:+.2f})", ha="center",
-                  fontsize=7)
-    _rotation(rear, 0.0, 2.4, 0.4, "φ")
+        rear.text(Y(s.y), floor + {"p1": 1.15, "driver": 1.45, "p2": 1.8}[seat], f"{seat} (y = {s.y:+.2f} m)",
+                  ha="center", fontsize=7)
+    _rotation(rear, 0.55, 3.05, 0.3, "φ")
     _rotation(rear, 0.0, 0.56, 0.3, "φ₁")
     rear.text(0, -0.4, f"front axle: suspension at ±e₁ = ±{e:.2f} m,\ntyres at ±f₁ = ±{f:.2f} m", ha="center",
               va="top", fontsize=8)
