@@ -216,8 +216,12 @@ def _groups(mods: list[Any]) -> list[list[Any]]:
     return list(groups.values())
 
 
-def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool) -> list[_SectionOutput]:
-    """Run ``mods`` in order on ``ctx``; each section's own records and figures are kept apart."""
+def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool,
+               notify: Any = None) -> list[_SectionOutput]:
+    """Run ``mods`` in order on ``ctx``; each section's own records and figures are kept apart.
+
+    ``notify(name)`` (optional) is called after each section, for a progress display elsewhere.
+    """
     from tqdm import tqdm
 
     outputs = []
@@ -237,6 +241,8 @@ def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool) -> list[
             records = dict(list(ctx.records.items())[n_records:])
             outputs.append(_SectionOutput(name, mod.TITLE, body, records, tuple(ctx.figures[n_figures:]),
                                           time.perf_counter() - t0))
+            if notify is not None:
+                notify(name)
     return outputs
 
 
@@ -244,16 +250,22 @@ def _worker(module_names: list[str], out_dir: str, params: BusParameters, seed: 
             fast: bool) -> list[_SectionOutput]:
     """Entry point of a worker process: run one group of sections."""
     mods = [importlib.import_module(n) for n in module_names]
-    return _run_group(mods, ReportContext(Path(out_dir), params=params, seed=seed, fast=fast), progress=False)
+    queue = _WORKER_STATE.get("progress")
+    return _run_group(mods, ReportContext(Path(out_dir), params=params, seed=seed, fast=fast), progress=False,
+                      notify=None if queue is None else queue.put)
 
 
 _THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def _quiet_worker() -> None:
+_WORKER_STATE: dict[str, Any] = {}
+
+
+def _init_worker(progress_queue: Any) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+    _WORKER_STATE["progress"] = progress_queue
 
 
 def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, seed: int, fast: bool, jobs: int,
@@ -270,8 +282,10 @@ def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, see
     saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
     os.environ.update(dict.fromkeys(_THREAD_VARIABLES, "1"))
     try:
-        pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_quiet_worker)
+        mp = multiprocessing.get_context("spawn")
+        queue = mp.Queue()
+        pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=mp, initializer=_init_worker,
+                                   initargs=(queue,))
         for _ in range(min(jobs, len(groups))):  # start the workers now, while the variables are set
             pool.submit(int)
     finally:
@@ -280,26 +294,29 @@ def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, see
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-    with pool, \
-            tqdm(total=sum(len(g) for g in groups), desc="busctrl reproduce", unit="section",
-                 disable=not progress) as bar:
+    bar = tqdm(total=sum(len(g) for g in groups), desc="busctrl reproduce", unit="section", disable=not progress)
+    try:
         futures = {pool.submit(_worker, [m.__name__ for m in g], str(tmp), params, seed, fast): g for g in started}
         pending = set(futures)
         while pending:
-            done, pending = wait(pending, return_when=FIRST_EXCEPTION)
+            done, pending = wait(pending, timeout=0.25, return_when=FIRST_EXCEPTION)
+            while not queue.empty():  # sections finished in the workers
+                bar.update(1)
+                bar.set_postfix_str(queue.get())
             for fut in done:
-                if fut.exception() is not None:
-                    for other in pending:
-                        other.cancel()
-                    exc = fut.exception()
+                exc = fut.exception()
+                if exc is not None:
                     if isinstance(exc, ReportSectionError):
                         raise exc
                     names = [_name(m) for m in futures[fut]]
                     raise ReportSectionError(f"report sections {names} failed in a worker process: "
                                              f"{type(exc).__name__}: {exc}") from exc
                 outputs.extend(fut.result())
-                bar.update(len(futures[fut]))
-                bar.set_postfix_str(", ".join(_name(m) for m in futures[fut]))
+        bar.update(bar.total - bar.n)  # progress messages still in flight
+    finally:
+        bar.close()
+        pool.shutdown(wait=True, cancel_futures=True)  # on an error, running groups finish first
+        queue.close()
     return outputs
 
 
