@@ -50,11 +50,14 @@ so a uniform grid misses the peak height. :func:`peak_seat_amplitude` therefore
 
 The responses are evaluated by modal superposition of the first-order form
 (``H(jω) = Σ R_i/(jω − λ_i)``), one 2n×2n eigen-decomposition per design, so a design
-costs about a millisecond. ``tests/test_paper_design.py`` checks the result against a
-brute-force uniform grid of step 1e-4 rad/s refined near the peaks (agreement to
-1e-6 relative), and :attr:`PaperDesignResult.resolution_check` repeats the optimum
-designs' peaks with the coarse step halved and the pole sampling doubled: the largest
-relative change is recorded there (it is ~1e-12, far below the 0.1 % asked for).
+costs one to a few milliseconds (``benchmarks/bench_paper_sweep.py``: ~30 times faster than
+``control.interconnect`` + ``control.frequency_response`` on the same frequencies).
+``tests/test_paper_design.py`` checks the result against a brute force by direct
+solves of ``(K − ω²M + jωC) q = F`` on a uniform 1e-3 rad/s grid over the band, refined to
+1e-6 rad/s around its maximum (agreement to 1e-6 relative, never below a sampled value),
+and :attr:`PaperDesignResult.resolution_check` repeats the optimum designs' peaks with
+the coarse step halved and the pole sampling doubled: the largest relative change is
+recorded there (about 1e-11, far below the 0.1 % asked for).
 """
 
 from __future__ import annotations
