@@ -168,10 +168,15 @@ def resonance_grid(poles: np.ndarray, band: Sequence[float], *, coarse_step: flo
         Poles of the system [rad/s].
     band : (float, float)
         Frequency band [rad/s].
+    coarse_step : float
+        Step of the uniform part [rad/s].
+    pole_points : int
+        Points across each resonance.
 
     Returns
     -------
     ndarray, shape (n_freq,)
+        Sorted, unique frequencies [rad/s].
     """
     return _sample_grid(np.asarray(poles, dtype=complex), _check_band(band), coarse_step, pole_points)
 
@@ -310,6 +315,9 @@ class PaperDesignResult:
     resolution_check : float
         Largest relative change of the optimum designs' peaks when the sampling is
         made twice as fine (module docstring); should be far below 1e-3.
+    extra : dict
+        Protocol details: ``"simultaneous_stiffness"`` (the stage-1 simultaneous optimum,
+        the in-turn protocol's start), ``"stiffness_passes"``, ``"mass_passes"``.
     """
 
     absorbers: dict[str, Absorber]
@@ -391,6 +399,7 @@ def paper_optimization(
     Returns
     -------
     PaperDesignResult
+        The optimum, the sweep data of Figs 8 and 9 and eq. 24 beside them.
 
     Raises
     ------

@@ -138,6 +138,7 @@ def build_report(
     Returns
     -------
     ReportResult
+        Where the report is, its numbers, figures and timings.
 
     Raises
     ------
