@@ -20,7 +20,7 @@ from busctrl.report.sections import paper_design, paper_table4
 
 PAPER_FIGURES = range(4, 14)
 #: The sections that reproduce the paper (developer B's); C's and D's sections test themselves.
-PAPER_SECTIONS = ("paper_table4", "paper_random", "paper_harmonic", "paper_design", "paper_absorbers",
+PAPER_SECTIONS = ("summary", "paper_table4", "paper_random", "paper_harmonic", "paper_design", "paper_absorbers",
                   "paper_random_absorbers", "errata")
 
 
@@ -133,6 +133,14 @@ def test_paper_reductions_belong_to_the_undamped_model(report):
         assert -10.0 < damped < 0.0
 
 
+def test_summary_states_the_same_numbers_as_the_tables(report):
+    for seat in SEAT_NAMES:
+        for label in ("undamped", "damped"):
+            assert (report.records[f"summary.eq24_acceleration_rms_change_percent.{seat}.{label}"]
+                    == report.records[f"random.rms.{label}.eq24.{seat}.acceleration_rms_m_s2_change_percent"])
+    assert report.records["summary.table4_max_rel_diff"] == report.records["errata.table4_max_rel_diff_as_rad_s"]
+
+
 # ------------------------------------------------------------------------ atomicity, refusal
 def _section(order, title, body="text\n", error=None):
     def build(ctx):
@@ -230,7 +238,7 @@ def test_discovered_sections_are_ordered_and_complete():
     orders = [m.ORDER for m in found]
     assert orders == sorted(orders)
     names = {m.__name__.rsplit(".", 1)[-1] for m in found}
-    assert {"paper_table4", "paper_harmonic", "paper_design", "paper_absorbers", "paper_random",
+    assert {"summary", "paper_table4", "paper_harmonic", "paper_design", "paper_absorbers", "paper_random",
             "paper_random_absorbers", "errata"} <= names
     assert len({m.TITLE for m in found}) == len(found)
 

@@ -21,6 +21,14 @@ METRICS = {
 MODELS = (("undamped", False), ("damped", True))
 
 
+def rms_statistics(ctx, name: str, absorbers, damped: bool) -> dict:
+    """``busctrl.spectral.seat_rms`` of one configuration, cached under ``random.rms.<name>.<damped>``."""
+    from busctrl.spectral import seat_rms
+
+    return ctx.cached(f"random.rms.{name}.{damped}",
+                      lambda: seat_rms(ctx.params, absorbers, suspension_damping=damped))
+
+
 def _time_figure(ctx, quantity: str, fig_no: int) -> str:
     t = road_profile(ctx).t
     bare = seat_time_response(ctx, None, suspension_damping=False)
@@ -47,8 +55,7 @@ def build(ctx) -> str:
     fig13 = _time_figure(ctx, "a", 13)
     ours = paper_design(ctx).absorbers
     designs = (("none", None), ("eq24", dict(PAPER_ABSORBERS)), ("busctrl", ours))
-    stats = {(label, name): seat_rms(ctx.params, ab, suspension_damping=damped)
-             for label, damped in MODELS for name, ab in designs}
+    stats = {(label, name): rms_statistics(ctx, name, ab, damped) for label, damped in MODELS for name, ab in designs}
     tables = []
     for key, (title, unit, scale) in METRICS.items():
         rows = []
