@@ -171,15 +171,13 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
     E = np.exp(lam_k * dt)
     beta1 = dt * phi2  # weight of g_{k+1}
     beta0 = dt * (phi1 - phi2)  # weight of g_k
-    # feedthrough only where D is non-zero (the bus has a few acceleration rows)
     # outputs stored time-major, (n_t, p): each block's product lands contiguously (no extra copy)
     y_tm = np.empty((n_t, C.shape[0]))
-    rows_d, cols_d = np.flatnonzero(np.any(D != 0, axis=1)), np.flatnonzero(np.any(D != 0, axis=0))
-    D_sub = D[np.ix_(rows_d, cols_d)]
+    cols_d = np.flatnonzero(np.any(D != 0, axis=0))  # inputs with a feedthrough (few on the bus)
     B_stack = np.vstack([Bm.real, Bm.imag])  # g = Bm u from one real product
-    # Re(CV η) = [Re CV, −Im CV] @ [Re η; Im η]: one contiguous real product
     r = lam_k.size
-    C_stack = np.hstack([CV.real, -CV.imag])
+    # y = [Re CV, −Im CV, D_used] @ [Re η; Im η; u_used]: one contiguous real product per block
+    C_stack = np.hstack([CV.real, -CV.imag, D[:, cols_d]])
     V_stack = np.hstack([VV.real, -VV.imag])
     x = np.zeros((n, n_t)) if return_states else None
     starts = range(0, n_t, _CHUNK)
@@ -197,7 +195,8 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
         G = B_stack @ ub
         g = np.empty((r, stop - start), dtype=complex)
         g.real, g.imag = G[:r], G[r:]
-        parts = np.empty((2 * r, stop - start))
+        parts = np.empty((2 * r + cols_d.size, stop - start))
+        parts[2 * r:] = ub[cols_d]
 
         def run_group(j: int, g=g, parts=parts, first=block == 0) -> None:
             for i in groups[j]:
@@ -213,10 +212,8 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
         list(_pool().map(run_group, range(len(groups))))
         yb = y_tm[start:stop]
         np.matmul(parts.T, C_stack.T, out=yb)
-        if rows_d.size:
-            yb[:, rows_d] += ub[cols_d].T @ D_sub.T
         if x is not None:
-            x[:, start:stop] = V_stack @ parts
+            x[:, start:stop] = V_stack @ parts[:2 * r]
     return y_tm.T, x
 
 
