@@ -223,7 +223,7 @@ def _input_matrix(sys: ct.StateSpace, profile: RoadProfile,
     n_t = profile.t.size
     u = np.zeros((len(labels), n_t))
     road_names = [f"road_{w}" for w in profile.wheels] + [f"road_rate_{w}" for w in profile.wheels]
-    road_rows = profile.as_inputs()
+    road_rows = list(profile.displacement) + list(profile.velocity)  # views, no copy
     used = 0
     for name, row in zip(road_names, road_rows, strict=True):
         if name in labels:
