@@ -7,7 +7,8 @@ Nothing generated is committed. On ``builder-inited`` this writes into
     The degrees of freedom: side and rear views drawn from :class:`busctrl.BusParameters`.
 ``block_diagram.png``
     The interconnection of python-control blocks, drawn from :func:`busctrl.layout.bus_layout`.
-``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``
+``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``,
+    ``covariance_model.md``, ``wk_table.md``
     Tables included by the model and reproduction pages, computed by busctrl.
 
 The pages include them with relative paths (``../_generated/...`` from a page in a folder,
@@ -303,6 +304,35 @@ def reproduction_tables(out: Path) -> None:
                   rows), "utf-8")
 
 
+def theory_tables(out: Path) -> None:
+    """The covariance method's approximations at three speeds, and |Wk| at the standard's frequencies."""
+    import busctrl
+    from busctrl.comfort import wk_weighting
+    from busctrl.covariance import covariance_model_summary
+    from busctrl.road import paper_road
+
+    wheelbase = busctrl.BusParameters().wheelbase
+    rows = []
+    for speed_kmh in (50.0, 80.0, 110.0):
+        m = covariance_model_summary(paper_road(speed_kmh / 3.6), wheelbase=wheelbase)
+        rows.append([f"{speed_kmh:.0f}", f"{m['shaping_order']}", f"{m['fit_max_error_db']:.3f}",
+                     f"{1000 * m['delay_s']:.1f}", f"{m['pade_order']}",
+                     f"{abs(m['pade_phase_error_deg']):.2f} at {m['pade_check_hz']:g} Hz"])
+    (out / "covariance_model.md").write_text(
+        _md_table(["speed [km/h]", "shaping filter poles", "fit max error [dB]", "delay l/V [ms]", "Padé order",
+                   "Padé phase error [deg]"], rows), "utf-8")
+
+    # ISO 2631-1:1997 Table 3 (weighting factors x1000 in the standard), at nominal band frequencies.
+    iso = {0.5: 0.418, 1.0: 0.482, 2.0: 0.531, 4.0: 0.967, 5.0: 1.039, 6.3: 1.054, 8.0: 1.036, 12.5: 0.902,
+           16.0: 0.768, 31.5: 0.405, 63.0: 0.186}
+    f = np.array(list(iso))
+    w = np.abs(wk_weighting(f))
+    (out / "wk_table.md").write_text(
+        _md_table(["f [Hz]", *[f"{x:g}" for x in f]],
+                  [["busctrl: magnitude of Wk", *[f"{x:.3f}" for x in w]],
+                   ["ISO 2631-1 Table 3", *[f"{x:.3f}" for x in iso.values()]]]), "utf-8")
+
+
 def generate(app) -> None:
     out = Path(app.srcdir) / OUT_DIR_NAME
     out.mkdir(exist_ok=True)
@@ -310,6 +340,7 @@ def generate(app) -> None:
     block_diagram(out / "block_diagram.png")
     tables(out)
     reproduction_tables(out)
+    theory_tables(out)
 
 
 def setup(app):
@@ -328,4 +359,5 @@ if __name__ == "__main__":  # python docs/_ext/busctrl_docgen.py OUT_DIR [--svg]
     block_diagram(target / f"block_diagram{suffix}")
     tables(target)
     reproduction_tables(target)
+    theory_tables(target)
     print(f"wrote {sorted(p.name for p in target.iterdir())} to {target}")
