@@ -21,9 +21,10 @@ with ``φ1(z) = (e^z − 1)/z`` and ``φ2(z) = (e^z − 1 − z)/z²`` (Taylor s
 Python loop over time steps. Outputs are ``y = Re(2·CV η) + D u`` over one mode of each
 pair, computed block by block (16 384 samples) with single-threaded BLAS. On the 13-DOF
 bus it agrees with :func:`control.forced_response` to about 2e-13 relative to each
-output's peak; for 100 s at 1 kHz it is about 8-13 times faster with all 45 outputs and
-about 30 times faster for the nine seat outputs (benchmark ``time_simulation``; the
-numbers depend on machine load, as the output arrays themselves cost memory bandwidth).
+output's peak; for 100 s at 1 kHz it was 7-11 times faster with all 45 outputs and 12-30
+times faster for the nine seat outputs on a shared two-core machine (benchmark
+``time_simulation``; the numbers move with machine load, because writing and copying the
+output arrays is memory-bound while forced_response's per-step loop is not).
 
 If ``A`` is defective or its eigenvectors are badly conditioned, :func:`simulate` falls
 back to :func:`control.forced_response` (same result, slower). The time grid must be
