@@ -4,7 +4,6 @@
 #   docs/build.sh --clean   remove docs/_build, docs/_generated and docs/api/generated first
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export MPLBACKEND=Agg
 if [[ "${1:-}" == "--clean" ]]; then
     rm -rf docs/_build docs/_generated docs/api/generated
     shift

@@ -24,7 +24,9 @@ ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(DOCS / "_ext"))
 os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
-os.environ.setdefault("MPLBACKEND", "Agg")
+# The kernels must use IPython's inline backend, or no figure reaches the pages; CI often
+# exports MPLBACKEND=Agg. (The figure generator selects Agg for itself.)
+os.environ.pop("MPLBACKEND", None)
 
 import busctrl  # noqa: E402
 
