@@ -8,8 +8,52 @@ joined by :func:`control.interconnect`; the result is an ordinary
 >>> bus = busctrl.build_bus(absorbers=busctrl.PAPER_ABSORBERS)
 >>> bus.nstates
 26
+
+Subpackages and modules, one job each:
+
+=============================  =====================================================
+``busctrl.parameters``         :class:`BusParameters`, :class:`Absorber`, TOML files
+``busctrl.blocks``             rigid-body and spring-damper blocks
+``busctrl.layout``             where bodies, points and elements sit
+``busctrl.model``              :func:`build_bus` (the interconnection)
+``busctrl.matrices``           M, C, K assembled directly (the independent check)
+``busctrl.modes``              natural frequencies, mode shapes, damped poles
+``busctrl.frequency``          fast frequency response, the harmonic road
+``busctrl.bode``               Bode and seat-amplitude plots
+``busctrl.road``               random roads (the paper's eq. 23, ISO 8608), synthesis
+``busctrl.spectral``           response PSDs and RMS by the frequency-domain integral
+``busctrl.shaping``            road shaping filter, Padé wheelbase delay
+``busctrl.covariance``         road-driven state space, Lyapunov covariance, H2
+``busctrl.simulation``         fast exact time simulation on synthesized roads
+``busctrl.comfort``            ISO 2631-1 weightings and comfort metrics
+``busctrl.design``             the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
+                               sensitivities, mass trade studies
+``busctrl.controllers``        seat devices: passive, semi-active, LQR, LQG; comparison
+``busctrl.report``             ``busctrl reproduce``: the paper's tables and figures
+=============================  =====================================================
 """
 
+from busctrl.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting
+from busctrl.controllers import (
+    LQRWeights,
+    SensorNoise,
+    UnstableClosedLoop,
+    compare_strategies,
+    equip,
+    lqg_design,
+    lqr_design,
+    passive_absorber,
+    passive_seat,
+    semi_active_absorber,
+    semi_active_damper,
+)
+from busctrl.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
+from busctrl.design.h2 import DesignResult, h2_absorbers
+from busctrl.design.hinf import hinf_absorbers
+from busctrl.design.paper import paper_optimization, peak_seat_amplitude
+from busctrl.design.seat import seat_design
+from busctrl.design.sensitivity import weighted_acceleration_sensitivity
+from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
 from busctrl.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
 from busctrl.matrices import assemble
@@ -23,22 +67,72 @@ from busctrl.parameters import (
     load_absorbers,
     save_absorbers,
 )
+from busctrl.road import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road, paper_road, synthesize
+from busctrl.shaping import road_shaping_filter, wheelbase_delay
+from busctrl.simulation import simulate
+from busctrl.spectral import compare_methods, response_psd, seat_rms, spectral_rms
 
 __version__ = "0.1.0"
 
 __all__ = [
+    # parameters and model
     "PAPER_ABSORBERS",
     "SEAT_NAMES",
     "Absorber",
     "BusParameters",
-    "ModalAnalysis",
     "ParameterError",
     "assemble",
     "build_bus",
+    "load_absorbers",
+    "save_absorbers",
+    # modes and frequency response
+    "ModalAnalysis",
     "frequency_response",
     "harmonic_road_response",
-    "load_absorbers",
     "modal_analysis",
-    "save_absorbers",
     "seat_displacement_amplitude",
+    # roads, random vibration, comfort
+    "ISO8608Road",
+    "JohannessonRoad",
+    "RoadProfile",
+    "comfort_reaction",
+    "vdv",
+    "weighted_rms",
+    "wk_filter",
+    "wk_weighting",
+    "compare_methods",
+    "h2_norm",
+    "iso8608_road",
+    "output_rms",
+    "paper_road",
+    "response_psd",
+    "road_driven_system",
+    "road_shaping_filter",
+    "seat_rms",
+    "simulate",
+    "spectral_rms",
+    "stationary_covariance",
+    "synthesize",
+    "wheelbase_delay",
+    # design
+    "DesignResult",
+    "h2_absorbers",
+    "hinf_absorbers",
+    "mass_trade_study",
+    "paper_optimization",
+    "peak_seat_amplitude",
+    "seat_design",
+    "weighted_acceleration_sensitivity",
+    # control
+    "LQRWeights",
+    "SensorNoise",
+    "UnstableClosedLoop",
+    "compare_strategies",
+    "equip",
+    "lqg_design",
+    "lqr_design",
+    "passive_absorber",
+    "passive_seat",
+    "semi_active_absorber",
+    "semi_active_damper",
 ]

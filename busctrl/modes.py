@@ -99,7 +99,7 @@ def modal_analysis(
     --------
     >>> from busctrl import modal_analysis
     >>> m = modal_analysis()
-    >>> [round(w, 1) for w in m.omega_rad_s[:3]]
+    >>> [round(float(w), 1) for w in m.omega_rad_s[:3]]
     [6.4, 6.9, 7.9]
     """
     model = assemble(params, absorbers, suspension_damping=suspension_damping)
