@@ -8,7 +8,7 @@ Nothing generated is committed. On ``builder-inited`` this writes into
 ``block_diagram.png``
     The interconnection of python-control blocks, drawn from :func:`busctrl.layout.bus_layout`.
 ``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``,
-    ``covariance_model.md``, ``wk_table.md``
+    ``covariance_model.md``, ``wk_table.md``, ``cli.md``
     Tables included by the model and reproduction pages, computed by busctrl.
 
 The pages include them with relative paths (``../_generated/...`` from a page in a folder,
@@ -333,6 +333,29 @@ def theory_tables(out: Path) -> None:
                    ["ISO 2631-1 Table 3", *[f"{x:.3f}" for x in iso.values()]]]), "utf-8")
 
 
+def cli_reference(out: Path) -> None:
+    """``busctrl --help`` and every subcommand's ``--help``, as Markdown code blocks."""
+    import argparse
+    import os
+
+    from busctrl.cli import build_parser
+
+    saved = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = "100"  # argparse wraps to the terminal width; fix it for the page
+    try:
+        parser = build_parser()
+        parts = ["```text", parser.format_help().rstrip(), "```", ""]
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        for name, subparser in sorted(sub.choices.items()):
+            parts += [f"## `busctrl {name}`", "", "```text", subparser.format_help().rstrip(), "```", ""]
+    finally:
+        if saved is None:
+            os.environ.pop("COLUMNS", None)
+        else:
+            os.environ["COLUMNS"] = saved
+    (out / "cli.md").write_text("\n".join(parts), "utf-8")
+
+
 def generate(app) -> None:
     out = Path(app.srcdir) / OUT_DIR_NAME
     out.mkdir(exist_ok=True)
@@ -341,6 +364,7 @@ def generate(app) -> None:
     tables(out)
     reproduction_tables(out)
     theory_tables(out)
+    cli_reference(out)
 
 
 def setup(app):
@@ -360,4 +384,5 @@ if __name__ == "__main__":  # python docs/_ext/busctrl_docgen.py OUT_DIR [--svg]
     tables(target)
     reproduction_tables(target)
     theory_tables(target)
+    cli_reference(target)
     print(f"wrote {sorted(p.name for p in target.iterdir())} to {target}")
