@@ -46,7 +46,7 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
-exclude_patterns = ["_build", "_generated/*.md", "**.ipynb_checkpoints", "notebooks/README*"]
+exclude_patterns = ["_build", "_generated/*", "**.ipynb_checkpoints", "notebooks/README*"]
 templates_path = ["_templates"]
 
 # --- API reference: autosummary + numpydoc ------------------------------------------

@@ -8,7 +8,8 @@ Nothing generated is committed. On ``builder-inited`` this writes into
 ``block_diagram.png``
     The interconnection of python-control blocks, drawn from :func:`busctrl.layout.bus_layout`.
 ``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``,
-    ``covariance_model.md``, ``wk_table.md``, ``cli.md``
+    ``covariance_model.md``, ``wk_table.md``, ``cli.md``,
+    ``api_toplevel.rst``
     Tables included by the model and reproduction pages, computed by busctrl.
 
 The pages include them with relative paths (``../_generated/...`` from a page in a folder,
@@ -356,6 +357,31 @@ def cli_reference(out: Path) -> None:
     (out / "cli.md").write_text("\n".join(parts), "utf-8")
 
 
+def api_toplevel(out: Path) -> None:
+    """A table of the names ``busctrl`` exports and where each is documented (reST list-table)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import busctrl
+
+    modules = [importlib.import_module(m.name) for m in pkgutil.walk_packages(busctrl.__path__, "busctrl.")
+               if not m.name.rsplit(".", 1)[-1].startswith("_") and ".cli." not in m.name]
+    lines = [".. list-table::", "   :header-rows: 1", "   :widths: 30 70", "", "   * - name", "     - documented as"]
+    for name in busctrl.__all__:
+        obj = getattr(busctrl, name)
+        if inspect.isclass(obj):
+            ref = f":class:`{obj.__module__}.{obj.__qualname__}`"
+        elif inspect.isfunction(obj):
+            ref = f":func:`{obj.__module__}.{obj.__qualname__}`"
+        else:
+            home = next((m.__name__ for m in modules if name in getattr(m, "__all__", ()) and getattr(m, name) is obj),
+                        None)
+            ref = f":data:`{home}.{name}`" if home else "``busctrl." + name + "``"
+        lines += [f"   * - ``busctrl.{name}``", f"     - {ref}"]
+    (out / "api_toplevel.rst").write_text("\n".join(lines) + "\n", "utf-8")
+
+
 def generate(app) -> None:
     out = Path(app.srcdir) / OUT_DIR_NAME
     out.mkdir(exist_ok=True)
@@ -365,6 +391,7 @@ def generate(app) -> None:
     reproduction_tables(out)
     theory_tables(out)
     cli_reference(out)
+    api_toplevel(out)
 
 
 def setup(app):
@@ -385,4 +412,5 @@ if __name__ == "__main__":  # python docs/_ext/busctrl_docgen.py OUT_DIR [--svg]
     reproduction_tables(target)
     theory_tables(target)
     cli_reference(target)
+    api_toplevel(target)
     print(f"wrote {sorted(p.name for p in target.iterdir())} to {target}")
