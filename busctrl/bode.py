@@ -55,7 +55,9 @@ def physical_response(
     Returns
     -------
     control.FrequencyResponseData
-        Outputs × inputs, with the given names, at ``omega`` [rad/s].
+        Outputs × inputs, with the given names, at ``omega`` [rad/s]. Its ``frdata``
+        has shape (n_outputs, n_inputs, n_freq) always; python-control's ``complex``
+        property squeezes a single-input single-output response to (n_freq,).
     """
     w = check_omega(omega)
     if isinstance(inputs, str):

@@ -65,10 +65,10 @@ def test_wheelbase_filter_zero_in_pitch_free_heave():
     omega = np.array([np.pi * speed / p.wheelbase])
     phys = physical_response(build_bus(p), omega, ["road_fl", "harmonic_road"], ["z_front_axle"],
                              wheelbase=p.wheelbase, speed=speed)
-    H = phys.complex[0]
+    H = phys.frdata[0]
     # harmonic_road = fl + fr + e^{-jπ}(rl + rr); check against the sum of the four wheel responses.
     four = physical_response(build_bus(p), omega, ["road_fl", "road_fr", "road_rl", "road_rr"], ["z_front_axle"])
-    c = four.complex[0]
+    c = four.frdata[0]
     np.testing.assert_allclose(H[1], c[0] + c[1] - c[2] - c[3], rtol=1e-10)
 
 
