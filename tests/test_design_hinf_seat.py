@@ -16,7 +16,7 @@ from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, BusParameters
 def test_seat_peaks_equal_paper_module(damped):
     from busctrl.design.paper import peak_seat_amplitude
 
-    # an independent peak finder (modal responses, pole-sampled grid, zoom) by developer B
+    # an independent peak finder (modal responses, pole-sampled grid, zoom) (busctrl.design.paper)
     reference = peak_seat_amplitude(absorbers=PAPER_ABSORBERS, suspension_damping=damped, band=(0.1, 30.0))
     # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
     # design's poles add points across each resonance, the zoom does the rest

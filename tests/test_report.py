@@ -19,7 +19,7 @@ from busctrl.report.markdown import markdown_to_html
 from busctrl.report.sections import paper_design, paper_table4
 
 PAPER_FIGURES = range(4, 14)
-#: The sections that reproduce the paper (developer B's); C's and D's sections test themselves.
+#: The sections that reproduce the paper; the beyond-the-paper and strategy sections have their own tests.
 PAPER_SECTIONS = ("summary", "paper_table4", "paper_random", "paper_harmonic", "paper_design", "paper_absorbers",
                   "paper_random_absorbers", "errata")
 

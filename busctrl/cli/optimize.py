@@ -1,7 +1,7 @@
-"""``busctrl optimize``: absorber design by the paper's method (and, later, beyond it).
+"""``busctrl optimize``: absorber design by the paper's method and beyond it.
 
-Extending this command (developer C)
-------------------------------------
+Extending this command
+----------------------
 Methods are entries of :data:`METHODS`: a name maps to a :class:`Method` with
 
 * ``add_arguments(parser)``: adds the method's own options (may be ``None``); options
@@ -32,7 +32,7 @@ from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParamet
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
 
-#: Every name ``--method`` accepts (h2, hinf and seat are developer C's).
+#: Every name ``--method`` accepts (h2, hinf and seat live in :mod:`busctrl.cli._design_methods`).
 METHOD_CHOICES: tuple[str, ...] = ("paper", "h2", "hinf", "seat")
 
 
@@ -89,7 +89,7 @@ METHODS: dict[str, Method] = {
     "paper": Method(run=_paper_run, table=_paper_table, add_arguments=_paper_arguments),
 }
 
-# h2, hinf, seat (developer C): defined in busctrl/cli/_design_methods.py
+# h2, hinf, seat: defined in busctrl/cli/_design_methods.py
 from busctrl.cli._design_methods import beyond_methods  # noqa: E402
 
 METHODS.update(beyond_methods(Method))

@@ -5,9 +5,9 @@
 defines three names:
 
 ``ORDER: int``
-    Position in the report, ascending. Ranges in use: 10-49 the paper's own content
-    (developer B), 50-59 "Beyond the paper" (developer C, ``beyond.py``), 60-69
-    "Strategy comparison" (developer D, ``strategies.py``), 90-99 errata and appendices.
+    Position in the report, ascending. Ranges in use: 10-49 the paper's own content,
+    50-59 "Beyond the paper" (``beyond.py``), 60-69 "Strategy comparison"
+    (``strategies.py``), 90-99 errata and appendices.
 ``TITLE: str``
     The section heading. The report writes it as a level-2 Markdown heading
     (``## TITLE``); the section itself should use ``###`` and deeper.
@@ -29,7 +29,8 @@ The Markdown a section may emit is deliberately limited, so that the report's ow
 converter (:mod:`busctrl.report.markdown`) renders it in HTML: headings (``#``...),
 paragraphs, ``-`` bullet lists, pipe tables (header row, ``|---|`` separator row),
 images ``![alt](file.png)`` on their own line, inline ``**bold**``, ``*italic*``,
-`` `code` ``, ``$...$`` (shown verbatim), and fenced code blocks (```` ``` ````).
+code between single backquotes, ``$...$`` (shown verbatim), and fenced code blocks
+(three backquotes).
 
 Example
 -------
@@ -240,7 +241,7 @@ class ReportContext:
 
 
 def format_number(x: float, digits: int = 4) -> str:
-    """``x`` with ``digits`` significant digits, no exponent for 1e-3 <= |x| < 1e6."""
+    """``x`` with ``digits`` significant digits, no exponent for 1e-3 <= abs(x) < 1e6."""
     if not math.isfinite(x):
         return str(x)
     if x == 0:
