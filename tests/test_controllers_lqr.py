@@ -196,3 +196,22 @@ def test_bus_state_gain_does_not_depend_on_the_road_model():
     k_plain = lqr_design(plain, seats="all").gain
     # Two Riccati solutions of different size: agreement to the solver's accuracy.
     np.testing.assert_allclose(k_full, k_plain, rtol=1e-6, atol=1e-8 * np.abs(k_plain).max())
+
+
+@pytest.mark.parametrize("travel_weight", [0.3, 1.0, 2.0])
+def test_weights_slicot_flags_are_solved_and_checked(travel_weight):
+    # Regression: for these travel weights SLICOT's sb02md raises SlycotResultWarning ("poor
+    # scaling") on the 92-state road-driven bus; lqr_design falls back to scipy's balanced
+    # solver, checks the Riccati residual, and the result is a stabilising optimum.
+    from busctrl import BusParameters, build_bus
+    from busctrl.covariance import road_driven_system
+    from busctrl.road import paper_road
+
+    p = BusParameters()
+    plant = road_driven_system(build_bus(p), paper_road(), wheelbase=p.wheelbase)
+    design = lqr_design(plant, seats="p1", weights=LQRWeights(travel=travel_weight))
+    assert is_stable(closed_loop(plant, design.gain, design.forces))
+    # The same Riccati equation solved by scipy alone: same gain to solver accuracy.
+    Q, R, N, iu = lqr_weights(plant, ("p1",), LQRWeights(travel=travel_weight))
+    K, _, _ = ct.lqr(plant.A, plant.B[:, iu], Q, R, N, method="scipy")
+    np.testing.assert_allclose(design.gain, K, rtol=1e-6, atol=1e-9 * np.abs(K).max())

@@ -189,10 +189,36 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
     seats = _seats(seats)
     weights = LQRWeights() if weights is None else weights
     Q, R, N, iu = lqr_weights(plant, seats, weights)
-    B = np.asarray(plant.B, float)[:, iu]
-    K, P, E = ct.lqr(np.asarray(plant.A, float), B, Q, R, N)
+    A, B = np.asarray(plant.A, float), np.asarray(plant.B, float)[:, iu]
+    K, P, E = _solve_lqr(A, B, Q, R, N)
     return LQRDesign(np.asarray(K), seats, tuple(f"force_{s}" for s in seats), Q, R, N, np.asarray(P),
                      np.asarray(E), weights, tuple(plant.state_labels))
+
+
+def _solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
+               N: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`control.lqr` by SLICOT, or by scipy's balanced solver when SLICOT flags its result.
+
+    On the ~90-state road-driven bus SLICOT's ``sb02md`` reports "poor scaling or
+    eigenvalues too close to the imaginary axis" for some weights (raised as
+    ``SlycotResultWarning``); scipy's ``solve_continuous_are`` balances the Hamiltonian
+    pencil and solves those. Either way the Riccati residual is checked.
+    """
+    from slycot.exceptions import SlycotResultWarning
+
+    try:
+        K, P, E = ct.lqr(A, B, Q, R, N)
+    except SlycotResultWarning:
+        K, P, E = ct.lqr(A, B, Q, R, N, method="scipy")
+    K, P = np.asarray(K), np.asarray(P)
+    # AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q = 0, relative to the size of its terms
+    S = P @ B + N
+    residual = A.T @ P + P @ A - S @ np.linalg.solve(R, S.T) + Q
+    scale = np.linalg.norm(A.T @ P, 1) + np.linalg.norm(Q, 1)
+    if not np.linalg.norm(residual, 1) <= 1e-6 * scale:
+        raise ParameterError(f"LQR: the Riccati solution is inaccurate (relative residual "
+                             f"{np.linalg.norm(residual, 1) / scale:.1e}); try other weights")
+    return K, P, np.asarray(E)
 
 
 def is_stable(sys: ct.StateSpace) -> bool:
