@@ -41,7 +41,7 @@ from busctrl.errors import ParameterError
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_seat_name
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
-           "multistart", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
+           "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
 
 #: Bounds on the absorber's fixed-base natural frequency ``sqrt(k/m)/2π`` [Hz].
 TUNING_BOUNDS_HZ: tuple[float, float] = (0.3, 20.0)
@@ -253,6 +253,60 @@ def latin_starts(bounds: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
     return list(scipy.stats.qmc.scale(sample, bounds[:, 0], bounds[:, 1]))
 
 
+def weighted_rms_problem(
+    evaluate: Callable[[np.ndarray], dict[str, dict[str, float]]],
+    weights: Mapping[str, float],
+    key: str,
+    max_stroke_rms_m: float | None,
+    stroke_seats: Sequence[str],
+) -> tuple[Callable[[dict[str, dict[str, float]]], float], Callable[[np.ndarray], float],
+           Callable[[np.ndarray], np.ndarray] | None]:
+    """Objective and stroke constraint of a weighted seat-RMS design problem.
+
+    Parameters
+    ----------
+    evaluate : callable
+        Design variables ``x`` to ``{seat: {statistic: value}}`` (with ``key`` and
+        ``"stroke_rms_m"``); memoised here, so objective and constraint share evaluations.
+    weights : mapping of seat to weight
+        ``J = Σ w_s · value_s[key]``.
+    key : str
+        The statistic in ``J``.
+    max_stroke_rms_m : float or None
+        Bound on the stroke RMS of every seat in ``stroke_seats`` [m].
+
+    Returns
+    -------
+    total, fun, constraints
+        ``total(values) = J``; ``fun(x) = ln J(x)`` (the minimised quantity); ``constraints(x)``
+        ``= 1 − stroke/bound >= 0`` per seat, or None without a bound.
+    """
+    cache: dict[bytes, dict[str, dict[str, float]]] = {}
+
+    def values(x: np.ndarray) -> dict[str, dict[str, float]]:
+        k = np.asarray(x, dtype=float).tobytes()
+        if k not in cache:
+            if len(cache) > 64:
+                cache.clear()
+            cache[k] = evaluate(x)
+        return cache[k]
+
+    def total(v: dict[str, dict[str, float]]) -> float:
+        return sum(w * v[s][key] for s, w in weights.items())
+
+    def fun(x: np.ndarray) -> float:
+        return float(np.log(total(values(x))))
+
+    if max_stroke_rms_m is None:
+        return total, fun, None
+
+    def constraints(x: np.ndarray) -> np.ndarray:
+        v = values(x)
+        return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in stroke_seats])
+
+    return total, fun, constraints
+
+
 def h2_absorbers(
     params: BusParameters | None = None,
     *,
@@ -327,29 +381,11 @@ def h2_absorbers(
     def design(x: np.ndarray) -> dict[str, Absorber]:
         return {s: _absorber_from(masses[s], x[2 * i], x[2 * i + 1]) for i, s in enumerate(order)}
 
-    cache: dict[bytes, dict[str, dict[str, float]]] = {}
+    def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
+        chains = {s: SeatElements(c.mass, c.stiffness, c.damping, design(x).get(s)) for s, c in base_chains.items()}
+        return ev.rms(seats=chains, quantities=(key, "stroke_rms_m"))
 
-    def values(x: np.ndarray) -> dict[str, dict[str, float]]:
-        k = np.asarray(x, dtype=float).tobytes()
-        if k not in cache:
-            if len(cache) > 64:
-                cache.clear()
-            chains = {s: SeatElements(c.mass, c.stiffness, c.damping, design(x).get(s))
-                      for s, c in base_chains.items()}
-            cache[k] = ev.rms(seats=chains, quantities=(key, "stroke_rms_m"))
-        return cache[k]
-
-    def total(v: dict[str, dict[str, float]]) -> float:
-        return sum(w * v[s][key] for s, w in weights.items())
-
-    def fun(x: np.ndarray) -> float:
-        return float(np.log(total(values(x))))
-
-    constraints = None
-    if max_stroke_rms_m is not None:
-        def constraints(x: np.ndarray) -> np.ndarray:
-            v = values(x)
-            return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in order])
+    total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, order)
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
     if start is None:

@@ -31,6 +31,7 @@ from busctrl.design.h2 import (
     latin_starts,
     multistart,
     seat_weights,
+    weighted_rms_problem,
 )
 from busctrl.errors import ParameterError
 from busctrl.parameters import SEAT_NAMES, BusParameters, check_seat_name
@@ -122,20 +123,10 @@ def seat_design(
             out[s] = SeatElements(out[s].mass, out[s].stiffness, out[s].damping, ab)
         return out
 
-    def values(x: np.ndarray) -> dict[str, dict[str, float]]:
+    def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
         return ev.rms(seats=chains(x), quantities=(key, "stroke_rms_m"))
 
-    def total(v: dict[str, dict[str, float]]) -> float:
-        return sum(w * v[s][key] for s, w in weights.items())
-
-    def fun(x: np.ndarray) -> float:
-        return float(np.log(total(values(x))))
-
-    constraints = None
-    if max_stroke_rms_m is not None:
-        def constraints(x: np.ndarray) -> np.ndarray:
-            v = values(x)
-            return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in masses_])
+    total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, list(masses_))
 
     bounds_list = [b for s in design_seats for b in _bounds(p, s, stiffness_bounds, damping_bounds)]
     bounds_list += [tuple(np.log(b)) for _ in masses_ for b in (TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS)]
