@@ -12,8 +12,8 @@ import numpy as np
 from busctrl.errors import ParameterError
 from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters, load_absorbers
 
-__all__ = ["add_params_argument", "add_absorbers_argument", "add_json_argument", "load_params",
-           "load_absorbers_arg", "print_json", "parse_omega"]
+__all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
+           "add_json_argument", "load_params", "load_absorbers_arg", "print_json", "parse_omega"]
 
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +24,18 @@ def add_params_argument(parser: argparse.ArgumentParser) -> None:
 def add_absorbers_argument(parser: argparse.ArgumentParser, default: str = "none") -> None:
     parser.add_argument("--absorbers", metavar="none|paper|FILE.toml", default=default,
                         help=f"seat absorbers: none, the paper's eq. 24 set, or a TOML file (default: {default})")
+
+
+def add_undamped_argument(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    parser.add_argument("--undamped", action="store_true",
+                        help="the paper's undamped model: suspension dampers zero (seat and tyre damping stay)")
+
+
+def add_road_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--road johannesson|iso-A..iso-H`` and ``--speed-kmh`` (read by ``busctrl.cli.rms.make_road``)."""
+    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
+                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

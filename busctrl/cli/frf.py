@@ -8,6 +8,7 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_undamped_argument,
     load_absorbers_arg,
     load_params,
     parse_omega,
@@ -24,8 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--omega", required=True, metavar="LIST|START:STOP:STEP",
                         help="frequencies, e.g. 1,2,5 or 0:30:0.01 (rad/s; Hz with --hz)")
     parser.add_argument("--hz", action="store_true", help="--omega is in Hz (and so is the plot's axis)")
-    parser.add_argument("--undamped", action="store_true",
-                        help="the paper's undamped model: suspension dampers set to zero")
+    add_undamped_argument(parser)
     add_absorbers_argument(parser)
     add_params_argument(parser)
     parser.add_argument("--plot", metavar="FILE.png", help="save a plot of the amplitudes")

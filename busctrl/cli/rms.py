@@ -8,6 +8,8 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_road_arguments,
+    add_undamped_argument,
     load_absorbers_arg,
     load_params,
     print_json,
@@ -45,11 +47,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "one period long, and a time simulation; adds VDV).")
     add_absorbers_argument(parser)
     add_params_argument(parser)
-    parser.add_argument("--undamped", action="store_true",
-                        help="the paper's undamped model: suspension dampers zero (seat and tyre damping stay)")
-    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    add_undamped_argument(parser)
+    add_road_arguments(parser)
     parser.add_argument("--method", choices=METHODS, default="spectral", help="how to compute (default spectral)")
     parser.add_argument("--seed", type=int, default=0, help="simulation: random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",

@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.cli._common import add_json_argument, add_params_argument, add_road_arguments, load_params, print_json
 from busctrl.errors import ParameterError
 
 __all__ = ["register", "run", "road_summary"]
@@ -18,9 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Random road by eqs 19-22: N harmonics with random phases, independent left and right "
                     "tracks, rear wheels l/V later (exact phase shift). Prints the profile RMS and peaks and "
                     "the model's RMS; --plot draws the profile pair and the PSD against eq. 23.")
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
-    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    add_road_arguments(parser)
     parser.add_argument("--seed", type=int, default=0, help="random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=120.0, metavar="S", help="record length [s] (default 120)")
     parser.add_argument("--sample-rate-hz", type=float, default=1000.0, help="sampling rate [Hz] (default 1000)")

@@ -8,6 +8,8 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_road_arguments,
+    add_undamped_argument,
     load_absorbers_arg,
     load_params,
     print_json,
@@ -25,10 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "largest magnitude over the seats.")
     add_params_argument(parser)
     add_absorbers_argument(parser)
-    parser.add_argument("--undamped", action="store_true", help="the undamped model (suspension dampers zero)")
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="random road (default: the paper's eq. 23)")
-    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    add_undamped_argument(parser)
+    add_road_arguments(parser)
     parser.add_argument("--top", type=int, default=None, metavar="N", help="show only the N largest (table, plot)")
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="write a bar chart to FILE.png")
     add_json_argument(parser)

@@ -8,6 +8,8 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_road_arguments,
+    add_undamped_argument,
     load_absorbers_arg,
     load_params,
     print_json,
@@ -28,11 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "ISO 2631-1 comfort label.")
     add_absorbers_argument(parser)
     add_params_argument(parser)
-    parser.add_argument("--undamped", action="store_true",
-                        help="the paper's undamped model: suspension dampers zero (seat and tyre damping stay)")
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
-    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    add_undamped_argument(parser)
+    add_road_arguments(parser)
     parser.add_argument("--seed", type=int, default=0, help="random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=20.0, metavar="S", help="record length [s] (default 20)")
     parser.add_argument("--sample-rate-hz", type=float, default=1000.0, help="sampling rate [Hz] (default 1000)")

@@ -6,7 +6,14 @@ import argparse
 
 import numpy as np
 
-from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.cli._common import (
+    add_json_argument,
+    add_params_argument,
+    add_road_arguments,
+    add_undamped_argument,
+    load_params,
+    print_json,
+)
 from busctrl.errors import ParameterError
 from busctrl.parameters import SEAT_NAMES
 
@@ -42,10 +49,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="seats in the objective, each with an absorber (default: all three)")
     parser.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
                         help="upper bound on each absorber's stroke RMS [m]")
-    parser.add_argument("--undamped", action="store_true", help="the undamped model (suspension dampers zero)")
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="random road (default: the paper's eq. 23)")
-    parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+    add_undamped_argument(parser)
+    add_road_arguments(parser)
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="write reduction against mass to FILE.png")
     add_json_argument(parser)
     parser.set_defaults(func=run)
