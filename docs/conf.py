@@ -52,8 +52,6 @@ templates_path = ["_templates"]
 # --- API reference: autosummary + numpydoc ------------------------------------------
 autosummary_generate = True
 autosummary_imported_members = False
-# busctrl/__main__.py runs the command line when imported; it is not API, so never import it.
-autosummary_mock_imports = ["busctrl.__main__"]
 autosummary_ignore_module_all = True  # so the package page lists its submodules (busctrl.__all__ names functions only)
 autodoc_typehints = "none"  # numpydoc docstrings carry the types (with units and shapes)
 autodoc_member_order = "bysource"
