@@ -128,6 +128,24 @@ def test_real_and_defective_modes_match_forced_response(A):
     assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
 
 
+def test_short_records_and_repeated_calls_are_independent():
+    # 2 and 3 samples (the real filters start at the third); the reused output buffer must not
+    # alias the outputs of an earlier call
+    bus = build_bus(PARAMS, PAPER_ABSORBERS)
+    for n_t in (2, 3, 40):
+        t = np.arange(n_t) * 1e-3
+        prof = synthesize(paper_road(), t, wheelbase=L, rng=5, n_harmonics=50)
+        x0 = np.full(bus.nstates, 1e-3)
+        resp = simulate(bus, prof, x0=x0)
+        ref = ct.forced_response(bus, t, resp.inputs, X0=x0)
+        np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=0, atol=1e-9 * np.abs(ref.outputs).max())
+    t = np.arange(2000) * 1e-3
+    first = simulate(bus, synthesize(paper_road(), t, wheelbase=L, rng=8))
+    kept = first.outputs.copy()
+    simulate(bus, synthesize(paper_road(), t, wheelbase=L, rng=9))
+    np.testing.assert_array_equal(first.outputs, kept)
+
+
 def test_outputs_are_indexed_by_name():
     t = np.arange(1000) * 1e-3
     prof = synthesize(paper_road(), t, wheelbase=L, rng=1)
