@@ -61,6 +61,7 @@ from busctrl.shaping import (
     road_shaping_filter,
     wheelbase_delay,
 )
+from busctrl.signals import signal_indices
 
 __all__ = [
     "NOISE_INPUTS",
@@ -216,21 +217,10 @@ def check_stable(sys: ct.StateSpace) -> None:
                              "stationary covariance and H2 norm are infinite; use strictly stable filters")
 
 
-def _select(labels: Sequence[str], wanted: Sequence[str] | str | None, kind: str, sysname: str) -> list[int]:
-    if wanted is None:
-        return list(range(len(labels)))
-    if isinstance(wanted, str):
-        wanted = [wanted]
-    missing = [w for w in wanted if w not in labels]
-    if missing:
-        raise ParameterError(f"{kind}(s) {missing} not in system {sysname!r}; available: {list(labels)}")
-    return [list(labels).index(w) for w in wanted]
-
-
 def _noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None) -> list[int]:
     if inputs is None:
         inputs = [u for u in NOISE_INPUTS if u in sys.input_labels] or None
-    return _select(sys.input_labels, inputs, "input", sys.name)
+    return signal_indices(sys.input_labels, inputs, "input", sys.name)
 
 
 def _band_operator(A: np.ndarray, omega_lo: float, omega_hi: float) -> np.ndarray:
@@ -326,7 +316,7 @@ def output_covariance(
         If an output has direct feedthrough from a noise input (infinite variance), or as
         :func:`stationary_covariance`.
     """
-    i_out = _select(sys.output_labels, outputs, "output", sys.name)
+    i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
     i_in = _noise_inputs(sys, inputs)
     D = np.asarray(sys.D, dtype=float)[np.ix_(i_out, i_in)]
     if np.any(D != 0):
@@ -383,8 +373,8 @@ def h2_norm(
         For an unstable or marginally stable system or a direct feedthrough (the H2 norm is
         infinite; :func:`control.system_norm` would return ``inf`` with a warning).
     """
-    i_in = _select(sys.input_labels, inputs, "input", sys.name)
-    i_out = _select(sys.output_labels, outputs, "output", sys.name)
+    i_in = signal_indices(sys.input_labels, inputs, "input", sys.name)
+    i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
     Y = output_covariance(sys, [sys.output_labels[i] for i in i_out], inputs=[sys.input_labels[i] for i in i_in])
     return float(math.sqrt(max(np.trace(Y), 0.0)))
 

@@ -22,6 +22,7 @@ import numpy as np
 from busctrl.errors import ParameterError
 from busctrl.layout import WHEELS
 from busctrl.parameters import SEAT_NAMES
+from busctrl.signals import signal_indices
 
 __all__ = [
     "PAPER_SPEED",
@@ -50,17 +51,6 @@ def check_omega(omega: Sequence[float] | np.ndarray, name: str = "omega") -> np.
     if bad.any():
         raise ParameterError(f"{name} = {float(w[bad][0])!r} rad/s: frequencies must be finite and >= 0")
     return w
-
-
-def _select(labels: list[str], wanted: Sequence[str] | None, kind: str, sysname: str) -> list[int]:
-    if wanted is None:
-        return list(range(len(labels)))
-    if isinstance(wanted, str):
-        wanted = [wanted]
-    missing = [w for w in wanted if w not in labels]
-    if missing:
-        raise ParameterError(f"{kind}(s) {missing} not in system {sysname!r}; available: {labels}")
-    return [labels.index(w) for w in wanted]
 
 
 def frequency_response(
@@ -100,8 +90,8 @@ def frequency_response(
     if not isinstance(sys, ct.StateSpace) or not sys.isctime():
         raise ParameterError(f"sys = {sys!r}: expected a continuous-time control.StateSpace")
     w = check_omega(omega)
-    i_out = _select(list(sys.output_labels), outputs, "output", sys.name)
-    i_in = _select(list(sys.input_labels), inputs, "input", sys.name)
+    i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
+    i_in = signal_indices(sys.input_labels, inputs, "input", sys.name)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
     B, C, D = B[:, i_in], C[i_out, :], D[np.ix_(i_out, i_in)]
     s = 1j * w

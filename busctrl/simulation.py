@@ -56,6 +56,7 @@ import scipy.signal
 
 from busctrl.errors import ParameterError
 from busctrl.road import RoadProfile, _uniform_step
+from busctrl.signals import signal_indices
 
 __all__ = ["modal_foh_response", "seat_statistics", "simulate"]
 
@@ -389,14 +390,7 @@ def simulate(
     if not isinstance(profile, RoadProfile):
         raise ParameterError(f"profile = {profile!r}: expected a busctrl.road.RoadProfile")
     labels = list(sys.output_labels)
-    if outputs is None:
-        out_idx = list(range(len(labels)))
-    else:
-        outputs = [outputs] if isinstance(outputs, str) else list(outputs)
-        missing = [o for o in outputs if o not in labels]
-        if missing:
-            raise ParameterError(f"outputs {missing} not in system {sys.name!r}; available: {labels}")
-        out_idx = [labels.index(o) for o in outputs]
+    out_idx = signal_indices(labels, outputs, "output", sys.name)
     u = _input_matrix(sys, profile, forces)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     C, D = C[out_idx], D[out_idx]
