@@ -1,10 +1,13 @@
-"""LQG: the Kalman filter's steady-state gain equals the Riccati solution; LQG is bounded by LQR."""
+"""LQG: the Kalman filter's steady-state gain equals the Riccati solution; LQG is bounded by LQR;
+on the bus, the covariance figures match a time simulation of the loop."""
 
 from __future__ import annotations
 
 import control as ct
 import numpy as np
 import pytest
+import scipy.linalg
+from _road_plant import road_plant, simulated_rms
 from _seat_on_base import seat_on_base
 from filterpy.kalman import KalmanFilter
 
@@ -86,3 +89,68 @@ def test_continuous_lqe_is_stable(design):
     H = np.asarray(plant.C)[[list(plant.output_labels).index(s) for s in d.sensors]]
     assert np.max(np.linalg.eigvals(np.asarray(plant.A) - L @ H).real) < 0
     assert isinstance(ct.ss(plant.A, plant.B, plant.C, plant.D), ct.StateSpace)
+
+
+# ---------------------------------------------------------------- the road-driven bus
+@pytest.fixture(scope="module")
+def bus_plant():
+    return road_plant()
+
+
+def _filter_residuals(plant, d):
+    """Relative residuals of both filter Riccati solutions, written out independently."""
+    A, B = np.asarray(plant.A), np.asarray(plant.B)
+    Bw = B[:, [list(plant.input_labels).index(u) for u in ("noise_left", "noise_right")]]
+    H = np.asarray(plant.C)[[list(plant.output_labels).index(s) for s in d.sensors]]
+    # Continuous: A P + P Aᵀ − P Hᵀ V⁻¹ H P + Bw Bwᵀ = 0, V = Rd·dt, and L = P Hᵀ V⁻¹.
+    V = d.Rd * d.dt
+    P = scipy.linalg.solve_continuous_lyapunov(A - d.continuous_gain @ H,
+                                               -(Bw @ Bw.T + d.continuous_gain @ V @ d.continuous_gain.T))
+    terms = [A @ P, P @ A.T, -P @ H.T @ np.linalg.solve(V, H @ P), Bw @ Bw.T]
+    cont = np.linalg.norm(sum(terms)) / sum(np.linalg.norm(t) for t in terms)
+    # Discrete (prior covariance): F P Fᵀ − P − F P Hᵀ S⁻¹ H P Fᵀ + Qd = 0, S = H P Hᵀ + Rd.
+    F, P = d.F, d.prior_covariance
+    terms = [F @ P @ F.T, -P, -F @ P @ H.T @ np.linalg.solve(H @ P @ H.T + d.Rd, H @ P @ F.T), d.Qd]
+    disc = np.linalg.norm(sum(terms)) / sum(np.linalg.norm(t) for t in terms)
+    return cont, disc
+
+
+@pytest.mark.parametrize("sensor_seats", [None, "all"])
+def test_lqg_on_the_bus_residuals_and_simulation(bus_plant, sensor_seats):
+    # The LQR gain on the Kalman estimate, sensors at the actuated seat only (the default) or
+    # at every seat. Both filter gains solve their Riccati equations to 1e-8 relative. The
+    # continuous P is recovered from the gain through a Lyapunov equation (the closed-loop
+    # form of the Riccati equation), so the check does not trust the returned P.
+    plant = bus_plant
+    d = lqg_design(plant, seats="p1", sensor_seats=sensor_seats)
+    cont, disc = _filter_residuals(plant, d)
+    assert cont < 1e-8 and disc < 1e-8
+    assert d.continuous_filter_residual < 1e-8 and d.filter_residual < 1e-8 and d.lqr.riccati_residual < 1e-8
+    # Covariance figures of the continuous loop against the discrete loop that runs on a
+    # controller (steady-state filter predict/update at 1 kHz, force held over each step)
+    # stepped by busctrl's stepper: 3 seeds x 30 s. Their difference is the 1 kHz
+    # discretisation (< 0.5 % on a_w, ~3 % on the unweighted acceleration, which the
+    # force's sensor noise reaches directly); the inaccurate SLICOT filter gain put the
+    # covariance a_w 17 % above the simulation.
+    cl = lqg_closed_loop(plant, d)
+    m = covariance_metrics(cl, ["p1"], noise_inputs=cl.input_labels)["p1"]
+    cov = np.array([m["weighted_acceleration_rms_m_s2"], m["acceleration_rms_m_s2"], m["travel_rms_m"],
+                    m["force_rms_N"]])
+    K, Kf, F, G, H, Du = d.lqr.gain, d.kalman_gain, d.F, d.G_u, d.H, d.D_u
+    iy = [list(plant.output_labels).index(s) for s in d.sensors]
+
+    def factory(rng, n):
+        v = rng.standard_normal((len(iy), n)) * d.noise_std[:, None]
+        state = {"x": np.zeros(F.shape[0]), "u": np.zeros(K.shape[0])}
+
+        def controller(k, y, x):
+            z = y[iy] + v[:, k] - Du @ state["u"]  # measurement, force feedthrough removed
+            prior = F @ state["x"] + G @ state["u"] if k else state["x"]
+            state["x"] = prior + Kf @ (z - H @ prior)
+            state["u"] = -K @ state["x"]
+            return state["u"]
+
+        return controller
+
+    sim = simulated_rms(plant, ["aw_p1", "a_p1", "travel_p1"], list(d.lqr.forces), factory)
+    np.testing.assert_allclose(sim.mean(axis=0), cov, rtol=0.05)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 import pytest
+from _road_plant import road_plant, simulated_rms
 from _seat_on_base import seat_on_base
 
 from busctrl.controllers.lqr import (
@@ -16,6 +17,7 @@ from busctrl.controllers.lqr import (
     lqr_design,
     lqr_weights,
 )
+from busctrl.controllers.riccati import RiccatiSolution, kalman_gain, riccati_residual, solve_riccati
 from busctrl.controllers.stepping import discretize, run_closed_loop
 from busctrl.errors import ParameterError
 
@@ -160,13 +162,10 @@ def test_comparison_reports_an_unstable_lqr_as_unstable():
 
     from busctrl import BusParameters
     from busctrl.controllers.compare import format_table
-    from busctrl.controllers.devices import seat_port_bus
     from busctrl.controllers.strategies import Comparison, _evaluate_lqr
-    from busctrl.covariance import road_driven_system
-    from busctrl.road import paper_road
 
     p = BusParameters()
-    model = road_driven_system(seat_port_bus(p), paper_road(), wheelbase=p.wheelbase)
+    model = road_plant(params=p)
     design = lqr_design(model, seats="p1")
     bad = dataclasses.replace(design, gain=-20.0 * design.gain)  # positive feedback
     assert not is_stable(closed_loop(model, bad.gain, bad.forces))
@@ -184,12 +183,10 @@ def test_bus_state_gain_does_not_depend_on_the_road_model():
     from busctrl import BusParameters
     from busctrl.controllers.devices import seat_port_bus
     from busctrl.controllers.strategies import _state_map, road_input_plant
-    from busctrl.covariance import road_driven_system
-    from busctrl.road import paper_road
 
     p = BusParameters()
     bus = seat_port_bus(p)
-    model = road_driven_system(bus, paper_road(), wheelbase=p.wheelbase)
+    model = road_plant(bus, p)
     plain = road_input_plant(bus)
     idx = _state_map(model, plain)
     k_full = lqr_design(model, seats="all").gain[:, idx]
@@ -200,18 +197,88 @@ def test_bus_state_gain_does_not_depend_on_the_road_model():
 
 @pytest.mark.parametrize("travel_weight", [0.3, 1.0, 2.0])
 def test_weights_slicot_flags_are_solved_and_checked(travel_weight):
-    # Regression: for these travel weights SLICOT's sb02md raises SlycotResultWarning ("poor
-    # scaling") on the 92-state road-driven bus; lqr_design falls back to scipy's balanced
-    # solver, checks the Riccati residual, and the result is a stabilising optimum.
+    # Regression: for these travel weights SLICOT's sg02ad raises SlycotResultWarning ("poor
+    # scaling") on the 92-state road-driven bus; lqr_design uses scipy's balanced solver,
+    # checks the Riccati residual, and the result is a stabilising optimum.
     from busctrl import BusParameters, build_bus
-    from busctrl.covariance import road_driven_system
-    from busctrl.road import paper_road
 
     p = BusParameters()
-    plant = road_driven_system(build_bus(p), paper_road(), wheelbase=p.wheelbase)
+    plant = road_plant(build_bus(p), p)
     design = lqr_design(plant, seats="p1", weights=LQRWeights(travel=travel_weight))
     assert is_stable(closed_loop(plant, design.gain, design.forces))
     # The same Riccati equation solved by scipy alone: same gain to solver accuracy.
     Q, R, N, iu = lqr_weights(plant, ("p1",), LQRWeights(travel=travel_weight))
     K, _, _ = ct.lqr(plant.A, plant.B[:, iu], Q, R, N, method="scipy")
     np.testing.assert_allclose(design.gain, K, rtol=1e-6, atol=1e-9 * np.abs(K).max())
+
+
+# ---------------------------------------------------------------- checked Riccati solutions
+def test_scalar_riccati_closed_forms():
+    # Continuous: 2 a x − x² b²/r + q = 0 → x = r (a + √(a² + b² q / r)) / b² (the positive root).
+    a, b, q, r = 0.7, 2.0, 3.0, 0.5
+    sol = solve_riccati([[a]], [[b]], [[q]], [[r]])
+    x = r * (a + np.sqrt(a * a + b * b * q / r)) / b ** 2
+    assert sol.X[0, 0] == pytest.approx(x, rel=1e-12)
+    assert sol.gain[0, 0] == pytest.approx(b * x / r, rel=1e-12)
+    assert sol.poles[0].real < 0 and sol.residual < 1e-14
+    # Discrete: b² x² − ((a² − 1) r + q b²) x − q r = 0 (the positive root).
+    a, b, q, r = 1.2, 0.5, 2.0, 0.3
+    p_ = (a * a - 1) * r + q * b * b
+    x = (p_ + np.sqrt(p_ * p_ + 4 * b * b * q * r)) / (2 * b * b)
+    sol = solve_riccati([[a]], [[b]], [[q]], [[r]], discrete=True)
+    assert sol.X[0, 0] == pytest.approx(x, rel=1e-12)
+    assert sol.gain[0, 0] == pytest.approx(a * b * x / (r + b * b * x), rel=1e-12)
+    assert abs(sol.poles[0]) < 1
+    # Kalman filter of x' = a x + g w, y = c x + v: P = V (a + √(a² + c² g² W / V)) / c², L = P c / V.
+    a, g, c, W, V = -0.4, 1.5, 2.0, 0.8, 0.01
+    L, fsol = kalman_gain([[a]], [[g]], [[c]], [[W]], [[V]])
+    P = V * (a + np.sqrt(a * a + c * c * g * g * W / V)) / c ** 2
+    assert fsol.X[0, 0] == pytest.approx(P, rel=1e-12)
+    assert L[0, 0] == pytest.approx(P * c / V, rel=1e-12)
+
+
+def test_inaccurate_solver_is_replaced_and_failure_is_reported(monkeypatch):
+    import busctrl.controllers.riccati as ric
+
+    rng = np.random.default_rng(7)
+    A = rng.standard_normal((6, 6))
+    B = rng.standard_normal((6, 2))
+    Q, R = np.eye(6), np.eye(2)
+    exact = ric._scipy
+
+    def sloppy(A, B, Q, R, S, discrete):  # a solver whose answer is 1 % off
+        return 1.01 * exact(A, B, Q, R, S, discrete)
+
+    monkeypatch.setattr(ric, "_SOLVERS", (("sloppy", sloppy), ("scipy", exact)))
+    sol = ric.solve_riccati(A, B, Q, R, what="LQR")
+    assert isinstance(sol, RiccatiSolution) and sol.method == "scipy" and sol.residual < 1e-12
+    assert riccati_residual(A, B, Q, R, 1.01 * sol.X) > 1e-3
+    monkeypatch.setattr(ric, "_SOLVERS", (("sloppy", sloppy),))
+    with pytest.raises(ParameterError, match=r"LQR: no Riccati solver .*sloppy: relative residual"):
+        ric.solve_riccati(A, B, Q, R, what="LQR")
+
+
+@pytest.fixture(scope="module")
+def bus_plant():
+    return road_plant()
+
+
+def test_default_lqr_residual_and_simulation(bus_plant):
+    plant = bus_plant
+    d = lqr_design(plant, seats="p1")
+    # Residual written out here, independently of busctrl.controllers.riccati.
+    A, B = np.asarray(plant.A), np.asarray(plant.B)[:, [list(plant.input_labels).index("force_p1")]]
+    P, T = d.riccati, d.riccati @ B + d.N
+    G = T @ np.linalg.solve(d.R, T.T)
+    res = A.T @ P + P @ A - G + d.Q
+    scale = 2 * np.linalg.norm(A.T @ P) + np.linalg.norm(G) + np.linalg.norm(d.Q)
+    assert np.linalg.norm(res) / scale < 1e-8
+    # Covariance figures against busctrl's stepper on the same loop (3 seeds x 30 s, 1 kHz,
+    # state feedback held over each step): the sampling changes them by < 0.5 %, so 5 % is ample.
+    m = covariance_metrics(closed_loop(plant, d.gain, d.forces), ["p1"])["p1"]
+    cov = np.array([m["weighted_acceleration_rms_m_s2"], m["acceleration_rms_m_s2"], m["travel_rms_m"],
+                    m["force_rms_N"]])
+    K = d.gain
+    sim = simulated_rms(plant, ["aw_p1", "a_p1", "travel_p1"], list(d.forces),
+                        lambda rng, n: lambda k, y, x: -K @ x)
+    np.testing.assert_allclose(sim.mean(axis=0), cov, rtol=0.05)

@@ -8,18 +8,27 @@ given in :class:`SensorNoise`, at the estimator's sample rate.
 Estimation is discrete-time, as on a real controller: the plant (bus, road shaping
 filters, Padé delays, Wk filters) is discretised at ``dt`` (zero-order hold on the force,
 the road noise as sampled continuous white noise, covariance by Van Loan's method), the
-steady-state Kalman gain comes from :func:`control.dlqe` and the filter that runs in
+steady-state Kalman gain comes from the discrete filter Riccati equation (solved and
+checked by :func:`busctrl.controllers.riccati.kalman_gain`) and the filter that runs in
 simulation is :class:`filterpy.kalman.KalmanFilter` (``predict``/``update`` cycle; in
 long records its ``*_steadystate`` variants with the converged gain, which the tests
 show equals the Riccati gain).
 
-Gains: ``control.dlqe`` returns the *predictor* gain ``L`` (``x̂[k+1|k] = A x̂[k|k−1] + B u
-+ L (y − C x̂[k|k−1] − D u)``) and the prior covariance ``P``; filterpy uses the *filter*
+Gains: the Riccati solution gives (as :func:`control.dlqe` does) the *predictor* gain
+``L`` (``x̂[k+1|k] = A x̂[k|k−1] + B u + L (y − C x̂[k|k−1] − D u)``) and the prior
+covariance ``P``; filterpy uses the *filter*
 gain ``K = P Cᵀ (C P Cᵀ + R)⁻¹`` (``x̂[k|k] = x̂[k|k−1] + K (y − C x̂[k|k−1] − D u)``), and
 ``L = A K``. The force is ``u_k = −K_lqr x̂[k|k]``.
 
-For covariance analysis the same design is also built in continuous time
-(:func:`control.lqe` with the sensor noise intensity ``R·dt``): :func:`lqg_closed_loop`.
+For covariance analysis the same design is also built in continuous time (the
+continuous filter Riccati equation, as :func:`control.lqe` poses it, with the sensor
+noise intensity ``R·dt``): :func:`lqg_closed_loop`.
+
+Every Riccati solution (regulator, discrete and continuous filter) is checked by its
+relative residual, with a second solver when the first misses the tolerance
+(:mod:`busctrl.controllers.riccati`). SLICOT alone, as :func:`control.lqe` uses it, leaves
+a relative residual of about 1e-2 in the continuous filter of the road-driven bus when
+only the actuated seat carries sensors, enough to move the covariance figures by 17 %.
 """
 
 from __future__ import annotations
@@ -33,6 +42,7 @@ import scipy.linalg
 from filterpy.kalman import KalmanFilter
 
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, _seats, lqr_design
+from busctrl.controllers.riccati import kalman_gain
 from busctrl.errors import ParameterError
 
 __all__ = ["SENSORS", "SensorNoise", "LQGDesign", "lqg_design", "kalman_filter", "lqg_closed_loop",
@@ -103,13 +113,17 @@ class LQGDesign:
     kalman_gain : ndarray, shape (n_x, n_y)
         Steady-state filter gain ``K`` (filterpy's ``K``).
     prior_covariance : ndarray, shape (n_x, n_x)
-        Steady-state prior covariance ``P`` (from :func:`control.dlqe`).
+        Steady-state prior covariance ``P`` (the discrete filter Riccati solution).
     predictor_gain : ndarray, shape (n_x, n_y)
-        ``L`` from :func:`control.dlqe`; equals ``F @ kalman_gain``.
+        ``L = F P Hᵀ (H P Hᵀ + Rd)⁻¹`` (as :func:`control.dlqe` defines it); equals
+        ``F @ kalman_gain``.
     continuous_gain : ndarray, shape (n_x, n_y)
-        :func:`control.lqe` gain for the continuous-time design.
+        Continuous-time filter gain ``P_c Hᵀ (Rd·dt)⁻¹`` (as :func:`control.lqe`).
     regulator_poles, estimator_poles : ndarray
         Discrete closed-loop eigenvalues ``eig(F − G_u K_lqr)`` and ``eig((I − K H) F)``.
+    filter_residual, continuous_filter_residual : float
+        Relative residuals of the discrete and continuous filter Riccati solutions
+        (:func:`busctrl.controllers.riccati.riccati_residual`).
     """
 
     lqr: LQRDesign
@@ -128,6 +142,8 @@ class LQGDesign:
     continuous_gain: np.ndarray
     regulator_poles: np.ndarray
     estimator_poles: np.ndarray
+    filter_residual: float = float("nan")
+    continuous_filter_residual: float = float("nan")
 
     @property
     def stable(self) -> bool:
@@ -173,6 +189,12 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     Returns
     -------
     LQGDesign
+
+    Raises
+    ------
+    ParameterError
+        If a Riccati equation (regulator, discrete or continuous filter) cannot be solved
+        to a relative residual of :data:`~busctrl.controllers.riccati.RESIDUAL_TOL`.
     """
     noise = SensorNoise() if noise is None else noise
     reg = lqr_design(plant, seats=seats, weights=weights)
@@ -193,15 +215,16 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     G_u = E[:n, n:]
     H, D_u = C[iy], D[np.ix_(iy, iu)]
     Rd = np.diag(std ** 2)
-    L, P, _ = ct.dlqe(F, np.eye(n), H, Qd, Rd)
-    L, P = np.asarray(L), np.asarray((P + P.T) / 2)
+    L, dsol = kalman_gain(F, np.eye(n), H, Qd, Rd, discrete=True, what="discrete Kalman filter")
+    P = dsol.X
     S = H @ P @ H.T + Rd
     K_f = np.linalg.solve(S, H @ P).T  # P Hᵀ S⁻¹ (S symmetric)
-    L_c, _, _ = ct.lqe(A, B[:, iw], H, np.eye(len(iw)), Rd * dt)
+    # Continuous design: sensor noise intensity Rd·dt (white noise of variance std² sampled at dt).
+    L_c, csol = kalman_gain(A, B[:, iw], H, np.eye(len(iw)), Rd * dt, what="continuous Kalman filter")
     reg_poles = np.linalg.eigvals(F - G_u @ reg.gain)
     est_poles = np.linalg.eigvals((np.eye(n) - K_f @ H) @ F)
-    return LQGDesign(reg, sensors, std, dt, F, G_u, H, D_u, Qd, Rd, K_f, P, L, np.asarray(L_c),
-                     reg_poles, est_poles)
+    return LQGDesign(reg, sensors, std, dt, F, G_u, H, D_u, Qd, Rd, K_f, P, L, L_c, reg_poles, est_poles,
+                     dsol.residual, csol.residual)
 
 
 def kalman_filter(design: LQGDesign, *, steady_state: bool = True) -> KalmanFilter:
@@ -233,7 +256,7 @@ def kalman_filter(design: LQGDesign, *, steady_state: bool = True) -> KalmanFilt
 def lqg_closed_loop(plant: ct.StateSpace, design: LQGDesign, *,
                     noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
                     name: str = "lqg_closed_loop") -> ct.StateSpace:
-    """Continuous-time LQG loop (``control.lqe`` gain) for covariance analysis.
+    """Continuous-time LQG loop (the design's ``continuous_gain``) for covariance analysis.
 
     States ``[x, x̂]``; inputs the road noises and one unit-intensity noise per sensor
     (``sensor_noise_<sensor>``, scaled by the sensor's noise intensity ``std²·dt``), so

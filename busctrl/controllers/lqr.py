@@ -37,7 +37,9 @@ from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
+import scipy.linalg
 
+from busctrl.controllers.riccati import solve_riccati
 from busctrl.errors import ParameterError
 from busctrl.parameters import SEAT_NAMES, check_seat_name
 
@@ -98,7 +100,7 @@ class LQRDesign:
     seats : tuple of str
         Controlled seats; ``forces`` are their inputs ``force_<seat>``.
     Q, R, N : ndarray
-        The weights passed to :func:`control.lqr` (Q symmetrised).
+        The weights of the Riccati equation (Q symmetrised).
     riccati : ndarray, shape (n_x, n_x)
         The Riccati solution ``P``.
     poles : ndarray
@@ -106,6 +108,10 @@ class LQRDesign:
     weights : LQRWeights
     states : tuple of str
         Plant state names (the order of the gain's columns).
+    riccati_residual : float
+        Relative residual of ``P`` (:func:`busctrl.controllers.riccati.riccati_residual`).
+    riccati_method : str
+        Solver that produced ``P`` (``"scipy"`` or ``"slicot"``).
     """
 
     gain: np.ndarray
@@ -118,6 +124,8 @@ class LQRDesign:
     poles: np.ndarray
     weights: LQRWeights
     states: tuple[str, ...] = field(default=())
+    riccati_residual: float = float("nan")
+    riccati_method: str = ""
 
     @property
     def stable(self) -> bool:
@@ -171,7 +179,11 @@ def lqr_weights(plant: ct.StateSpace, seats: Sequence[str], weights: LQRWeights
 
 def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
                weights: LQRWeights | None = None) -> LQRDesign:
-    """Full-state LQR for the seat actuators of ``plant`` (:func:`control.lqr` with ``N``).
+    """Full-state LQR for the seat actuators of ``plant`` (the Riccati equation with ``N``).
+
+    The Riccati equation is solved by :func:`busctrl.controllers.riccati.solve_riccati`:
+    scipy's balanced solver, SLICOT if that misses the residual tolerance, and an error
+    if neither reaches it.
 
     Parameters
     ----------
@@ -185,40 +197,20 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
     Returns
     -------
     LQRDesign
+
+    Raises
+    ------
+    ParameterError
+        If no Riccati solver reaches a relative residual of
+        :data:`~busctrl.controllers.riccati.RESIDUAL_TOL`.
     """
     seats = _seats(seats)
     weights = LQRWeights() if weights is None else weights
     Q, R, N, iu = lqr_weights(plant, seats, weights)
     A, B = np.asarray(plant.A, float), np.asarray(plant.B, float)[:, iu]
-    K, P, E = _solve_lqr(A, B, Q, R, N)
-    return LQRDesign(np.asarray(K), seats, tuple(f"force_{s}" for s in seats), Q, R, N, np.asarray(P),
-                     np.asarray(E), weights, tuple(plant.state_labels))
-
-
-def _solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
-               N: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`control.lqr` by SLICOT, or by scipy's balanced solver when SLICOT flags its result.
-
-    On the ~90-state road-driven bus SLICOT's ``sb02md`` reports "poor scaling or
-    eigenvalues too close to the imaginary axis" for some weights (raised as
-    ``SlycotResultWarning``); scipy's ``solve_continuous_are`` balances the Hamiltonian
-    pencil and solves those. Either way the Riccati residual is checked.
-    """
-    from slycot.exceptions import SlycotResultWarning
-
-    try:
-        K, P, E = ct.lqr(A, B, Q, R, N)
-    except SlycotResultWarning:
-        K, P, E = ct.lqr(A, B, Q, R, N, method="scipy")
-    K, P = np.asarray(K), np.asarray(P)
-    # AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q = 0, relative to the size of its terms
-    S = P @ B + N
-    residual = A.T @ P + P @ A - S @ np.linalg.solve(R, S.T) + Q
-    scale = np.linalg.norm(A.T @ P, 1) + np.linalg.norm(Q, 1)
-    if not np.linalg.norm(residual, 1) <= 1e-6 * scale:
-        raise ParameterError(f"LQR: the Riccati solution is inaccurate (relative residual "
-                             f"{np.linalg.norm(residual, 1) / scale:.1e}); try other weights")
-    return K, P, np.asarray(E)
+    sol = solve_riccati(A, B, Q, R, N, what="LQR")
+    return LQRDesign(sol.gain, seats, tuple(f"force_{s}" for s in seats), Q, R, N, sol.X, sol.poles, weights,
+                     tuple(plant.state_labels), sol.residual, sol.method)
 
 
 def is_stable(sys: ct.StateSpace) -> bool:
@@ -251,6 +243,10 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
                        noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> dict[str, dict[str, float]]:
     """Stationary seat statistics of a closed loop driven by unit-intensity white noise.
 
+    The state covariance solves the Lyapunov equation of the closed loop after diagonal
+    balancing (:func:`scipy.linalg.matrix_balance`), which keeps the figures accurate
+    when slow road states and fast estimator states share one loop.
+
     Parameters
     ----------
     sys : control.StateSpace
@@ -276,9 +272,14 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
         raise UnstableClosedLoop(f"closed loop is unstable: largest pole real part {np.max(poles.real):.4g} rad/s")
     iw = _index(sys.input_labels, list(noise_inputs), "input")
     A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-    Bw = B[:, iw]
-    X = ct.lyap(A, Bw @ Bw.T)
+    # Balance first (diagonal scaling by powers of two, exact): the LQG loop mixes road states
+    # of ~0.1 rad/s with estimator poles of ~1500 rad/s, and unbalanced the Lyapunov solution
+    # of the seat acceleration variance loses 3 digits and depends on the BLAS thread count.
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Bw = B[:, iw] / scale[:, None]
+    X = ct.lyap(A / scale[:, None] * scale[None, :], Bw @ Bw.T)
     X = (X + X.T) / 2
+    C = C * scale[None, :]  # c X_orig cᵀ = (c D) X_balanced (c D)ᵀ with D = diag(scale)
     labels = list(sys.output_labels)
     out: dict[str, dict[str, float]] = {}
 
