@@ -43,7 +43,6 @@ uniform.
 from __future__ import annotations
 
 import contextlib
-import functools
 import math
 import os
 import threading
@@ -53,6 +52,7 @@ from concurrent.futures import ThreadPoolExecutor
 import control as ct
 import numpy as np
 import scipy.signal
+import threadpoolctl
 
 from busctrl.errors import ParameterError
 from busctrl.road import RoadProfile, _uniform_step
@@ -66,39 +66,36 @@ _POOL: ThreadPoolExecutor | None = None
 _SCRATCH = threading.local()
 
 
-@functools.cache
-def _openblas_set_threads_local():
-    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (thread-local), or None."""
-    import ctypes
-    import glob
-
-    root = os.path.dirname(np.__file__)
-    patterns = [os.path.join(root, os.pardir, "numpy.libs", "*openblas*"), os.path.join(root, ".dylibs", "*openblas*")]
-    for path in (p for pattern in patterns for p in glob.glob(pattern)):
-        try:
-            fn = ctypes.CDLL(path).openblas_set_num_threads_local
-        except (OSError, AttributeError):
-            continue
-        fn.restype, fn.argtypes = ctypes.c_int, [ctypes.c_int]
-        return fn
-    return None
+_BLAS_LOCK = threading.Lock()
+_BLAS_USERS = 0  # threads inside _single_threaded_blas
+_BLAS_LIMITS: threadpoolctl.threadpool_limits | None = None
 
 
 @contextlib.contextmanager
 def _single_threaded_blas():
-    """Run this thread's BLAS calls on one thread.
+    """Run BLAS calls on one thread while any thread is inside this context.
 
     The block products here are mid-sized; OpenBLAS would spread each over all cores and, on
-    a busy machine, its spinning threads make them 10x slower. Thread-local, so other threads
-    are unaffected; a no-op when numpy's BLAS is not a recent OpenBLAS.
+    a busy machine, its spinning threads make them 10x slower. The limit is set with
+    ``threadpoolctl.threadpool_limits(limits=1, user_api="blas")`` (every BLAS loaded, numpy's
+    and scipy's), which is process-wide, not per thread: so it is reference-counted, set by the
+    first thread to enter and restored by the last to leave (a plain nested ``threadpool_limits``
+    per thread would let the first thread out restore the threaded BLAS while the others still
+    run). Other threads of the process also run single-threaded BLAS meanwhile.
     """
-    fn = _openblas_set_threads_local()
-    previous = fn(1) if fn is not None else None
+    global _BLAS_USERS, _BLAS_LIMITS
+    with _BLAS_LOCK:
+        if _BLAS_USERS == 0:
+            _BLAS_LIMITS = threadpoolctl.threadpool_limits(limits=1, user_api="blas")
+        _BLAS_USERS += 1
     try:
         yield
     finally:
-        if fn is not None:
-            fn(previous)
+        with _BLAS_LOCK:
+            _BLAS_USERS -= 1
+            if _BLAS_USERS == 0 and _BLAS_LIMITS is not None:
+                _BLAS_LIMITS.restore_original_limits()
+                _BLAS_LIMITS = None
 
 
 def _pool() -> ThreadPoolExecutor:

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import traceback
 
 from busctrl.cli._common import add_params_argument, load_params
+from busctrl.errors import ParameterError
 
 __all__ = ["register", "run"]
 
@@ -18,7 +20,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "peak and RMS seat response with and without absorbers, the errata, and the sections beyond "
                     "the paper, as PNG files plus report.md and a self-contained report.html. The folder is "
                     "written to a temporary place first and moved into position only when complete; an existing "
-                    "folder is replaced only if it is an earlier busctrl report.")
+                    "folder is replaced only if it is an earlier busctrl report holding no file it did not write. "
+                    "SIGTERM stops it cleanly (exit status 143), leaving no temporary folder or process behind.")
     parser.add_argument("--out", metavar="DIR", default="busctrl-report",
                         help="report folder (default: busctrl-report)")
     parser.add_argument("--seed", type=int, default=2024, help="seed of the random road realisations (default 2024)")
@@ -31,17 +34,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.report.build import ReportSectionError, build_report
+    from busctrl.report.build import ReportSectionError, ReportStopped, build_report
 
+    # every argument is checked before any work (a bad one is one line and exit status 2, from busctrl.cli.main)
+    if args.seed < 0:
+        raise ParameterError(f"--seed = {args.seed}: must be a whole number >= 0")
+    if args.jobs is not None and args.jobs < 1:
+        raise ParameterError(f"--jobs = {args.jobs}: must be a whole number >= 1")
+    params = load_params(args)
     try:
-        if args.jobs is not None and args.jobs < 1:
-            raise ValueError(f"--jobs = {args.jobs}: must be >= 1")
-        result = build_report(args.out, params=load_params(args), seed=args.seed, progress=not args.no_progress,
+        result = build_report(args.out, params=params, seed=args.seed, progress=not args.no_progress,
                               jobs=args.jobs)
     except ReportSectionError as exc:
         traceback.print_exception(exc.__cause__ or exc, file=sys.stderr)
         print(f"busctrl reproduce: error: {exc}; no report written", file=sys.stderr)
         return 1
+    except ReportStopped:
+        print("busctrl reproduce: stopped by SIGTERM; no report written", file=sys.stderr)
+        return 128 + signal.SIGTERM
     print(f"wrote {result.path / 'report.html'} and report.md with {len(result.figures)} figures "
           f"in {result.seconds:.1f} s")
+    if result.not_computed:
+        print(f"{len(result.not_computed)} section(s) could not be computed with these bus parameters "
+              f"({', '.join(result.not_computed)}); the report says why")
     return 0

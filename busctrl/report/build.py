@@ -1,41 +1,65 @@
-"""Write a complete report folder, atomically.
+"""Write a complete report folder, atomically, and never delete what it did not write.
 
 :func:`build_report` runs every section of :mod:`busctrl.report.sections` (or the
-ones given) into a fresh temporary folder *next to* the target, writes ``report.md``,
-the self-contained ``report.html``, ``numbers.json`` (every recorded number) and the
-marker file :data:`MARKER`, and only then moves the folder into place. A section that
-raises aborts the whole report: the temporary folder is removed, an existing report at
-the target is left untouched, and :class:`ReportSectionError` names the section.
+ones given) into a fresh temporary folder *next to* the target (``.NAME.partial-*``,
+holding :data:`OWNER`, the building process), writes ``report.md``, the self-contained
+``report.html``, ``numbers.json`` (every recorded number) and the marker file
+:data:`MARKER` (JSON, with the list of every file the report wrote), and only then
+moves the folder into place. A section that raises aborts the whole report: the
+temporary folder is removed, an existing report at the target is left untouched, and
+:class:`ReportSectionError` names the section. With user-supplied bus parameters, a
+section that raises a computational error (``ValueError`` such as
+:class:`~busctrl.ParameterError`, ``ArithmeticError``, ``RuntimeWarning``) is instead
+written as one sentence saying it could not be computed, and why.
 
-An existing target is replaced only if it is a busctrl report (it holds
-:data:`MARKER`) or an empty folder; anything else is refused with ``FileExistsError``.
+An existing target is replaced only if it is an empty folder, or a busctrl report whose
+marker (a regular file, not a symbolic link) lists every file in it; a folder with any
+other file (notes added to a report, a forged marker) is refused with ``FileExistsError``.
+Of the replaced report only the listed files are deleted.
+
+A report replaces an earlier one by two renames (``NAME`` -> ``.NAME.old-*``, then the
+temporary folder -> ``NAME``). Every build first recovers from an earlier build that
+died: a ``.NAME.old-*`` left by a dead process is moved back to ``NAME`` if ``NAME`` is
+missing (else removed), and ``.NAME.partial-*`` folders whose owner is dead are removed.
+Worker processes die with the building process (``PR_SET_PDEATHSIG`` on Linux, and a
+parent check everywhere); ``SIGTERM`` stops a build cleanly (:class:`ReportStopped`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import importlib
 import importlib.util
 import json
 import os
+import re
 import shutil
+import signal
+import stat
+import sys
 import tempfile
+import threading
 import time
 import types
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from busctrl.errors import ParameterError
 from busctrl.parameters import BusParameters
 from busctrl.report.context import FigureRecord, ReportContext
 from busctrl.report.markdown import html_document
 
-__all__ = ["MARKER", "REPORT_FILES", "ReportResult", "ReportSectionError", "build_report", "default_jobs",
-           "is_report_folder"]
+__all__ = ["MARKER", "OWNER", "REPORT_FILES", "ReportResult", "ReportSectionError", "ReportStopped", "build_report",
+           "default_jobs", "is_report_folder"]
 
 #: Marker file identifying a folder written by ``busctrl reproduce``.
 MARKER = ".busctrl-report"
+#: File inside a temporary ``.NAME.partial-*`` folder: the PID (and start time) of the process building it.
+OWNER = ".busctrl-owner"
 #: Files every report folder holds besides the figures.
 REPORT_FILES: tuple[str, ...] = ("report.md", "report.html", "numbers.json", MARKER)
 
@@ -45,6 +69,15 @@ PAPER_TITLE = ("Design of optimum vibration absorbers for a bus vehicle to suppr
 
 class ReportSectionError(RuntimeError):
     """A report section raised; the message names the section, the cause is chained."""
+
+
+class ReportStopped(KeyboardInterrupt):
+    """The build was stopped by ``SIGTERM``; the worker processes and the temporary folder are gone."""
+
+
+#: Errors a section may raise because of user-supplied bus parameters (a singular matrix, an unstable or
+#: undamped system, a range that collapses); with them the section is reported as not computed.
+_COMPUTATION_ERRORS: tuple[type[BaseException], ...] = (ValueError, ArithmeticError, RuntimeWarning)
 
 
 @dataclass(frozen=True)
@@ -63,6 +96,9 @@ class ReportResult:
         Wall-clock time of the build [s].
     section_seconds : dict of str to float
         Time per section [s].
+    not_computed : dict of str to str
+        Sections that could not be computed with the given bus parameters, and why (the
+        report says the same in their place).
     """
 
     path: Path
@@ -70,11 +106,52 @@ class ReportResult:
     figures: tuple[str, ...]
     seconds: float
     section_seconds: dict[str, float]
+    not_computed: dict[str, str] = field(default_factory=dict)
 
 
 def is_report_folder(path: str | os.PathLike[str]) -> bool:
-    """Whether ``path`` is a folder written by :func:`build_report` (holds :data:`MARKER`)."""
-    return (Path(path) / MARKER).is_file()
+    """Whether ``path`` is a folder written by :func:`build_report`.
+
+    It holds :data:`MARKER` as a regular file (not a symbolic link) with the list of the
+    files the report wrote.
+    """
+    return Path(path).is_dir() and _read_marker(Path(path)) is not None
+
+
+def _read_marker(folder: Path) -> dict[str, Any] | None:
+    """The marker's contents, or None if it is missing, a symbolic link, or not a report's marker."""
+    try:
+        fd = os.open(folder / MARKER, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+    except OSError:
+        return None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            return None
+        text = f.read(1_000_000)
+    try:
+        marker = json.loads(text)
+    except ValueError:
+        return None
+    files = marker.get("files") if isinstance(marker, dict) else None
+    if (marker.get("generator") if isinstance(marker, dict) else None) != "busctrl reproduce" or not (
+            isinstance(files, list) and all(isinstance(n, str) and _plain_name(n) for n in files)):
+        return None
+    return marker
+
+
+def _plain_name(name: str) -> bool:
+    return name not in ("", ".", "..") and "/" not in name and (os.altsep is None or os.altsep not in name) \
+        and os.sep not in name
+
+
+def _foreign_entries(folder: Path, marker: dict[str, Any]) -> list[str]:
+    """Entries of a report folder its marker does not list (or that are not regular files)."""
+    listed = {*marker["files"], MARKER, OWNER}
+    foreign = []
+    for name in sorted(os.listdir(folder)):
+        if name not in listed or not stat.S_ISREG(os.lstat(folder / name).st_mode):
+            foreign.append(name)
+    return foreign
 
 
 def _check_target(out: Path) -> None:
@@ -82,9 +159,109 @@ def _check_target(out: Path) -> None:
         return
     if not out.is_dir() or out.is_symlink():
         raise FileExistsError(f"{out}: exists and is not a folder; refusing to overwrite it")
-    if not is_report_folder(out) and any(out.iterdir()):
-        raise FileExistsError(f"{out}: exists and is not a busctrl report (no {MARKER} file); refusing to "
+    if not os.listdir(out):
+        return
+    marker = _read_marker(out)
+    if marker is None:
+        raise FileExistsError(f"{out}: exists and is not a busctrl report (no valid {MARKER} file); refusing to "
                               "overwrite it, choose another --out")
+    foreign = _foreign_entries(out, marker)
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise FileExistsError(f"{out}: holds files the report did not write ({shown}); refusing to overwrite it, "
+                              "move them elsewhere or choose another --out")
+
+
+def _remove_report(folder: Path) -> bool:
+    """Delete a replaced report: only the files its marker lists, then the folder if empty.
+
+    Returns False (and leaves the folder, with a warning) when anything else is in it.
+    """
+    marker = _read_marker(folder)
+    names = [*marker["files"], OWNER, MARKER] if marker is not None else []
+    for name in names:
+        path = folder / name
+        with contextlib.suppress(FileNotFoundError):
+            if stat.S_ISREG(os.lstat(path).st_mode):
+                os.unlink(path)
+    try:
+        os.rmdir(folder)
+    except OSError:
+        warnings.warn(f"{folder}: kept, it holds files the report did not write", stacklevel=3)
+        return False
+    return True
+
+
+# ---------------------------------------------------------------- owners of temporary folders
+def _process_start(pid: int) -> str | None:
+    """Start time of process ``pid`` (clock ticks since boot, Linux), to tell a reused PID; None if unknown."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            fields = f.read().rsplit(b")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return fields[19].decode() if len(fields) > 19 else None
+
+
+def _alive(pid: int, start: str | None) -> bool:
+    """Whether process ``pid`` (started at ``start``, if known) still runs (zombies do not)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            fields = f.read().rsplit(b")", 1)[1].split()
+        if fields[0] in (b"Z", b"X") or (start is not None and fields[19].decode() != start):
+            return False
+    except (OSError, IndexError):
+        pass
+    return True
+
+
+def _token() -> str:
+    return f"{os.getpid()}-{_process_start(os.getpid()) or 'x'}"
+
+
+def _recover(out: Path) -> None:
+    """Undo what a build that died left next to ``out``: restore or clean ``.old-*``, clean ``.partial-*``."""
+    parent = out.parent
+    try:
+        names = os.listdir(parent)
+    except OSError:
+        return
+    old_re = re.compile(rf"^\.{re.escape(out.name)}\.old-(\d+)-(\d+|x)-[A-Za-z0-9_]+$")
+    partial_prefix = f".{out.name}.partial-"
+    olds = []
+    for name in names:
+        path = parent / name
+        try:
+            st = os.lstat(path)
+        except OSError:
+            continue
+        if not stat.S_ISDIR(st.st_mode):
+            continue
+        match = old_re.match(name)
+        if match is not None:
+            if not _alive(int(match[1]), None if match[2] == "x" else match[2]):
+                olds.append((st.st_mtime, path))
+        elif name.startswith(partial_prefix) and re.fullmatch(r"[A-Za-z0-9_]+", name[len(partial_prefix):]):
+            try:
+                owner = json.loads((path / OWNER).read_text(encoding="utf-8"))
+                alive = _alive(int(owner["pid"]), owner.get("start"))
+            except (OSError, ValueError, KeyError, TypeError):
+                alive = time.time() - st.st_mtime < 60.0  # no owner yet (just created) or unreadable
+            if not alive:
+                shutil.rmtree(path, ignore_errors=True)
+    for _, path in sorted(olds, reverse=True):  # the newest first: the report that was being replaced
+        if not out.exists() and not out.is_symlink():
+            os.replace(path, out)  # a build died between its two renames: the earlier report comes back
+        elif is_report_folder(path) and not _foreign_entries(path, _read_marker(path) or {"files": []}):
+            _remove_report(path)
 
 
 def default_jobs() -> int:
@@ -150,46 +327,88 @@ def build_report(
     from busctrl.report.sections import discover_sections
 
     start = time.perf_counter()
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ParameterError(f"seed = {seed!r}: must be a whole number >= 0")
+    if jobs is not None and (isinstance(jobs, bool) or int(jobs) != jobs or jobs < 0):
+        raise ParameterError(f"jobs = {jobs!r}: must be a whole number >= 0 (0: no worker processes)")
     out = Path(out).absolute()
+    _recover(out)
     _check_target(out)
     mods = list(discover_sections() if sections is None else sorted(sections, key=lambda m: m.ORDER))
     jobs = default_jobs() if jobs is None else int(jobs)
     params = BusParameters() if params is None else params
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    try:
-        groups = _groups(mods)
-        if jobs >= 1 and all(_importable(m) for m in mods):
-            outputs = _run_parallel(groups, tmp, params, seed, fast, jobs, progress)
-        else:
-            outputs = _run_group(mods, ReportContext(tmp, params=params, seed=seed, fast=fast), progress)
-        order = {_name(m): i for i, m in enumerate(mods)}
-        outputs.sort(key=lambda o: order[o.name])
-        ctx = ReportContext(tmp, params=params, seed=seed, fast=fast)
-        for o in outputs:  # merge, refusing a number or a figure claimed by two sections
-            for key, value in o.records.items():
-                if key in ctx.records:
-                    raise ReportSectionError(f"report section {o.name!r} recorded {key!r}, already recorded")
-                ctx.records[key] = value
-            for fig in o.figures:
-                if any(f.filename == fig.filename for f in ctx.figures):
-                    raise ReportSectionError(f"report section {o.name!r} saved {fig.filename!r}, already saved")
-                ctx.figures.append(fig)
-        timing = {o.name: o.seconds for o in outputs}
-        seconds = time.perf_counter() - start
-        markdown = _assemble([(o.title, o.body) for o in outputs], ctx, seconds, timing)
-        (tmp / "report.md").write_text(markdown, encoding="utf-8")
-        (tmp / "report.html").write_text(html_document(markdown, title="busctrl: reproduction of the paper",
-                                                       base_dir=tmp), encoding="utf-8")
-        (tmp / "numbers.json").write_text(json.dumps(ctx.records, indent=1, allow_nan=True), encoding="utf-8")
-        (tmp / MARKER).write_text(json.dumps({"generator": "busctrl reproduce", "seed": seed, "fast": fast,
-                                              "written_utc": _now()}) + "\n", encoding="utf-8")
-        _move_into_place(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    with _stop_on_sigterm():
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+        try:
+            pid = os.getpid()
+            (tmp / OWNER).write_text(json.dumps({"pid": pid, "start": _process_start(pid)}) + "\n",
+                                     encoding="utf-8")
+            groups = _groups(mods)
+            if jobs >= 1 and all(_importable(m) for m in mods):
+                outputs = _run_parallel(groups, tmp, params, seed, fast, jobs, progress)
+            else:
+                outputs = _run_group(mods, ReportContext(tmp, params=params, seed=seed, fast=fast), progress)
+            order = {_name(m): i for i, m in enumerate(mods)}
+            outputs.sort(key=lambda o: order[o.name])
+            ctx = ReportContext(tmp, params=params, seed=seed, fast=fast)
+            for o in outputs:  # merge, refusing a number or a figure claimed by two sections
+                for key, value in o.records.items():
+                    if key in ctx.records:
+                        raise ReportSectionError(f"report section {o.name!r} recorded {key!r}, already recorded")
+                    ctx.records[key] = value
+                for fig in o.figures:
+                    if any(f.filename == fig.filename for f in ctx.figures):
+                        raise ReportSectionError(f"report section {o.name!r} saved {fig.filename!r}, already saved")
+                    ctx.figures.append(fig)
+            not_computed = {o.name: o.not_computed for o in outputs if o.not_computed is not None}
+            for name, reason in not_computed.items():
+                ctx.record(f"report.not_computed.{name}", reason)
+            timing = {o.name: o.seconds for o in outputs}
+            seconds = time.perf_counter() - start
+            titles = {o.name: o.title for o in outputs}
+            markdown = _assemble([(o.title, o.body) for o in outputs], ctx, seconds, timing,
+                                 [titles[n] for n in not_computed])
+            (tmp / "report.md").write_text(markdown, encoding="utf-8")
+            (tmp / "report.html").write_text(html_document(markdown, title="busctrl: reproduction of the paper",
+                                                           base_dir=tmp), encoding="utf-8")
+            (tmp / "numbers.json").write_text(json.dumps(ctx.records, indent=1, allow_nan=True), encoding="utf-8")
+            written = sorted(n for n in os.listdir(tmp) if n not in (OWNER, MARKER))
+            (tmp / MARKER).write_text(json.dumps({"generator": "busctrl reproduce", "seed": seed, "fast": fast,
+                                                  "written_utc": _now(), "files": written}) + "\n",
+                                      encoding="utf-8")
+            _move_into_place(tmp, out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
     return ReportResult(out, dict(ctx.records), tuple(f.filename for f in ctx.figures),
-                        time.perf_counter() - start, timing)
+                        time.perf_counter() - start, timing, not_computed)
+
+
+#: While ``"swapping"``, SIGTERM waits for the two renames of :func:`_move_into_place` to end.
+_SIGTERM_STATE: dict[str, bool] = {"swapping": False, "pending": False}
+
+
+@contextlib.contextmanager
+def _stop_on_sigterm():
+    """In the main thread, turn SIGTERM into :class:`ReportStopped` (unless the program handles SIGTERM itself)."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        if _SIGTERM_STATE["swapping"]:
+            _SIGTERM_STATE["pending"] = True  # the report is being moved into place: let it finish
+            return
+        raise ReportStopped("stopped by SIGTERM")
+
+    _SIGTERM_STATE.update(swapping=False, pending=False)
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 @dataclass(frozen=True)
@@ -200,6 +419,7 @@ class _SectionOutput:
     records: dict[str, Any]
     figures: tuple[FigureRecord, ...]
     seconds: float
+    not_computed: str | None = None
 
 
 def _name(mod: Any) -> str:
@@ -217,56 +437,143 @@ def _groups(mods: list[Any]) -> list[list[Any]]:
     return list(groups.values())
 
 
+def _reason(exc: BaseException) -> str:
+    """Why a section could not be computed, in one plain clause."""
+    text = " ".join(str(exc).split()).rstrip(".") or type(exc).__name__
+    if isinstance(exc, ParameterError):
+        return text
+    import numpy as np
+
+    if isinstance(exc, np.linalg.LinAlgError):
+        return f"a linear-algebra step failed ({text})"
+    if isinstance(exc, (ArithmeticError, RuntimeWarning)):
+        return f"a numerical step failed ({text})"
+    return f"{text} ({type(exc).__name__})"
+
+
 def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool,
                notify: Any = None) -> list[_SectionOutput]:
     """Run ``mods`` in order on ``ctx``; each section's own records and figures are kept apart.
 
+    With bus parameters other than the paper's, a section raising one of :data:`_COMPUTATION_ERRORS`
+    is kept as a sentence saying it could not be computed (its records and figures are dropped);
+    with the paper's bus every error is a bug and raises :class:`ReportSectionError`.
     ``notify(name)`` (optional) is called after each section, for a progress display elsewhere.
     """
     from tqdm import tqdm
 
+    user_params = ctx.params != BusParameters()
     outputs = []
     with tqdm(mods, desc="busctrl reproduce", unit="section", disable=not progress) as bar:
         for mod in bar:
             name = _name(mod)
             bar.set_postfix_str(name)
             n_records, n_figures = len(ctx.records), len(ctx.figures)
+            open_figures = _open_figures()
             t0 = time.perf_counter()
+            not_computed = None
             try:
                 body = mod.build(ctx)
             except Exception as exc:
-                raise ReportSectionError(f"report section {name!r} ({mod.TITLE}) failed: "
-                                         f"{type(exc).__name__}: {exc}") from exc
+                if not (user_params and isinstance(exc, _COMPUTATION_ERRORS)):
+                    raise ReportSectionError(f"report section {name!r} ({mod.TITLE}) failed: "
+                                             f"{type(exc).__name__}: {exc}") from exc
+                for key in list(ctx.records)[n_records:]:
+                    del ctx.records[key]
+                for fig in ctx.figures[n_figures:]:
+                    with contextlib.suppress(OSError):
+                        os.unlink(ctx.out_dir / fig.filename)
+                del ctx.figures[n_figures:]
+                _close_figures_except(open_figures)
+                not_computed = _reason(exc)
+                body = f"This section could not be computed with these bus parameters: {not_computed}.\n"
             if not isinstance(body, str):
                 raise ReportSectionError(f"report section {name!r} returned {type(body).__name__}, not str")
             records = dict(list(ctx.records.items())[n_records:])
             outputs.append(_SectionOutput(name, mod.TITLE, body, records, tuple(ctx.figures[n_figures:]),
-                                          time.perf_counter() - t0))
+                                          time.perf_counter() - t0, not_computed))
             if notify is not None:
                 notify(name)
     return outputs
+
+
+def _open_figures() -> set[int]:
+    plt = sys.modules.get("matplotlib.pyplot")
+    return set(plt.get_fignums()) if plt is not None else set()
+
+
+def _close_figures_except(keep: set[int]) -> None:
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        for num in set(plt.get_fignums()) - keep:
+            plt.close(num)
 
 
 def _worker(module_names: list[str], out_dir: str, params: BusParameters, seed: int,
             fast: bool) -> list[_SectionOutput]:
     """Entry point of a worker process: run one group of sections."""
     mods = [importlib.import_module(n) for n in module_names]
+    _limit_blas_threads()  # again: the sections' imports may have loaded another BLAS
     queue = _WORKER_STATE.get("progress")
     return _run_group(mods, ReportContext(Path(out_dir), params=params, seed=seed, fast=fast), progress=False,
                       notify=None if queue is None else queue.put)
 
 
-_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-
-
 _WORKER_STATE: dict[str, Any] = {}
 
 
-def _init_worker(progress_queue: Any) -> None:
+def _limit_blas_threads() -> None:
+    """One BLAS thread in this (worker) process, for every BLAS loaded so far (numpy's, scipy's)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api="blas")
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Make this worker die when process ``parent_pid`` does, even by ``kill -9``.
+
+    On Linux the kernel sends SIGKILL when the parent exits (``prctl(PR_SET_PDEATHSIG)``);
+    everywhere, a daemon thread checks every second that the parent is still this process's
+    parent (and the check runs once at once, for a parent that died before this line).
+    """
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="busctrl-parent-watch", daemon=True).start()
+
+
+def _init_worker(progress_queue: Any, parent_pid: int) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent stops the pool
+    _die_with_parent(parent_pid)
     import matplotlib
+    import scipy.linalg  # noqa: F401  (loads scipy's BLAS, so that the limit below reaches it)
 
     matplotlib.use("Agg")
+    # one BLAS thread per worker: the workers already share the CPUs, and a threaded BLAS on
+    # small matrices is many times slower on an oversubscribed machine
+    _limit_blas_threads()
     _WORKER_STATE["progress"] = progress_queue
+
+
+def _stop_pool(pool: Any) -> None:
+    """Kill the pool's worker processes now (an error or SIGTERM: no result of theirs is wanted)."""
+    if hasattr(pool, "kill_workers"):  # Python >= 3.14
+        pool.kill_workers()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(Exception):
+            process.kill()
 
 
 def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, seed: int, fast: bool, jobs: int,
@@ -278,23 +585,10 @@ def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, see
 
     outputs: list[_SectionOutput] = []
     started = sorted(groups, key=lambda g: -g[0].ORDER)  # later sections tend to be the heavier analyses
-    # one BLAS thread per worker: the workers already share the CPUs, and a threaded BLAS on
-    # small matrices is many times slower on an oversubscribed machine
-    saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
-    os.environ.update(dict.fromkeys(_THREAD_VARIABLES, "1"))
-    try:
-        mp = multiprocessing.get_context("spawn")
-        queue = mp.Queue()
-        pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=mp, initializer=_init_worker,
-                                   initargs=(queue,))
-        for _ in range(min(jobs, len(groups))):  # start the workers now, while the variables are set
-            pool.submit(int)
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    mp = multiprocessing.get_context("spawn")
+    queue = mp.Queue()
+    pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=mp, initializer=_init_worker,
+                               initargs=(queue, os.getpid()))
     bar = tqdm(total=sum(len(g) for g in groups), desc="busctrl reproduce", unit="section", disable=not progress)
     try:
         futures = {pool.submit(_worker, [m.__name__ for m in g], str(tmp), params, seed, fast): g for g in started}
@@ -314,10 +608,14 @@ def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, see
                                              f"{type(exc).__name__}: {exc}") from exc
                 outputs.extend(fut.result())
         bar.update(bar.total - bar.n)  # progress messages still in flight
+    except BaseException:
+        _stop_pool(pool)  # before the temporary folder is removed: no worker may write into it afterwards
+        raise
     finally:
         bar.close()
-        pool.shutdown(wait=True, cancel_futures=True)  # on an error, running groups finish first
+        pool.shutdown(wait=True, cancel_futures=True)
         queue.close()
+        queue.join_thread()
     return outputs
 
 
@@ -326,22 +624,37 @@ def _now() -> str:
 
 
 def _move_into_place(tmp: Path, out: Path) -> None:
-    if not out.exists():
-        os.replace(tmp, out)
-        return
-    _check_target(out)  # re-check: it may have changed while the report was built
-    old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-    os.rmdir(old)
-    os.replace(out, old)
+    """Rename ``tmp`` to ``out``; an earlier report at ``out`` goes to ``.NAME.old-PID-START-*`` meanwhile.
+
+    A build that dies between the two renames leaves the earlier report in ``.old-*``, which the next
+    build puts back (:func:`_recover`). A SIGTERM arriving meanwhile waits until both are done, and the
+    build then completes (the report is in place).
+    """
+    _SIGTERM_STATE["swapping"] = True
     try:
-        os.replace(tmp, out)
-    except BaseException:
-        os.replace(old, out)
-        raise
-    shutil.rmtree(old, ignore_errors=True)
+        if not out.exists() and not out.is_symlink():
+            os.replace(tmp, out)
+            old = None
+        else:
+            _check_target(out)  # re-check: it may have changed while the report was built
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-{_token()}-", dir=out.parent))
+            os.rmdir(old)
+            os.replace(out, old)
+            try:
+                os.replace(tmp, out)
+            except BaseException:
+                os.replace(old, out)
+                raise
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(out / OWNER)
+    finally:
+        _SIGTERM_STATE["swapping"] = False
+    if old is not None:
+        _remove_report(old)
 
 
-def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float, timing: dict[str, float]) -> str:
+def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float, timing: dict[str, float],
+              not_computed: Sequence[str] = ()) -> str:
     import busctrl
 
     default = ctx.params == BusParameters()
@@ -351,7 +664,7 @@ def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float,
         f"*{PAPER_TITLE}*, reproduced from first principles by busctrl {busctrl.__version__} "
         f"(python-control) on {_now()}.",
         "",
-        f"Bus parameters: {'the paper’s (Tables 1-3, per MODEL.md)' if default else 'user-supplied (--params)'}; "
+        f"Bus parameters: {'the paper’s (Tables 1-3)' if default else 'user-supplied (--params)'}; "
         f"random-road seed {ctx.seed}; {'FAST MODE (tests only: coarse grids)' if ctx.fast else 'full report'}; "
         f"built in {seconds:.1f} s."
         + ("" if default else " The sentences of the text describe the paper's bus; with other parameters, "
@@ -360,6 +673,10 @@ def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float,
         "Frequencies: the paper's figures and Table 4 label rad/s as Hz (see *Errata and discrepancies*); "
         "here every frequency axis is in rad/s with the equivalent Hz on a secondary axis.",
         "",
+    ]
+    if not_computed:
+        head += [f"Not computed with these bus parameters (each section says why): {', '.join(not_computed)}.", ""]
+    head += [
         "## Contents",
         "",
     ]
