@@ -3,19 +3,29 @@
 One "evaluation" is what an absorber optimiser asks for: the Wk-weighted RMS seat
 acceleration of the three seats and the three absorber strokes under the paper's random
 road, for one set of absorbers. busctrl's path (:class:`busctrl.design.coupling.SpectralEvaluator`)
-couples the absorbers to the seat-port response computed once; the baseline rebuilds the
-13-DOF bus with :func:`busctrl.build_bus` (``control.interconnect``) and evaluates its
+couples the absorbers to the seat-port response computed once; the baseline
+(``tests/oracles.py``) rebuilds the 13-DOF bus with :func:`busctrl.build_bus`
+(``control.interconnect``) and evaluates its
 frequency response with :func:`control.frequency_response` on the same grid, with the
 same quadrature. Both are timed over the same 12 seeded random designs.
 """
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 from _timing import best_time
 
-from busctrl.design.coupling import SpectralEvaluator, rebuilt_seat_rms
+from busctrl.design.coupling import SpectralEvaluator
 from busctrl.parameters import PAPER_ABSORBERS, Absorber
+
+_ROOT = str(Path(__file__).resolve().parent.parent)  # the repository root holds tests/oracles.py
+if _ROOT not in sys.path:
+    sys.path.insert(0, _ROOT)
+
+from tests.oracles import rebuilt_seat_rms  # noqa: E402
 
 NAME = "design_evaluation"
 

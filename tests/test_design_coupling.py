@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles import rebuilt_seat_rms
 
 from busctrl.design.coupling import (
     SeatElements,
     SeatPortModel,
     SpectralEvaluator,
     _solve3,
-    rebuilt_seat_rms,
     seat_elements,
 )
 from busctrl.design.sensitivity import full_model_weighted_rms
@@ -52,10 +52,11 @@ def test_fast_equals_rebuilt_with_control_frequency_response(evaluator):
 
 def test_seat_chains_equal_rebuilt_bus_with_other_seats(evaluator):
     # a seat design changes cushion stiffness/damping: couple them as chains vs rebuild the bus
-    p = evaluator.params.replace(driver_seat_stiffness=7000.0, p1_seat_damping=900.0, p2_seat_stiffness=25000.0)
+    p = evaluator.vehicle.with_values({"seats.driver.stiffness": 7000.0, "seats.p1.damping": 900.0,
+                                       "seats.p2.stiffness": 25000.0})
     chains = seat_elements(p, PAPER_ABSORBERS)
     fast = evaluator.rms(seats=chains)
-    slow = rebuilt_seat_rms(evaluator, PAPER_ABSORBERS, params=p)
+    slow = rebuilt_seat_rms(evaluator, PAPER_ABSORBERS, vehicle=p)
     assert _max_rel(fast, slow) < 1e-9  # round-off only
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles import rebuilt_seat_rms
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.h2 import (
@@ -15,6 +16,7 @@ from busctrl.design.h2 import (
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.vehicle import example_vehicle
 
 
 @pytest.fixture(scope="module")
@@ -113,3 +115,34 @@ def test_mass_trade_study_monotone(evaluator):
 def test_bad_input(evaluator, kwargs, match):
     with pytest.raises(ParameterError, match=match):
         h2_absorbers(evaluator=evaluator, n_starts=0, **kwargs)
+
+
+def test_h2_on_the_coach_for_two_named_seats_equals_the_rebuilt_coach():
+    # any vehicle, any seats: two passenger seats of the three-axle coach, only those two coupled
+    coach = example_vehicle("coach-3axle")
+    seats = ["r3b", "r11d"]
+    key = "weighted_acceleration_rms_m_s2"
+    d = h2_absorbers(coach, seats=seats, masses=8.0, n_starts=0, n_freq=401)
+    assert d.vehicle == coach
+    assert list(d.absorbers) == seats and list(d.before) == seats
+    assert all(a.mass == 8.0 for a in d.absorbers.values())
+    # the oracle: the whole coach (54 seats, three axles) built with control.interconnect
+    ev = SpectralEvaluator(coach, n_freq=401, ports=seats)
+    before, after = rebuilt_seat_rms(ev, None), rebuilt_seat_rms(ev, d.absorbers)
+    for s in seats:
+        assert d.before[s] == pytest.approx(before[s][key], rel=1e-9)  # exact algebra both ways: round-off
+        assert d.after[s] == pytest.approx(after[s][key], rel=1e-9)
+        assert d.stroke_rms_m[s] == pytest.approx(after[s]["stroke_rms_m"], rel=1e-9)
+        assert d.after[s] < 0.9 * d.before[s]  # a tuned 8 kg absorber helps every designed seat
+    assert d.objective_after == pytest.approx(sum(after[s][key] for s in seats), rel=1e-9)
+
+
+def test_coach_seat_selection_errors_name_the_seat():
+    coach = example_vehicle("coach-3axle")
+    with pytest.raises(ParameterError, match="p1"):
+        h2_absorbers(coach, seats=["p1"], n_starts=0, n_freq=101)
+    ev = SpectralEvaluator(coach, n_freq=101, ports=["r1a"])
+    with pytest.raises(ParameterError, match="ports"):
+        h2_absorbers(seats=["r2a"], evaluator=ev, n_starts=0)
+    with pytest.raises(ParameterError, match="one per seat"):
+        h2_absorbers(coach, seats=["r1a", "r2a"], masses=[5.0, 6.0, 7.0], n_starts=0, n_freq=101)

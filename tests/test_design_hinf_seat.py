@@ -51,14 +51,14 @@ def test_seat_design_within_bounds_and_better(evaluator):
     bounds_k, bounds_c = (30000.0, 60000.0), (100.0, 1000.0)
     d = seat_design(evaluator=evaluator, seats=["p1"], stiffness_bounds=bounds_k, damping_bounds=bounds_c,
                     n_starts=0)
-    s = d.params.seat("p1")
+    s = d.vehicle.seat("p1")
     assert bounds_k[0] * (1 - 1e-12) <= s.stiffness <= bounds_k[1] * (1 + 1e-12)
     assert bounds_c[0] * (1 - 1e-12) <= s.damping <= bounds_c[1] * (1 + 1e-12)
     assert d.after["p1"] < d.before["p1"]
     # the bus without the design is unchanged for the other seats' cushions
-    assert d.params.seat("p2") == evaluator.params.seat("p2")
+    assert d.vehicle.seat("p2") == evaluator.vehicle.seat("p2")
     # the designed seat, evaluated as a rebuilt bus parameter set, gives the same objective
-    check = SpectralEvaluator(d.params, n_freq=1001).rms(None)["p1"]["weighted_acceleration_rms_m_s2"]
+    check = SpectralEvaluator(d.vehicle, n_freq=1001).rms(None)["p1"]["weighted_acceleration_rms_m_s2"]
     assert check == pytest.approx(d.after["p1"], rel=1e-9)
 
 

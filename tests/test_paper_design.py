@@ -30,10 +30,11 @@ def result():
 def _direct_amplitude(params, absorbers, omega, *, suspension_damping=False):
     """|z_seat| by a direct solve of (K − ω²M + jωC) q = (K_r + jωC_r) r: independent of the modal path."""
     m = assemble(params, absorbers, suspension_damping=suspension_damping)
-    u = harmonic_road_input(omega, wheelbase=params.wheelbase, speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
+    u = harmonic_road_input(omega, vehicle=params, speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
     s = 1j * omega
     Z = m.stiffness[None] - omega[:, None, None] ** 2 * m.mass[None] + s[:, None, None] * m.damping[None]
-    F = np.einsum("nw,wk->kn", m.road_stiffness, u[:4]) + np.einsum("nw,wk->kn", m.road_damping, u[4:])
+    n_w = m.road_stiffness.shape[1]
+    F = np.einsum("nw,wk->kn", m.road_stiffness, u[:n_w]) + np.einsum("nw,wk->kn", m.road_damping, u[n_w:])
     q = np.linalg.solve(Z, F[:, :, None])[:, :, 0]
     return {seat: np.abs(q[:, m.index(f"z_{seat}")]) for seat in SEAT_NAMES}
 
@@ -160,6 +161,26 @@ def test_bad_input_rejected(kwargs, match):
         paper_optimization(**kwargs)
 
 
+def test_paper_method_refuses_a_vehicle_without_its_three_seats():
+    from busctrl.vehicle import example_vehicle
+
+    coach = example_vehicle("coach-3axle")  # a driver, but no seats p1, p2
+    with pytest.raises(ParameterError, match="driver, p1 and p2"):
+        paper_optimization(coach, stiffness_grid=[400.0, 500.0], mass_grid=[9.0, 10.0])
+    with pytest.raises(ParameterError, match="'p1' or 'p2'"):
+        peak_seat_amplitude(coach)
+
+
+def test_paper_method_runs_on_the_paper_bus_as_a_vehicle_file_gives_it():
+    from busctrl.vehicle import paper_bus
+
+    # the same bus as the legacy flat parameters: the same peaks to round-off
+    a = peak_seat_amplitude(paper_bus(), PAPER_ABSORBERS)
+    b = peak_seat_amplitude(BusParameters(), PAPER_ABSORBERS)
+    for seat in SEAT_NAMES:
+        assert a[seat].amplitude_m == pytest.approx(b[seat].amplitude_m, rel=1e-12)
+
+
 # ------------------------------------------------------------------------ CLI
 def test_cli_json_matches_library(result, capsys, tmp_path):
     out = tmp_path / "abs.toml"
@@ -181,6 +202,16 @@ def test_cli_table_prints_eq24(capsys):
     assert main(["optimize", "--protocol", "simultaneous"]) == 0
     text = capsys.readouterr().out
     assert "eq.24" in text and "driver" in text and "410" in text
+
+
+@pytest.mark.parametrize("argv", [
+    ["optimize", "--method", "paper", "--seats", "p1"],
+    ["optimize", "--method", "paper", "--params", "coach-3axle"],
+])
+def test_cli_paper_method_refuses_other_seats(capsys, argv):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "driver, p1 and p2" in err and len(err.strip().splitlines()) == 1
 
 
 def test_cli_accepts_only_known_methods(capsys):

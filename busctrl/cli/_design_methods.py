@@ -16,7 +16,7 @@ import argparse
 from typing import Any
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES, BusParameters, check_seat_name
+from busctrl.vehicle import Vehicle
 
 __all__ = ["beyond_methods"]
 
@@ -29,11 +29,13 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                        help="seat quantity to minimise: RMS on the random road (h2, seat; default "
                             "weighted_acceleration, ISO 2631-1 Wk) or peak amplitude under the harmonic road "
                             "(hinf; default displacement)")
-    group.add_argument("--seats", default="driver,p1,p2", metavar="driver,p1,p2",
-                       help="seats in the objective, equal weights (default: all three)")
-    group.add_argument("--mass-kg", default=None, metavar="M|M1,M2,M3",
-                       help="absorber mass [kg] under each seat of --seats, or one per seat driver,p1,p2 "
-                            "(default: the paper's 15,10,10 under the seats of --seats)")
+    group.add_argument("--seats", default=None, metavar="SEAT,SEAT,...",
+                       help="seats of the vehicle in the objective, by name, equal weights (h2, hinf, seat; "
+                            "default: every seat of the vehicle)")
+    group.add_argument("--mass-kg", default=None, metavar="M|M1,M2,...",
+                       help="absorber mass [kg] under each seat of --seats, or one per seat of --seats in the "
+                            "vehicle's seat order (default: the paper's, 15 under a seat called driver, 10 under "
+                            "any other)")
     group.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
                        help="upper bound on each absorber's stroke RMS [m] (h2, seat)")
     group.add_argument("--undamped", action="store_true",
@@ -50,14 +52,23 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--with-absorbers", action="store_true",
                        help="seat: design absorbers of --mass-kg together with the seats")
     group.add_argument("--save-params", metavar="FILE.toml", default=None,
-                       help="seat: write the bus with the designed seats to FILE.toml (BusParameters.to_toml)")
+                       help="seat: write the vehicle with the designed seats to FILE.toml (a vehicle file, "
+                            "readable by --params)")
 
 
-def _seats(text: str) -> list[str]:
+def _seats(text: str | None, vehicle: Vehicle) -> list[str] | None:
+    """``--seats`` checked against the vehicle's seats (``None``: every seat)."""
+    if text is None:
+        return None
     names = [s.strip() for s in text.split(",") if s.strip()]
     if not names:
-        raise ParameterError(f"--seats {text!r}: give at least one of {', '.join(SEAT_NAMES)}")
-    return [check_seat_name(s) for s in names]
+        raise ParameterError(f"--seats {text!r}: give at least one seat of {vehicle.name!r} "
+                             f"({', '.join(vehicle.seat_names[:6])}{', ...' if len(vehicle.seats) > 6 else ''})")
+    unknown = [s for s in names if s not in vehicle.seat_names]
+    if unknown:
+        shown = ", ".join(vehicle.seat_names[:8]) + (", ..." if len(vehicle.seats) > 8 else "")
+        raise ParameterError(f"--seats {text!r}: {vehicle.name!r} has no seat {unknown[0]!r} (its seats: {shown})")
+    return list(vehicle.check_seats(names, what="--seats"))
 
 
 def _masses(text: str | None) -> Any:
@@ -66,9 +77,7 @@ def _masses(text: str | None) -> Any:
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:
-        raise ParameterError(f"--mass-kg {text!r}: expected M or M1,M2,M3 in kg") from None
-    if len(values) not in (1, len(SEAT_NAMES)):
-        raise ParameterError(f"--mass-kg {text!r}: give one mass or three (driver,p1,p2) [kg]")
+        raise ParameterError(f"--mass-kg {text!r}: expected M or M1,M2,... in kg") from None
     return values[0] if len(values) == 1 else values
 
 
@@ -94,20 +103,21 @@ def _progress(total: int, desc: str):
     return tqdm(total=total, desc=desc, unit="start", disable=None, leave=False)
 
 
-def _h2_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+def _h2_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     from busctrl.cli.rms import make_road
     from busctrl.design.h2 import h2_absorbers
 
     n = _starts(args)
     with _progress(n + 1, "h2 design") as bar:
-        result = h2_absorbers(params, masses=_masses(args.mass_kg), objective=args.objective or "weighted_acceleration",
-                              seats=_seats(args.seats), max_stroke_rms_m=args.max_stroke_rms_m,
+        result = h2_absorbers(vehicle, masses=_masses(args.mass_kg),
+                              objective=args.objective or "weighted_acceleration",
+                              seats=_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
                               road=make_road(args.road, args.speed_kmh), suspension_damping=not args.undamped,
                               n_starts=n, seed=args.seed, progress=bar.update)
     return result.as_json()
 
 
-def _hinf_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+def _hinf_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     from busctrl.design.hinf import hinf_absorbers
 
     objective = args.objective or "displacement"
@@ -117,25 +127,26 @@ def _hinf_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]
         raise ParameterError("--method hinf: --max-stroke-rms-m applies to the random-road methods h2 and seat")
     n = _starts(args, default=2)
     with _progress(n + 1, "hinf design") as bar:
-        result = hinf_absorbers(params, masses=_masses(args.mass_kg), objective=objective, seats=_seats(args.seats),
+        result = hinf_absorbers(vehicle, masses=_masses(args.mass_kg), objective=objective,
+                                seats=_seats(args.seats, vehicle),
                                 band_rad_s=_band(args.band_rad_s), suspension_damping=not args.undamped,
                                 speed=args.speed_kmh / 3.6, n_starts=n, seed=args.seed, progress=bar.update)
     return result.as_json()
 
 
-def _seat_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+def _seat_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     from busctrl.cli.rms import make_road
     from busctrl.design.seat import seat_design
 
     n = _starts(args)
     with _progress(n + 1, "seat design") as bar:
-        result = seat_design(params, masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
-                             objective=args.objective or "weighted_acceleration", seats=_seats(args.seats),
+        result = seat_design(vehicle, masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
+                             objective=args.objective or "weighted_acceleration", seats=_seats(args.seats, vehicle),
                              max_stroke_rms_m=args.max_stroke_rms_m, road=make_road(args.road, args.speed_kmh),
                              suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
                              progress=bar.update)
     if args.save_params is not None:
-        result.params.to_toml(args.save_params)
+        result.vehicle.to_toml(args.save_params)
     return result.as_json()
 
 

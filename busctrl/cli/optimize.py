@@ -7,7 +7,8 @@ Methods are entries of :data:`METHODS`: a name maps to a :class:`Method` with
 * ``add_arguments(parser)``: adds the method's own options (may be ``None``); options
   shared by several methods should be added once, in :func:`register`, guarded by a
   check that they are not already there;
-* ``run(args, params) -> dict``: runs the design and returns the JSON document, which
+* ``run(args, vehicle) -> dict``: runs the design on the :class:`~busctrl.vehicle.Vehicle`
+  of ``--params`` (the paper's bus by default) and returns the JSON document, which
   must contain ``"absorbers"`` keyed by seat (``mass_kg``, ``stiffness_N_m``,
   ``damping_N_s_m``, see :func:`absorbers_json`) and may add keys (the beyond-the-paper
   methods add ``"objective"``: ``{seat: {"before": ..., "after": ...}}``);
@@ -28,7 +29,8 @@ from typing import Any
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, save_absorbers
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
+from busctrl.vehicle import Vehicle
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
 
@@ -40,7 +42,7 @@ METHOD_CHOICES: tuple[str, ...] = ("paper", "h2", "hinf", "seat")
 class Method:
     """One design method of ``busctrl optimize`` (module docstring)."""
 
-    run: Callable[[argparse.Namespace, BusParameters], dict[str, Any]]
+    run: Callable[[argparse.Namespace, Vehicle], dict[str, Any]]
     table: Callable[[dict[str, Any]], str]
     add_arguments: Callable[[argparse.ArgumentParser], None] | None = None
 
@@ -63,13 +65,17 @@ def _paper_arguments(parser: argparse.ArgumentParser) -> None:
                             "one value (see busctrl.design.paper)")
 
 
-def _paper_run(args: argparse.Namespace, params: BusParameters) -> dict[str, Any]:
+def _paper_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     from tqdm import tqdm
 
-    from busctrl.design.paper import paper_optimization
+    from busctrl.design.paper import paper_optimization, paper_vehicle
 
+    if getattr(args, "seats", None) is not None:
+        raise ParameterError(f"--seats {args.seats}: --method paper designs the paper's three seats driver, p1 and p2 "
+                             "and takes no --seats (use --method h2, hinf or seat to choose seats)")
+    paper_vehicle(vehicle)  # refuse a vehicle without the paper's seats before the sweep starts
     with tqdm(desc="paper sweep", unit="design", disable=None, leave=False) as bar:
-        result = paper_optimization(params, protocol=args.protocol, progress=bar.update)
+        result = paper_optimization(vehicle, protocol=args.protocol, progress=bar.update)
     return {"absorbers": absorbers_json(result.absorbers), "paper": absorbers_json(PAPER_ABSORBERS)}
 
 
@@ -77,7 +83,7 @@ def _paper_table(doc: dict[str, Any]) -> str:
     ours, paper = _json_to_absorbers(doc["absorbers"]), _json_to_absorbers(doc["paper"])
     lines = ["paper's method (undamped model, 0-30 rad/s peak), reproduced vs eq. 24",
              f"{'seat':<7} {'m [kg]':>8} {'eq.24':>7} {'k [N/m]':>9} {'eq.24':>7} {'c [N·s/m]':>10} {'eq.24':>7}"]
-    for s in SEAT_NAMES:
+    for s in ours:
         a, b = ours[s], paper[s]
         lines.append(f"{s:<7} {a.mass:>8.1f} {b.mass:>7.1f} {a.stiffness:>9.0f} {b.stiffness:>7.0f} "
                      f"{a.damping:>10.1f} {b.damping:>7.1f}")
@@ -98,9 +104,11 @@ METHODS.update(beyond_methods(Method))
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "optimize", help="design seat absorbers (the paper's method, and beyond)",
-        description="Design the three seat absorbers. --method paper reproduces the paper's Section 4 sweep "
+        description="Design seat absorbers for the vehicle of --params (the paper's bus by default). "
+                    "--method paper reproduces the paper's Section 4 sweep for its three seats driver, p1 and p2 "
                     "(stiffness 100-1000 N/m, then mass, minimising each seat's largest displacement amplitude "
-                    "of the undamped model over 0-30 rad/s) and prints it beside eq. 24.")
+                    "of the undamped model over 0-30 rad/s) and prints it beside eq. 24; --method h2, hinf and "
+                    "seat design any seats of any vehicle (--seats).")
     parser.add_argument("--method", choices=METHOD_CHOICES, default="paper", help="design method (default: paper)")
     parser.add_argument("--save", metavar="FILE.toml", default=None,
                         help="also write the designed absorbers to a TOML file (busctrl.load_absorbers reads it)")

@@ -1,4 +1,9 @@
-"""``busctrl sensitivity``: which bus and seat parameters drive seat comfort."""
+"""``busctrl sensitivity``: which vehicle and seat parameters drive seat comfort.
+
+Parameters are named by their path in the vehicle file (``body.mass``,
+``axles.rear.suspension_damping``, ``seats.p1.damping``); ``--json`` gives them under
+``"parameter"``.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +15,7 @@ from busctrl.cli._common import (
     add_params_argument,
     add_road_arguments,
     add_undamped_argument,
-    load_absorbers_arg,
+    load_absorbers_for,
     load_params,
     print_json,
 )
@@ -22,13 +27,18 @@ __all__ = ["register", "run"]
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "sensitivity", help="normalised sensitivity of each seat's Wk-weighted RMS acceleration to every parameter",
-        description="d ln(a_w) / d ln(p) of every seat's ISO 2631-1 Wk-weighted RMS acceleration on the random "
-                    "road, for every bus and seat parameter, from analytic (adjoint) derivatives; sorted by the "
-                    "largest magnitude over the seats.")
+        description="d ln(a_w) / d ln(p) of each seat's ISO 2631-1 Wk-weighted RMS acceleration on the random "
+                    "road, for every parameter of the vehicle of --params (named by its path in the vehicle file, "
+                    "e.g. axles.rear.suspension_damping, seats.p1.damping), from analytic (adjoint) derivatives; "
+                    "sorted by the largest magnitude over the seats.")
     add_params_argument(parser)
     add_absorbers_argument(parser)
     add_undamped_argument(parser)
     add_road_arguments(parser)
+    parser.add_argument("--seats", default=None, metavar="SEAT,SEAT,...",
+                        help="seats whose comfort is differentiated, by name (default: every seat of the vehicle)")
+    parser.add_argument("--parameters", default=None, metavar="PATH,PATH,...",
+                        help="parameter paths or patterns, e.g. 'seats.*.damping,body.mass' (default: all)")
     parser.add_argument("--top", type=int, default=None, metavar="N", help="show only the N largest (table, plot)")
     parser.add_argument("--plot", metavar="FILE.png", default=None, help="write a bar chart to FILE.png")
     add_json_argument(parser)
@@ -36,6 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from busctrl.cli._design_methods import _seats
     from busctrl.cli.rms import make_road
     from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 
@@ -43,7 +54,14 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--top {args.top}: must be >= 1")
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
-    result = weighted_acceleration_sensitivity(load_params(args), load_absorbers_arg(args.absorbers),
+    vehicle = load_params(args)
+    parameters = None
+    if args.parameters is not None:
+        parameters = [q.strip() for q in args.parameters.split(",") if q.strip()]
+        if not parameters:
+            raise ParameterError(f"--parameters {args.parameters!r}: give at least one path such as body.mass")
+    result = weighted_acceleration_sensitivity(vehicle, load_absorbers_for(args, vehicle),
+                                               seats=_seats(args.seats, vehicle), parameters=parameters,
                                                suspension_damping=not args.undamped,
                                                road=make_road(args.road, args.speed_kmh))
     if args.plot is not None:

@@ -15,7 +15,6 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES
 
 __all__ = ["register", "run"]
 
@@ -38,15 +37,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "trade", help="mass trade study: H2-optimal absorbers' reduction against absorber mass",
         description="For each absorber mass (the same under every seat of --seats), the H2-optimal stiffness and "
-                    "damping on the damped bus under the random road, and the reduction of each seat's RMS "
-                    "objective against the bus without absorbers.")
+                    "damping on the vehicle of --params (the paper's damped bus by default) under the random road, "
+                    "and the reduction of each seat's RMS objective against the vehicle without absorbers.")
     add_params_argument(parser)
     parser.add_argument("--masses-kg", default="1:30:1", metavar="START:STOP:STEP|M1,M2,...",
                         help="absorber masses [kg] (default 1:30:1)")
     parser.add_argument("--objective", choices=("weighted_acceleration", "acceleration", "displacement"),
                         default="weighted_acceleration", help="RMS seat quantity (default weighted_acceleration)")
-    parser.add_argument("--seats", default="driver,p1,p2", metavar="driver,p1,p2",
-                        help="seats in the objective, each with an absorber (default: all three)")
+    parser.add_argument("--seats", default=None, metavar="SEAT,SEAT,...",
+                        help="seats of the vehicle in the objective, by name, each with an absorber "
+                             "(default: every seat of the vehicle)")
     parser.add_argument("--max-stroke-rms-m", type=float, default=None, metavar="X",
                         help="upper bound on each absorber's stroke RMS [m]")
     add_undamped_argument(parser)
@@ -64,10 +64,13 @@ def run(args: argparse.Namespace) -> int:
 
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
-    evaluator = SpectralEvaluator(load_params(args), road=make_road(args.road, args.speed_kmh),
-                                  suspension_damping=not args.undamped)
-    study = mass_trade_study(_masses(args.masses_kg), objective=args.objective, seats=_seats(args.seats),
+    vehicle = load_params(args)
+    seats = _seats(args.seats, vehicle)
+    evaluator = SpectralEvaluator(vehicle, road=make_road(args.road, args.speed_kmh),
+                                  suspension_damping=not args.undamped, ports=seats)
+    study = mass_trade_study(_masses(args.masses_kg), objective=args.objective, seats=seats,
                              max_stroke_rms_m=args.max_stroke_rms_m, evaluator=evaluator, progress=True)
+    names = list(study.reduction_percent)
     if args.plot is not None:
         import matplotlib.pyplot as plt
 
@@ -78,13 +81,13 @@ def run(args: argparse.Namespace) -> int:
     for i, m in enumerate(study.masses_kg):
         d = study.designs[i]
         rows.append({"mass_kg": float(m),
-                     "reduction_percent": {s: float(study.reduction_percent[s][i]) for s in SEAT_NAMES},
+                     "reduction_percent": {s: float(study.reduction_percent[s][i]) for s in names},
                      "absorbers": d.as_json()["absorbers"]})
     if args.json:
         print_json({"objective_name": args.objective, "studies": rows})
     else:
         print(f"H2-optimal absorbers: reduction of RMS {args.objective.replace('_', ' ')} [%]")
-        print(f"{'m [kg]':>7} " + " ".join(f"{s:>8}" for s in SEAT_NAMES))
+        print(f"{'m [kg]':>7} " + " ".join(f"{s:>8}" for s in names))
         for r in rows:
-            print(f"{r['mass_kg']:>7.2f} " + " ".join(f"{r['reduction_percent'][s]:>8.1f}" for s in SEAT_NAMES))
+            print(f"{r['mass_kg']:>7.2f} " + " ".join(f"{r['reduction_percent'][s]:>8.1f}" for s in names))
     return 0

@@ -1,21 +1,23 @@
 """Fast design evaluation: the bus's seat-port response computed once, seats coupled by impedance.
 
-Design loops change only what hangs on the three seat-base points of the body: each
-seat's cushion (stiffness ``k_s``, damping ``c_s``), its occupant mass ``m_s`` and an
-optional absorber (``m_a``, ``k_a``, ``c_a``). :class:`SeatPortModel` therefore splits
-the bus into
+Design loops change only what hangs on some seat-base points of the body (the *ported*
+seats, by default all seats of the vehicle): each seat's cushion (stiffness ``k_s``,
+damping ``c_s``), its occupant mass ``m_s`` and an optional absorber (``m_a``, ``k_a``,
+``c_a``). :class:`SeatPortModel` therefore splits the bus into
 
-* the **base structure**: body and axles (7 DOF) with the suspensions and tyres, but
-  without the seat masses and cushions, solved once on a frequency grid for
+* the **base structure**: body and axles with the suspensions, tyres and the seats that
+  are not ported, but without the ported seats' masses and cushions, solved once on a
+  frequency grid for
 
-  - ``x0_t(ω)`` (3,): the seat-base (body point) displacements per unit displacement of
-    road track ``t`` (left: wheels fl, rl; right: fr, rr; rear wheels delayed by ``l/V``;
-    the tyre dampers see the road velocity ``jω r``), and
-  - ``G(ω)`` (3, 3): the receptance between the three seat-base points (displacement of
+  - ``x0_t(ω)`` (n_p,): the ported seat-base (body point) displacements per unit
+    displacement of road track ``t`` (every axle's wheel on the track with its exact delay,
+    :func:`busctrl.road_input.track_phasors`; the tyre dampers see the road velocity
+    ``jω r``), and
+  - ``G(ω)`` (n_p, n_p): the receptance between the seat-base points (displacement of
     point ``i`` per newton pushed up at point ``j``);
 
-* three **seat chains** that each act on their base point through a driving-point
-  dynamic stiffness ``Z_i(ω)``.
+* one **seat chain** per ported seat that acts on its base point through a
+  driving-point dynamic stiffness ``Z_i(ω)``.
 
 Derivation. An absorber on seat mass ``x_s`` obeys ``−ω² m_a x_a = −κ_a (x_a − x_s)``
 with ``κ_a = k_a + jω c_a``, so ``x_a = T_a x_s``, ``T_a = κ_a / (κ_a − ω² m_a)``, and the
@@ -34,10 +36,10 @@ the body point up with ``κ_s (x_s − x_b) = −Z_s x_b``, ``Z_s = κ_s (1 − 
 
     x_b = (I + G Z)^{-1} x_0 ,
 
-a 3×3 solve per frequency and track instead of a 26-state system. Everything else is
-exact algebra: :func:`rebuilt_seat_rms` evaluates the same quantity by building the
-13-DOF bus with :func:`busctrl.build_bus` (``control.interconnect``) and the two agree
-to round-off (the tests ask for 1e-9).
+an ``n_p × n_p`` solve per frequency and track instead of the whole state-space model.
+Everything else is exact algebra: the tests evaluate the same quantity by building the
+bus with :func:`busctrl.build_bus` (``control.interconnect``) and the two agree to
+round-off (the tests ask for 1e-9).
 
 Random-road statistics (:class:`SpectralEvaluator`) integrate the one-sided response
 PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band on a logarithmic grid with Simpson's
@@ -53,8 +55,10 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.matrices import PAPER_DOFS, assemble
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+from busctrl.matrices import assemble
+from busctrl.parameters import Absorber
+from busctrl.road_input import track_phasors
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "QUANTITIES",
@@ -64,8 +68,7 @@ __all__ = [
     "PortResponse",
     "SpectralEvaluator",
     "seat_elements",
-    "rebuilt_seat_rms",
-    "track_inputs",
+    "seat_chain",
     "simpson_weights",
 ]
 
@@ -99,34 +102,12 @@ class SeatElements:
     absorber: Absorber | None = None
 
 
-def seat_elements(params: BusParameters | None = None,
+def seat_elements(vehicle: Vehicle | None = None,
                   absorbers: Mapping[str, Absorber] | None = None) -> dict[str, SeatElements]:
-    """The :class:`SeatElements` of every seat of ``params`` with ``absorbers`` (by seat name)."""
-    p = BusParameters() if params is None else params
-    absorbers = check_absorbers(absorbers)
-    out = {}
-    for seat in SEAT_NAMES:
-        s = p.seat(seat)
-        out[seat] = SeatElements(s.mass, s.stiffness, s.damping, absorbers.get(seat))
-    return out
-
-
-def track_inputs(omega: np.ndarray, *, wheelbase: float, speed: float) -> np.ndarray:
-    """Wheel road displacements per unit displacement of each track.
-
-    Returns
-    -------
-    ndarray of complex, shape (2, 4, n_freq)
-        ``[track, wheel, ω]`` for tracks ``left, right`` and wheels ``fl, fr, rl, rr``;
-        the rear wheel sees its track ``l/V`` later (factor ``exp(−jω l/V)``).
-    """
-    if not (np.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed = {speed!r} m/s: must be a positive finite number")
-    delay = np.exp(-1j * omega * wheelbase / speed)
-    r = np.zeros((2, 4, omega.size), dtype=complex)
-    r[0, 0], r[0, 2] = 1.0, delay  # left track: fl, rl
-    r[1, 1], r[1, 3] = 1.0, delay  # right track: fr, rr
-    return r
+    """The :class:`SeatElements` of every seat of ``vehicle`` with ``absorbers`` (by seat name)."""
+    v = as_vehicle(vehicle)
+    absorbers = v.check_absorbers(absorbers)
+    return {s.name: SeatElements(s.mass, s.stiffness, s.damping, absorbers.get(s.name)) for s in v.seats}
 
 
 @dataclass(frozen=True)
@@ -135,9 +116,9 @@ class PortResponse:
 
     Attributes
     ----------
-    seat, base : ndarray of complex, shape (2, 3, n_freq)
+    seat, base : ndarray of complex, shape (2, n_ports, n_freq)
         Seat-mass and seat-base displacement ``[track, seat, ω]`` [m/m].
-    absorber : ndarray of complex, shape (2, 3, n_freq)
+    absorber : ndarray of complex, shape (2, n_ports, n_freq)
         Absorber-mass displacement [m/m]; equal to ``seat`` where a seat has no absorber
         (so the stroke ``absorber − seat`` is zero there).
     """
@@ -152,30 +133,36 @@ class SeatPortModel:
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default). Only the body, axles, suspensions, tyres and
-        the seat positions enter; seat masses, cushions and absorbers are coupled later.
+    vehicle : Vehicle, optional
+        The vehicle (the paper's bus by default). The body, axles, suspensions, tyres,
+        the seats that are not ported and the ported seats' positions enter; the ported
+        seats' masses, cushions and absorbers are coupled later.
     omega : array_like, shape (n_freq,)
         Frequencies [rad/s], > 0.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
     speed : float
-        Forward speed [m/s] (sets the wheelbase delay).
+        Forward speed [m/s] (sets the axles' delays).
+    ports : sequence of str, optional
+        The seats whose chains are coupled later (all seats by default).
 
     Attributes
     ----------
     omega : ndarray, shape (n_freq,)
-    track_response : ndarray of complex, shape (2, 3, n_freq)
-        ``x0``: seat-base displacement per unit track displacement, seats removed.
-    receptance : ndarray of complex, shape (n_freq, 3, 3)
+    ports : tuple of str
+    track_response : ndarray of complex, shape (2, n_ports, n_freq)
+        ``x0``: seat-base displacement per unit track displacement, ported seats removed.
+    receptance : ndarray of complex, shape (n_freq, n_ports, n_ports)
         ``G``: seat-base displacement [m] per newton up at each seat-base point.
     """
 
-    def __init__(self, params: BusParameters | None = None, omega: Any = None, *,
-                 suspension_damping: bool = True, speed: float | None = None) -> None:
+    def __init__(self, vehicle: Vehicle | None = None, omega: Any = None, *,
+                 suspension_damping: bool = True, speed: float | None = None,
+                 ports: Any = None) -> None:
         from busctrl.frequency import PAPER_SPEED
 
-        self.params = BusParameters() if params is None else params
+        self.vehicle = as_vehicle(vehicle)
+        self.ports = self.vehicle.check_seats(ports, what="ports")
         self.speed = PAPER_SPEED if speed is None else float(speed)
         self.suspension_damping = bool(suspension_damping)
         self._base = self._base_structure()
@@ -184,8 +171,8 @@ class SeatPortModel:
     def at(self, omega: Any) -> SeatPortModel:
         """The same base structure on other frequencies ``omega`` [rad/s] (no reassembly)."""
         new = object.__new__(SeatPortModel)
-        new.params, new.speed, new.suspension_damping, new._base = (self.params, self.speed,
-                                                                   self.suspension_damping, self._base)
+        new.vehicle, new.ports, new.speed, new.suspension_damping, new._base = (
+            self.vehicle, self.ports, self.speed, self.suspension_damping, self._base)
         new._setup(np.atleast_1d(np.asarray(omega, dtype=float)))
         return new
 
@@ -194,17 +181,18 @@ class SeatPortModel:
             raise ParameterError("omega: expected a non-empty 1-D array of positive finite frequencies [rad/s]")
         self.omega = w
         self.track_response, self.receptance = self._solve(w)
-        self._g = self.receptance.transpose(1, 2, 0).copy()  # (3, 3, n)
+        self._g = self.receptance.transpose(1, 2, 0).copy()  # (n_p, n_p, n)
         self._x0 = self.track_response
-        self._jw, self._w2 = 1j * w, w**2
+        self._w2 = w**2
 
     def _base_structure(self) -> dict[str, np.ndarray]:
-        full = assemble(self.params, None, suspension_damping=self.suspension_damping)
-        seat_idx = [PAPER_DOFS.index(f"z_{s}") for s in SEAT_NAMES]
+        full = assemble(self.vehicle, None, suspension_damping=self.suspension_damping)
+        seat_idx = [full.index(f"z_{s}") for s in self.ports]
         rest = [i for i in range(len(full.dofs)) if i not in seat_idx]
-        ports = -full.force_input[rest, :]  # body-point vectors b_j (force_input = e_seat − b)
-        k = np.array([self.params.seat(s).stiffness for s in SEAT_NAMES])
-        c = np.array([self.params.seat(s).damping for s in SEAT_NAMES])
+        cols = [full.seats.index(s) for s in self.ports]
+        ports = -full.force_input[np.ix_(rest, cols)]  # body-point vectors b_j (force_input = e_seat − b)
+        k = np.array([self.vehicle.seat(s).stiffness for s in self.ports])
+        c = np.array([self.vehicle.seat(s).damping for s in self.ports])
         # remove the cushions: each added k·(e−b)(e−b)ᵀ, whose base block is k·b·bᵀ
         return {
             "mass": full.mass[np.ix_(rest, rest)],
@@ -217,50 +205,85 @@ class SeatPortModel:
     def _solve(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         b = self._base
         s = 1j * w[:, None, None]
-        dyn = b["stiffness"] + s * b["damping"] + s**2 * b["mass"]  # (n, 7, 7)
-        r = track_inputs(w, wheelbase=self.params.wheelbase, speed=self.speed)  # (2, 4, n)
+        dyn = b["stiffness"] + s * b["damping"] + s**2 * b["mass"]  # (n, d, d)
+        n_w = b["road_stiffness"].shape[1]
+        r = track_phasors(w, self.vehicle, self.speed)[:, :n_w]  # (2, n_wheels, n): displacements
         f_road = (np.einsum("dw,twn->ndt", b["road_stiffness"], r)
-                  + 1j * w[:, None, None] * np.einsum("dw,twn->ndt", b["road_damping"], r))  # (n, 7, 2)
+                  + 1j * w[:, None, None] * np.einsum("dw,twn->ndt", b["road_damping"], r))  # (n, d, 2)
+        n_p = len(self.ports)
         rhs = np.concatenate([np.broadcast_to(b["ports"], (w.size, *b["ports"].shape)), f_road], axis=2)
-        x = np.linalg.solve(dyn, rhs)  # (n, 7, 5)
-        at_ports = np.einsum("dj,ndk->njk", b["ports"], x)  # (n, 3, 5)
-        receptance = np.ascontiguousarray(at_ports[:, :, :3])
-        track = np.moveaxis(at_ports[:, :, 3:], (0, 1, 2), (2, 1, 0))  # (2, 3, n)
+        x = np.linalg.solve(dyn, rhs)  # (n, d, n_p + 2)
+        at_ports = np.einsum("dj,ndk->njk", b["ports"], x)  # (n, n_p, n_p + 2)
+        receptance = np.ascontiguousarray(at_ports[:, :, :n_p])
+        track = np.moveaxis(at_ports[:, :, n_p:], (0, 1, 2), (2, 1, 0))  # (2, n_p, n)
         return np.ascontiguousarray(track), receptance
 
     def respond(self, seats: Mapping[str, SeatElements]) -> PortResponse:
         """Couple the seat chains ``seats`` (one per seat name) and return the responses."""
-        missing = [s for s in SEAT_NAMES if s not in seats]
+        names = self.ports
+        missing = [s for s in names if s not in seats]
         if missing:
-            raise ParameterError(f"seats: no SeatElements for {missing}; need all of {list(SEAT_NAMES)}")
-        jw, w2 = self._jw, self._w2
-        col = np.array([[seats[s].mass, seats[s].stiffness, seats[s].damping] for s in SEAT_NAMES])[:, :, None]
-        kappa_s = col[:, 1] + jw * col[:, 2]  # (3, n)
-        t_a = np.ones((3, jw.size), dtype=complex)
-        z_a = np.zeros((3, jw.size), dtype=complex)
-        fitted = [i for i, s in enumerate(SEAT_NAMES) if seats[s].absorber is not None]
-        if fitted:
-            ab = np.array([[seats[SEAT_NAMES[i]].absorber.mass, seats[SEAT_NAMES[i]].absorber.stiffness,
-                            seats[SEAT_NAMES[i]].absorber.damping] for i in fitted])[:, :, None]
-            kappa_a = ab[:, 1] + jw * ab[:, 2]
-            t_a[fitted] = kappa_a / (kappa_a - w2 * ab[:, 0])
-            z_a[fitted] = -w2 * ab[:, 0] * t_a[fitted]  # = κ_a (−ω² m_a) / (κ_a − ω² m_a)
-        t_s = kappa_s / (kappa_s - w2 * col[:, 0] + z_a)
-        z_s = kappa_s * (1.0 - t_s)  # (3, n)
-        base = _solve3(self._g, z_s, self._x0)  # (2, 3, n)
+            raise ParameterError(f"seats: no SeatElements for {missing}; need all of {list(names)}")
+        t_s, t_a, z_s = seat_chain(self.omega, [seats[s] for s in names])
+        base = _solve_ports(self._g, z_s, self._x0)  # (2, n_p, n)
         seat = t_s * base
         return PortResponse(seat=seat, base=base, absorber=t_a * seat)
 
 
-def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """Solve ``(I + G·diag(z)) x = x0`` at every frequency by the adjugate (Cramer's rule).
+def seat_chain(omega: np.ndarray, chains: list[SeatElements]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Transmissibilities of seat chains on a moving base point (see the module notes).
 
-    ``g`` (3, 3, n), ``z`` (3, n), ``x0`` (n_rhs, 3, n) -> (n_rhs, 3, n). For 3×3 systems
-    elementwise arithmetic along the frequency axis is several times faster than a batched
-    LAPACK solve. The tests compare it with :func:`numpy.linalg.solve`; the determinant
-    of ``I + G Z`` is that of the coupled dynamic stiffness divided by the base
-    structure's and seat chains' ones, non-zero for a damped design at real frequencies.
+    Parameters
+    ----------
+    omega : ndarray, shape (n,)
+        Frequencies [rad/s].
+    chains : list of SeatElements, length n_s
+
+    Returns
+    -------
+    t_s : ndarray of complex, shape (n_s, n)
+        Seat-mass displacement per unit base displacement, ``κ_s / (κ_s − ω² m_s + Z_a)``.
+    t_a : ndarray of complex, shape (n_s, n)
+        Absorber-mass displacement per unit seat-mass displacement (1 without an absorber).
+    z_s : ndarray of complex, shape (n_s, n)
+        The chain's driving-point dynamic stiffness on the base, ``κ_s (1 − T_s)`` [N/m].
     """
+    jw, w2 = 1j * omega, omega**2
+    col = np.array([[c.mass, c.stiffness, c.damping] for c in chains]).reshape(-1, 3)[:, :, None]
+    kappa_s = col[:, 1] + jw * col[:, 2]  # (n_s, n)
+    t_a = np.ones((len(chains), jw.size), dtype=complex)
+    z_a = np.zeros((len(chains), jw.size), dtype=complex)
+    fitted = [i for i, c in enumerate(chains) if c.absorber is not None]
+    if fitted:
+        ab = np.array([[chains[i].absorber.mass, chains[i].absorber.stiffness,  # type: ignore[union-attr]
+                        chains[i].absorber.damping] for i in fitted])[:, :, None]  # type: ignore[union-attr]
+        kappa_a = ab[:, 1] + jw * ab[:, 2]
+        t_a[fitted] = kappa_a / (kappa_a - w2 * ab[:, 0])
+        z_a[fitted] = -w2 * ab[:, 0] * t_a[fitted]  # = κ_a (−ω² m_a) / (κ_a − ω² m_a)
+    t_s = kappa_s / (kappa_s - w2 * col[:, 0] + z_a)
+    return t_s, t_a, kappa_s * (1.0 - t_s)
+
+
+def _solve_ports(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """Solve ``(I + G·diag(z)) x = x0`` at every frequency.
+
+    ``g`` (n_p, n_p, n), ``z`` (n_p, n), ``x0`` (n_rhs, n_p, n) -> (n_rhs, n_p, n). The
+    determinant of ``I + G Z`` is that of the coupled dynamic stiffness divided by the base
+    structure's and seat chains' ones, non-zero for a damped design at real frequencies.
+    Three ports (the paper's seats, the design loops' usual case) go by the adjugate
+    (:func:`_solve3`), which is several times faster than a batched LAPACK solve; any other
+    number by :func:`numpy.linalg.solve`.
+    """
+    n_p = g.shape[0]
+    if n_p == 3:
+        return _solve3(g, z, x0)
+    a = np.moveaxis(g * z[None, :, :], 2, 0) + np.eye(n_p)  # (n, n_p, n_p)
+    x = np.linalg.solve(a, np.moveaxis(x0, (0, 1, 2), (2, 1, 0)))  # (n, n_p, n_rhs)
+    return np.moveaxis(x, (0, 1, 2), (2, 1, 0))
+
+
+def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """:func:`_solve_ports` for three ports, by the adjugate (Cramer's rule); the tests compare it with numpy."""
     a = g * z[None, :, :]
     a00, a01, a02 = a[0, 0] + 1.0, a[0, 1], a[0, 2]
     a10, a11, a12 = a[1, 0], a[1, 1] + 1.0, a[1, 2]
@@ -311,13 +334,15 @@ class SpectralEvaluator:
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle, optional
+        The vehicle (the paper's bus by default).
     road : object, optional
         A road with ``.psd(f_hz)`` [m²/Hz, one-sided, per track], ``.band_hz`` and
         ``.speed`` [m/s] (:mod:`busctrl.road`); ``busctrl.road.paper_road()`` by default.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
+    ports : sequence of str, optional
+        The seats a design changes (all by default); see :class:`SeatPortModel`.
     n_freq : int, optional
         Grid points over the road band (made odd). Default 2001 for the damped bus (a
         design with absorber damping ratios down to 0.013 changes by < 1e-6 up to 8001
@@ -333,12 +358,12 @@ class SpectralEvaluator:
     model : SeatPortModel
     """
 
-    def __init__(self, params: BusParameters | None = None, *, road: Any = None,
-                 suspension_damping: bool = True, n_freq: int | None = None) -> None:
+    def __init__(self, vehicle: Vehicle | None = None, *, road: Any = None,
+                 suspension_damping: bool = True, n_freq: int | None = None, ports: Any = None) -> None:
         from busctrl.comfort import wk_weighting
         from busctrl.road import paper_road
 
-        self.params = BusParameters() if params is None else params
+        self.vehicle = as_vehicle(vehicle)
         self.road = paper_road() if road is None else road
         self.suspension_damping = bool(suspension_damping)
         if n_freq is None:
@@ -352,12 +377,12 @@ class SpectralEvaluator:
         self._weight = self.quadrature * psd  # ∫ |H|² Φ df ≈ Σ weight·|H|²
         self._acc = -(omega**2)
         self._wk = np.asarray(wk_weighting(self.f_hz)) * self._acc
-        self.model = SeatPortModel(self.params, omega, suspension_damping=self.suspension_damping,
-                                   speed=self.road.speed)
+        self.model = SeatPortModel(self.vehicle, omega, suspension_damping=self.suspension_damping,
+                                   speed=self.road.speed, ports=ports)
         self.evaluations = 0
 
     def _ms(self, h: np.ndarray) -> np.ndarray:
-        """Mean square per seat of responses ``h`` (2, 3, n) per unit track."""
+        """Mean square per seat of responses ``h`` (2, n_ports, n) per unit track."""
         return (h.real**2 + h.imag**2).sum(axis=0) @ self._weight
 
     def response(self, seats: Mapping[str, SeatElements]) -> PortResponse:
@@ -373,7 +398,7 @@ class SpectralEvaluator:
         Parameters
         ----------
         absorbers : mapping of seat name to Absorber, optional
-            Absorbers on the bus of :attr:`params` (ignored when ``seats`` is given).
+            Absorbers on the ported seats of :attr:`vehicle` (ignored when ``seats`` is given).
         seats : mapping of seat name to SeatElements, optional
             The full seat chains (for seat design).
         quantities : tuple of str, optional
@@ -386,7 +411,11 @@ class SpectralEvaluator:
         dict
             ``{seat: {quantity_key: value}}``, SI units (m, m/s²).
         """
-        chains = seat_elements(self.params, absorbers) if seats is None else seats
+        if seats is None:
+            chains = seat_elements(self.vehicle, absorbers)
+            chains = {s: chains[s] for s in self.model.ports}
+        else:
+            chains = seats
         r = self.response(chains)
         return self.rms_of(r, quantities)
 
@@ -405,55 +434,4 @@ class SpectralEvaluator:
         if unknown:
             raise ParameterError(f"quantities: unknown {unknown}; valid: {list(signal)}")
         values = {q: np.sqrt(self._ms(signal[q]())) for q in wanted}
-        return {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(SEAT_NAMES)}
-
-
-def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absorber] | None = None, *,
-                     params: BusParameters | None = None,
-                     response: str = "busctrl") -> dict[str, dict[str, float]]:
-    """The same RMS values as :meth:`SpectralEvaluator.rms`, the obvious (slow) way.
-
-    Builds the whole bus with :func:`busctrl.build_bus` (``control.interconnect``), takes
-    its frequency response from the road inputs on the evaluator's grid, forms the two
-    track responses and integrates with the same quadrature. Used by the tests and by
-    ``benchmarks/bench_design_evaluation.py`` as the reference.
-
-    Parameters
-    ----------
-    evaluator : SpectralEvaluator
-        Supplies the bus (unless ``params`` is given), road, grid and quadrature.
-    absorbers : mapping of seat name to Absorber, optional
-    params : BusParameters, optional
-        A different bus (e.g. other seat parameters) on the same grid.
-    response : {"busctrl", "control"}
-        Frequency response by :func:`busctrl.frequency.frequency_response` (modal) or by
-        :func:`control.frequency_response`.
-    """
-    from busctrl.frequency import frequency_response
-    from busctrl.model import build_bus, road_inputs
-
-    p = evaluator.params if params is None else params
-    absorbers = check_absorbers(absorbers)
-    bus = build_bus(p, absorbers, suspension_damping=evaluator.suspension_damping)
-    omega = 2 * np.pi * evaluator.f_hz
-    outputs = [f"{q}_{s}" for q in ("z", "travel") for s in SEAT_NAMES] + [f"stroke_{s}" for s in absorbers]
-    if response == "busctrl":
-        h = frequency_response(bus, omega, inputs=road_inputs(), outputs=outputs)  # (n_out, 8, n)
-    elif response == "control":
-        import control as ct
-
-        h = np.asarray(ct.frequency_response(bus[outputs, road_inputs()], omega).complex)
-    else:
-        raise ParameterError(f"response = {response!r}: expected 'busctrl' or 'control'")
-    r = track_inputs(omega, wheelbase=p.wheelbase, speed=evaluator.road.speed)  # (2, 4, n)
-    per_track = np.einsum("iwn,twn->tin", h[:, :4], r) + 1j * omega * np.einsum("iwn,twn->tin", h[:, 4:], r)
-    z, travel = per_track[:, 0:3], per_track[:, 3:6]
-    stroke = np.zeros_like(z)
-    for k, s in enumerate(absorbers):
-        stroke[:, SEAT_NAMES.index(s)] = per_track[:, 6 + k]
-    values = {
-        "displacement_rms_m": z, "acceleration_rms_m_s2": z * evaluator._acc,
-        "weighted_acceleration_rms_m_s2": z * evaluator._wk, "travel_rms_m": travel, "stroke_rms_m": stroke,
-    }
-    rms = {q: np.sqrt(evaluator._ms(v)) for q, v in values.items()}
-    return {seat: {q: float(rms[q][i]) for q in rms} for i, seat in enumerate(SEAT_NAMES)}
+        return {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(self.model.ports)}

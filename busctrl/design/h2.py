@@ -38,10 +38,11 @@ import scipy.stats
 from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SeatElements, SpectralEvaluator, seat_elements
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_seat_name
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
-           "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
+           "design_evaluator", "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
 
 #: Bounds on the absorber's fixed-base natural frequency ``sqrt(k/m)/2π`` [Hz].
 TUNING_BOUNDS_HZ: tuple[float, float] = (0.3, 20.0)
@@ -65,12 +66,13 @@ class DesignResult:
         Seat weights ``w_s`` of the objective.
     absorbers : dict of str to Absorber
         The absorbers of the design (empty for a seat-only design).
-    params : BusParameters
-        The bus of the design (seat stiffness and damping changed by a seat design).
+    vehicle : Vehicle
+        The vehicle of the design (seat stiffness and damping changed by a seat design).
     before, after : dict of str to float
-        The objective quantity per seat (all three seats) for the reference design
-        (the bus without absorbers, with its own seats) and for the optimum, in ``unit``
-        (RMS for ``h2``/``seat``, peak amplitude for ``hinf``).
+        The objective quantity per designed seat (the seats of the objective and those
+        with an absorber or a designed cushion, in vehicle order) for the reference
+        design (the vehicle without absorbers, with its own seats) and for the optimum,
+        in ``unit`` (RMS for ``h2``/``seat``, peak amplitude for ``hinf``).
     objective_before, objective_after : float
         The scalar objective ``J`` of reference and optimum.
     stroke_rms_m : dict of str to float
@@ -88,7 +90,7 @@ class DesignResult:
     unit: str
     weights: dict[str, float]
     absorbers: dict[str, Absorber]
-    params: BusParameters
+    vehicle: Vehicle
     before: dict[str, float]
     after: dict[str, float]
     objective_before: float
@@ -97,6 +99,11 @@ class DesignResult:
     optimizer_result: scipy.optimize.OptimizeResult
     starts: list[dict[str, Any]] = field(default_factory=list)
     evaluations: int = 0
+
+    @property
+    def params(self) -> Vehicle:
+        """The same as :attr:`vehicle` (the name of earlier versions)."""
+        return self.vehicle
 
     def reduction_percent(self) -> dict[str, float]:
         """``100·(before − after)/before`` per seat [%]."""
@@ -120,8 +127,8 @@ class DesignResult:
         if self.stroke_rms_m:
             out["stroke_rms_m"] = dict(self.stroke_rms_m)
         if self.method == "seat":
-            out["seats"] = {s: {"stiffness_N_m": self.params.seat(s).stiffness,
-                                "damping_N_s_m": self.params.seat(s).damping} for s in SEAT_NAMES}
+            out["seats"] = {s: {"stiffness_N_m": self.vehicle.seat(s).stiffness,
+                                "damping_N_s_m": self.vehicle.seat(s).damping} for s in self.before}
         return out
 
 
@@ -132,50 +139,120 @@ def check_quantity(objective: str) -> str:
     return objective
 
 
-def seat_weights(seats: Sequence[str] | Mapping[str, float] | None) -> dict[str, float]:
-    """Seat weights: a sequence of names (weight 1 each), a mapping, or all three seats."""
+def seat_weights(seats: str | Sequence[str] | Mapping[str, float] | None,
+                 vehicle: Vehicle | BusParameters | None = None) -> dict[str, float]:
+    """Seat weights of an objective, in the vehicle's seat order.
+
+    Parameters
+    ----------
+    seats : str, sequence of str, mapping seat -> weight, or None
+        Seat names (weight 1 each), names with weights [-], or ``None``: every seat of
+        the vehicle.
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle whose seats are named (the paper's bus by default).
+
+    Raises
+    ------
+    ParameterError
+        For no seat, an unknown seat (listing the vehicle's seats) or a weight that is
+        not positive and finite.
+    """
+    v = as_vehicle(vehicle)
     if seats is None:
-        seats = SEAT_NAMES
+        seats = v.seat_names
+    if isinstance(seats, str):
+        seats = [seats]
     weights = dict(seats) if isinstance(seats, Mapping) else {s: 1.0 for s in seats}
     if not weights:
         raise ParameterError("seats: need at least one seat in the objective")
+    order = v.check_seats(list(weights))
     for s, w in weights.items():
-        check_seat_name(s)
-        if not (np.isfinite(w) and w > 0):
+        if isinstance(w, bool) or not isinstance(w, (int, float, np.floating, np.integer)) or not (
+                np.isfinite(w) and w > 0):
             raise ParameterError(f"weight of seat {s!r} = {w!r} (dimensionless): must be positive and finite")
-    return {s: float(w) for s, w in weights.items()}
+    return {s: float(weights[s]) for s in order}
+
+
+def _default_absorber_mass(seat: str) -> float:
+    """The paper's absorber mass for a seat: 15 kg under ``driver``, 10 kg under any other seat [kg]."""
+    return PAPER_ABSORBERS[seat].mass if seat in PAPER_ABSORBERS else PAPER_ABSORBERS["p1"].mass
 
 
 def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None,
-                    seats: Sequence[str] = SEAT_NAMES) -> dict[str, float]:
+                    seats: Sequence[str] | None = None,
+                    vehicle: Vehicle | BusParameters | None = None) -> dict[str, float]:
     """Absorber masses [kg] by seat: which seats get an absorber, and how heavy.
 
     Parameters
     ----------
-    masses : None, float, sequence of 3 floats or mapping seat -> float
-        ``None``: the paper's masses (15, 10, 10 kg) under the seats in ``seats``; one
-        float: that mass under every seat in ``seats``; three floats: under driver, p1,
-        p2 (all three, whatever ``seats``); a mapping: exactly those seats.
-    seats : sequence of str
+    masses : None, float, sequence of floats or mapping seat -> float
+        ``None``: the paper's masses (15 kg under a seat called ``driver``, 10 kg under
+        any other) under each seat of ``seats``; one float: that mass under each seat of
+        ``seats``; a sequence: one mass per seat of ``seats``, in that order; a mapping:
+        exactly those seats (any seats of the vehicle).
+    seats : sequence of str, optional
         The seats of the objective (absorbers elsewhere would be free variables the
-        objective does not see).
+        objective does not see); every seat of the vehicle by default.
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle whose seats are named (the paper's bus by default).
+
+    Returns
+    -------
+    dict of str to float
+        Seat name to absorber mass [kg], in the vehicle's seat order.
     """
+    v = as_vehicle(vehicle)
+    seats = list(v.check_seats(seats))
     if masses is None:
-        out = {s: PAPER_ABSORBERS[s].mass for s in SEAT_NAMES if s in seats}
+        out = {s: _default_absorber_mass(s) for s in seats}
     elif isinstance(masses, Mapping):
         out = dict(masses)
+        if not out:
+            raise ParameterError("masses: the mapping names no seat; give at least one seat and its mass [kg]")
+        v.check_seats(list(out), what="masses")
     elif np.ndim(masses) == 0:
-        out = {s: masses for s in SEAT_NAMES if s in seats}  # type: ignore[misc]
+        out = {s: masses for s in seats}  # type: ignore[misc]
     else:
         values = list(masses)  # type: ignore[arg-type]
-        if len(values) != len(SEAT_NAMES):
-            raise ParameterError(f"masses = {values!r} kg: give one mass or one per seat {list(SEAT_NAMES)}")
-        out = dict(zip(SEAT_NAMES, values))
+        if len(values) != len(seats):
+            raise ParameterError(f"masses = {values!r} kg: give one mass, or one per seat of the objective "
+                                 f"{seats} ({len(seats)} values)")
+        out = dict(zip(seats, values))
     for s, m in out.items():
-        check_seat_name(s)
-        if not (isinstance(m, (int, float, np.floating)) and np.isfinite(m) and m > 0):
+        if isinstance(m, bool) or not (isinstance(m, (int, float, np.floating, np.integer)) and np.isfinite(m)
+                                       and m > 0):
             raise ParameterError(f"absorber mass of seat {s!r} = {m!r} kg: must be a positive finite number")
-    return {s: float(m) for s, m in out.items()}
+    return {s: float(out[s]) for s in v.seat_names if s in out}
+
+
+def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: SpectralEvaluator | None,
+                     needed: Sequence[str], **kwargs: Any) -> SpectralEvaluator:
+    """The evaluator of a design: ``evaluator`` if given (checked), else one with ports ``needed``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or BusParameters, optional
+        Used only when ``evaluator`` is None.
+    evaluator : SpectralEvaluator, optional
+        Must couple every seat of ``needed`` (its ``model.ports``).
+    needed : sequence of str
+        The seats the design changes or scores.
+    **kwargs
+        ``road``, ``suspension_damping``, ``n_freq`` for a new evaluator.
+
+    Raises
+    ------
+    ParameterError
+        If ``evaluator`` does not couple a needed seat.
+    """
+    if evaluator is None:
+        v = as_vehicle(vehicle)
+        return SpectralEvaluator(v, ports=v.check_seats(list(needed)), **kwargs)
+    missing = [s for s in needed if s not in evaluator.model.ports]
+    if missing:
+        raise ParameterError(f"evaluator: couples the seats {list(evaluator.model.ports)} but the design needs "
+                             f"{missing} too; build it with SpectralEvaluator(..., ports=...) including them")
+    return evaluator
 
 
 def multistart(fun: Callable[[np.ndarray], float], bounds: np.ndarray, starts: Sequence[np.ndarray], *,
@@ -236,10 +313,10 @@ def _absorber_variables(absorber: Absorber) -> tuple[float, float]:
     return float(np.log(omega / (2 * np.pi))), float(np.log(absorber.damping / (2.0 * absorber.mass * omega)))
 
 
-def _classical_start(params: BusParameters, masses: Mapping[str, float]) -> np.ndarray:
+def _classical_start(vehicle: Vehicle, masses: Mapping[str, float]) -> np.ndarray:
     x = []
     for s, m in masses.items():
-        seat = params.seat(s)
+        seat = vehicle.seat(s)
         f, zeta = h2_white_noise_force(m / seat.mass)
         x += [np.log(f * np.sqrt(seat.stiffness / seat.mass) / (2 * np.pi)), np.log(zeta)]
     return np.array(x)
@@ -308,7 +385,7 @@ def weighted_rms_problem(
 
 
 def h2_absorbers(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     *,
     masses: float | Sequence[float] | Mapping[str, float] | None = None,
     objective: str = "weighted_acceleration",
@@ -327,16 +404,20 @@ def h2_absorbers(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
-    masses : float, sequence of 3 floats or mapping seat -> float, optional
-        Absorber masses [kg] (:func:`absorber_masses`): by default the paper's 15, 10,
-        10 kg under each seat of the objective; one float goes under each seat of the
-        objective; three floats or a mapping say exactly where.
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default; anything :func:`busctrl.vehicle.as_vehicle`
+        accepts).
+    masses : float, sequence of floats or mapping seat -> float, optional
+        Absorber masses [kg] (:func:`absorber_masses`): by default the paper's (15 kg
+        under a seat called ``driver``, 10 kg under any other) under each seat of the
+        objective; one float goes under each seat of the objective; one float per seat
+        of the objective, or a mapping, say exactly where.
     objective : {"weighted_acceleration", "acceleration", "displacement"}
         The seat quantity whose RMS enters ``J``.
     seats : sequence of seat names or mapping seat -> weight, optional
-        Seats in the objective and their weights (default: all three, weight 1).
+        Seats in the objective, by name, and their weights (default: every seat of the
+        vehicle, weight 1). Only these seats and those with an absorber are coupled
+        (the evaluator's ``ports``); the others stay part of the vehicle as built.
     max_stroke_rms_m : float, optional
         Upper bound on every absorber's stroke RMS [m].
     road : road object, optional
@@ -348,7 +429,8 @@ def h2_absorbers(
     n_freq : int, optional
         Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
     evaluator : SpectralEvaluator, optional
-        Reuse one (its bus, road and grid win over ``params``, ``road``, ``n_freq``).
+        Reuse one (its vehicle, road and grid win over ``vehicle``, ``road``, ``n_freq``);
+        its ports must include the seats of the objective and of the absorbers.
     start : mapping seat -> Absorber, optional
         A start design (its stiffness and damping; masses from ``masses``) replacing the
         classical-tuning start, e.g. the optimum of a neighbouring mass in a trade study.
@@ -358,7 +440,8 @@ def h2_absorbers(
     Returns
     -------
     DesignResult
-        ``before`` is the bus without absorbers; ``after`` the optimum.
+        ``before`` is the vehicle without absorbers; ``after`` the optimum; both per
+        coupled seat.
 
     Examples
     --------
@@ -368,14 +451,16 @@ def h2_absorbers(
     True
     """
     objective = check_quantity(objective)
-    weights = seat_weights(seats)
-    masses = absorber_masses(masses, list(weights))
-    ev = evaluator or SpectralEvaluator(params, road=road, suspension_damping=suspension_damping, n_freq=n_freq)
-    p = ev.params
-    key = QUANTITIES[objective]
+    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    weights = seat_weights(seats, v)
+    masses = absorber_masses(masses, list(weights), v)
     if max_stroke_rms_m is not None and not (np.isfinite(max_stroke_rms_m) and max_stroke_rms_m > 0):
         raise ParameterError(f"max_stroke_rms_m = {max_stroke_rms_m!r} m: must be a positive finite number")
-    base_chains = seat_elements(p, None)
+    ev = design_evaluator(v, evaluator, [*weights, *masses], road=road, suspension_damping=suspension_damping,
+                          n_freq=n_freq)
+    ports = ev.model.ports
+    key = QUANTITIES[objective]
+    base_chains = {s: c for s, c in seat_elements(v, None).items() if s in ports}
     order = list(masses)
 
     def design(x: np.ndarray) -> dict[str, Absorber]:
@@ -389,7 +474,7 @@ def h2_absorbers(
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
     if start is None:
-        first = _classical_start(p, masses)
+        first = _classical_start(v, masses)
     else:
         first = np.concatenate([_absorber_variables(Absorber(masses[s], start[s].stiffness * masses[s]
                                                              / start[s].mass, start[s].damping * masses[s]
@@ -401,8 +486,8 @@ def h2_absorbers(
     after_all = ev.rms(design(best.x), quantities=(key, "stroke_rms_m"))
     return DesignResult(
         method="h2", objective=objective, unit=QUANTITY_UNITS[objective], weights=weights,
-        absorbers=design(best.x), params=p,
-        before={s: before[s][key] for s in SEAT_NAMES}, after={s: after_all[s][key] for s in SEAT_NAMES},
+        absorbers=design(best.x), vehicle=v,
+        before={s: before[s][key] for s in ports}, after={s: after_all[s][key] for s in ports},
         objective_before=total(before), objective_after=total(after_all),
         stroke_rms_m={s: after_all[s]["stroke_rms_m"] for s in order},
         optimizer_result=best, starts=outcomes, evaluations=ev.evaluations - n0,

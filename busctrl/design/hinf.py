@@ -7,20 +7,21 @@
     J = \\max_{s \\in \\text{seats}}\\; w_s \\max_{ω \\in \\text{band}} |q_s(jω)|,
 
 ``q`` the seat displacement or absolute acceleration amplitude under the paper's harmonic
-road (same amplitude at every wheel, left and right in phase, rear wheels delayed by
-``l/V``), for the damped or the undamped model. The paper's own criterion is this with
+road (same amplitude at every wheel, left and right in phase, each axle delayed by its
+distance behind the front axle over the speed), for the damped or the undamped model, on
+any vehicle and any of its seats (named). The paper's own criterion is this with
 ``q`` = displacement on the undamped model over 0-30 rad/s, optimised one parameter at
 a time; here stiffness and damping of all absorbers are optimised jointly.
 
 Peak resolution. The undamped model's body modes are very lightly damped (damping
 ratios near 5e-4), so a uniform grid alone underestimates peaks. :func:`seat_peaks`
 samples a uniform grid (``step``) plus 17 points across every pole of the design (one
-26×26 eigenvalue problem from :func:`busctrl.matrices.assemble`), then zooms on every sampled local maximum within a
-factor ``zoom_fraction`` of the largest: ``zoom_rounds`` rounds of 21 points on the
-bracket between the neighbouring samples, each shrinking it tenfold. All evaluations
-couple the absorbers to the seat-port model (:mod:`busctrl.design.coupling`) at the
-needed frequencies, so no model is rebuilt. The max is non-smooth, hence Nelder-Mead
-(bounded, on ``ln f_a``, ``ln ζ_a``) from several starts.
+eigenvalue problem of the first-order form of :func:`busctrl.matrices.assemble`), then
+zooms on every sampled local maximum within a factor ``zoom_fraction`` of the largest:
+``zoom_rounds`` rounds of 21 points on the bracket between the neighbouring samples,
+each shrinking it tenfold. All evaluations couple the absorbers to the seat-port model
+(:mod:`busctrl.design.coupling`) at the needed frequencies, so no model is rebuilt. The
+max is non-smooth, hence Nelder-Mead (bounded, on ``ln f_a``, ``ln ζ_a``) from several starts.
 """
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ from busctrl.design.h2 import (
 )
 from busctrl.errors import ParameterError
 from busctrl.matrices import assemble
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+from busctrl.parameters import Absorber, BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
 
@@ -54,14 +56,14 @@ HINF_QUANTITIES: dict[str, str] = {"displacement": "m", "acceleration": "m/s²"}
 
 def _amplitude(model: SeatPortModel, chains: Mapping[str, SeatElements], quantity: str, amplitude: float) -> np.ndarray:
     r = model.respond(chains)
-    z = amplitude * np.abs(r.seat[0] + r.seat[1])  # both tracks in phase: (3, n)
+    z = amplitude * np.abs(r.seat[0] + r.seat[1])  # both tracks in phase: (n_ports, n)
     return z * model._w2 if quantity == "acceleration" else z
 
 
-def design_poles(params: BusParameters, absorbers: Mapping[str, Absorber], *,
+def design_poles(vehicle: Vehicle | BusParameters | None, absorbers: Mapping[str, Absorber] | None, *,
                  suspension_damping: bool = True) -> np.ndarray:
-    """Poles ``λ`` (upper half-plane) of the bus with ``absorbers``, from the assembled M, C, K [rad/s]."""
-    m = assemble(params, absorbers, suspension_damping=suspension_damping)
+    """Poles ``λ`` (upper half-plane) of the vehicle with ``absorbers``, from the assembled M, C, K [rad/s]."""
+    m = assemble(as_vehicle(vehicle), absorbers, suspension_damping=suspension_damping)
     n = m.mass.shape[0]
     m_inv = np.linalg.inv(m.mass)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ m.stiffness, -m_inv @ m.damping]])
@@ -79,7 +81,7 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
     model : SeatPortModel
         Its ``omega`` is the uniform search grid [rad/s] (sorted).
     chains : mapping of seat name to SeatElements
-        The design.
+        The design: one chain per seat of ``model.ports``.
     quantity : {"displacement", "acceleration"}
     amplitude : float
         Road amplitude [m].
@@ -87,7 +89,7 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
         Local maxima above this fraction of a seat's sampled maximum are refined.
     zoom_rounds : int
         Refinement rounds (each shrinks the bracket tenfold).
-    weights : ndarray, shape (3,), optional
+    weights : ndarray, shape (n_ports,), optional
         With weights, only local maxima within ``zoom_fraction`` of the largest *weighted*
         sampled peak over all seats are refined (what the minimax objective needs); a
         seat of weight 0 is not refined.
@@ -98,13 +100,13 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
 
     Returns
     -------
-    ndarray, shape (3,)
-        Peak amplitude per seat in ``SEAT_NAMES`` order [m or m/s²].
+    ndarray, shape (n_ports,)
+        Peak amplitude per seat in ``model.ports`` order [m or m/s²].
     """
     if quantity not in HINF_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: must be one of {list(HINF_QUANTITIES)}")
     w = model.omega
-    amp = _amplitude(model, chains, quantity, amplitude)  # (3, n)
+    amp = _amplitude(model, chains, quantity, amplitude)  # (n_ports, n)
     if poles is not None:
         t = np.linspace(-4.0, 4.0, 17)
         band = poles[(poles.imag >= w[0]) & (poles.imag <= w[-1])]
@@ -130,8 +132,8 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
     t = np.linspace(0.0, 1.0, 21)
     for _ in range(zoom_rounds):
         grid = lo[:, None] + (hi - lo)[:, None] * t[None, :]  # (n_peaks, 21)
-        sub = _amplitude(model.at(grid.ravel()), chains, quantity, amplitude)  # (3, n_peaks·21)
-        vals = sub.reshape(3, len(k), 21)[seat_idx, np.arange(len(k))]  # (n_peaks, 21)
+        sub = _amplitude(model.at(grid.ravel()), chains, quantity, amplitude)  # (n_ports, n_peaks·21)
+        vals = sub.reshape(amp.shape[0], len(k), 21)[seat_idx, np.arange(len(k))]  # (n_peaks, 21)
         best = vals.argmax(axis=1)
         np.maximum.at(peaks, seat_idx, vals.max(axis=1))
         step = (hi - lo) / 20
@@ -141,7 +143,7 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
 
 
 def hinf_absorbers(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     *,
     masses: float | Sequence[float] | Mapping[str, float] | None = None,
     objective: str = "displacement",
@@ -159,15 +161,16 @@ def hinf_absorbers(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default).
     masses : optional
         Absorber masses [kg] as for :func:`~busctrl.design.h2.h2_absorbers` (default the
-        paper's).
+        paper's: 15 kg under a seat called ``driver``, 10 kg under any other).
     objective : {"displacement", "acceleration"}
         Seat displacement [m] or absolute acceleration [m/s²] amplitude.
     seats : sequence or mapping seat -> weight, optional
-        Seats whose (weighted) peak enters the max (default all three).
+        Seats whose (weighted) peak enters the max, by name (default every seat of the
+        vehicle). Only these and the seats with an absorber are coupled.
     band_rad_s : (float, float)
         The band [rad/s], low end > 0 (the paper's 0-30 rad/s by default).
     step_rad_s : float
@@ -186,8 +189,8 @@ def hinf_absorbers(
     Returns
     -------
     DesignResult
-        ``before``/``after`` are peak amplitudes per seat without absorbers and with the
-        optimum; ``stroke_rms_m`` is empty.
+        ``before``/``after`` are peak amplitudes per coupled seat without absorbers and
+        with the optimum; ``stroke_rms_m`` is empty.
     """
     if objective not in HINF_QUANTITIES:
         raise ParameterError(f"objective = {objective!r}: --method hinf accepts {list(HINF_QUANTITIES)}")
@@ -196,14 +199,15 @@ def hinf_absorbers(
         raise ParameterError(f"band_rad_s = {band_rad_s!r} rad/s: need 0 < low < high")
     if not (step_rad_s > 0 and (hi - lo) / step_rad_s <= 2e5):
         raise ParameterError(f"step_rad_s = {step_rad_s!r} rad/s: must be positive and give at most 2e5 points")
-    weights = seat_weights(seats)
-    masses = absorber_masses(masses, list(weights))
-    p = BusParameters() if params is None else params
+    v = as_vehicle(vehicle)
+    weights = seat_weights(seats, v)
+    masses = absorber_masses(masses, list(weights), v)
+    ports = v.check_seats([*weights, *masses])
     grid = np.linspace(lo, hi, int(np.ceil((hi - lo) / step_rad_s)) + 1)
-    model = SeatPortModel(p, grid, suspension_damping=suspension_damping, speed=speed)
-    base = seat_elements(p, None)
+    model = SeatPortModel(v, grid, suspension_damping=suspension_damping, speed=speed, ports=ports)
+    base = {s: c for s, c in seat_elements(v, None).items() if s in ports}
     order = list(masses)
-    w_vec = np.array([weights.get(s, 0.0) for s in SEAT_NAMES])
+    w_vec = np.array([weights.get(s, 0.0) for s in ports])
     count = [0]
 
     def design(x: np.ndarray) -> dict[str, Absorber]:
@@ -212,7 +216,7 @@ def hinf_absorbers(
     def peaks_of(absorbers: Mapping[str, Absorber], weights: np.ndarray | None = None) -> np.ndarray:
         count[0] += 1
         chains = {s: SeatElements(c.mass, c.stiffness, c.damping, absorbers.get(s)) for s, c in base.items()}
-        poles = design_poles(p, absorbers, suspension_damping=suspension_damping)
+        poles = design_poles(v, absorbers, suspension_damping=suspension_damping)
         return seat_peaks(model, chains, quantity=objective, amplitude=amplitude, weights=weights,
                           zoom_fraction=0.1 if weights is None else 0.5, poles=poles)
 
@@ -221,13 +225,13 @@ def hinf_absorbers(
         return float(np.log(np.max(w_vec * peaks_of(design(x), w_vec))))
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
-    starts = [_classical_start(p, masses), *latin_starts(bounds, n_starts, seed)]
+    starts = [_classical_start(v, masses), *latin_starts(bounds, n_starts, seed)]
     best, outcomes = multistart(fun, bounds, starts, method="Nelder-Mead", progress=progress)
     before, after = peaks_of({}), peaks_of(design(best.x))
     return DesignResult(
         method="hinf", objective=objective, unit=HINF_QUANTITIES[objective], weights=weights,
-        absorbers=design(best.x), params=p,
-        before=dict(zip(SEAT_NAMES, before.tolist())), after=dict(zip(SEAT_NAMES, after.tolist())),
+        absorbers=design(best.x), vehicle=v,
+        before=dict(zip(ports, before.tolist())), after=dict(zip(ports, after.tolist())),
         objective_before=float(np.max(w_vec * before)), objective_after=float(np.max(w_vec * after)),
         stroke_rms_m={}, optimizer_result=best, starts=outcomes, evaluations=count[0],
     )

@@ -3,9 +3,13 @@
 The paper starts every absorber at ``m0 = 10 kg``, ``c = 10 N·s/m``, sweeps the
 stiffness over 100-1000 N/m keeping, for each seat, the ``k`` that minimises that
 seat's largest displacement amplitude of the *undamped* model (suspension dampers
-zero, seat and tyre damping kept, ``MODEL.md`` item 3) under the harmonic road (2 cm,
-80 km/h, rear wheels delayed by ``l/V``) over 0-30 rad/s (the paper's "0-30 Hz" is
-rad/s, ``MODEL.md`` item 1); then sweeps the mass the same way. It does not say what
+zero, seat and tyre damping kept) under the harmonic road (2 cm, 80 km/h, rear wheels
+delayed by ``l/V``) over 0-30 rad/s (the paper's "0-30 Hz" is rad/s); then sweeps the
+mass the same way. The method designs the paper's three seats, ``driver``, ``p1`` and
+``p2``: it runs on any vehicle that has seats of those names (its other seats stay as
+they are, without absorbers) and refuses any other vehicle; for other seats use
+:func:`busctrl.design.h2.h2_absorbers` or :func:`busctrl.design.hinf.hinf_absorbers`
+with ``seats=``. It does not say what
 the *other* seats' absorbers are while one seat's curve is recorded. Two readings are
 implemented; all three absorbers are in place during every sweep in both.
 
@@ -48,10 +52,13 @@ so a uniform grid misses the peak height. :func:`peak_seat_amplitude` therefore
   shrinks the bracket by 10 per round, to 1e-4 of its initial width (a peak-height
   error of order 1e-9 relative for a resonance sampled at half its half-width).
 
-The responses are evaluated by modal superposition of the first-order form
-(``H(jω) = Σ R_i/(jω − λ_i)``), one 2n×2n eigen-decomposition per design, so a design
-costs one to a few milliseconds (``benchmarks/bench_paper_sweep.py``: ~30 times faster than
-``control.interconnect`` + ``control.frequency_response`` on the same frequencies).
+The responses are busctrl's one frequency-response engine: the first-order form of the
+assembled M, C, K (:meth:`busctrl.matrices.SecondOrderModel.state_space`) evaluated by
+:func:`busctrl.frequency.harmonic_road_response` (modal superposition, every wheel with
+its exact delay from :mod:`busctrl.road_input`), with single-threaded BLAS (the products
+are small), so a design costs a few milliseconds (``benchmarks/bench_paper_sweep.py``
+compares it with ``control.interconnect`` + ``control.frequency_response`` on the same
+frequencies).
 ``tests/test_paper_design.py`` checks the result against a brute force by direct
 solves of ``(K − ω²M + jωC) q = F`` on a uniform 1e-3 rad/s grid over the band, refined to
 1e-6 rad/s around its maximum (agreement to 1e-6 relative, never below a sampled value),
@@ -62,6 +69,7 @@ recorded there (about 1e-11, far below the 0.1 % asked for).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -69,19 +77,24 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED
-from busctrl.matrices import SecondOrderModel, assemble
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_absorbers
+from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, harmonic_road_response
+from busctrl.matrices import assemble
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "PAPER_BAND_RAD_S",
+    "PAPER_SEATS",
     "PaperDesignResult",
     "SeatPeak",
     "paper_optimization",
+    "paper_vehicle",
     "peak_seat_amplitude",
     "resonance_grid",
 ]
 
+#: The seats the paper's method designs.
+PAPER_SEATS: tuple[str, ...] = ("driver", "p1", "p2")
 #: The paper's optimisation band, "0-30 Hz" in its text, in fact 0-30 rad/s.
 PAPER_BAND_RAD_S: tuple[float, float] = (0.0, 30.0)
 #: Default stiffness grid of the sweep [N/m].
@@ -93,7 +106,6 @@ _ZOOM_ROUNDS = 4
 _ZOOM_POINTS = 21
 _CANDIDATE_FRACTION = 0.9
 _MAX_PASSES = 6
-_BLOCK = 96
 
 
 @dataclass(frozen=True)
@@ -112,46 +124,48 @@ class SeatPeak:
     omega_rad_s: float
 
 
-class _SeatResponse:
-    """Seat displacement phasors of one design under the harmonic road, by modal superposition."""
+def paper_vehicle(vehicle: Vehicle | BusParameters | None = None) -> Vehicle:
+    """``vehicle`` as a :class:`~busctrl.vehicle.Vehicle`, if it has the paper's seats driver, p1 and p2.
 
-    def __init__(self, model: SecondOrderModel, wheelbase: float, speed: float, amplitude: float) -> None:
-        n = len(model.dofs)
-        m_inv = np.linalg.inv(model.mass)
-        a_mat = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ model.stiffness, -m_inv @ model.damping]])
-        b_mat = np.vstack([np.zeros((n, 8)), m_inv @ np.hstack([model.road_stiffness, model.road_damping])])
-        seats = [model.index(f"z_{s}") for s in SEAT_NAMES]
-        self.poles, vecs = np.linalg.eig(a_mat)
-        # harmonic road: r = A·[1, 1, d, d], ṙ = jω·r with d = exp(−jω l/V), so only four
-        # input combinations matter: front, front rate, rear, rear rate
-        combine = np.zeros((8, 4))
-        combine[[0, 1], 0] = combine[[4, 5], 1] = combine[[2, 3], 2] = combine[[6, 7], 3] = amplitude
-        b4 = b_mat @ combine
-        self._modal = bool(np.linalg.cond(vecs) < 1e8)
-        if self._modal:
-            wb = np.linalg.solve(vecs, b4)                                 # (2n, 4)
-            residues = vecs[seats, :][:, None, :] * wb.T[None, :, :]       # (3, 4, 2n)
-            # stored transposed: (n_freq, 2n) @ (2n, 12) is much faster with a threaded BLAS
-            # than (12, 2n) @ (2n, n_freq)
-            self._residues_t = np.ascontiguousarray(residues.reshape(12, -1).T)
-        self._a, self._b4, self._seats = a_mat, b4, seats
-        self._delay = wheelbase / speed
+    Raises
+    ------
+    ParameterError
+        Naming the missing seats, for a vehicle without them.
+    """
+    v = as_vehicle(vehicle)
+    missing = [s for s in PAPER_SEATS if s not in v.seat_names]
+    if missing:
+        shown = list(v.seat_names[:6]) + (["..."] if len(v.seats) > 6 else [])
+        raise ParameterError(
+            f"vehicle = {v.name!r}: the paper's method designs absorbers under its three seats driver, p1 and p2, "
+            f"and this vehicle has no seat {' or '.join(repr(m) for m in missing)} (its seats: {shown}); "
+            "for other seats use the h2 or hinf design with seats=")
+    return v
+
+
+class _SeatResponse:
+    """Seat displacement phasors of one design under the harmonic road (busctrl's frequency-response engine)."""
+
+    def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool,
+                 speed: float, amplitude: float) -> None:
+        self.system = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
+        self.poles = np.linalg.eigvals(np.asarray(self.system.A))
+        self._vehicle, self._speed, self._amplitude = vehicle, speed, amplitude
+        self._outputs = [f"z_{s}" for s in PAPER_SEATS]
 
     def amplitude(self, omega: np.ndarray) -> np.ndarray:
-        """``|z_seat|`` [m], shape (3, n_freq), seats in ``SEAT_NAMES`` order."""
-        s = 1j * omega
-        if self._modal:
-            resolvent = 1.0 / (s[:, None] - self.poles[None, :])  # (n_freq, 2n)
-            # small blocks keep each product below OpenBLAS's multithreading threshold: a threaded
-            # product this small is up to 100 times slower on a busy machine
-            g = np.concatenate([resolvent[i:i + _BLOCK] @ self._residues_t for i in range(0, omega.size, _BLOCK)])
-            g = g.T.reshape(3, 4, omega.size)
-        else:  # pragma: no cover - ill-conditioned eigenvectors
-            n2 = self._a.shape[0]
-            x = np.linalg.solve(s[:, None, None] * np.eye(n2) - self._a, np.broadcast_to(self._b4, (omega.size, n2, 4)))
-            g = np.transpose(x[:, self._seats, :], (1, 2, 0))
-        d = np.exp(-s * self._delay)
-        return np.abs(g[:, 0] + s * g[:, 1] + d * (g[:, 2] + s * g[:, 3]))
+        """``|z_seat|`` [m], shape (3, n_freq), seats in :data:`PAPER_SEATS` order."""
+        z = harmonic_road_response(self.system, omega, self._outputs, vehicle=self._vehicle,
+                                   speed=self._speed, amplitude=self._amplitude)
+        return np.abs(z)
+
+
+@functools.cache
+def _blas_controller() -> Any:
+    """One :class:`threadpoolctl.ThreadpoolController` (finding the BLAS libraries costs ~1 ms; limiting, ~10 µs)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
 
 
 def resonance_grid(poles: np.ndarray, band: Sequence[float], *, coarse_step: float = 0.05,
@@ -196,6 +210,13 @@ def _sample_grid(poles: np.ndarray, band: tuple[float, float], coarse_step: floa
 def _peaks(resp: _SeatResponse, band: tuple[float, float], coarse_step: float,
            pole_points: int) -> tuple[np.ndarray, np.ndarray]:
     """Peak amplitude and its frequency per seat, shapes (3,), (3,)."""
+    # the products are small: a threaded BLAS is up to 100 times slower on them on a busy machine
+    with _blas_controller().limit(limits=1, user_api="blas"):
+        return _peaks_unlimited(resp, band, coarse_step, pole_points)
+
+
+def _peaks_unlimited(resp: _SeatResponse, band: tuple[float, float], coarse_step: float,
+                     pole_points: int) -> tuple[np.ndarray, np.ndarray]:
     w = _sample_grid(resp.poles, band, coarse_step, pole_points)
     a = resp.amplitude(w)
     best_amp = a.max(axis=1)
@@ -227,7 +248,7 @@ def _check_band(band: Sequence[float]) -> tuple[float, float]:
 
 
 def peak_seat_amplitude(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = False,
@@ -241,8 +262,8 @@ def peak_seat_amplitude(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default); it must have the seats driver, p1, p2.
     absorbers : mapping of str to Absorber, optional
         Seat absorbers (none by default).
     suspension_damping : bool
@@ -261,7 +282,12 @@ def peak_seat_amplitude(
     Returns
     -------
     dict of str to SeatPeak
-        Keyed by seat name.
+        Keyed by seat name (driver, p1, p2).
+
+    Raises
+    ------
+    ParameterError
+        For a vehicle without the seats driver, p1 and p2, a bad band or step.
 
     Examples
     --------
@@ -270,20 +296,18 @@ def peak_seat_amplitude(
     >>> round(peaks["p1"].omega_rad_s, 2)
     7.88
     """
-    p = BusParameters() if params is None else params
+    v = paper_vehicle(vehicle)
     lo_hi = _check_band(band)
     if not coarse_step > 0:
         raise ParameterError(f"coarse_step = {coarse_step!r} rad/s: must be > 0")
-    model = assemble(p, check_absorbers(absorbers), suspension_damping=suspension_damping)
-    resp = _SeatResponse(model, p.wheelbase, speed, amplitude)
+    resp = _SeatResponse(v, v.check_absorbers(absorbers), suspension_damping, speed, amplitude)
     amp, w = _peaks(resp, lo_hi, coarse_step, pole_points)
-    return {s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(SEAT_NAMES)}
+    return {s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(PAPER_SEATS)}
 
 
-def _peak_array(p: BusParameters, absorbers: dict[str, Absorber], band, speed, amplitude,
+def _peak_array(v: Vehicle, absorbers: dict[str, Absorber], band, speed, amplitude,
                 coarse_step: float = 0.05, pole_points: int = 17) -> np.ndarray:
-    model = assemble(p, absorbers, suspension_damping=False)
-    return _peaks(_SeatResponse(model, p.wheelbase, speed, amplitude), band, coarse_step, pole_points)[0]
+    return _peaks(_SeatResponse(v, absorbers, False, speed, amplitude), band, coarse_step, pole_points)[0]
 
 
 @dataclass(frozen=True)
@@ -346,7 +370,7 @@ class PaperDesignResult:
     def table(self) -> str:
         """Plain-text comparison of the reproduced optimum with eq. 24."""
         lines = [f"{'seat':<7} {'m [kg]':>8} {'paper':>7} {'k [N/m]':>9} {'paper':>7} {'c [N·s/m]':>10} {'paper':>7}"]
-        for s in SEAT_NAMES:
+        for s in PAPER_SEATS:
             a, b = self.absorbers[s], self.paper[s]
             lines.append(f"{s:<7} {a.mass:>8.1f} {b.mass:>7.1f} {a.stiffness:>9.0f} {b.stiffness:>7.0f} "
                          f"{a.damping:>10.1f} {b.damping:>7.1f}")
@@ -361,7 +385,7 @@ def _grid(values: Sequence[float] | np.ndarray, name: str, unit: str) -> np.ndar
 
 
 def paper_optimization(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     *,
     initial_mass: float = 10.0,
     damping: float = 10.0,
@@ -377,8 +401,9 @@ def paper_optimization(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default); it must have the seats driver, p1 and
+        p2 (the seats the method designs).
     initial_mass : float
         Absorber mass during the stiffness sweep [kg] (the paper's 10 kg).
     damping : float
@@ -404,7 +429,8 @@ def paper_optimization(
     Raises
     ------
     ParameterError
-        On a bad grid, band, protocol, mass or damping.
+        On a vehicle without the seats driver, p1 and p2, or a bad grid, band, protocol,
+        mass or damping.
 
     Examples
     --------
@@ -413,7 +439,7 @@ def paper_optimization(
     >>> r.optimum_mass["p1"]
     10.0
     """
-    p = BusParameters() if params is None else params
+    p = paper_vehicle(vehicle)
     k_grid = _grid(stiffness_grid, "stiffness_grid", "N/m")
     m_grid = _grid(mass_grid, "mass_grid", "kg")
     lo_hi = _check_band(band)
@@ -427,7 +453,7 @@ def paper_optimization(
         return _peak_array(p, designs, lo_hi, speed, amplitude)
 
     def same_for_all(mass: Callable[[str], float], stiffness: Callable[[str], float]) -> dict[str, Absorber]:
-        return {s: Absorber(mass(s), stiffness(s), damping) for s in SEAT_NAMES}
+        return {s: Absorber(mass(s), stiffness(s), damping) for s in PAPER_SEATS}
 
     def sweep_in_turn(values: np.ndarray, design: Callable[[str, float], dict[str, Absorber]],
                       current: dict[str, float]) -> tuple[np.ndarray, int]:
@@ -435,7 +461,7 @@ def paper_optimization(
         curves = np.empty((3, values.size))
         for n_pass in range(1, _MAX_PASSES + 1):
             moved = False
-            for i, seat in enumerate(SEAT_NAMES):
+            for i, seat in enumerate(PAPER_SEATS):
                 curves[i] = [evaluate(design(seat, v))[i] for v in values]
                 best = float(values[int(np.argmin(curves[i]))])
                 moved |= best != current[seat]
@@ -446,8 +472,8 @@ def paper_optimization(
 
     # stage 1: stiffness; all three absorbers share k (simultaneous sweep)
     k_sweep = np.array([evaluate(same_for_all(lambda s: initial_mass, lambda s, k=k: k)) for k in k_grid]).T
-    k_opt = {s: float(k_grid[np.argmin(k_sweep[i])]) for i, s in enumerate(SEAT_NAMES)}
-    m_opt = {s: float(initial_mass) for s in SEAT_NAMES}
+    k_opt = {s: float(k_grid[np.argmin(k_sweep[i])]) for i, s in enumerate(PAPER_SEATS)}
+    m_opt = {s: float(initial_mass) for s in PAPER_SEATS}
     extra: dict[str, Any] = {"simultaneous_stiffness": dict(k_opt)}
     if protocol == "in_turn":  # each seat's k swept with the others at their current optimum
         k_sweep, extra["stiffness_passes"] = sweep_in_turn(
@@ -456,7 +482,7 @@ def paper_optimization(
     # stage 2: mass, each seat at its own stiffness
     if protocol == "simultaneous":
         m_sweep = np.array([evaluate(same_for_all(lambda s, m=m: m, k_opt.get)) for m in m_grid]).T
-        m_opt = {s: float(m_grid[np.argmin(m_sweep[i])]) for i, s in enumerate(SEAT_NAMES)}
+        m_opt = {s: float(m_grid[np.argmin(m_sweep[i])]) for i, s in enumerate(PAPER_SEATS)}
     else:
         m_sweep, extra["mass_passes"] = sweep_in_turn(
             m_grid, lambda seat, m: {**same_for_all(m_opt.get, k_opt.get), seat: Absorber(m, k_opt[seat], damping)},
@@ -468,9 +494,9 @@ def paper_optimization(
         absorbers=optimum,
         paper=dict(PAPER_ABSORBERS),
         stiffness_grid=k_grid,
-        stiffness_sweep={s: k_sweep[i] for i, s in enumerate(SEAT_NAMES)},
+        stiffness_sweep={s: k_sweep[i] for i, s in enumerate(PAPER_SEATS)},
         mass_grid=m_grid,
-        mass_sweep={s: m_sweep[i] for i, s in enumerate(SEAT_NAMES)},
+        mass_sweep={s: m_sweep[i] for i, s in enumerate(PAPER_SEATS)},
         initial_mass=float(initial_mass),
         damping=float(damping),
         band=lo_hi,

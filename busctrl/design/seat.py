@@ -27,6 +27,7 @@ from busctrl.design.h2 import (
     _classical_start,
     absorber_masses,
     check_quantity,
+    design_evaluator,
     h2_absorbers,
     latin_starts,
     multistart,
@@ -34,18 +35,19 @@ from busctrl.design.h2 import (
     weighted_rms_problem,
 )
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES, BusParameters, check_seat_name
+from busctrl.parameters import BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["seat_design", "seat_versus_absorber", "STIFFNESS_FACTORS", "DAMPING_FACTORS"]
 
-#: Default stiffness bounds, as factors of the bus's own seat stiffness [-].
+#: Default stiffness bounds, as factors of the vehicle's own seat stiffness [-].
 STIFFNESS_FACTORS: tuple[float, float] = (0.5, 2.0)
-#: Default damping bounds, as factors of the bus's own seat damping [-].
+#: Default damping bounds, as factors of the vehicle's own seat damping [-].
 DAMPING_FACTORS: tuple[float, float] = (0.25, 4.0)
 
 
-def _bounds(params: BusParameters, seat: str, stiffness_bounds: Any, damping_bounds: Any) -> list[tuple[float, float]]:
-    s = params.seat(seat)
+def _bounds(vehicle: Vehicle, seat: str, stiffness_bounds: Any, damping_bounds: Any) -> list[tuple[float, float]]:
+    s = vehicle.seat(seat)
     out = []
     for name, value, given, factors, unit in (("stiffness", s.stiffness, stiffness_bounds, STIFFNESS_FACTORS, "N/m"),
                                               ("damping", s.damping, damping_bounds, DAMPING_FACTORS, "N·s/m")):
@@ -59,7 +61,7 @@ def _bounds(params: BusParameters, seat: str, stiffness_bounds: Any, damping_bou
 
 
 def seat_design(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     *,
     design_seats: Sequence[str] | None = None,
     stiffness_bounds: tuple[float, float] | Mapping[str, tuple[float, float]] | None = None,
@@ -81,13 +83,13 @@ def seat_design(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default); its seats are the reference ("before").
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default); its seats are the reference ("before").
     design_seats : sequence of str, optional
-        Seats whose cushion is designed (default: those in the objective).
+        Seats whose cushion is designed, by name (default: those in the objective).
     stiffness_bounds, damping_bounds : (low, high) or mapping seat -> (low, high), optional
         Absolute bounds [N/m], [N·s/m]; default :data:`STIFFNESS_FACTORS` and
-        :data:`DAMPING_FACTORS` times the bus's own values.
+        :data:`DAMPING_FACTORS` times the vehicle's own values.
     masses : optional
         Absorber masses as for :func:`~busctrl.design.h2.h2_absorbers` (used only with
         ``with_absorbers``; default the paper's).
@@ -99,19 +101,23 @@ def seat_design(
     Returns
     -------
     DesignResult
-        ``method="seat"``; ``params`` carries the designed seats; ``before`` is the bus
-        as given without absorbers.
+        ``method="seat"``; ``vehicle`` carries the designed seats; ``before`` is the
+        vehicle as given without absorbers.
     """
     objective = check_quantity(objective)
-    weights = seat_weights(seats)
-    ev = evaluator or SpectralEvaluator(params, road=road, suspension_damping=suspension_damping, n_freq=n_freq)
-    p = ev.params
+    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    weights = seat_weights(seats, v)
     key = QUANTITIES[objective]
-    design_seats = list(weights) if design_seats is None else [check_seat_name(s) for s in design_seats]
-    masses_ = absorber_masses(masses, list(weights)) if with_absorbers else {}
+    design_seats = list(weights) if design_seats is None else list(v.check_seats(design_seats, what="design_seats"))
+    if not design_seats:
+        raise ParameterError("design_seats: need at least one seat whose cushion is designed")
+    masses_ = absorber_masses(masses, list(weights), v) if with_absorbers else {}
     if max_stroke_rms_m is not None and not masses_:
         raise ParameterError("max_stroke_rms_m: a stroke bound needs absorbers (with_absorbers=True)")
-    base = seat_elements(p, None)
+    ev = design_evaluator(v, evaluator, [*weights, *design_seats, *masses_], road=road,
+                          suspension_damping=suspension_damping, n_freq=n_freq)
+    ports = ev.model.ports
+    base = {s: c for s, c in seat_elements(v, None).items() if s in ports}
     n_seat = 2 * len(design_seats)
 
     def chains(x: np.ndarray) -> dict[str, SeatElements]:
@@ -128,41 +134,56 @@ def seat_design(
 
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, list(masses_))
 
-    bounds_list = [b for s in design_seats for b in _bounds(p, s, stiffness_bounds, damping_bounds)]
+    bounds_list = [b for s in design_seats for b in _bounds(v, s, stiffness_bounds, damping_bounds)]
     bounds_list += [tuple(np.log(b)) for _ in masses_ for b in (TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS)]
     bounds = np.array(bounds_list, dtype=float)
     nominal = np.concatenate([np.log([max(base[s].stiffness, 1e-300), max(base[s].damping, 1e-300)])
-                              for s in design_seats] + ([_classical_start(p, masses_)] if masses_ else []))
+                              for s in design_seats] + ([_classical_start(v, masses_)] if masses_ else []))
     starts = [nominal, *latin_starts(bounds, n_starts, seed)]
     n0 = ev.evaluations
     best, outcomes = multistart(fun, bounds, starts, constraints=constraints, progress=progress)
     final = chains(best.x)
-    new_params = p.replace(**{f"{s}_seat_{attr}": getattr(final[s], attr)
+    designed = v.with_values({f"seats.{s}.{attr}": getattr(final[s], attr)
                               for s in design_seats for attr in ("stiffness", "damping")})
     before = ev.rms(None, quantities=(key,))
     after = ev.rms(seats=final, quantities=(key, "stroke_rms_m"))
     return DesignResult(
         method="seat", objective=objective, unit=QUANTITY_UNITS[objective], weights=weights,
-        absorbers={s: final[s].absorber for s in masses_}, params=new_params,
-        before={s: before[s][key] for s in SEAT_NAMES}, after={s: after[s][key] for s in SEAT_NAMES},
+        absorbers={s: final[s].absorber for s in masses_}, vehicle=designed,
+        before={s: before[s][key] for s in ports}, after={s: after[s][key] for s in ports},
         objective_before=total(before), objective_after=total(after),
         stroke_rms_m={s: after[s]["stroke_rms_m"] for s in masses_},
         optimizer_result=best, starts=outcomes, evaluations=ev.evaluations - n0,
     )
 
 
-def seat_versus_absorber(params: BusParameters | None = None, *, objective: str = "weighted_acceleration",
-                         masses: Any = None, n_starts: int = 2, evaluator: SpectralEvaluator | None = None,
+def seat_versus_absorber(vehicle: Vehicle | BusParameters | None = None, *,
+                         objective: str = "weighted_acceleration", masses: Any = None, n_starts: int = 2,
+                         evaluator: SpectralEvaluator | None = None, seats: Any = None,
                          **kwargs: Any) -> dict[str, DesignResult]:
     """The seat alone, the absorber alone and both together, on one evaluator.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default).
+    objective, masses, n_starts :
+        As for :func:`seat_design`.
+    evaluator : SpectralEvaluator, optional
+        Shared by the three designs (built for ``seats`` by default).
+    seats : sequence of str or mapping seat -> weight, optional
+        The seats of the objective (every seat of the vehicle by default).
+    **kwargs
+        Further keywords of :func:`seat_design` and :func:`~busctrl.design.h2.h2_absorbers`.
 
     Returns
     -------
     dict
         ``{"seat": ..., "absorber": ..., "seat_and_absorber": ...}`` of :class:`DesignResult`.
     """
-    ev = evaluator or SpectralEvaluator(params)
-    common = {"objective": objective, "n_starts": n_starts, "evaluator": ev, **kwargs}
+    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    ev = design_evaluator(v, evaluator, list(seat_weights(seats, v)))
+    common = {"objective": objective, "n_starts": n_starts, "evaluator": ev, "seats": seats, **kwargs}
     return {
         "seat": seat_design(**common),
         "absorber": h2_absorbers(masses=masses, **common),

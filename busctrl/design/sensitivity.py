@@ -1,6 +1,8 @@
-"""Normalised sensitivity of every seat's Wk-weighted RMS acceleration to every bus parameter.
+"""Normalised sensitivity of each seat's Wk-weighted RMS acceleration to every vehicle parameter.
 
-For seat ``s`` and parameter ``p`` (every field of :class:`~busctrl.BusParameters`),
+For seat ``s`` and parameter ``p`` (named by its path in the vehicle file:
+``body.mass``, ``axles.rear.suspension_damping``, ``seats.p1.damping``; see
+:meth:`busctrl.vehicle.Vehicle.parameter_paths`),
 
 .. math::
 
@@ -12,34 +14,38 @@ on the grid and quadrature of :class:`~busctrl.design.coupling.SpectralEvaluator
 ``a_w`` is the same number as everywhere else in busctrl).
 
 Derivatives are analytic (adjoint). With ``D(ω) = K − ω² M + jω C`` and the track forces
-``F_t = (K_r + jω C_r) r_t``, ``X_t = D⁻¹ F_t``; because M, C and K are symmetric,
-``∂X_{s,t} = y_sᵀ (∂F_t − ∂D X_t)`` with ``y_s = D⁻¹ e_s``, so one batched solve with
-five right-hand sides per frequency serves all parameters. ``∂M``, ``∂C``, ``∂K``,
-``∂K_r``, ``∂C_r`` come from :func:`busctrl.matrices.assemble` by central differences,
-which are exact here (to round-off) because every matrix entry is at most quadratic in
-any single parameter (stiffness and damping linearly, lever arms squared). The wheelbase
-delay ``exp(−jω l/V)`` is differentiated analytically for ``a`` and ``b``.
-:func:`finite_difference_sensitivity` is the independent check used by the tests.
+``F_t = (K_r + jω C_r) r_t`` (``r_t``: every wheel on track ``t`` with its exact delay,
+:func:`busctrl.road_input.track_phasors`), ``X_t = D⁻¹ F_t``; because M, C and K are
+symmetric, ``∂X_{s,t} = y_sᵀ (∂F_t − ∂D X_t)`` with ``y_s = D⁻¹ e_s``, so one batched
+solve with one right-hand side per seat and per track serves all parameters. ``∂M``,
+``∂C``, ``∂K``, ``∂K_r``, ``∂C_r`` come from :func:`busctrl.matrices.assemble` of
+:meth:`~busctrl.vehicle.Vehicle.with_values` copies by central differences, which are
+exact here (to round-off) because every matrix entry is at most quadratic in any single
+parameter (stiffness and damping linearly, lever arms squared). An axle's position also
+moves its wheels' road delay ``τ = (x_front − x)/V``; that is differentiated analytically
+(the front-most axle's position delays every other axle). Seat ``empty_mass`` values do
+not enter the model (only :meth:`~busctrl.vehicle.Vehicle.with_load` uses them) and are
+left out by default. :func:`finite_difference_sensitivity` is the independent check used
+by the tests.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from busctrl.design.coupling import SpectralEvaluator, track_inputs
+from busctrl.design.coupling import SpectralEvaluator
 from busctrl.errors import ParameterError
 from busctrl.matrices import assemble
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+from busctrl.parameters import Absorber, BusParameters
+from busctrl.road_input import track_phasors
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["SensitivityResult", "weighted_acceleration_sensitivity", "finite_difference_sensitivity",
-           "full_model_weighted_rms"]
-
-_WHEELBASE_FIELDS = ("front_axle_distance", "rear_axle_distance")
+           "full_model_weighted_rms", "sensitivity_parameters"]
 
 
 @dataclass(frozen=True)
@@ -49,12 +55,14 @@ class SensitivityResult:
     Attributes
     ----------
     parameters : tuple of str
-        Field names of :class:`~busctrl.BusParameters`, in field order.
+        Parameter paths (``"axles.rear.suspension_damping"``), in the vehicle's order.
     values : dict of str to float
         Parameter values [SI].
     units : dict of str to str
-    sensitivity : ndarray, shape (n_parameters, 3)
-        ``S[p, s]`` for seats in ``SEAT_NAMES`` order [-].
+    seats : tuple of str
+        The seats, in the vehicle's order (the columns of ``sensitivity``).
+    sensitivity : ndarray, shape (n_parameters, n_seats)
+        ``S[p, s]`` [-].
     weighted_rms_m_s2 : dict of str to float
         The objective ``a_w`` per seat [m/s²].
     """
@@ -64,24 +72,33 @@ class SensitivityResult:
     units: dict[str, str]
     sensitivity: np.ndarray
     weighted_rms_m_s2: dict[str, float]
+    seats: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.seats:
+            object.__setattr__(self, "seats", tuple(self.weighted_rms_m_s2))
 
     def sorted_rows(self) -> list[tuple[str, dict[str, float]]]:
         """``(parameter, {seat: S})`` sorted by the largest ``|S|`` over the seats, descending."""
         order = np.argsort(-np.abs(self.sensitivity).max(axis=1), kind="stable")
-        return [(self.parameters[i], dict(zip(SEAT_NAMES, self.sensitivity[i].tolist()))) for i in order]
+        return [(self.parameters[i], dict(zip(self.seats, self.sensitivity[i].tolist()))) for i in order]
 
     def table(self, top: int | None = None) -> str:
         """The sorted table as text."""
         rows = self.sorted_rows()[:top]
+        width = max([30, *(len(n) for n, _ in rows)])
         lines = ["d ln(a_w) / d ln(p): Wk-weighted RMS seat acceleration, random road",
-                 f"{'parameter':<30} {'value':>12} {'unit':<7} " + " ".join(f"{s:>9}" for s in SEAT_NAMES)]
+                 f"{'parameter':<{width}} {'value':>12} {'unit':<7} " + " ".join(f"{s:>9}" for s in self.seats)]
         for name, s in rows:
-            lines.append(f"{name:<30} {self.values[name]:>12.6g} {self.units[name]:<7} "
-                         + " ".join(f"{s[seat]:>9.4f}" for seat in SEAT_NAMES))
+            lines.append(f"{name:<{width}} {self.values[name]:>12.6g} {self.units[name]:<7} "
+                         + " ".join(f"{s[seat]:>9.4f}" for seat in self.seats))
         return "\n".join(lines)
 
     def as_json(self) -> dict[str, Any]:
-        """``{"weighted_rms_m_s2": {...}, "sensitivity": [{"parameter", "value", "unit", seats...}]}``, sorted."""
+        """``{"weighted_rms_m_s2": {...}, "sensitivity": [{"parameter", "value", "unit", seats...}]}``, sorted.
+
+        ``"parameter"`` is the parameter's path (``"seats.p1.damping"``).
+        """
         return {"objective": "weighted_acceleration", "weighted_rms_m_s2": dict(self.weighted_rms_m_s2),
                 "sensitivity": [{"parameter": n, "value": self.values[n], "unit": self.units[n], **s}
                                 for n, s in self.sorted_rows()]}
@@ -96,126 +113,207 @@ class SensitivityResult:
         else:
             fig = ax.figure
         y = np.arange(len(rows))
-        height = 0.8 / len(SEAT_NAMES)
-        for j, seat in enumerate(SEAT_NAMES):
-            ax.barh(y + (j - 1) * height, [r[1][seat] for r in rows], height=height, label=seat)
+        n = len(self.seats)
+        height = 0.8 / n
+        for j, seat in enumerate(self.seats):
+            ax.barh(y + (j - (n - 1) / 2) * height, [r[1][seat] for r in rows], height=height, label=seat)
         ax.set_yticks(y, [r[0] for r in rows], fontsize=8)
         ax.axvline(0.0, color="k", lw=0.6)
         ax.set_xlabel("normalised sensitivity d ln(a_w) / d ln(p) [-]")
         ax.set_title("Sensitivity of Wk-weighted RMS seat acceleration (random road)")
-        ax.legend(title="seat", fontsize=8)
+        if n <= 12:
+            ax.legend(title="seat", fontsize=8)
         fig.tight_layout()
         return fig
 
 
-def _system(params: BusParameters, absorbers: dict[str, Absorber], suspension_damping: bool):
-    m = assemble(params, absorbers, suspension_damping=suspension_damping)
+def sensitivity_parameters(vehicle: Vehicle | BusParameters | None = None,
+                           parameters: str | Sequence[str] | None = None) -> tuple[str, ...]:
+    """Parameter paths to differentiate, in the vehicle's order.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or BusParameters, optional
+        The paper's bus by default.
+    parameters : str or sequence of str, optional
+        Paths or patterns (``"seats.*.damping"``, :meth:`~busctrl.vehicle.Vehicle.expand_path`);
+        default every path except the seats' ``empty_mass`` (not part of the model).
+
+    Raises
+    ------
+    ParameterError
+        For a path that names no parameter (with the closest valid paths).
+    """
+    v = as_vehicle(vehicle)
+    if parameters is None:
+        return tuple(q for q in v.parameter_paths() if not q.endswith(".empty_mass"))
+    if isinstance(parameters, str):
+        parameters = [parameters]
+    wanted: set[str] = set()
+    for pattern in parameters:
+        wanted.update(v.expand_path(pattern))
+    return tuple(q for q in v.parameter_paths() if q in wanted)
+
+
+def _system(vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool):
+    m = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
     return m.mass, m.damping, m.stiffness, m.road_stiffness, m.road_damping
 
 
-def _prepare(evaluator: SpectralEvaluator, params: BusParameters, absorbers: dict[str, Absorber]):
+def _prepare(evaluator: SpectralEvaluator, vehicle: Vehicle, absorbers: Mapping[str, Absorber]):
     omega = 2 * np.pi * evaluator.f_hz
-    mass, damping, stiffness, k_r, c_r = _system(params, absorbers, evaluator.suspension_damping)
+    mass, damping, stiffness, k_r, c_r = _system(vehicle, absorbers, evaluator.suspension_damping)
     jw = 1j * omega[:, None, None]
     dyn = stiffness + jw * damping + jw**2 * mass  # (n_f, n, n)
-    r = track_inputs(omega, wheelbase=params.wheelbase, speed=evaluator.road.speed)  # (2, 4, n_f)
+    r = track_phasors(omega, vehicle, evaluator.road.speed)[:, :k_r.shape[1]]  # (2, n_wheels, n_f)
     force = np.einsum("dw,twn->ndt", k_r, r) + jw * np.einsum("dw,twn->ndt", c_r, r)  # (n_f, n, 2)
     return omega, dyn, r, force
 
 
-def full_model_weighted_rms(evaluator: SpectralEvaluator, params: BusParameters | None = None,
-                            absorbers: Mapping[str, Absorber] | None = None) -> dict[str, float]:
-    """``a_w`` per seat from the assembled M, C, K (no coupling), on the evaluator's grid [m/s²]."""
-    p = evaluator.params if params is None else params
-    _, dyn, _, force = _prepare(evaluator, p, check_absorbers(absorbers))
-    x = np.linalg.solve(dyn, force)[:, :3, :]  # (n_f, seat, track); seats are the first three DOFs
+def _seat_dofs(vehicle: Vehicle, seats: Sequence[str]) -> list[int]:
+    """Positions of the seats' coordinates ``z_<seat>`` in :func:`busctrl.matrices.assemble`'s ``dofs``."""
+    dofs = assemble(vehicle, None).dofs
+    return [dofs.index(f"z_{s}") for s in seats]
+
+
+def full_model_weighted_rms(evaluator: SpectralEvaluator, vehicle: Vehicle | BusParameters | None = None,
+                            absorbers: Mapping[str, Absorber] | None = None, *,
+                            seats: Sequence[str] | None = None) -> dict[str, float]:
+    """``a_w`` per seat from the assembled M, C, K (no coupling), on the evaluator's grid [m/s²].
+
+    Parameters
+    ----------
+    evaluator : SpectralEvaluator
+        Supplies the grid, quadrature, road and (unless ``vehicle`` is given) the vehicle.
+    vehicle : Vehicle or BusParameters, optional
+        Another vehicle on the same grid.
+    absorbers : mapping of seat name to Absorber, optional
+    seats : sequence of str, optional
+        Seats to report (every seat of the vehicle by default).
+    """
+    v = evaluator.vehicle if vehicle is None else as_vehicle(vehicle)
+    seats = v.check_seats(seats)
+    _, dyn, _, force = _prepare(evaluator, v, v.check_absorbers(absorbers))
+    x = np.linalg.solve(dyn, force)[:, _seat_dofs(v, seats), :]  # (n_f, seat, track)
     h = x * evaluator._wk[:, None, None]
     ms = (np.abs(h) ** 2).sum(axis=2).T @ evaluator._weight
-    return dict(zip(SEAT_NAMES, np.sqrt(ms).tolist()))
+    return dict(zip(seats, np.sqrt(ms).tolist()))
+
+
+def _delay_derivative(vehicle: Vehicle, path: str, r: np.ndarray, omega: np.ndarray, speed: float) -> np.ndarray | None:
+    """``∂r/∂x`` of the track phasors ``r`` (2, n_wheels, n_f) for an axle position ``path``, else None."""
+    parts = path.split(".")
+    if len(parts) != 3 or parts[0] != "axles" or parts[2] != "x":
+        return None
+    name = parts[1]
+    wheels = vehicle.wheels
+    on_axle = np.array([vehicle.axle_names[i // 2] == name for i in range(len(wheels))])
+    front = vehicle.axle(name).x == vehicle.front_axle_x
+    # τ_w = (x_front − x_w)/V: moving the front axle delays every other wheel; another axle only its own
+    dtau = np.where(on_axle, 0.0, 1.0 / speed) if front else np.where(on_axle, -1.0 / speed, 0.0)
+    return r * (-1j * omega)[None, None, :] * dtau[None, :, None]
 
 
 def weighted_acceleration_sensitivity(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
+    seats: Sequence[str] | None = None,
     suspension_damping: bool = True,
     road: Any = None,
     n_freq: int | None = None,
-    parameters: Sequence[str] | None = None,
+    parameters: str | Sequence[str] | None = None,
     evaluator: SpectralEvaluator | None = None,
 ) -> SensitivityResult:
     """Analytic normalised sensitivities of each seat's Wk-weighted RMS acceleration.
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Absorbers fitted (none by default).
+    seats : sequence of str, optional
+        Seats whose comfort is differentiated, by name (default every seat).
     suspension_damping : bool
         ``False`` for the undamped model (the suspension dampers' sensitivities are then 0).
     road : road object, optional
         ``busctrl.road.paper_road()`` by default.
     n_freq : int, optional
         Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
-    parameters : sequence of str, optional
-        Field names to differentiate (default: every field).
+    parameters : str or sequence of str, optional
+        Parameter paths or patterns to differentiate (:func:`sensitivity_parameters`;
+        default every parameter of the model).
     evaluator : SpectralEvaluator, optional
-        Reuse one (its bus, road and grid win).
+        Reuse one (its vehicle, road and grid win); only its grid and quadrature are used.
 
     Returns
     -------
     SensitivityResult
     """
-    ev = evaluator or SpectralEvaluator(params, road=road, suspension_damping=suspension_damping, n_freq=n_freq)
-    p = ev.params
-    absorbers = check_absorbers(absorbers)
-    names = tuple(f.name for f in dataclasses.fields(BusParameters)) if parameters is None else tuple(parameters)
-    values = p.as_dict()
-    unknown = [n for n in names if n not in values]
-    if unknown:
-        raise ParameterError(f"parameters: unknown BusParameters field(s) {unknown}")
-    omega, dyn, r, force = _prepare(ev, p, absorbers)
-    n_dof = dyn.shape[1]
-    rhs = np.concatenate([np.broadcast_to(np.eye(n_dof)[:, :3], (omega.size, n_dof, 3)), force], axis=2)
+    ev = evaluator or SpectralEvaluator(vehicle, road=road, suspension_damping=suspension_damping, n_freq=n_freq,
+                                        ports=())
+    v = ev.vehicle
+    seats = v.check_seats(seats)
+    if not seats:
+        raise ParameterError(f"seats: {v.name!r} has no seats to differentiate")
+    absorbers = v.check_absorbers(absorbers)
+    names = sensitivity_parameters(v, parameters)
+    omega, dyn, r, force = _prepare(ev, v, absorbers)
+    n_dof, n_s = dyn.shape[1], len(seats)
+    idx = _seat_dofs(v, seats)
+    rhs = np.concatenate([np.broadcast_to(np.eye(n_dof)[:, idx], (omega.size, n_dof, n_s)), force], axis=2)
     sol = np.linalg.solve(dyn, rhs)
-    y, x = sol[:, :, :3], sol[:, :, 3:]  # adjoint vectors (D symmetric) and the track responses
+    y, x = sol[:, :, :n_s], sol[:, :, n_s:]  # adjoint vectors (D symmetric) and the track responses
     c = ev._wk  # (n_f,) weighted-acceleration factor on seat displacement
-    h = x[:, :3, :] * c[:, None, None]  # (n_f, seat, track)
-    ms = (np.abs(h) ** 2).sum(axis=2).T @ ev._weight  # (3,)
+    h = x[:, idx, :] * c[:, None, None]  # (n_f, seat, track)
+    ms = (np.abs(h) ** 2).sum(axis=2).T @ ev._weight  # (n_seats,)
     jw = 1j * omega[:, None, None]
-    out = np.zeros((len(names), 3))
+    k_r0, c_r0 = _system(v, absorbers, ev.suspension_damping)[3:]
+    out = np.zeros((len(names), n_s))
     for i, name in enumerate(names):
-        value = values[name]
+        value = v.value(name)
         if value == 0.0:
             continue  # d ln a_w / d ln p = p · (...) = 0
         step = 1e-3 * abs(value)
-        plus = _system(p.replace(**{name: value + step}), absorbers, ev.suspension_damping)
-        minus = _system(p.replace(**{name: value - step}), absorbers, ev.suspension_damping)
+        plus = _system(v.with_values({name: value + step}), absorbers, ev.suspension_damping)
+        minus = _system(v.with_values({name: value - step}), absorbers, ev.suspension_damping)
         d_mass, d_damp, d_stiff, d_kr, d_cr = ((a - b) / (2 * step) for a, b in zip(plus, minus))
         d_dyn = d_stiff + jw * d_damp + jw**2 * d_mass
         d_force = np.einsum("dw,twn->ndt", d_kr, r) + jw * np.einsum("dw,twn->ndt", d_cr, r)
-        if name in _WHEELBASE_FIELDS:  # d exp(−jω l/V)/dl on the rear wheels
-            dr = r * (-1j * omega / ev.road.speed)[None, None, :]
-            dr[:, :2] = 0.0
-            k_r, c_r = _system(p, absorbers, ev.suspension_damping)[3:]
-            d_force = d_force + np.einsum("dw,twn->ndt", k_r, dr) + jw * np.einsum("dw,twn->ndt", c_r, dr)
+        dr = _delay_derivative(v, name, r, omega, ev.road.speed)
+        if dr is not None:
+            d_force = d_force + np.einsum("dw,twn->ndt", k_r0, dr) + jw * np.einsum("dw,twn->ndt", c_r0, dr)
         residual = d_force - d_dyn @ x  # (n_f, n, 2)
         dx = np.einsum("nds,ndt->nst", y, residual)  # (n_f, seat, track)
         dms = (2.0 * np.real(np.conj(h) * dx * c[:, None, None])).sum(axis=2).T @ ev._weight
         out[i] = value * dms / (2.0 * ms)
-    return SensitivityResult(parameters=names, values={n: values[n] for n in names},
-                             units={n: BusParameters.units()[n] for n in names}, sensitivity=out,
-                             weighted_rms_m_s2=dict(zip(SEAT_NAMES, np.sqrt(ms).tolist())))
+    return SensitivityResult(parameters=names, values={n: v.value(n) for n in names},
+                             units={n: v.unit(n) for n in names}, sensitivity=out,
+                             weighted_rms_m_s2=dict(zip(seats, np.sqrt(ms).tolist())), seats=seats)
 
 
 def finite_difference_sensitivity(evaluator: SpectralEvaluator, name: str,
                                   absorbers: Mapping[str, Absorber] | None = None, *,
+                                  seats: Sequence[str] | None = None,
                                   relative_step: float = 1e-4) -> dict[str, float]:
-    """``d ln a_w / d ln p`` of one parameter by central differences of the full-model RMS."""
-    p = evaluator.params
-    value = p.as_dict()[name]
+    """``d ln a_w / d ln p`` of one parameter by central differences of the full-model RMS.
+
+    Parameters
+    ----------
+    evaluator : SpectralEvaluator
+        Supplies the vehicle, grid, quadrature and road.
+    name : str
+        Parameter path (``"axles.rear.suspension_damping"``).
+    absorbers : mapping of seat name to Absorber, optional
+    seats : sequence of str, optional
+        Seats to report (every seat by default).
+    relative_step : float
+        Step as a fraction of the parameter's magnitude [-].
+    """
+    v = evaluator.vehicle
+    value = v.value(name)
     step = relative_step * abs(value)
-    up = full_model_weighted_rms(evaluator, p.replace(**{name: value + step}), absorbers)
-    down = full_model_weighted_rms(evaluator, p.replace(**{name: value - step}), absorbers)
-    return {s: float(value * (np.log(up[s]) - np.log(down[s])) / (2 * step)) for s in SEAT_NAMES}
+    up = full_model_weighted_rms(evaluator, v.with_values({name: value + step}), absorbers, seats=seats)
+    down = full_model_weighted_rms(evaluator, v.with_values({name: value - step}), absorbers, seats=seats)
+    return {s: float(value * (np.log(up[s]) - np.log(down[s])) / (2 * step)) for s in up}

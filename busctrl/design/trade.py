@@ -1,7 +1,8 @@
 """Mass trade study: how much an H2-optimal absorber buys per kilogram.
 
 :func:`mass_trade_study` repeats :func:`busctrl.design.h2.h2_absorbers` for absorber
-masses over a range (default 1-30 kg, the same mass under every seat), from the heaviest
+masses over a range (default 1-30 kg, the same mass under every seat of the objective,
+on any vehicle, the seats named), from the heaviest
 down, continuing each optimisation from the previous mass's optimum scaled to the new
 mass (same tuning frequency and damping ratio), so one start per mass suffices after
 the first (which has the classical start and two Latin-hypercube starts). All designs
@@ -18,9 +19,10 @@ from typing import Any
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
-from busctrl.design.h2 import DesignResult, h2_absorbers
+from busctrl.design.h2 import DesignResult, design_evaluator, h2_absorbers, seat_weights
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES
+from busctrl.parameters import BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["MassTradeStudy", "mass_trade_study"]
 
@@ -34,7 +36,7 @@ class MassTradeStudy:
     masses_kg : ndarray, shape (n_mass,)
         Absorber mass under each seat [kg].
     reduction_percent : dict of str to ndarray, shape (n_mass,)
-        ``100·(before − after)/before`` per seat [%].
+        ``100·(before − after)/before`` per coupled seat [%], in the vehicle's seat order.
     designs : list of DesignResult
         The optimum at each mass.
     """
@@ -51,12 +53,12 @@ class MassTradeStudy:
             fig, ax = plt.subplots(figsize=(6.5, 4.0))
         else:
             fig = ax.figure
-        for seat in SEAT_NAMES:
+        for seat in self.reduction_percent:
             ax.plot(self.masses_kg, self.reduction_percent[seat], marker=".", label=seat)
         d = self.designs[0]
         ax.set_xlabel("absorber mass under each seat [kg]")
         ax.set_ylabel(f"reduction of RMS {d.objective.replace('_', ' ')} [%]")
-        ax.set_title("H2-optimal absorbers: reduction against mass (damped bus, random road)")
+        ax.set_title(f"H2-optimal absorbers: reduction against mass ({d.vehicle.name}, random road)")
         ax.grid(True, alpha=0.3)
         ax.legend(title="seat")
         fig.tight_layout()
@@ -66,6 +68,7 @@ class MassTradeStudy:
 def mass_trade_study(
     masses_kg: Sequence[float] | np.ndarray | None = None,
     *,
+    vehicle: Vehicle | BusParameters | None = None,
     objective: str = "weighted_acceleration",
     seats: Sequence[str] | Mapping[str, float] | None = None,
     max_stroke_rms_m: float | None = None,
@@ -79,12 +82,15 @@ def mass_trade_study(
     Parameters
     ----------
     masses_kg : sequence of float, optional
-        Absorber masses [kg], > 0, the same under every seat.
+        Absorber masses [kg], > 0, the same under every seat of the objective.
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle (the paper's bus by default; ignored with ``evaluator``).
     objective, seats, max_stroke_rms_m :
-        As for :func:`~busctrl.design.h2.h2_absorbers`.
+        As for :func:`~busctrl.design.h2.h2_absorbers` (``seats`` by name, default every
+        seat of the vehicle).
     evaluator : SpectralEvaluator, optional
-        Shared evaluator; otherwise built from ``evaluator_kwargs`` (``params``, ``road``,
-        ``suspension_damping``, ``n_freq``).
+        Shared evaluator (its ports must include ``seats``); otherwise built for ``seats``
+        from ``evaluator_kwargs`` (``road``, ``suspension_damping``, ``n_freq``).
     n_starts : int
         Latin-hypercube starts of the first (heaviest) design, besides the classical tuning.
     progress : bool
@@ -95,7 +101,12 @@ def mass_trade_study(
     masses = np.arange(1.0, 31.0) if masses_kg is None else np.asarray(masses_kg, dtype=float)
     if masses.ndim != 1 or masses.size == 0 or not np.all(np.isfinite(masses) & (masses > 0)):
         raise ParameterError(f"masses_kg = {masses_kg!r} kg: need a non-empty list of positive masses")
-    ev = evaluator or SpectralEvaluator(**evaluator_kwargs)
+    unknown = sorted(set(evaluator_kwargs) - {"road", "suspension_damping", "n_freq"})
+    if unknown:
+        raise ParameterError(f"mass_trade_study: unknown keyword(s) {unknown}; the evaluator takes road, "
+                             "suspension_damping and n_freq (the vehicle is vehicle=)")
+    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    ev = design_evaluator(v, evaluator, list(seat_weights(seats, v)), **evaluator_kwargs)
     found: dict[int, DesignResult] = {}
     previous = None
     # heaviest first: its optimum is broad and easy; lighter absorbers continue from it
@@ -107,5 +118,5 @@ def mass_trade_study(
         found[int(i)] = d
         previous = d.absorbers
     designs = [found[i] for i in range(masses.size)]
-    reduction = {s: np.array([d.reduction_percent()[s] for d in designs]) for s in SEAT_NAMES}
+    reduction = {s: np.array([d.reduction_percent()[s] for d in designs]) for s in designs[0].before}
     return MassTradeStudy(masses_kg=masses, reduction_percent=reduction, designs=designs)
