@@ -22,10 +22,10 @@ def run() -> dict:
     l = BusParameters().wheelbase
 
     def fast():
-        return synthesize(road, t, wheelbase=l, rng=7, n_harmonics=2000, method="fft").as_inputs()
+        return synthesize(road, t, rng=7, n_harmonics=2000, method="fft").as_inputs()
 
     def direct():
-        return synthesize(road, t, wheelbase=l, rng=7, n_harmonics=2000, method="direct").as_inputs()
+        return synthesize(road, t, rng=7, n_harmonics=2000, method="direct").as_inputs()
 
     fast()
     t_fast, y_fast = best_time(fast, repeat=7)

@@ -22,7 +22,7 @@ def run() -> dict:
     params = BusParameters()
     bus = build_bus(params, PAPER_ABSORBERS)
     t = np.arange(100_001) * 1e-3  # 100 s at 1 kHz
-    profile = synthesize(paper_road(), t, wheelbase=params.wheelbase, rng=2026)
+    profile = synthesize(paper_road(), t, vehicle=params, rng=2026)
     simulate(bus, profile)  # warm-up (eigen-decomposition caches, thread pool)
     t_fast, fast = best_time(lambda: simulate(bus, profile), repeat=7)
     u = np.asarray(fast.inputs)

@@ -1,8 +1,9 @@
-"""busctrl: ride-vibration analysis and control of an intercity bus, on python-control.
+"""busctrl: ride-vibration analysis and control of buses and coaches, on python-control.
 
-The paper's 10-DOF bus (13-DOF with seat absorbers) is built from physical blocks
-joined by :func:`control.interconnect`; the result is an ordinary
-:class:`control.StateSpace` with named signals.
+Any vehicle with two or more axles and any number of seats (:class:`Vehicle`, read from
+a TOML file) is built from physical blocks joined by :func:`control.interconnect`; the
+result is an ordinary :class:`control.StateSpace` with named signals. The default vehicle
+is the paper's 10-DOF intercity bus (13-DOF with seat absorbers).
 
 >>> import busctrl
 >>> bus = busctrl.build_bus(absorbers=busctrl.PAPER_ABSORBERS)
@@ -12,12 +13,14 @@ joined by :func:`control.interconnect`; the result is an ordinary
 Subpackages and modules, one job each:
 
 =============================  =====================================================
-``busctrl.parameters``         :class:`BusParameters`, :class:`Absorber`, TOML files
+``busctrl.vehicle``            :class:`Vehicle` (body, axles, seats), vehicle files, examples
+``busctrl.parameters``         :class:`Absorber`, the paper's flat :class:`BusParameters`
 ``busctrl.blocks``             rigid-body and spring-damper blocks
 ``busctrl.layout``             where bodies, points and elements sit
 ``busctrl.model``              :func:`build_bus` (the interconnection)
 ``busctrl.matrices``           M, C, K assembled directly (the independent check)
 ``busctrl.modes``              natural frequencies, mode shapes, damped poles
+``busctrl.road_input``         wheels, tracks, axle delays, harmonic road inputs
 ``busctrl.frequency``          fast frequency response, the harmonic road
 ``busctrl.bode``               Bode and seat-amplitude plots
 ``busctrl.road``               random roads (the paper's eq. 23, ISO 8608), synthesis
@@ -26,6 +29,7 @@ Subpackages and modules, one job each:
 ``busctrl.covariance``         road-driven state space, Lyapunov covariance, H2
 ``busctrl.simulation``         fast exact time simulation on synthesized roads
 ``busctrl.comfort``            ISO 2631-1 weightings and comfort metrics
+``busctrl.comfortmap``         comfort at every seat and over the floor
 ``busctrl.design``             the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
                                sensitivities, mass trade studies
 ``busctrl.controllers``        seat devices: passive, semi-active, LQR, LQG; comparison
@@ -34,6 +38,7 @@ Subpackages and modules, one job each:
 """
 
 from busctrl.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting
+from busctrl.comfortmap import ComfortMap, comfort_map
 from busctrl.controllers import (
     LQRWeights,
     SensorNoise,
@@ -71,11 +76,19 @@ from busctrl.road import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road
 from busctrl.shaping import road_shaping_filter, wheelbase_delay
 from busctrl.simulation import simulate
 from busctrl.spectral import compare_methods, response_psd, seat_rms, spectral_rms
+from busctrl.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
 
 __version__ = "0.1.0"
 
 __all__ = [
-    # parameters and model
+    # vehicle and model
+    "Vehicle",
+    "Body",
+    "Axle",
+    "Seat",
+    "load_vehicle",
+    "example_vehicle",
+    "paper_bus",
     "PAPER_ABSORBERS",
     "SEAT_NAMES",
     "Absorber",
@@ -100,6 +113,8 @@ __all__ = [
     "weighted_rms",
     "wk_filter",
     "wk_weighting",
+    "ComfortMap",
+    "comfort_map",
     "compare_methods",
     "h2_norm",
     "iso8608_road",

@@ -1,8 +1,8 @@
 """Bode plots and seat-amplitude plots of the bus, on :func:`control.bode_plot`.
 
-Road inputs are physical: asking for input ``"road_fl"`` gives the response to the
+Road inputs are physical: asking for input ``"road_front_left"`` gives the response to the
 road *profile* under the front-left wheel, i.e. the displacement input plus ``jω`` times
-the road-rate input ``road_rate_fl`` (the tyre damper sees road velocity). The pseudo
+the road-rate input ``road_rate_front_left`` (the tyre damper sees road velocity). The pseudo
 input ``"harmonic_road"`` is the paper's road: the same unit profile under all four
 wheels, the rear ones delayed by ``l/V``.
 """
@@ -15,9 +15,9 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from busctrl.errors import ParameterError
-from busctrl.frequency import PAPER_SPEED, check_omega, frequency_response, harmonic_road_input
-from busctrl.layout import WHEELS
+from busctrl.frequency import PAPER_SPEED, check_omega, frequency_response
+from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
+from busctrl.vehicle import Vehicle
 
 __all__ = ["physical_response", "bode", "plot_seat_amplitude"]
 
@@ -30,7 +30,7 @@ def physical_response(
     inputs: Sequence[str],
     outputs: Sequence[str],
     *,
-    wheelbase: float | None = None,
+    vehicle: Vehicle | None = None,
     speed: float = PAPER_SPEED,
 ) -> ct.FrequencyResponseData:
     """Frequency response with road inputs taken as physical road profiles.
@@ -44,11 +44,12 @@ def physical_response(
     inputs : sequence of str
         Input names: any input of ``sys``; ``road_<wheel>`` means the road profile
         under that wheel [per m of road]; ``"harmonic_road"`` the paper's all-wheel
-        road with the wheelbase delay (needs ``wheelbase`` [m]).
+        road with every axle's delay.
     outputs : sequence of str
         Output names of ``sys``.
-    wheelbase : float, optional
-        ``l`` [m], for ``"harmonic_road"``.
+    vehicle : Vehicle, optional
+        For ``"harmonic_road"``: where the axles are; by default the vehicle ``sys`` was
+        built from.
     speed : float
         ``V`` [m/s], for ``"harmonic_road"``.
 
@@ -67,11 +68,9 @@ def physical_response(
     columns = []
     for name in inputs:
         if name == HARMONIC_ROAD:
-            if wheelbase is None:
-                raise ParameterError("inputs = 'harmonic_road' needs wheelbase [m]")
-            road = [f"road_{w_}" for w_ in WHEELS] + [f"road_rate_{w_}" for w_ in WHEELS]
-            H = frequency_response(sys, w, inputs=road, outputs=outputs)
-            u = harmonic_road_input(w, wheelbase=wheelbase, speed=speed, amplitude=1.0)
+            v = vehicle_of(sys, vehicle)
+            H = frequency_response(sys, w, inputs=road_inputs(v), outputs=outputs)
+            u = harmonic_road_input(w, v, speed=speed, amplitude=1.0)
             columns.append(np.einsum("ijk,jk->ik", H, u))
         elif name.startswith("road_") and not name.startswith("road_rate_") and f"road_rate_{name[5:]}" in \
                 sys.input_labels:
@@ -103,7 +102,7 @@ def bode(
     *,
     hz: bool = False,
     natural_frequencies: Sequence[float] | None = None,
-    wheelbase: float | None = None,
+    vehicle: Vehicle | None = None,
     speed: float = PAPER_SPEED,
     **bode_kwargs,
 ) -> ct.ControlPlot:
@@ -111,7 +110,7 @@ def bode(
 
     Parameters
     ----------
-    sys, inputs, outputs, wheelbase, speed
+    sys, inputs, outputs, vehicle, speed
         As for :func:`physical_response`.
     omega : array_like, optional
         Frequencies [rad/s]; default 0.1–1000 rad/s, logarithmic.
@@ -128,7 +127,7 @@ def bode(
     control.ControlPlot
     """
     w = np.logspace(-1, 3, 2000) if omega is None else omega
-    frd = physical_response(sys, w, inputs, outputs, wheelbase=wheelbase, speed=speed)
+    frd = physical_response(sys, w, inputs, outputs, vehicle=vehicle, speed=speed)
     cplt = ct.bode_plot(frd, Hz=hz, **bode_kwargs)
     _mark(cplt.axes, natural_frequencies, hz)
     return cplt

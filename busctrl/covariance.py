@@ -3,14 +3,16 @@
 :func:`road_driven_system` puts the road in front of the bus as linear systems driven by
 white noise, and ISO 2631-1 Wk filters behind its seat accelerations::
 
-    noise_left  ─► G(s) ─► road_fl, road_rate_fl ─┬──────────────► bus ─► z_s, a_s, ...
-                                                  └► Padé(l/V) ─► road_rl, road_rate_rl
-    noise_right ─► G(s) ─► road_fr, road_rate_fr ─┬──────────────►
-                                                  └► Padé(l/V) ─► road_rr, road_rate_rr
-    force_<seat> ───────────────────────────────────────────────►     a_s ─► Wk(s) ─► aw_s
+    noise_left  ─► G(s) ─► road_<front>_left ─┬───────────────► bus ─► z_s, a_s, ...
+                                              ├► Padé(τ_2) ─► road_<axle 2>_left
+                                              └► Padé(τ_3) ─► road_<axle 3>_left ...
+    noise_right ─► G(s) ─► road_<front>_right ─┬ ... (the same for the right track)
+    force_<seat> ──────────────────────────────────────────►     a_s ─► Wk(s) ─► aw_s
 
-``G`` is :func:`busctrl.shaping.road_shaping_filter` (left and right tracks independent,
-each its own copy), the delay :func:`busctrl.shaping.wheelbase_delay` and ``Wk``
+(each road signal with its rate ``road_rate_<wheel>``). ``G`` is
+:func:`busctrl.shaping.road_shaping_filter` (left and right tracks independent, each its
+own copy), each axle behind the front-most one gets its own Padé approximation of its
+delay ``τ_a = (x_front − x_a)/V`` (:func:`busctrl.shaping.wheelbase_delay`), and ``Wk``
 :func:`busctrl.comfort.wk_filter`. The noises are **unit-intensity** white noise
 (``E[w(t)w(t+τ)ᵀ] = I δ(τ)``), so the stationary state covariance solves
 
@@ -50,7 +52,7 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES
+from busctrl.road_input import road_inputs, vehicle_of
 from busctrl.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,
     DEFAULT_SHAPING_ORDER,
@@ -62,6 +64,7 @@ from busctrl.shaping import (
     wheelbase_delay,
 )
 from busctrl.signals import signal_indices
+from busctrl.vehicle import Vehicle
 
 __all__ = [
     "NOISE_INPUTS",
@@ -95,24 +98,25 @@ def _track_delay(delay: ct.StateSpace, front: str, rear: str, name: str) -> ct.S
     Dx = np.array([[D[0, 0], 0.0], [(C @ B)[0, 0], D[0, 0]]])
     return ct.ss(A, Bx, Cx, Dx, inputs=[f"road_{front}", f"road_rate_{front}"],
                  outputs=[f"road_{rear}", f"road_rate_{rear}"],
-                 states=[f"{name}_x{k + 1}" for k in range(A.shape[0])], name=name)
+                 states=[f"x{k + 1}" for k in range(A.shape[0])], name=name)
 
 
 def _relabel(sys: ct.StateSpace, *, inputs: list[str], outputs: list[str], name: str) -> ct.StateSpace:
+    # interconnect prefixes each state with its block's name: road_left_x1, wk_p1_x2, ...
     return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=inputs, outputs=outputs,
-                 states=[f"{name}_x{k + 1}" for k in range(sys.nstates)], name=name)
+                 states=[f"x{k + 1}" for k in range(sys.nstates)], name=name)
 
 
 def road_driven_system(
     bus: ct.StateSpace,
     road: object,
     *,
-    wheelbase: float,
+    vehicle: Vehicle | None = None,
     pade_order: int | None = None,
     shaping_order: int = DEFAULT_SHAPING_ORDER,
     name: str = "road_driven_bus",
 ) -> ct.StateSpace:
-    """The bus driven by white noise through the road shaping filters and wheelbase delays.
+    """The bus driven by white noise through the road shaping filters and axle delays.
 
     Parameters
     ----------
@@ -122,11 +126,12 @@ def road_driven_system(
     road : road object
         ``.psd``, ``.band_hz``, ``.speed`` (:mod:`busctrl.road`), e.g.
         :func:`busctrl.road.paper_road`.
-    wheelbase : float
-        ``l`` [m]; the rear delay is ``l / road.speed``.
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``bus`` was built from.
     pade_order : int, optional
-        Order of each Padé delay; default :func:`busctrl.shaping.pade_order_for` (phase
-        error below 1° up to 15 Hz: order 18 at 80 km/h).
+        Order of every Padé delay; by default each axle's own
+        :func:`busctrl.shaping.pade_order_for` (phase error below 1° up to 15 Hz: order
+        18 for the paper's 5.65 m at 80 km/h).
     shaping_order : int
         Poles of each road shaping filter.
     name : str
@@ -139,17 +144,17 @@ def road_driven_system(
         ``force_<seat>`` [N]. Outputs: every output of ``bus``, then ``aw_<seat>``
         (Wk-weighted seat acceleration [m/s²]) for each seat, then the road signals
         ``road_<wheel>`` [m] and ``road_rate_<wheel>`` [m/s]. States: the bus's, then
-        ``road_left_x*``, ``road_right_x*``, ``delay_left_x*``, ``delay_right_x*``,
-        ``wk_<seat>_x*``. Informational attributes (lost if the system is transformed):
-        ``shaping_fit`` (:class:`busctrl.shaping.ShapingFit`), ``pade_order``,
-        ``band_hz``.
+        ``road_left_x*``, ``road_right_x*``, ``delay_<axle>_left_x*``,
+        ``delay_<axle>_right_x*``, ``wk_<seat>_x*``. Attributes (lost if the system is
+        transformed): ``vehicle``, ``shaping_fit`` (:class:`busctrl.shaping.ShapingFit`),
+        ``pade_order`` (per delayed axle), ``band_hz``.
 
     Examples
     --------
-    >>> from busctrl import build_bus, BusParameters
+    >>> from busctrl import build_bus
     >>> from busctrl.road import paper_road
     >>> from busctrl.covariance import road_driven_system, output_rms
-    >>> sys = road_driven_system(build_bus(), paper_road(), wheelbase=BusParameters().wheelbase)
+    >>> sys = road_driven_system(build_bus(), paper_road())
     >>> sys.input_labels[:2]
     ['noise_left', 'noise_right']
     >>> rms = output_rms(sys, ["aw_driver"], band_hz=(0.5, 50.0))
@@ -157,40 +162,44 @@ def road_driven_system(
     from busctrl.comfort import wk_filter
 
     if not isinstance(bus, ct.StateSpace) or not bus.isctime():
-        raise ParameterError(f"bus = {bus!r}: expected a continuous-time control.StateSpace from build_bus")
+        raise ParameterError("bus: expected a continuous-time control.StateSpace from build_bus, "
+                             f"got {type(bus).__name__}")
     band = check_road(road)
-    try:
-        l = float(wheelbase)
-    except (TypeError, ValueError):
-        l = float("nan")
-    if not (math.isfinite(l) and l > 0):
-        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a positive finite number")
-    needed = [f"road_{w}" for w in ("fl", "fr", "rl", "rr")] + [f"road_rate_{w}" for w in ("fl", "fr", "rl", "rr")]
+    v = vehicle_of(bus, vehicle)
+    needed = road_inputs(v)
     missing = [s for s in needed if s not in bus.input_labels]
     if missing:
         raise ParameterError(f"bus {bus.name!r} lacks road input(s) {missing}; build it with busctrl.build_bus")
-    delay_s = l / float(road.speed)  # type: ignore[attr-defined]
-    order = pade_order_for(delay_s) if pade_order is None else pade_order
+    delays = v.wheel_delays(float(road.speed))  # type: ignore[attr-defined]
     shaping = road_shaping_filter(road, order=shaping_order)
-    delay = wheelbase_delay(delay_s, order=order)
     wk = ct.tf2ss(wk_filter())
 
     blocks: list[ct.StateSpace] = [bus]
-    for side, front, rear in (("left", "fl", "rl"), ("right", "fr", "rr")):
+    orders: dict[str, int] = {}
+    for side in ("left", "right"):
+        wheels = sorted((w for w in v.wheels if w.side == side), key=lambda w: delays[w.name])
+        front = wheels[0].name
         blocks.append(_relabel(shaping, inputs=[f"noise_{side}"],
                                outputs=[f"road_{front}", f"road_rate_{front}"], name=f"road_{side}"))
-        blocks.append(_track_delay(delay, front, rear, f"delay_{side}"))
-    seats = [s for s in SEAT_NAMES if f"a_{s}" in bus.output_labels]
+        for w in wheels[1:]:
+            order = pade_order_for(delays[w.name]) if pade_order is None else pade_order
+            orders[w.axle] = order
+            blocks.append(_track_delay(wheelbase_delay(delays[w.name], order=order), front, w.name,
+                                       f"delay_{w.name}"))
+    seats = [s for s in v.seat_names if f"a_{s}" in bus.output_labels]
     for seat in seats:
         blocks.append(_relabel(wk, inputs=[f"a_{seat}"], outputs=[f"aw_{seat}"], name=f"wk_{seat}"))
     forces = [u for u in bus.input_labels if u.startswith("force_")]
     outputs = list(bus.output_labels) + [f"aw_{s}" for s in seats] + needed
     sys = ct.interconnect(blocks, inplist=list(NOISE_INPUTS) + forces, outlist=outputs,
                           inputs=list(NOISE_INPUTS) + forces, outputs=outputs, name=name)
+    # interconnect prefixes states with block names; the bus's own states keep their names (z_body, ...)
+    states = list(bus.state_labels) + list(sys.state_labels[bus.nstates:])
     sys = ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=sys.input_labels, outputs=sys.output_labels,
-                states=sys.state_labels, name=name)
+                states=states, name=name)
+    sys.vehicle = v
     sys.shaping_fit = shaping.shaping_fit
-    sys.pade_order = order
+    sys.pade_order = orders
     sys.band_hz = band
     return sys
 
@@ -383,7 +392,7 @@ def covariance_seat_rms(
     bus: ct.StateSpace,
     road: object,
     *,
-    wheelbase: float,
+    vehicle: Vehicle | None = None,
     pade_order: int | None = None,
     shaping_order: int = DEFAULT_SHAPING_ORDER,
     band_limited: bool = True,
@@ -396,8 +405,8 @@ def covariance_seat_rms(
         From :func:`busctrl.build_bus`.
     road : road object
         See :func:`road_driven_system`.
-    wheelbase : float
-        ``l`` [m].
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``bus`` was built from.
     pade_order, shaping_order : int
         See :func:`road_driven_system`.
     band_limited : bool
@@ -410,8 +419,8 @@ def covariance_seat_rms(
         ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
         "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for each seat of the bus.
     """
-    sys = road_driven_system(bus, road, wheelbase=wheelbase, pade_order=pade_order, shaping_order=shaping_order)
-    seats = [s for s in SEAT_NAMES if f"aw_{s}" in sys.output_labels]
+    sys = road_driven_system(bus, road, vehicle=vehicle, pade_order=pade_order, shaping_order=shaping_order)
+    seats = [s for s in sys.vehicle.seat_names if f"aw_{s}" in sys.output_labels]
     names = [f"{q}_{s}" for s in seats for q in ("z", "a", "aw", "travel")]
     band = sys.band_hz if band_limited else None
     rms = output_rms(sys, names, band_hz=band)
@@ -420,7 +429,7 @@ def covariance_seat_rms(
             for s in seats}
 
 
-def covariance_model_summary(road: object, *, wheelbase: float, pade_order: int | None = None,
+def covariance_model_summary(road: object, *, vehicle: Vehicle | None = None, pade_order: int | None = None,
                              shaping_order: int = DEFAULT_SHAPING_ORDER) -> dict[str, float]:
     """The approximations of the covariance method, for reports and ``busctrl rms --compare``.
 
@@ -429,21 +438,19 @@ def covariance_model_summary(road: object, *, wheelbase: float, pade_order: int 
     dict
         ``shaping_order`` (poles per track), ``fit_max_error_db`` and ``fit_rms_error_db``
         (``10 log10(2|G|²/Φ)`` over the road band [dB]), ``band_min_hz``, ``band_max_hz``,
-        ``delay_s`` (``l/V``), ``pade_order``, ``pade_check_hz`` (15 Hz: above the
-        frequency below which 99.9 % of every seat statistic's variance lies) and
-        ``pade_phase_error_deg`` (the delay's phase error there [deg]).
+        ``delay_s`` (the longest axle delay, rear-most axle behind the front-most),
+        ``pade_order`` (of that delay), ``pade_check_hz`` (15 Hz: above the frequency below
+        which 99.9 % of every seat statistic's variance lies) and ``pade_phase_error_deg``
+        (the largest phase error of any axle's delay there [deg]).
     """
+    from busctrl.vehicle import as_vehicle
+
     lo, hi = check_road(road)
     fit = fit_road_psd(road, order=shaping_order)
-    try:
-        l = float(wheelbase)
-    except (TypeError, ValueError):
-        l = float("nan")
-    if not (math.isfinite(l) and l > 0):
-        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a positive finite number")
-    delay_s = l / float(road.speed)  # type: ignore[attr-defined]
-    order = pade_order_for(delay_s) if pade_order is None else pade_order
-    err = float(delay_phase_error_deg(delay_s, order, [DEFAULT_PADE_FREQUENCY_HZ])[0])
+    v = as_vehicle(vehicle)
+    delays = sorted({d for d in v.wheel_delays(float(road.speed)).values() if d > 0})  # type: ignore[attr-defined]
+    orders = [pade_order_for(d) if pade_order is None else pade_order for d in delays]
+    errors = [float(abs(delay_phase_error_deg(d, o, [DEFAULT_PADE_FREQUENCY_HZ])[0])) for d, o in zip(delays, orders)]
     return {"shaping_order": fit.order, "fit_max_error_db": fit.max_error_db, "fit_rms_error_db": fit.rms_error_db,
-            "band_min_hz": lo, "band_max_hz": hi, "delay_s": delay_s, "pade_order": order,
-            "pade_check_hz": DEFAULT_PADE_FREQUENCY_HZ, "pade_phase_error_deg": err}
+            "band_min_hz": lo, "band_max_hz": hi, "delay_s": delays[-1], "pade_order": orders[-1],
+            "pade_check_hz": DEFAULT_PADE_FREQUENCY_HZ, "pade_phase_error_deg": max(errors)}

@@ -7,9 +7,10 @@ frequencies at once by modal superposition: ``A`` is diagonalised once,
 defective or its eigenvectors are badly conditioned, it falls back to batched LU solves.
 Both agree with :func:`control.frequency_response` to about 1e-12 relative on the bus.
 
-The harmonic road (``MODEL.md`` item 4) has the same amplitude at every wheel, left and
-right in phase, the rear wheels delayed by exactly ``l/V``. Its input vector, with the
-road-rate inputs ``jω·r``, is :func:`harmonic_road_input`.
+The harmonic road has the same amplitude at every wheel, left and right in phase, each
+axle delayed by exactly its distance behind the front axle over the speed. Its input
+vector, with the road-rate inputs ``jω·r``, is
+:func:`busctrl.road_input.harmonic_road_input`.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.layout import WHEELS
-from busctrl.parameters import SEAT_NAMES
+from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.signals import signal_indices
+from busctrl.vehicle import Vehicle
 
 __all__ = [
     "PAPER_SPEED",
@@ -83,7 +84,7 @@ def frequency_response(
     >>> from busctrl import build_bus
     >>> from busctrl.frequency import frequency_response
     >>> bus = build_bus()
-    >>> H = frequency_response(bus, [1.0, 10.0], inputs=["road_fl"], outputs=["z_driver"])
+    >>> H = frequency_response(bus, [1.0, 10.0], inputs=["road_front_left"], outputs=["z_driver"])
     >>> H.shape
     (1, 1, 2)
     """
@@ -112,68 +113,46 @@ def frequency_response(
     return H
 
 
-def harmonic_road_input(
-    omega: Sequence[float] | np.ndarray,
-    *,
-    wheelbase: float,
-    speed: float = PAPER_SPEED,
-    amplitude: float = HARMONIC_AMPLITUDE,
-) -> np.ndarray:
-    """Complex amplitudes of the road inputs for the paper's harmonic road.
-
-    ``r_front = A``, ``r_rear = A·exp(−jω l/V)`` on both sides, and the road-rate
-    inputs ``jω·r``.
-
-    Parameters
-    ----------
-    omega : array_like, shape (n_freq,)
-        Frequencies [rad/s].
-    wheelbase : float
-        ``l`` [m].
-    speed : float
-        Forward speed ``V`` [m/s], > 0.
-    amplitude : float
-        Road amplitude ``A`` [m].
-
-    Returns
-    -------
-    ndarray of complex, shape (8, n_freq)
-        In the order of :func:`busctrl.model.road_inputs`: ``road_fl, road_fr, road_rl,
-        road_rr, road_rate_fl, ..., road_rate_rr``.
-    """
-    w = check_omega(omega)
-    if not (np.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed = {speed!r} m/s: must be a positive finite number")
-    delay = np.exp(-1j * w * wheelbase / speed)
-    r = amplitude * np.vstack([np.ones_like(delay), np.ones_like(delay), delay, delay])
-    return np.vstack([r, 1j * w * r])
-
-
 def harmonic_road_response(
     sys: ct.StateSpace,
     omega: Sequence[float] | np.ndarray,
     outputs: Sequence[str],
     *,
-    wheelbase: float,
+    vehicle: Vehicle | None = None,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
 ) -> np.ndarray:
     """Complex steady-state amplitude of ``outputs`` under the harmonic road.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        With the road inputs of :func:`busctrl.build_bus`.
+    omega : array_like, shape (n_freq,)
+        Frequencies [rad/s].
+    outputs : sequence of str
+        Output names.
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``sys`` was built from.
+    speed : float
+        Forward speed [m/s].
+    amplitude : float
+        Road amplitude [m] at every wheel.
 
     Returns
     -------
     ndarray of complex, shape (n_outputs, n_freq)
         Output phasors [output units]; take ``abs`` for the amplitude.
     """
-    road = [f"road_{w}" for w in WHEELS] + [f"road_rate_{w}" for w in WHEELS]
-    H = frequency_response(sys, omega, inputs=road, outputs=outputs)
-    u = harmonic_road_input(omega, wheelbase=wheelbase, speed=speed, amplitude=amplitude)
+    v = vehicle_of(sys, vehicle)
+    H = frequency_response(sys, omega, inputs=road_inputs(v), outputs=outputs)
+    u = harmonic_road_input(omega, v, speed=speed, amplitude=amplitude)
     return np.einsum("ijk,jk->ik", H, u)
 
 
 def seat_displacement_amplitude(
     omega: Sequence[float] | np.ndarray,
-    params=None,
+    vehicle: Vehicle | None = None,
     absorbers=None,
     *,
     suspension_damping: bool = True,
@@ -188,13 +167,11 @@ def seat_displacement_amplitude(
     Returns
     -------
     dict of str to ndarray, shape (n_freq,)
-        ``{"driver": |z_driver|, "p1": |z_p1|, "p2": |z_p2|}`` [m].
+        ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
     """
     from busctrl.model import build_bus
-    from busctrl.parameters import BusParameters
 
-    params = BusParameters() if params is None else params
-    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
-    z = harmonic_road_response(bus, omega, [f"z_{s}" for s in SEAT_NAMES], wheelbase=params.wheelbase,
-                               speed=speed, amplitude=amplitude)
-    return {seat: np.abs(z[i]) for i, seat in enumerate(SEAT_NAMES)}
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    seats = bus.vehicle.seat_names
+    z = harmonic_road_response(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
+    return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}

@@ -1,4 +1,4 @@
-"""Second-order matrices M, C, K of the bus, assembled directly from the geometry.
+"""Second-order matrices M, C, K of a vehicle, assembled directly from its geometry.
 
 This is the independent check on :func:`busctrl.build_bus`: it never touches the
 blocks or :func:`control.interconnect`. Every spring-damper whose deflection is
@@ -9,10 +9,10 @@ blocks or :func:`control.interconnect`. Every spring-damper whose deflection is
 
     M \\ddot q + C \\dot q + K q = K_r\\, r + C_r\\, \\dot r + F_u\\, u
 
-with ``r`` the four wheel road displacements (``fl, fr, rl, rr``) and ``u`` the three
-seat actuator forces. The degrees of freedom are ordered as in the paper
-(``MODEL.md``): ``z_driver, z_p1, z_p2, z_body, roll_body, pitch_body, z_front_axle,
-roll_front_axle, z_rear_axle, roll_rear_axle``, then the absorbers in seat order.
+with ``r`` the road displacement under every wheel (:attr:`busctrl.Vehicle.wheels`) and
+``u`` the seat actuator forces. The degrees of freedom are ordered seats, body (heave,
+roll, pitch), axles (heave, roll each), then the absorbers in seat order; for the paper's
+bus that is the paper's order, :data:`PAPER_DOFS`.
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+from busctrl.parameters import Absorber
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["SecondOrderModel", "assemble", "PAPER_DOFS"]
 
@@ -44,11 +45,14 @@ class SecondOrderModel:
         Names of the coordinates ``q`` (m or rad).
     mass, damping, stiffness : ndarray, shape (n, n)
         M [kg, kg·m²], C [N·s/m ...], K [N/m ...]; symmetric.
-    road_stiffness, road_damping : ndarray, shape (n, 4)
-        ``K_r`` and ``C_r``: generalised force per metre and per m/s of road under
-        wheels ``fl, fr, rl, rr``.
-    force_input : ndarray, shape (n, 3)
-        ``F_u``: generalised force per newton of seat actuator force (driver, p1, p2).
+    road_stiffness, road_damping : ndarray, shape (n, n_wheels)
+        ``K_r`` and ``C_r``: generalised force per metre and per m/s of road under each
+        wheel, in the order of ``wheels``.
+    force_input : ndarray, shape (n, n_seats)
+        ``F_u``: generalised force per newton of seat actuator force, in the order of
+        ``seats``.
+    wheels, seats : tuple of str
+        Wheel and seat names.
     """
 
     dofs: tuple[str, ...]
@@ -58,6 +62,8 @@ class SecondOrderModel:
     road_stiffness: np.ndarray
     road_damping: np.ndarray
     force_input: np.ndarray
+    wheels: tuple[str, ...] = ()
+    seats: tuple[str, ...] = ()
 
     def index(self, dof: str) -> int:
         """Position of coordinate ``dof`` in ``q``."""
@@ -76,16 +82,15 @@ class SecondOrderModel:
         b_mat = np.vstack([np.zeros_like(b_q), b_q])
         c_mat = np.vstack([np.eye(2 * n), a_mat[n:]])
         d_mat = np.vstack([np.zeros((2 * n, b_q.shape[1])), b_q])
-        wheels = ("fl", "fr", "rl", "rr")
-        inputs = ([f"road_{w}" for w in wheels] + [f"road_rate_{w}" for w in wheels]
-                  + [f"force_{s}" for s in SEAT_NAMES])
+        inputs = ([f"road_{w}" for w in self.wheels] + [f"road_rate_{w}" for w in self.wheels]
+                  + [f"force_{s}" for s in self.seats])
         outputs = [*self.dofs] + [f"{d}_rate" for d in self.dofs] + [f"{d}_acc" for d in self.dofs]
         return ct.ss(a_mat, b_mat, c_mat, d_mat, inputs=inputs, outputs=outputs,
                      states=[*self.dofs] + [f"{d}_rate" for d in self.dofs], name="bus_mck")
 
 
 def assemble(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
@@ -103,59 +108,55 @@ def assemble(
     >>> np.round(omega, 1)  # the paper's Table 4, in rad/s
     array([ 6.4,  6.9,  7.9, 10.2, 21.2, 21.3, 56.2, 59.7, 78.8, 85.4])
     """
-    p = BusParameters() if params is None else params
-    absorbers = check_absorbers(absorbers)
-    dofs = PAPER_DOFS + tuple(f"z_absorber_{s}" for s in absorbers)
+    v = as_vehicle(vehicle)
+    absorbers = v.check_absorbers(absorbers)
+    dofs = (tuple(f"z_{s}" for s in v.seat_names) + ("z_body", "roll_body", "pitch_body")
+            + tuple(d for a in v.axle_names for d in (f"z_{a}_axle", f"roll_{a}_axle"))
+            + tuple(f"z_absorber_{s}" for s in absorbers))
     n = len(dofs)
     idx = {d: i for i, d in enumerate(dofs)}
     M, C, K = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    K_r, C_r, F_u = np.zeros((n, 4)), np.zeros((n, 4)), np.zeros((n, 3))
+    n_w = 2 * len(v.axles)
+    K_r, C_r, F_u = np.zeros((n, n_w)), np.zeros((n, n_w)), np.zeros((n, len(v.seats)))
 
     def row(**coeffs: float) -> np.ndarray:
-        v = np.zeros(n)
+        r = np.zeros(n)
         for dof, c in coeffs.items():
-            v[idx[dof]] += c
-        return v
+            r[idx[dof]] += c
+        return r
 
     def body_point(x: float, y: float) -> np.ndarray:  # z + y·φ − x·θ
         return row(z_body=1.0, roll_body=y, pitch_body=-x)
 
-    def element(v: np.ndarray, k: float, c: float) -> None:
-        K[:] += k * np.outer(v, v)
-        C[:] += c * np.outer(v, v)
+    def element(r: np.ndarray, k: float, c: float) -> None:
+        K[:] += k * np.outer(r, r)
+        C[:] += c * np.outer(r, r)
 
-    for dof, inertia in (("z_body", p.body_mass), ("roll_body", p.body_roll_inertia),
-                         ("pitch_body", p.body_pitch_inertia), ("z_front_axle", p.front_axle_mass),
-                         ("roll_front_axle", p.front_axle_roll_inertia), ("z_rear_axle", p.rear_axle_mass),
-                         ("roll_rear_axle", p.rear_axle_roll_inertia)):
+    for dof, inertia in (("z_body", v.body.mass), ("roll_body", v.body.roll_inertia),
+                         ("pitch_body", v.body.pitch_inertia)):
         M[idx[dof], idx[dof]] = inertia
 
-    for j, seat in enumerate(SEAT_NAMES):
-        s = p.seat(seat)
-        M[idx[f"z_{seat}"], idx[f"z_{seat}"]] = s.mass
-        base = body_point(s.x, s.y)
-        element(row(**{f"z_{seat}": 1.0}) - base, s.stiffness, s.damping)
-        F_u[:, j] = row(**{f"z_{seat}": 1.0}) - base  # up on the seat, down on the body
-        if seat in absorbers:
-            ab = absorbers[seat]
-            M[idx[f"z_absorber_{seat}"], idx[f"z_absorber_{seat}"]] = ab.mass
-            element(row(**{f"z_absorber_{seat}": 1.0, f"z_{seat}": -1.0}), ab.stiffness, ab.damping)
+    for j, s in enumerate(v.seats):
+        M[idx[f"z_{s.name}"], idx[f"z_{s.name}"]] = s.mass
+        relative = row(**{f"z_{s.name}": 1.0}) - body_point(s.x, s.y)
+        element(relative, s.stiffness, s.damping)
+        F_u[:, j] = relative  # up on the seat, down on the body
+        if s.name in absorbers:
+            ab = absorbers[s.name]
+            M[idx[f"z_absorber_{s.name}"], idx[f"z_absorber_{s.name}"]] = ab.mass
+            element(row(**{f"z_absorber_{s.name}": 1.0, f"z_{s.name}": -1.0}), ab.stiffness, ab.damping)
 
-    for axle, x, e, f, k_s, c_s, k_t, c_t, wheels in (
-        ("front", p.front_axle_distance, p.front_suspension_half_track, p.front_tyre_half_track,
-         p.front_suspension_stiffness, p.front_suspension_damping, p.front_tyre_stiffness,
-         p.front_tyre_damping, (0, 1)),
-        ("rear", -p.rear_axle_distance, p.rear_suspension_half_track, p.rear_tyre_half_track,
-         p.rear_suspension_stiffness, p.rear_suspension_damping, p.rear_tyre_stiffness,
-         p.rear_tyre_damping, (2, 3)),
-    ):
-        c_s = c_s if suspension_damping else 0.0
-        for side, wheel in zip((1.0, -1.0), wheels):
-            axle_susp = row(**{f"z_{axle}_axle": 1.0, f"roll_{axle}_axle": side * e})
-            element(body_point(x, side * e) - axle_susp, k_s, c_s)
-            axle_tyre = row(**{f"z_{axle}_axle": 1.0, f"roll_{axle}_axle": side * f})
-            element(axle_tyre, k_t, c_t)  # deflection = vᵀq − r
-            K_r[:, wheel] = k_t * axle_tyre
-            C_r[:, wheel] = c_t * axle_tyre
+    for i, axle in enumerate(v.axles):
+        z, phi = f"z_{axle.name}_axle", f"roll_{axle.name}_axle"
+        M[idx[z], idx[z]] = axle.mass
+        M[idx[phi], idx[phi]] = axle.roll_inertia
+        c_s = axle.suspension_damping if suspension_damping else 0.0
+        for side, wheel in ((1.0, 2 * i), (-1.0, 2 * i + 1)):
+            e, f = side * axle.suspension_half_track, side * axle.tyre_half_track
+            element(body_point(axle.x, e) - row(**{z: 1.0, phi: e}), axle.suspension_stiffness, c_s)
+            tyre = row(**{z: 1.0, phi: f})
+            element(tyre, axle.tyre_stiffness, axle.tyre_damping)  # deflection = vᵀq − r
+            K_r[:, wheel] = axle.tyre_stiffness * tyre
+            C_r[:, wheel] = axle.tyre_damping * tyre
 
-    return SecondOrderModel(dofs, M, C, K, K_r, C_r, F_u)
+    return SecondOrderModel(dofs, M, C, K, K_r, C_r, F_u, v.wheel_names, v.seat_names)

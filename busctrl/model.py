@@ -9,53 +9,59 @@ spring, and joins them with :func:`control.interconnect` following
 Inputs
 ------
 ``road_<wheel>`` [m]
-    Road displacement under wheel ``fl``, ``fr``, ``rl``, ``rr``.
+    Road displacement under each wheel ``<axle>_left``, ``<axle>_right``, axles in the
+    vehicle's order (the paper's bus: ``road_front_left``, ``road_front_right``,
+    ``road_rear_left``, ``road_rear_right``).
 ``road_rate_<wheel>`` [m/s]
     Road vertical velocity under that wheel. The tyre damper sees
     ``v_axle − road_rate``, so a road is fully described by its displacement and its
     velocity. In the frequency domain ``road_rate = jω·road``: the helpers in
-    :mod:`busctrl.frequency` combine the two for you.
+    :mod:`busctrl.road_input` combine the two for you.
 ``force_<seat>`` [N]
     Actuator force between seat mass and its body point, pushing the seat up and the
     body down. Zero for a passive seat; controllers plug in here.
 
 Outputs
 -------
-For each seat ``s`` in ``driver``, ``p1``, ``p2``:
+For each seat ``s`` of the vehicle:
 ``z_s``, ``v_s``, ``a_s`` (seat mass displacement [m], velocity [m/s], absolute
 acceleration [m/s²]); ``travel_s``, ``travel_rate_s`` (seat relative to its body point
 [m], [m/s]); ``z_base_s``, ``v_base_s``, ``a_base_s`` (the body point under the seat).
 With an absorber: ``z_absorber_s`` and ``stroke_s`` (absorber relative to seat [m]).
-Body and axles: ``z_body``, ``roll_body``, ``pitch_body``, ``z_front_axle``,
-``roll_front_axle``, ``z_rear_axle``, ``roll_rear_axle`` [m or rad].
+Body and axles: ``z_body``, ``roll_body``, ``pitch_body``, and ``z_<axle>_axle``,
+``roll_<axle>_axle`` for each axle [m or rad].
 Elements: ``deflection_susp_<wheel>`` (body point minus axle point [m]) and
 ``deflection_tyre_<wheel>`` (axle point minus road [m]).
 
 States are the generalised coordinates and their rates, named after the degrees of
 freedom of :mod:`busctrl.layout` (``z_body``, ``z_body_rate``, ...).
+
+The returned system carries the vehicle it was built from as the attribute ``vehicle``
+(and its absorbers as ``absorbers``), so that road functions know every axle's position;
+a system derived from it by python-control (indexing, ``feedback``) loses them, and
+those functions then take ``vehicle=``.
 """
 
 from __future__ import annotations
 
+import copy
+import functools
 from collections.abc import Mapping
 
 import control as ct
 
 from busctrl.blocks import Attachment, rigid_body, spring_damper
-from busctrl.layout import ROAD, WHEELS, Layout, bus_layout
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers
+from busctrl.layout import ROAD, Layout, bus_layout
+from busctrl.parameters import Absorber
+from busctrl.road_input import road_inputs
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["build_bus", "bus_blocks", "road_inputs", "force_inputs"]
 
 
-def road_inputs() -> list[str]:
-    """Names of the road inputs: displacements then velocities, ``fl, fr, rl, rr``."""
-    return [f"road_{w}" for w in WHEELS] + [f"road_rate_{w}" for w in WHEELS]
-
-
-def force_inputs() -> list[str]:
-    """Names of the seat actuator force inputs, one per seat."""
-    return [f"force_{s}" for s in SEAT_NAMES]
+def force_inputs(vehicle: Vehicle | None = None) -> list[str]:
+    """Names of the seat actuator force inputs, ``force_<seat>``, one per seat."""
+    return [f"force_{s}" for s in as_vehicle(vehicle).seat_names]
 
 
 def bus_blocks(layout: Layout) -> list[ct.StateSpace]:
@@ -69,7 +75,7 @@ def bus_blocks(layout: Layout) -> list[ct.StateSpace]:
         attachments[el.top[0]].append(Attachment(f"f_{el.name}", el.top[1], -1.0))
         if el.bottom[0] != ROAD:
             attachments[el.bottom[0]].append(Attachment(f"f_{el.name}", el.bottom[1], +1.0))
-    for seat in SEAT_NAMES:
+    for seat in layout.vehicle.seat_names:
         attachments[f"seat_{seat}"].append(Attachment(f"f_actuator_{seat}", "mass", +1.0))
         attachments["body"].append(Attachment(f"f_actuator_{seat}", f"seat_{seat}", -1.0))
     blocks = [rigid_body(b.name, b.dofs, b.inertia, b.points, attachments[b.name]) for b in layout.bodies]
@@ -97,7 +103,8 @@ def _outputs(layout: Layout) -> tuple[list[str], list[str]]:
         specs.append(spec)
         names.append(name)
 
-    for seat in SEAT_NAMES:
+    v = layout.vehicle
+    for seat in v.seat_names:
         for q, tag in (("z", "z"), ("v", "v"), ("a", "a")):
             add(f"seat_{seat}.{q}_mass", f"{tag}_{seat}")
         add(f"cushion_{seat}.deflection", f"travel_{seat}")
@@ -109,42 +116,44 @@ def _outputs(layout: Layout) -> tuple[list[str], list[str]]:
         add(f"absorber_spring_{seat}.deflection", f"stroke_{seat}")
     for dof in ("z_body", "roll_body", "pitch_body"):
         add(f"body.{dof}", dof)
-    for axle in ("front", "rear"):
+    for axle in v.axle_names:
         for dof in (f"z_{axle}_axle", f"roll_{axle}_axle"):
             add(f"{axle}_axle.{dof}", dof)
-    for wheel in WHEELS:
+    for wheel in v.wheel_names:
         add(f"susp_{wheel}.deflection", f"deflection_susp_{wheel}")
-    for wheel in WHEELS:
+    for wheel in v.wheel_names:
         add(f"tyre_{wheel}.deflection", f"deflection_tyre_{wheel}")
     return specs, names
 
 
 def build_bus(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
     name: str = "bus",
 ) -> ct.StateSpace:
-    """Build the paper's bus as one python-control state-space system.
+    """Build a vehicle as one python-control state-space system.
 
     Parameters
     ----------
-    params : BusParameters, optional
-        Vehicle parameters; the paper's (Tables 1-3) by default.
+    vehicle : Vehicle, optional
+        The vehicle (:func:`~busctrl.load_vehicle`, :func:`~busctrl.example_vehicle`); the
+        paper's bus by default. A :class:`~busctrl.BusParameters` is converted.
     absorbers : mapping of seat name to Absorber, optional
-        An absorber under any of the seats ``"driver"``, ``"p1"``, ``"p2"``. With all
-        three (e.g. :data:`~busctrl.PAPER_ABSORBERS`) this is the paper's 13-DOF model.
+        An absorber under any of the vehicle's seats. On the paper's bus, with all three
+        (:data:`~busctrl.PAPER_ABSORBERS`), this is the paper's 13-DOF model.
     suspension_damping : bool, default True
-        ``False`` gives the paper's "undamped model": the four suspension dampers are
-        zero, seat and tyre damping stay.
+        ``False`` gives the paper's "undamped model": every suspension damper is zero,
+        seat and tyre damping stay.
     name : str
         Name of the returned system.
 
     Returns
     -------
     control.StateSpace
-        ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model`.
+        ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model`; the
+        attributes ``vehicle`` (as built, undamped if so) and ``absorbers``.
 
     Examples
     --------
@@ -154,28 +163,38 @@ def build_bus(
     >>> bus.nstates
     26
     >>> bus.input_labels[:2]
-    ['road_fl', 'road_fr']
-    >>> H = ct.frequency_response(bus[["a_driver"], ["road_fl"]], [10.0])
+    ['road_front_left', 'road_front_right']
+    >>> H = ct.frequency_response(bus[["a_driver"], ["road_front_left"]], [10.0])
     """
-    params = BusParameters() if params is None else params
-    if not isinstance(params, BusParameters):
-        from busctrl.errors import ParameterError
+    v = as_vehicle(vehicle)
+    checked = tuple(v.check_absorbers(absorbers).items())
+    return copy.deepcopy(_build(v, checked, bool(suspension_damping), str(name)))
 
-        raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
-    layout = bus_layout(params, check_absorbers(absorbers), suspension_damping=bool(suspension_damping))
+
+@functools.lru_cache(maxsize=16)
+def _build(vehicle: Vehicle, absorbers: tuple[tuple[str, Absorber], ...], suspension_damping: bool,
+           name: str) -> ct.StateSpace:
+    """The interconnection, cached: python-control linearises an interconnection numerically, which takes
+    seconds for a 50-seat coach; the vehicle and absorbers are frozen, so equal arguments give an equal system."""
+    absorbers = dict(absorbers)
+    layout = bus_layout(vehicle, absorbers, suspension_damping=suspension_damping)
+    v = layout.vehicle
     blocks = bus_blocks(layout)
-    inplist = [[f"tyre_{w}.z_bottom"] for w in WHEELS] + [[f"tyre_{w}.v_bottom"] for w in WHEELS]
-    inplist += [[f"seat_{s}.f_actuator_{s}", f"body.f_actuator_{s}"] for s in SEAT_NAMES]
+    inplist = [[f"tyre_{w}.z_bottom"] for w in v.wheel_names] + [[f"tyre_{w}.v_bottom"] for w in v.wheel_names]
+    inplist += [[f"seat_{s}.f_actuator_{s}", f"body.f_actuator_{s}"] for s in v.seat_names]
     out_specs, out_names = _outputs(layout)
     states = [f"{dof}{suffix}" for b in layout.bodies for suffix in ("", "_rate") for dof in b.dofs]
-    return ct.interconnect(
+    sys = ct.interconnect(
         blocks,
         connections=_connections(layout),
         inplist=inplist,
-        inputs=road_inputs() + force_inputs(),
+        inputs=road_inputs(v) + force_inputs(v),
         outlist=out_specs,
         outputs=out_names,
         states=states,
         name=name,
         check_unused=False,
     )
+    sys.vehicle = v
+    sys.absorbers = {s: absorbers[s] for s in layout.seats_with_absorbers}  # type: ignore[index]
+    return sys

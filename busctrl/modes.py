@@ -21,9 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from busctrl.layout import DOF_LABELS
+from busctrl.layout import dof_label
 from busctrl.matrices import assemble
-from busctrl.parameters import Absorber, BusParameters
+from busctrl.parameters import Absorber
+from busctrl.vehicle import Vehicle
 
 __all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]
 
@@ -38,7 +39,7 @@ class ModalAnalysis:
     Attributes
     ----------
     dofs : tuple of str, length n
-        Coordinate names (:data:`busctrl.matrices.PAPER_DOFS` order, then absorbers).
+        Coordinate names (the order of :func:`busctrl.matrices.assemble`).
     omega_rad_s : ndarray, shape (n,)
         Undamped natural frequencies, ascending [rad/s].
     shapes : ndarray, shape (n, n)
@@ -64,7 +65,7 @@ class ModalAnalysis:
     @property
     def dominant_dof(self) -> list[str]:
         """Readable name of each mode's dominant coordinate (e.g. ``"body pitch"``)."""
-        return [DOF_LABELS.get(self.dofs[i], self.dofs[i]) for i in np.argmax(self.energy_fraction, axis=0)]
+        return [dof_label(self.dofs[i]) for i in np.argmax(self.energy_fraction, axis=0)]
 
     @property
     def damping_ratio(self) -> np.ndarray:
@@ -85,7 +86,7 @@ class ModalAnalysis:
 
 
 def modal_analysis(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
@@ -102,7 +103,7 @@ def modal_analysis(
     >>> [round(float(w), 1) for w in m.omega_rad_s[:3]]
     [6.4, 6.9, 7.9]
     """
-    model = assemble(params, absorbers, suspension_damping=suspension_damping)
+    model = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
     omega2, shapes = scipy.linalg.eigh(model.stiffness, model.mass)
     omega = np.sqrt(np.clip(omega2, 0.0, None))
     energy = np.diag(model.mass)[:, None] * shapes**2

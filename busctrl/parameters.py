@@ -243,6 +243,46 @@ class BusParameters(_Validated):
         check_seat_name(name)
         return Seat(*(getattr(self, f"{name}_seat_{attr}") for attr in Seat._fields))
 
+    @classmethod
+    def from_vehicle(cls, vehicle: Any) -> BusParameters:
+        """The flat parameters of a vehicle laid out as the paper's bus.
+
+        Raises
+        ------
+        ParameterError
+            Unless the vehicle has exactly the axles ``front`` (ahead of the centre of gravity)
+            and ``rear`` (behind it) and the seats ``driver``, ``p1`` and ``p2``.
+        """
+        from busctrl.vehicle import as_vehicle
+
+        v = as_vehicle(vehicle)
+        if (set(v.axle_names) != {"front", "rear"} or set(v.seat_names) != set(SEAT_NAMES)
+                or not v.axle("front").x > 0 > v.axle("rear").x):
+            raise ParameterError(f"vehicle {v.name!r}: the paper's report needs the paper's layout (axles front "
+                                 "ahead of and rear behind the centre of gravity, seats driver, p1 and p2); it has "
+                                 f"axles {list(v.axle_names)} and {len(v.seats)} seats")
+        values: dict[str, float] = {"body_mass": v.body.mass, "body_roll_inertia": v.body.roll_inertia,
+                                    "body_pitch_inertia": v.body.pitch_inertia}
+        for name in ("front", "rear"):
+            a = v.axle(name)
+            values[f"{name}_axle_mass"] = a.mass
+            values[f"{name}_axle_roll_inertia"] = a.roll_inertia
+            values[f"{name}_axle_distance"] = abs(a.x)
+            for key in ("suspension_half_track", "suspension_stiffness", "suspension_damping", "tyre_half_track",
+                        "tyre_stiffness", "tyre_damping"):
+                values[f"{name}_{key}"] = getattr(a, key)
+        for name in SEAT_NAMES:
+            s = v.seat(name)
+            for key in ("mass", "stiffness", "damping", "x", "y"):
+                values[f"{name}_seat_{key}"] = getattr(s, key)
+        return cls(**values)
+
+    def to_vehicle(self) -> Any:
+        """The same bus as a :class:`~busctrl.Vehicle` (two axles, seats driver, p1, p2)."""
+        from busctrl.vehicle import Vehicle
+
+        return Vehicle.from_bus_parameters(self)
+
     def without_suspension_damping(self) -> BusParameters:
         """The paper's "undamped model": the four suspension dampers set to zero.
 
@@ -331,21 +371,15 @@ PAPER_ABSORBERS: Mapping[str, Absorber] = MappingProxyType(
 )
 
 
-def check_absorbers(absorbers: Mapping[str, Absorber] | None) -> dict[str, Absorber]:
-    """Validate an absorber mapping (seat name to :class:`Absorber`); ``None`` means none."""
-    if absorbers is None:
-        return {}
-    if not isinstance(absorbers, Mapping):
-        raise ParameterError(
-            f"absorbers = {absorbers!r}: expected a mapping of seat name to Absorber, or None"
-        )
-    out = {}
-    for name, absorber in absorbers.items():
-        check_seat_name(name)
-        if not isinstance(absorber, Absorber):
-            raise ParameterError(f"absorbers[{name!r}] = {absorber!r}: expected an Absorber")
-        out[name] = absorber
-    return {name: out[name] for name in SEAT_NAMES if name in out}
+def check_absorbers(absorbers: Mapping[str, Absorber] | None, vehicle: Any = None) -> dict[str, Absorber]:
+    """Validate an absorber mapping (seat name to :class:`Absorber`) against ``vehicle``'s seats.
+
+    ``None`` means no absorbers; ``vehicle`` defaults to the paper's bus. Returns the
+    absorbers in the vehicle's seat order.
+    """
+    from busctrl.vehicle import as_vehicle
+
+    return as_vehicle(vehicle).check_absorbers(absorbers)
 
 
 def load_absorbers(path: str | os.PathLike[str]) -> dict[str, Absorber]:
@@ -360,10 +394,11 @@ def load_absorbers(path: str | os.PathLike[str]) -> dict[str, Absorber]:
     """
     data = _read_toml(path)
     data = data.get("absorbers", data)
+    if not isinstance(data, dict) or not data:
+        raise ParameterError(f"{path}: no absorbers; an absorber file holds one table per seat, "
+                             "e.g. [driver] with mass, stiffness, damping")
     out = {}
     for name, table in data.items():
-        if name not in SEAT_NAMES:
-            raise ParameterError(f"{path}: unknown seat [{name}]; seats are {list(SEAT_NAMES)}")
         if not isinstance(table, dict):
             raise ParameterError(f"{path}: [{name}] must be a table with mass, stiffness, damping")
         unknown = sorted(set(table) - {"mass", "stiffness", "damping"})
@@ -377,13 +412,15 @@ def load_absorbers(path: str | os.PathLike[str]) -> dict[str, Absorber]:
             out[name] = Absorber(**table)
         except ParameterError as exc:
             raise ParameterError(f"{path}: [{name}] {exc}") from None
-    return check_absorbers(out)
+    return out
 
 
 def save_absorbers(absorbers: Mapping[str, Absorber], path: str | os.PathLike[str]) -> None:
     """Write absorbers as TOML (see :func:`load_absorbers`), atomically."""
     lines = ["# busctrl seat absorbers, SI units"]
-    for name, a in check_absorbers(absorbers).items():
+    if not isinstance(absorbers, Mapping) or not all(isinstance(a, Absorber) for a in absorbers.values()):
+        raise ParameterError(f"absorbers = {absorbers!r}: expected a mapping of seat name to Absorber")
+    for name, a in absorbers.items():
         lines += [f"[{name}]", f"mass = {a.mass!r}  # [kg]", f"stiffness = {a.stiffness!r}  # [N/m]",
                   f"damping = {a.damping!r}  # [N·s/m]", ""]
     _write_atomic(path, "\n".join(lines))

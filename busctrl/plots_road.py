@@ -32,15 +32,22 @@ def profile_psd(profile: RoadProfile, *, segment_s: float = 40.0) -> tuple[np.nd
     -------
     f_hz : ndarray, shape (n_f,)
     psd : ndarray, shape (2, n_f)
-        Rows ``fl`` (left) and ``fr`` (right).
+        The left and the right track, under the front-most axle.
     """
     t = profile.t
     if t.size < 16:
         raise ParameterError(f"profile: {t.size} samples are too few for a PSD estimate")
     fs = (t.size - 1) / (t[-1] - t[0])
     nper = int(min(t.size, max(16, round(segment_s * fs))))
-    f, p = scipy.signal.welch(profile.displacement[:2], fs=fs, nperseg=nper, axis=-1)
+    rows = [profile.wheels.index(w) for w in _front_wheels(profile)]
+    f, p = scipy.signal.welch(profile.displacement[rows], fs=fs, nperseg=nper, axis=-1)
     return f, p
+
+
+def _front_wheels(profile: RoadProfile) -> tuple[str, str]:
+    """The left and right wheel of the front-most axle (no delay)."""
+    return tuple(min((w for w in profile.wheels if w.endswith(side)), key=profile.delays.__getitem__)
+                 for side in ("_left", "_right"))  # type: ignore[return-value]
 
 
 def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s: float = 40.0):
@@ -66,9 +73,12 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
     t = profile.t
     show = t <= t[0] + window_s
     fig, axes = plt.subplots(3, 1, figsize=(9, 9))
-    for ax, side, (front, rear) in zip(axes[:2], ("left", "right"), (("fl", "rl"), ("fr", "rr")), strict=True):
-        ax.plot(t[show], 1e3 * profile.wheel(front)[show], "-", lw=1.0, label=f"front {side}")
-        ax.plot(t[show], 1e3 * profile.wheel(rear)[show], "--", lw=1.0, label=f"rear {side} (l/V later)")
+    for ax, side in zip(axes[:2], ("left", "right"), strict=True):
+        wheels = sorted((w for w in profile.wheels if w.endswith(f"_{side}")), key=profile.delays.__getitem__)
+        for k, w in enumerate(wheels):
+            later = f" ({1e3 * profile.delays[w]:.0f} ms later)" if k else ""
+            ax.plot(t[show], 1e3 * profile.wheel(w)[show], "-" if k == 0 else "--", lw=1.0,
+                    label=f"{w.replace('_', ' ')}{later}")
         ax.set_ylabel("road height [mm]")
         ax.set_xlabel("t [s]")
         ax.set_title(f"{side} track")

@@ -10,14 +10,16 @@ several configurations can share one figure.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+from busctrl.parameters import Absorber
 from busctrl.shaping import check_road
 from busctrl.spectral import response_psd
+from busctrl.vehicle import Vehicle
 
 __all__ = ["plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
 
@@ -38,7 +40,7 @@ def _axes(ax):
     return ax
 
 
-def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
+def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Any = None,
                       f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "",
                       unit: str = "unit²/Hz", **line_kw: object):
     """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.spectral.response_psd`).
@@ -51,8 +53,8 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
         Output names (``aw_<seat>`` for Wk-weighted seat accelerations).
     road : road object
         See :mod:`busctrl.road`.
-    wheelbase : float
-        ``l`` [m].
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``sys`` was built from.
     f_hz : ndarray, optional
         Frequencies [Hz]; 2000 log-spaced points across the road band by default.
     ax : matplotlib.axes.Axes, optional
@@ -70,7 +72,7 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     """
     lo, hi = check_road(road)
     f = np.geomspace(lo, hi, 2000) if f_hz is None else np.asarray(f_hz, dtype=float)
-    S = response_psd(sys, f, outputs, road, wheelbase=wheelbase)
+    S = response_psd(sys, f, outputs, road, vehicle=vehicle)
     ax = _axes(ax)
     for name, row in zip(outputs, S, strict=True):
         ax.loglog(f, row, label=f"{label_prefix}{name}", **line_kw)
@@ -81,15 +83,15 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     return ax
 
 
-def plot_seat_psd(params: BusParameters | None = None, absorbers: Mapping[str, Absorber] | None = None, *,
+def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None, *,
                   suspension_damping: bool = True, road: object | None = None,
-                  quantity: str = "weighted_acceleration", seats: Sequence[str] = SEAT_NAMES,
+                  quantity: str = "weighted_acceleration", seats: Sequence[str] | None = None,
                   f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "", **line_kw: object):
     """PSD of one seat quantity for the seats of the bus as configured, on the random road.
 
     Parameters
     ----------
-    params, absorbers, suspension_damping :
+    vehicle, absorbers, suspension_damping :
         As :func:`busctrl.build_bus`.
     road : road object, optional
         :func:`busctrl.road.paper_road` by default.
@@ -116,11 +118,11 @@ def plot_seat_psd(params: BusParameters | None = None, absorbers: Mapping[str, A
 
     if quantity not in SEAT_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: expected one of {list(SEAT_QUANTITIES)}")
-    params = BusParameters() if params is None else params
     road = paper_road() if road is None else road
     prefix, unit = SEAT_QUANTITIES[quantity]
-    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
-    ax = plot_response_psd(bus, [f"{prefix}_{s}" for s in seats], road, wheelbase=params.wheelbase, f_hz=f_hz,
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    seats = bus.vehicle.check_seats(seats)
+    ax = plot_response_psd(bus, [f"{prefix}_{s}" for s in seats], road, f_hz=f_hz,
                            ax=ax, label_prefix=label_prefix, unit=unit, **line_kw)
     ax.set_title(f"seat {quantity.replace('_', ' ')} PSD on the random road")
     return ax

@@ -46,13 +46,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.fft
 
 from busctrl.errors import ParameterError
 from busctrl.frequency import PAPER_SPEED
-from busctrl.layout import WHEELS
 
 __all__ = [
     "ISO8608_CLASSES",
@@ -276,24 +276,26 @@ def _check_n_harmonics(n_harmonics: int) -> int:
 
 @dataclass(frozen=True)
 class RoadProfile:
-    """Road displacement and velocity under the four wheels.
+    """Road displacement and velocity under every wheel.
 
     Attributes
     ----------
     t : ndarray, shape (n_t,)
         Time [s].
-    displacement : ndarray, shape (4, n_t)
-        Road height under ``fl, fr, rl, rr`` [m].
-    velocity : ndarray, shape (4, n_t)
+    displacement : ndarray, shape (n_wheels, n_t)
+        Road height under each wheel of ``wheels`` [m].
+    velocity : ndarray, shape (n_wheels, n_t)
         Its exact time derivative [m/s].
     f_hz, amplitude : ndarray, shape (N,)
         The harmonics of eqs 20-22 [Hz], [m].
     phases : ndarray, shape (2, N)
         Random phases ``α_i`` of the left and right tracks [rad].
-    delay : float
-        Rear-wheel delay ``l/V`` [s].
+    delays : dict of str to float
+        Each wheel's delay behind the front-most axle [s].
     road : PowerLawRoad
         The road model it was drawn from.
+    wheels : tuple of str
+        Wheel names (``<axle>_left``, ``<axle>_right``), the rows of ``displacement``.
     """
 
     t: np.ndarray
@@ -302,17 +304,16 @@ class RoadProfile:
     f_hz: np.ndarray
     amplitude: np.ndarray
     phases: np.ndarray
-    delay: float
+    delays: dict[str, float]
     road: PowerLawRoad
-
-    wheels: tuple[str, ...] = WHEELS
+    wheels: tuple[str, ...]
 
     def as_inputs(self) -> np.ndarray:
-        """Road inputs of :func:`busctrl.build_bus`, shape (8, n_t): ``road_fl..rr`` [m], ``road_rate_fl..rr`` [m/s]."""
+        """Road inputs of :func:`busctrl.build_bus`, shape (2·n_wheels, n_t): ``road_<wheel>`` [m], then ``road_rate_<wheel>`` [m/s]."""
         return np.vstack([self.displacement, self.velocity])
 
     def wheel(self, name: str) -> np.ndarray:
-        """Displacement [m] under wheel ``name`` (``fl``, ``fr``, ``rl``, ``rr``), shape (n_t,)."""
+        """Displacement [m] under wheel ``name`` (e.g. ``"front_left"``), shape (n_t,)."""
         if name not in self.wheels:
             raise ParameterError(f"wheel = {name!r}: expected one of {self.wheels}")
         return self.displacement[self.wheels.index(name)]
@@ -468,22 +469,23 @@ def synthesize(
     road: PowerLawRoad,
     t: Sequence[float] | np.ndarray,
     *,
-    wheelbase: float,
+    vehicle: Any = None,
     rng: np.random.Generator | int,
     n_harmonics: int = 2000,
     method: str = "auto",
 ) -> RoadProfile:
-    """A random road profile under the four wheels by eqs 19-22.
+    """A random road profile under every wheel by eqs 19-22.
 
     Parameters
     ----------
     road : PowerLawRoad
         Road model (:class:`JohannessonRoad`, :func:`iso8608_road`, ...); its ``speed``
-        sets the rear-wheel delay.
+        sets the axles' delays.
     t : array_like, shape (n_t,)
         Times [s]. A uniform grid uses the FFT; any other grid the direct sum.
-    wheelbase : float
-        ``l`` [m], >= 0; the rear wheels see the front track ``l/V`` later.
+    vehicle : Vehicle, optional
+        Where the axles are (the paper's bus by default); each wheel sees its track's
+        profile ``(x_front − x)/V`` after the front-most axle.
     rng : numpy.random.Generator or int
         Source (or seed) of the random phases: ``rng.uniform(0, 2π, (2, N))``, left
         track first.
@@ -495,39 +497,38 @@ def synthesize(
     Returns
     -------
     RoadProfile
-        Rows ``fl, fr, rl, rr``; left = ``fl, rl``, right = ``fr, rr``.
+        One row per wheel of the vehicle, in the order of its ``wheels``.
 
     Raises
     ------
     ParameterError
-        For ``N < 1``, a negative or non-finite wheelbase, a bad time vector or ``rng``.
+        For ``N < 1``, a bad time vector, vehicle or ``rng``.
 
     Examples
     --------
     >>> import numpy as np
     >>> from busctrl.road import paper_road, synthesize
     >>> t = np.arange(0, 10, 1e-3)
-    >>> prof = synthesize(paper_road(), t, wheelbase=5.65, rng=1)
-    >>> prof.displacement.shape
-    (4, 10000)
+    >>> prof = synthesize(paper_road(), t, rng=1)
+    >>> prof.displacement.shape, prof.wheels[:2]
+    ((4, 10000), ('front_left', 'front_right'))
     """
+    from busctrl.road_input import TRACKS
+    from busctrl.vehicle import as_vehicle
+
     if not isinstance(road, PowerLawRoad):
         raise ParameterError(f"road = {road!r}: expected a PowerLawRoad (JohannessonRoad, iso8608_road(...))")
     t = _check_time(t)
-    try:
-        l = float(wheelbase)
-    except (TypeError, ValueError):
-        l = float("nan")
-    if not (math.isfinite(l) and l >= 0):
-        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a finite number >= 0")
+    v = as_vehicle(vehicle)
     gen = _as_generator(rng)
     f, amp = road_harmonics(road, n_harmonics)
     phases = gen.uniform(0.0, 2 * np.pi, size=(2, f.size))
-    delay = l / road.speed
-    front = amp * np.exp(1j * phases)  # (2, N): left, right
-    rear = front * np.exp(-2j * np.pi * np.mod(f * delay, 1.0))
-    c = np.vstack([front[0], front[1], rear[0], rear[1]])  # fl, fr, rl, rr
+    delays = v.wheel_delays(road.speed)
+    tracks = amp * np.exp(1j * phases)  # (2, N): left, right, under the front-most axle
+    c = np.vstack([tracks[TRACKS.index(w.side)] * np.exp(-2j * np.pi * np.mod(f * delays[w.name], 1.0))
+                   for w in v.wheels])
     jw = 2j * np.pi * f
+    n = len(v.wheels)
     y = harmonic_sum(np.vstack([c, c * jw]), f, t, method=method)
-    return RoadProfile(t=t, displacement=y[:4], velocity=y[4:], f_hz=f, amplitude=amp, phases=phases,
-                       delay=delay, road=road)
+    return RoadProfile(t=t, displacement=y[:n], velocity=y[n:], f_hz=f, amplitude=amp, phases=phases,
+                       delays=delays, road=road, wheels=v.wheel_names)

@@ -337,13 +337,13 @@ def simulate(
     return_states: bool = False,
     progress: bool = False,
 ) -> ct.TimeResponseData:
-    """Time response of ``sys`` to a road profile under all four wheels.
+    """Time response of ``sys`` to a road profile under every wheel.
 
     Parameters
     ----------
     sys : control.StateSpace
-        Continuous-time system with (some of) the inputs ``road_fl..rr`` [m] and
-        ``road_rate_fl..rr`` [m/s], e.g. :func:`busctrl.build_bus`. Inputs not given are 0.
+        Continuous-time system with (some of) the inputs ``road_<wheel>`` [m] and
+        ``road_rate_<wheel>`` [m/s], e.g. :func:`busctrl.build_bus`. Inputs not given are 0.
     profile : RoadProfile
         From :func:`busctrl.road.synthesize`; its ``t`` is the time grid.
     outputs : sequence of str, optional
@@ -377,7 +377,7 @@ def simulate(
     >>> from busctrl import build_bus
     >>> from busctrl.road import paper_road, synthesize
     >>> from busctrl.simulation import simulate
-    >>> prof = synthesize(paper_road(), np.arange(0, 2, 1e-3), wheelbase=5.65, rng=0)
+    >>> prof = synthesize(paper_road(), np.arange(0, 2, 1e-3), rng=0)
     >>> resp = simulate(build_bus(), prof, outputs=["z_driver", "a_driver"])
     >>> resp.outputs.shape
     (2, 2000)
@@ -437,9 +437,11 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
         before the settling time is cut off.
     """
     from busctrl.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
-    from busctrl.parameters import SEAT_NAMES
 
-    seats = list(SEAT_NAMES if seats is None else seats)
+    labels = list(response.output_labels)
+    if seats is None:  # every seat with z_<seat> and a_<seat> outputs (seat names have no "_")
+        seats = [lbl[2:] for lbl in labels if lbl.startswith("a_") and "_" not in lbl[2:] and f"z_{lbl[2:]}" in labels]
+    seats = list(seats)
     t = np.asarray(response.time)
     dt = _uniform_step(t)
     if dt is None:
@@ -448,7 +450,6 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
     if not (math.isfinite(settle_s) and 0 <= settle_s < t[-1] - t[0]):
         raise ParameterError(f"settle_s = {settle_s!r} s: must be >= 0 and shorter than the record")
     keep = t >= t[0] + settle_s - 1e-9 * dt
-    labels = list(response.output_labels)
     y = np.asarray(response.outputs)
 
     def signal(name: str) -> np.ndarray:

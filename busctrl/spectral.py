@@ -1,17 +1,16 @@
 """Random-road statistics in the frequency domain, and seat RMS by three methods.
 
-Road model (``MODEL.md`` item 5): the left and right tracks are independent, each with the
-one-sided temporal PSD ``Φ(f)`` of the road (:mod:`busctrl.road`, [m²/Hz]); the rear
-wheel of a track sees the front wheel's profile ``T = l/V`` later, and the tyre damper
-sees the road velocity, ``road_rate = jω·road``. For an output ``y`` of the bus the
-transfer from a track's profile is
+Road model: the left and right tracks are independent, each with the one-sided temporal
+PSD ``Φ(f)`` of the road (:mod:`busctrl.road`, [m²/Hz]); each axle's wheel on a track sees
+the front axle's profile ``τ_a = (x_front − x_a)/V`` later, and the tyre damper sees the
+road velocity, ``road_rate = jω·road`` (:mod:`busctrl.road_input`). For an output ``y`` of
+the bus the transfer from a track's profile is
 
 .. math::
 
-    H_{track}(j\\omega) = H_{r_f} + j\\omega H_{\\dot r_f}
-        + \\big(H_{r_r} + j\\omega H_{\\dot r_r}\\big)\\, e^{-j\\omega T}
+    H_{track}(j\\omega) = \\sum_{a} \\big(H_{r_a} + j\\omega H_{\\dot r_a}\\big)\\, e^{-j\\omega \\tau_a}
 
-(the delay exact), and the one-sided response PSD sums the two independent tracks:
+over the axles' wheels on that track (the delays exact), and the one-sided response PSD sums the two independent tracks:
 
 .. math::
 
@@ -36,7 +35,7 @@ simulation of a synthesized road (:mod:`busctrl.road`, :mod:`busctrl.simulation`
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import control as ct
@@ -44,9 +43,11 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.frequency import frequency_response
-from busctrl.layout import WHEELS
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters
+from busctrl.parameters import Absorber
+from busctrl.road_input import road_inputs, track_phasors, vehicle_of
+from busctrl.road_input import track_transfer as _combine_tracks
 from busctrl.shaping import check_road
+from busctrl.vehicle import Vehicle
 
 __all__ = [
     "METHODS",
@@ -57,6 +58,7 @@ __all__ = [
     "response_psd",
     "frequency_grid",
     "spectral_statistics",
+    "integrate_psd",
     "spectral_rms",
     "seat_rms",
     "simulation_seat_statistics",
@@ -75,7 +77,6 @@ SEAT_STATISTICS: dict[str, str] = {
     "travel_rms_m": "travel",
 }
 
-_TRACKS = (("fl", "rl"), ("fr", "rr"))  # left, right: (front wheel, rear wheel)
 _BASE_POINTS_PER_DECADE = 200
 _CLUSTER_HALF_WIDTH = 10.0  # in units of the pole's decay rate |Re λ|
 _CLUSTER_POINTS = 81
@@ -84,16 +85,6 @@ _SETTLE_S = 20.0  # simulation: discarded start-up [s]
 
 #: Default analysed record length of the simulation method [s].
 DEFAULT_DURATION_S: float = 400.0
-
-
-def _check_wheelbase(wheelbase: float) -> float:
-    try:
-        l = float(wheelbase)
-    except (TypeError, ValueError):
-        l = float("nan")
-    if not (math.isfinite(l) and l >= 0):
-        raise ParameterError(f"wheelbase = {wheelbase!r} m: must be a finite number >= 0")
-    return l
 
 
 def _check_f(f_hz: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -126,8 +117,8 @@ def _split_outputs(sys: ct.StateSpace, outputs: Sequence[str]) -> tuple[list[str
 
 
 def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], *,
-                   delay_s: float) -> np.ndarray:
-    """Transfer from each track's road profile to ``outputs``, with the exact rear delay.
+                   speed: float, vehicle: Vehicle | None = None) -> np.ndarray:
+    """Transfer from each track's road profile to ``outputs``, every axle's delay exact.
 
     Parameters
     ----------
@@ -137,31 +128,25 @@ def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outpu
         Frequencies [Hz].
     outputs : sequence of str
         Output names of ``sys``.
-    delay_s : float
-        Rear-wheel delay ``l/V`` [s].
+    speed : float
+        Forward speed [m/s].
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``sys`` was built from.
 
     Returns
     -------
     ndarray of complex, shape (n_out, 2, n_f)
-        ``[:, 0]`` the left track (``fl``, ``rl``), ``[:, 1]`` the right (``fr``, ``rr``)
-        [output unit per m of road].
+        ``[:, 0]`` the left track, ``[:, 1]`` the right [output unit per m of road].
     """
     f = _check_f(f_hz)
     w = 2 * np.pi * f
-    inputs = [f"road_{x}" for x in WHEELS] + [f"road_rate_{x}" for x in WHEELS]
-    H = frequency_response(sys, w, inputs=inputs, outputs=list(outputs))
-    idx = {name: k for k, name in enumerate(inputs)}
-    delay = np.exp(-1j * np.mod(w * delay_s, 2 * np.pi))
-    out = np.empty((H.shape[0], 2, f.size), dtype=complex)
-    for t, (front, rear) in enumerate(_TRACKS):
-        h_front = H[:, idx[f"road_{front}"]] + 1j * w * H[:, idx[f"road_rate_{front}"]]
-        h_rear = H[:, idx[f"road_{rear}"]] + 1j * w * H[:, idx[f"road_rate_{rear}"]]
-        out[:, t] = h_front + h_rear * delay
-    return out
+    v = vehicle_of(sys, vehicle)
+    H = frequency_response(sys, w, inputs=road_inputs(v), outputs=list(outputs))
+    return _combine_tracks(H, track_phasors(w, v, speed))
 
 
 def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
-                 wheelbase: float) -> np.ndarray:
+                 vehicle: Vehicle | None = None) -> np.ndarray:
     """One-sided PSD of ``outputs`` under the random road, both tracks summed.
 
     Parameters
@@ -174,8 +159,8 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
         Output names of ``sys``; ``aw_<seat>`` gives the Wk-weighted ``a_<seat>``.
     road : road object
         ``.psd(f_hz)`` [m²/Hz], ``.band_hz``, ``.speed`` [m/s] (:mod:`busctrl.road`).
-    wheelbase : float
-        ``l`` [m]; the rear delay is ``l/V``.
+    vehicle : Vehicle, optional
+        Where the axles are; by default the vehicle ``sys`` was built from.
 
     Returns
     -------
@@ -188,7 +173,7 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
     >>> from busctrl import build_bus
     >>> from busctrl.road import paper_road
     >>> from busctrl.spectral import response_psd
-    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road(), wheelbase=5.65)
+    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
     >>> S.shape
     (2, 2)
     """
@@ -196,9 +181,8 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
 
     check_road(road)
     f = _check_f(f_hz)
-    l = _check_wheelbase(wheelbase)
     needed, weighted = _split_outputs(sys, outputs)
-    H = track_transfer(sys, f, needed, delay_s=l / float(road.speed))  # type: ignore[attr-defined]
+    H = track_transfer(sys, f, needed, speed=float(road.speed), vehicle=vehicle)  # type: ignore[attr-defined]
     S = np.sum(np.abs(H) ** 2, axis=1) * np.asarray(road.psd(f), dtype=float)[None, :]  # type: ignore[attr-defined]
     if any(seat is not None for seat in weighted):
         wk2 = np.abs(wk_weighting(f)) ** 2
@@ -255,12 +239,65 @@ class SpectralStatistics:
     relative_change: float
 
 
-def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
-                        rtol: float = 1e-3, max_refinements: int = 6) -> SpectralStatistics:
+def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, band_hz: Sequence[float], *,
+                  rtol: float = 1e-3, max_refinements: int = 6) -> tuple[np.ndarray, int, float]:
+    """Variances ``∫ S(f) df`` over ``band_hz``, refined until converged: busctrl's one spectral integrator.
+
+    The grid (:func:`frequency_grid`, resolving the lightly damped poles of ``sys``) is
+    refined, density 1, 2, 4, ..., until the largest relative change of any variance is
+    below ``rtol``; each grid is integrated by the trapezoidal rule.
+
+    Parameters
+    ----------
+    psd : callable
+        ``psd(f_hz) -> ndarray, shape (n_out, n_f)``: one-sided PSDs [unit²/Hz].
+    sys : control.StateSpace
+        The system whose poles the grid must resolve.
+    band_hz : (float, float)
+        Integration band [Hz].
+    rtol : float
+        Convergence tolerance on every variance.
+    max_refinements : int
+        Doublings allowed.
+
+    Returns
+    -------
+    variance : ndarray, shape (n_out,)
+        [unit²].
+    n_points : int
+        Size of the final grid.
+    relative_change : float
+        Largest relative change of a variance in the last refinement.
+
+    Raises
+    ------
+    ParameterError
+        If the integral has not converged after ``max_refinements`` doublings.
+    """
+    if not (math.isfinite(rtol) and rtol > 0):
+        raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
+    previous = None
+    change = math.inf
+    for level in range(max_refinements + 1):
+        f = frequency_grid(sys, band_hz, density=2**level)
+        variance = np.trapezoid(psd(f), f, axis=1)
+        if previous is not None:
+            scale = np.where(previous > 0, previous, 1.0)
+            change = float(np.max(np.abs(variance - previous) / scale))
+            if change < rtol:
+                return variance, int(f.size), change
+        previous = variance
+    raise ParameterError(f"spectral integral not converged to rtol = {rtol} after {max_refinements} "
+                         f"grid refinements (last change {change:.2e}): the response has very sharp resonances "
+                         "(nearly undamped modes)")
+
+
+def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object, *,
+                        vehicle: Vehicle | None = None, rtol: float = 1e-3,
+                        max_refinements: int = 6) -> SpectralStatistics:
     """RMS of ``outputs`` by integrating :func:`response_psd` over the road band, to convergence.
 
-    The grid (:func:`frequency_grid`) is refined, density 1, 2, 4, ..., until the largest
-    relative change of any variance is below ``rtol``.
+    See :func:`integrate_psd` for the grid and its refinement.
 
     Raises
     ------
@@ -270,34 +307,19 @@ def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object
     if isinstance(outputs, str):
         outputs = [outputs]
     band = check_road(road)
-    if not (math.isfinite(rtol) and rtol > 0):
-        raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
-    previous = None
-    change = math.inf
-    for level in range(max_refinements + 1):
-        f = frequency_grid(sys, band, density=2**level)
-        S = response_psd(sys, f, outputs, road, wheelbase=wheelbase)
-        variance = np.trapezoid(S, f, axis=1)
-        if previous is not None:
-            scale = np.where(previous > 0, previous, 1.0)
-            change = float(np.max(np.abs(variance - previous) / scale))
-            if change < rtol:
-                break
-        previous = variance
-    else:
-        raise ParameterError(f"spectral integral not converged to rtol = {rtol} after {max_refinements} "
-                             f"refinements (last change {change:.2e}); raise max_refinements")
+    variance, n_points, change = integrate_psd(lambda f: response_psd(sys, f, outputs, road, vehicle=vehicle),
+                                               sys, band, rtol=rtol, max_refinements=max_refinements)
     rms = {name: float(math.sqrt(max(v, 0.0))) for name, v in zip(outputs, variance, strict=True)}
-    return SpectralStatistics(rms=rms, n_points=int(f.size), relative_change=change)
+    return SpectralStatistics(rms=rms, n_points=n_points, relative_change=change)
 
 
-def spectral_rms(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, wheelbase: float,
+def spectral_rms(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Vehicle | None = None,
                  rtol: float = 1e-3) -> dict[str, float]:
     """RMS of ``outputs`` [their units] from the response PSD over the road band.
 
     Shorthand for ``spectral_statistics(...).rms``; see :func:`spectral_statistics`.
     """
-    return spectral_statistics(sys, outputs, road, wheelbase=wheelbase, rtol=rtol).rms
+    return spectral_statistics(sys, outputs, road, vehicle=vehicle, rtol=rtol).rms
 
 
 def _seat_outputs(seats: Sequence[str]) -> list[str]:
@@ -322,7 +344,7 @@ def harmonics_for(duration_s: float, band_hz: Sequence[float]) -> int:
     return max(1, round(float(duration_s) * (hi - lo)))
 
 
-def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, wheelbase: float,
+def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Vehicle | None = None,
                                duration_s: float = DEFAULT_DURATION_S, sample_rate_hz: float = 200.0,
                                seed: int | np.random.Generator = 0, n_harmonics: int | None = None,
                                progress: bool = False) -> dict[str, dict[str, float]]:
@@ -371,8 +393,9 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, wheelbase: f
     n_settle = round(_SETTLE_S * fs)
     n_keep = round(duration_s * fs)
     t = np.arange(n_settle + n_keep) / fs
-    profile = synthesize(road, t, wheelbase=wheelbase, rng=seed, n_harmonics=n_harmonics)
-    seats = [s for s in SEAT_NAMES if f"a_{s}" in bus.output_labels]
+    v = vehicle_of(bus, vehicle)
+    profile = synthesize(road, t, vehicle=v, rng=seed, n_harmonics=n_harmonics)
+    seats = [s for s in v.seat_names if f"a_{s}" in bus.output_labels]
     names = [f"{q}_{s}" for s in seats for q in ("z", "a", "travel")]
     resp = simulate(bus, profile, outputs=names, progress=progress)
     y = {name: resp.outputs[k] for k, name in enumerate(names)}
@@ -397,7 +420,7 @@ def _check_method(method: str) -> str:
 
 
 def seat_rms(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
@@ -412,8 +435,8 @@ def seat_rms(
 
     Parameters
     ----------
-    params : BusParameters, optional
-        The paper's bus by default.
+    vehicle : Vehicle, optional
+        The paper's bus by default (a :class:`~busctrl.BusParameters` is converted).
     absorbers : mapping of seat name to Absorber, optional
         Seat absorbers (e.g. :data:`~busctrl.PAPER_ABSORBERS`); none by default.
     suspension_damping : bool
@@ -437,7 +460,7 @@ def seat_rms(
     -------
     dict
         ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
-        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for ``driver``, ``p1``, ``p2``
+        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for every seat of the vehicle
         [m, m/s², m/s², m]; the simulation method adds ``"vdv_m_s1_75"`` [m/s^1.75].
 
     Examples
@@ -451,22 +474,18 @@ def seat_rms(
     from busctrl.road import paper_road
 
     _check_method(method)
-    params = BusParameters() if params is None else params
-    if not isinstance(params, BusParameters):
-        raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
     road = paper_road() if road is None else road
     check_road(road)
-    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
-    seats = list(SEAT_NAMES)
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    seats = list(bus.vehicle.seat_names)
     if method == "spectral":
-        rms = spectral_rms(bus, _seat_outputs(seats), road, wheelbase=params.wheelbase)
+        rms = spectral_rms(bus, _seat_outputs(seats), road)
         return _seat_table(rms, seats)
     if method == "covariance":
         from busctrl.covariance import covariance_seat_rms
 
-        return covariance_seat_rms(bus, road, wheelbase=params.wheelbase, pade_order=pade_order)
-    return simulation_seat_statistics(bus, road, wheelbase=params.wheelbase, duration_s=duration_s,
-                                      sample_rate_hz=sample_rate_hz, seed=seed)
+        return covariance_seat_rms(bus, road, pade_order=pade_order)
+    return simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz, seed=seed)
 
 
 @dataclass(frozen=True)
@@ -522,7 +541,7 @@ class MethodComparison:
 
 
 def compare_methods(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
@@ -549,6 +568,6 @@ def compare_methods(
     unknown = sorted(set(kwargs) - allowed)
     if unknown:
         raise TypeError(f"compare_methods() got unexpected keyword argument(s) {unknown}")
-    results = {m: seat_rms(params, absorbers, suspension_damping=suspension_damping, road=road, method=m,
+    results = {m: seat_rms(vehicle, absorbers, suspension_damping=suspension_damping, road=road, method=m,
                            **kwargs) for m in methods}  # type: ignore[arg-type]
     return MethodComparison(methods=methods, results=results)

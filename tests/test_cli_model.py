@@ -63,7 +63,7 @@ def test_frf_hz_and_params_file(capsys, tmp_path):
         (["frf", "--omega", "1,-2"], "must be finite and >= 0"),
         (["frf", "--omega", "5:1:1"], "STOP >= START"),
         (["frf", "--omega", "1", "--absorbers", "maybe"], "expected none, paper or a .toml file"),
-        (["modes", "--params", "/no/such/file.toml"], "no such parameter file"),
+        (["modes", "--params", "/no/such/file.toml"], "no such vehicle file"),
         (["modes", "--no-such-flag"], "unrecognized arguments"),
         (["frf"], "required: --omega"),
     ],

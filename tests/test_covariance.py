@@ -70,17 +70,19 @@ def test_band_limited_covariance_matches_quadrature():
 
 @pytest.fixture(scope="module")
 def road_bus():
-    return road_driven_system(build_bus(), paper_road(), wheelbase=WHEELBASE)
+    return road_driven_system(build_bus(), paper_road())
 
 
 def test_road_driven_system_signals(road_bus):
     bus = build_bus()
     assert road_bus.input_labels == [*NOISE_INPUTS, "force_driver", "force_p1", "force_p2"]
-    for name in [*bus.output_labels, "aw_driver", "aw_p1", "aw_p2", "road_fl", "road_rate_rr"]:
+    for name in [*bus.output_labels, "aw_driver", "aw_p1", "aw_p2", "road_front_left", "road_rate_rear_right"]:
         assert name in road_bus.output_labels
-    assert road_bus.pade_order == 18
+    assert road_bus.pade_order == {"rear": 18}
     assert road_bus.shaping_fit.max_error_db < 0.05
-    assert any(s.startswith("delay_left") for s in road_bus.state_labels)
+    # states named once, after their block (no doubled names such as road_left_road_left_x1)
+    assert "road_left_x1" in road_bus.state_labels and "delay_rear_left_x1" in road_bus.state_labels
+    assert "wk_p1_x1" in road_bus.state_labels and "z_body" in road_bus.state_labels
     check_stable(road_bus)
     # white noise never reaches an output directly (all variances finite)
     noise = [road_bus.input_labels.index(u) for u in NOISE_INPUTS]
@@ -89,7 +91,7 @@ def test_road_driven_system_signals(road_bus):
 
 def test_road_outputs_reproduce_the_shaping_spectrum(road_bus):
     road = paper_road()
-    C = output_covariance(road_bus, ["road_fl", "road_rl", "road_fr"], band_hz=road.band_hz)
+    C = output_covariance(road_bus, ["road_front_left", "road_rear_left", "road_front_right"], band_hz=road.band_hz)
     # each wheel sees the fitted eq. 23 over the band: within the 0.015 dB fit (0.2 % RMS)
     np.testing.assert_allclose(np.sqrt(np.diag(C)), road.rms(), rtol=2e-3)
     assert abs(C[0, 2]) < 1e-12 * C[0, 0]  # left and right tracks independent
@@ -110,8 +112,8 @@ def test_covariance_agrees_with_spectral_integral(absorbers):
 
 def test_full_spectrum_exceeds_band_limited():
     bus = build_bus()
-    band = covariance_seat_rms(bus, paper_road(), wheelbase=WHEELBASE)
-    full = covariance_seat_rms(bus, paper_road(), wheelbase=WHEELBASE, band_limited=False)
+    band = covariance_seat_rms(bus, paper_road())
+    full = covariance_seat_rms(bus, paper_road(), band_limited=False)
     for seat in SEAT_NAMES:
         for stat in SEAT_STATISTICS:
             assert full[seat][stat] >= band[seat][stat] * (1 - 1e-9)
@@ -159,7 +161,7 @@ def test_bad_arguments_rejected(road_bus):
         output_rms(road_bus, ["a_nowhere"])
     with pytest.raises(ParameterError, match="band_hz"):
         stationary_covariance(road_bus, band_hz=(50.0, 0.5))
-    with pytest.raises(ParameterError, match="wheelbase"):
-        road_driven_system(build_bus(), paper_road(), wheelbase=-1.0)
+    with pytest.raises(ParameterError, match="does not carry its vehicle"):
+        road_driven_system(build_bus()[:, :], paper_road())
     with pytest.raises(ParameterError, match="expected a continuous-time"):
-        road_driven_system(ct.tf([1], [1, 1]), paper_road(), wheelbase=WHEELBASE)
+        road_driven_system(ct.tf([1], [1, 1]), paper_road())

@@ -9,6 +9,7 @@ import pytest
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
 from busctrl.bode import bode, physical_response, plot_seat_amplitude
 from busctrl.frequency import frequency_response, harmonic_road_input, harmonic_road_response
+from busctrl.vehicle import paper_bus
 
 
 @pytest.mark.parametrize("damped", [True, False])
@@ -33,7 +34,7 @@ def test_fallback_path_for_a_defective_matrix():
 
 def test_harmonic_road_delay_is_exact():
     omega = np.array([0.0, 3.0, 17.0])
-    u = harmonic_road_input(omega, wheelbase=5.65, speed=20.0, amplitude=0.02)
+    u = harmonic_road_input(omega, paper_bus(), speed=20.0, amplitude=0.02)
     np.testing.assert_allclose(u[0], 0.02)
     np.testing.assert_allclose(u[1], 0.02)
     np.testing.assert_allclose(u[2], 0.02 * np.exp(-1j * omega * 5.65 / 20.0), rtol=1e-15)
@@ -50,11 +51,11 @@ def test_roll_vanishes_for_a_symmetric_bus_on_the_symmetric_road():
     # Seats on the centre line make the bus left-right symmetric; the harmonic road is too.
     p = BusParameters(driver_seat_y=0.0, p1_seat_y=0.0, p2_seat_y=0.0)
     z = harmonic_road_response(build_bus(p), np.linspace(1, 60, 50), ["roll_body", "roll_front_axle", "pitch_body"],
-                               wheelbase=p.wheelbase)
+                               vehicle=p)
     # Roll is not excited (round-off only), pitch is.
     assert np.abs(z[:2]).max() < 1e-12 * np.abs(z[2]).max()
     # The paper's seats are off the centre line, so its bus does roll on the same road.
-    z = harmonic_road_response(build_bus(), np.linspace(1, 60, 50), ["roll_body", "pitch_body"], wheelbase=5.65)
+    z = harmonic_road_response(build_bus(), np.linspace(1, 60, 50), ["roll_body", "pitch_body"])
     assert np.abs(z[0]).max() > 1e-3 * np.abs(z[1]).max()
 
 
@@ -63,11 +64,11 @@ def test_wheelbase_filter_zero_in_pitch_free_heave():
     p = BusParameters()
     speed = 80 / 3.6
     omega = np.array([np.pi * speed / p.wheelbase])
-    phys = physical_response(build_bus(p), omega, ["road_fl", "harmonic_road"], ["z_front_axle"],
-                             wheelbase=p.wheelbase, speed=speed)
+    phys = physical_response(build_bus(p), omega, ["road_front_left", "harmonic_road"], ["z_front_axle"],
+                             vehicle=p, speed=speed)
     H = phys.frdata[0]
     # harmonic_road = fl + fr + e^{-jπ}(rl + rr); check against the sum of the four wheel responses.
-    four = physical_response(build_bus(p), omega, ["road_fl", "road_fr", "road_rl", "road_rr"], ["z_front_axle"])
+    four = physical_response(build_bus(p), omega, ["road_front_left", "road_front_right", "road_rear_left", "road_rear_right"], ["z_front_axle"])
     c = four.frdata[0]
     np.testing.assert_allclose(H[1], c[0] + c[1] - c[2] - c[3], rtol=1e-10)
 
@@ -81,12 +82,12 @@ def test_frequency_response_errors():
     with pytest.raises(ParameterError, match="continuous-time"):
         frequency_response(ct.ss(bus.A, bus.B, bus.C, bus.D, 0.01), [1.0])
     with pytest.raises(ParameterError, match=r"speed = 0\.0 m/s"):
-        harmonic_road_input([1.0], wheelbase=5.65, speed=0.0)
+        harmonic_road_input([1.0], paper_bus(), speed=0.0, amplitude=0.02)
 
 
 def test_bode_and_amplitude_plots_draw_what_was_asked():
     bus = build_bus()
-    cplt = bode(bus, ["road_fl", "force_p1"], ["a_p1"], np.logspace(0, 2, 50), hz=True,
+    cplt = bode(bus, ["road_front_left", "force_p1"], ["a_p1"], np.logspace(0, 2, 50), hz=True,
                 natural_frequencies=[10.0, 21.2])
     assert cplt.axes.shape == (2, 2)
     omega = np.linspace(0.1, 30, 100)

@@ -73,7 +73,7 @@ def test_two_paths_same_poles_and_frequency_response(absorbers, damped):
 def test_constant_road_lift_translates_the_bus_rigidly(absorbers):
     sys = build_bus(absorbers=absorbers)
     u = np.zeros(sys.ninputs)
-    u[[sys.input_labels.index(f"road_{w}") for w in ("fl", "fr", "rl", "rr")]] = 0.01  # 1 cm, at rest
+    u[[sys.input_labels.index(f"road_{w}") for w in ("front_left", "front_right", "rear_left", "rear_right")]] = 0.01  # 1 cm, at rest
     y = dict(zip(sys.output_labels, ct.dcgain(sys) @ u))
     vertical = [n for n in y if n.startswith(("z_",))]
     assert {"z_driver", "z_p1", "z_p2", "z_body", "z_front_axle", "z_rear_axle", "z_base_p2"} <= set(vertical)
@@ -90,7 +90,7 @@ def test_seat_force_is_internal():
     g = dict(zip(sys.output_labels, ct.dcgain(sys)[:, sys.input_labels.index("force_p1")]))
     # Static: the force compresses nothing but the cushion (internal force, no net load on the tyres).
     assert g["travel_p1"] == pytest.approx(1 / 40000.0, rel=1e-9)
-    for w in ("fl", "fr", "rl", "rr"):
+    for w in ("front_left", "front_right", "rear_left", "rear_right"):
         assert abs(g[f"deflection_tyre_{w}"]) < 1e-15
 
 
@@ -119,9 +119,9 @@ def test_single_seat_on_rigid_base_matches_closed_form_transmissibility():
 
 
 def test_build_bus_rejects_bad_arguments():
-    with pytest.raises(ParameterError, match="expected a BusParameters"):
-        build_bus(params={"body_mass": 1.0})
-    with pytest.raises(ParameterError, match="seat = 'rear'"):
+    with pytest.raises(ParameterError, match="expected a busctrl.Vehicle"):
+        build_bus({"body_mass": 1.0})
+    with pytest.raises(ParameterError, match=r"absorbers\['rear'\]: not a seat of 'paper bus'"):
         build_bus(absorbers={"rear": PAPER_ABSORBERS["p1"]})
 
 
@@ -132,5 +132,5 @@ def test_named_signals():
         for prefix in ("z", "v", "a", "travel", "z_base", "a_base", "stroke", "z_absorber"):
             assert f"{prefix}_{seat}" in sys.output_labels
         assert f"force_{seat}" in sys.input_labels
-    assert {"z_body", "roll_body", "pitch_body", "deflection_susp_rr", "deflection_tyre_fl"} <= set(
+    assert {"z_body", "roll_body", "pitch_body", "deflection_susp_rear_right", "deflection_tyre_front_left"} <= set(
         sys.output_labels)

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from busctrl import PAPER_ABSORBERS, Absorber, BusParameters, ParameterError, load_absorbers, save_absorbers
+from busctrl import PAPER_ABSORBERS, Absorber, BusParameters, ParameterError, build_bus, load_absorbers, save_absorbers
 from busctrl.parameters import check_absorbers
 
 
@@ -81,7 +81,7 @@ def test_bad_absorbers(kwargs, match):
 
 
 def test_absorber_mapping_checks_seat_names():
-    with pytest.raises(ParameterError, match=r"seat = 'p3': must be one of"):
+    with pytest.raises(ParameterError, match=r"absorbers\['p3'\]: not a seat of 'paper bus'"):
         check_absorbers({"p3": PAPER_ABSORBERS["p1"]})
     with pytest.raises(ParameterError, match=r"absorbers\['p1'\] = 3: expected an Absorber"):
         check_absorbers({"p1": 3})
@@ -149,5 +149,6 @@ def test_absorber_toml_round_trip(tmp_path):
     with pytest.raises(ParameterError, match=r"\[p1\] has unknown keys \[\] / missing keys \['damping'\]"):
         load_absorbers(path)
     path.write_text("[p4]\nmass = 10.0\nstiffness = 600.0\ndamping = 1.0\n")
-    with pytest.raises(ParameterError, match=r"unknown seat \[p4\]"):
-        load_absorbers(path)
+    # absorber files name seats of any vehicle; the seat is checked where the absorber is hung
+    with pytest.raises(ParameterError, match=r"absorbers\['p4'\]: not a seat"):
+        build_bus(absorbers=load_absorbers(path))

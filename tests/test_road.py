@@ -96,7 +96,7 @@ def test_mean_square_over_a_full_period_is_exactly_sum_of_a_squared_over_two():
     # and every cross term vanishes: the identity holds to rounding.
     road = JohannessonRoad(band_hz=(0.5, 50.5))
     t = np.arange(4096) * (4.0 / 4096)
-    prof = synthesize(road, t, wheelbase=L, rng=3, n_harmonics=100)
+    prof = synthesize(road, t, rng=3, n_harmonics=100)
     ms = np.mean(prof.displacement**2, axis=1)
     np.testing.assert_allclose(ms, prof.mean_square_exact(), rtol=1e-12)
     # velocity: Σ (2πΩ_i A_i)²/2
@@ -108,7 +108,7 @@ def test_long_record_mean_square_matches_psd(rng):
     # 2^17 samples (131 s) of the paper road: the sample mean square of one random realisation
     # differs from Σ A²/2 by the cross terms, O(1/(T·ΔΩ)) ~ a few %; 10% is a loose, seeded bound
     t = np.arange(2**17) * 1e-3
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=rng)
+    prof = synthesize(paper_road(), t, rng=rng)
     np.testing.assert_allclose(np.mean(prof.displacement**2, axis=1), paper_road().mean_square(), rtol=0.10)
 
 
@@ -124,15 +124,15 @@ def test_long_record_mean_square_matches_psd(rng):
 def test_fft_equals_direct_sum(road, t, n):
     # both evaluate the same eq. 19 sum; 1e-9 relative to each row's peak is the contract,
     # the FFT path reaches ~1e-12 (the direct sum's own phase rounding at 2π·50·t)
-    fast = synthesize(road, t, wheelbase=L, rng=11, n_harmonics=n, method="fft").as_inputs()
-    ref = synthesize(road, t, wheelbase=L, rng=11, n_harmonics=n, method="direct").as_inputs()
+    fast = synthesize(road, t, rng=11, n_harmonics=n, method="fft").as_inputs()
+    ref = synthesize(road, t, rng=11, n_harmonics=n, method="direct").as_inputs()
     err = np.max(np.abs(fast - ref), axis=1) / np.max(np.abs(ref), axis=1)
     assert np.all(err < 1e-9)
 
 
 def test_non_uniform_time_uses_the_direct_sum(rng):
     t = np.sort(rng.uniform(0, 3, 500))
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=5, n_harmonics=50)
+    prof = synthesize(paper_road(), t, rng=5, n_harmonics=50)
     coeff = prof.amplitude * np.exp(1j * prof.phases[0])
     np.testing.assert_allclose(prof.displacement[0], harmonic_sum(coeff, prof.f_hz, t, method="direct")[0],
                                rtol=0, atol=1e-15)
@@ -142,9 +142,9 @@ def test_non_uniform_time_uses_the_direct_sum(rng):
 
 def test_seeds_are_reproducible():
     t = np.arange(2000) * 1e-3
-    a = synthesize(paper_road(), t, wheelbase=L, rng=42)
-    b = synthesize(paper_road(), t, wheelbase=L, rng=np.random.default_rng(42))
-    c = synthesize(paper_road(), t, wheelbase=L, rng=43)
+    a = synthesize(paper_road(), t, rng=42)
+    b = synthesize(paper_road(), t, rng=np.random.default_rng(42))
+    c = synthesize(paper_road(), t, rng=43)
     np.testing.assert_array_equal(a.displacement, b.displacement)
     assert not np.allclose(a.displacement, c.displacement)
 
@@ -154,10 +154,10 @@ def test_left_and_right_tracks_have_their_own_phases():
     # which is zero in expectation because the left and right phases are independent draws.
     road = JohannessonRoad(band_hz=(0.5, 50.5))
     t = np.arange(4096) * (4.0 / 4096)
-    prof = synthesize(road, t, wheelbase=L, rng=8, n_harmonics=100)
+    prof = synthesize(road, t, rng=8, n_harmonics=100)
     assert not np.allclose(prof.phases[0], prof.phases[1])
     cross = np.sum(prof.amplitude**2 * np.cos(prof.phases[0] - prof.phases[1])) / 2
-    assert np.mean(prof.wheel("fl") * prof.wheel("fr")) == pytest.approx(cross, rel=1e-10, abs=1e-18)
+    assert np.mean(prof.wheel("front_left") * prof.wheel("front_right")) == pytest.approx(cross, rel=1e-10, abs=1e-18)
     # the phases are the generator's first 2N uniforms on [0, 2π), left row first
     expected = np.random.default_rng(8).uniform(0, 2 * np.pi, size=(2, 100))
     np.testing.assert_array_equal(prof.phases, expected)
@@ -168,12 +168,12 @@ def test_rear_wheels_repeat_the_front_exactly_l_over_v_later():
     # must give the rear to rounding (phase shift, not sample shifting)
     road = paper_road()
     t = np.arange(5000) * 1e-3
-    prof = synthesize(road, t, wheelbase=L, rng=9)
-    assert prof.delay == pytest.approx(L / road.speed, rel=1e-15)
-    shifted = synthesize(road, t - prof.delay, wheelbase=L, rng=9)
+    prof = synthesize(road, t, rng=9)
+    assert prof.delays["rear_left"] == pytest.approx(L / road.speed, rel=1e-15)
+    shifted = synthesize(road, t - prof.delays["rear_left"], rng=9)
     peak = np.abs(prof.displacement).max()
-    np.testing.assert_allclose(prof.wheel("rl"), shifted.wheel("fl"), rtol=0, atol=1e-11 * peak)
-    np.testing.assert_allclose(prof.wheel("rr"), shifted.wheel("fr"), rtol=0, atol=1e-11 * peak)
+    np.testing.assert_allclose(prof.wheel("rear_left"), shifted.wheel("front_left"), rtol=0, atol=1e-11 * peak)
+    np.testing.assert_allclose(prof.wheel("rear_right"), shifted.wheel("front_right"), rtol=0, atol=1e-11 * peak)
     np.testing.assert_allclose(prof.velocity[2], shifted.velocity[0], rtol=0,
                                atol=1e-11 * np.abs(prof.velocity).max())
 
@@ -183,15 +183,15 @@ def test_velocity_is_the_exact_derivative():
     # below 1e-6 of the velocity peak
     road, h = paper_road(), 1e-6
     t = np.linspace(0.0, 2.0, 401)
-    prof = synthesize(road, t, wheelbase=L, rng=4, n_harmonics=500)
-    plus = synthesize(road, t + h, wheelbase=L, rng=4, n_harmonics=500)
-    minus = synthesize(road, t - h, wheelbase=L, rng=4, n_harmonics=500)
+    prof = synthesize(road, t, rng=4, n_harmonics=500)
+    plus = synthesize(road, t + h, rng=4, n_harmonics=500)
+    minus = synthesize(road, t - h, rng=4, n_harmonics=500)
     fd = (plus.displacement - minus.displacement) / (2 * h)
     np.testing.assert_allclose(prof.velocity, fd, rtol=0, atol=1e-6 * np.abs(prof.velocity).max())
 
 
 def test_as_inputs_follows_build_bus_road_inputs():
-    prof = synthesize(paper_road(), np.arange(10) * 1e-3, wheelbase=L, rng=1)
+    prof = synthesize(paper_road(), np.arange(10) * 1e-3, rng=1)
     u = prof.as_inputs()
     assert u.shape == (8, 10)
     assert road_inputs() == [f"road_{w}" for w in prof.wheels] + [f"road_rate_{w}" for w in prof.wheels]
@@ -222,21 +222,21 @@ def test_bad_road_parameters_are_rejected(kwargs, match):
 def test_bad_synthesis_inputs_are_rejected():
     t = np.arange(10) * 1e-3
     with pytest.raises(ParameterError, match="n_harmonics = 0: must be an integer >= 1"):
-        synthesize(paper_road(), t, wheelbase=L, rng=1, n_harmonics=0)
+        synthesize(paper_road(), t, rng=1, n_harmonics=0)
     with pytest.raises(ParameterError, match="n_harmonics"):
-        synthesize(paper_road(), t, wheelbase=L, rng=1, n_harmonics=2.5)
+        synthesize(paper_road(), t, rng=1, n_harmonics=2.5)
     with pytest.raises(ParameterError, match="unknown ISO 8608 class"):
         iso8608_road("Z", 20.0)
     with pytest.raises(ParameterError, match="speed = -1 m/s"):
         iso8608_road("A", -1)
-    with pytest.raises(ParameterError, match=re.escape("wheelbase = -1.0 m")):
-        synthesize(paper_road(), t, wheelbase=-1.0, rng=1)
+    with pytest.raises(ParameterError, match="expected a busctrl.Vehicle"):
+        synthesize(paper_road(), t, vehicle=-1.0, rng=1)
     with pytest.raises(ParameterError, match=re.escape("numpy.random.Generator")):
-        synthesize(paper_road(), t, wheelbase=L, rng=None)
+        synthesize(paper_road(), t, rng=None)
     with pytest.raises(ParameterError, match="PowerLawRoad"):
-        synthesize("paper", t, wheelbase=L, rng=1)
+        synthesize("paper", t, rng=1)
     with pytest.raises(ParameterError, match="times must be finite"):
-        synthesize(paper_road(), [0.0, np.nan], wheelbase=L, rng=1)
+        synthesize(paper_road(), [0.0, np.nan], rng=1)
     with pytest.raises(ParameterError, match="f_hz"):
         paper_road().psd([-1.0])
     assert isinstance(paper_road(), PowerLawRoad)
@@ -248,9 +248,9 @@ def test_long_records_are_synthesized_in_blocks(monkeypatch):
     import busctrl.road as road_module
 
     t = 2.0 + np.arange(9000) * 1e-3
-    whole = synthesize(paper_road(), t, wheelbase=L, rng=12).as_inputs()
+    whole = synthesize(paper_road(), t, rng=12).as_inputs()
     monkeypatch.setattr(road_module, "_FFT_BLOCK", 2500)
-    blocked = synthesize(paper_road(), t, wheelbase=L, rng=12).as_inputs()
+    blocked = synthesize(paper_road(), t, rng=12).as_inputs()
     np.testing.assert_allclose(blocked, whole, rtol=0, atol=1e-11 * np.abs(whole).max())
 
 
@@ -264,12 +264,13 @@ def test_cli_road_json_matches_the_library(capsys, tmp_path):
     out = json.loads(capsys.readouterr().out)
     assert png.stat().st_size > 0
     t = np.arange(20_001) / 1000.0
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=3)
+    prof = synthesize(paper_road(), t, rng=3)
     for i, w in enumerate(prof.wheels):
         assert out["wheels"][w]["rms_m"] == pytest.approx(np.sqrt(np.mean(prof.displacement[i] ** 2)), rel=1e-12)
         assert out["wheels"][w]["peak_m"] == pytest.approx(np.max(np.abs(prof.displacement[i])), rel=1e-12)
     assert out["model_rms_m"] == pytest.approx(paper_road().rms(), rel=1e-14)
-    assert out["delay_s"] == pytest.approx(L / PAPER_SPEED, rel=1e-14)
+    assert out["delays_s"]["rear_left"] == pytest.approx(L / PAPER_SPEED, rel=1e-14)
+    assert out["delays_s"]["front_right"] == 0.0
     assert out["road"] == "johannesson" and out["seed"] == 3
     # the Welch estimate scatters around eq. 23; averaged over ~2000 bins its ratio is within 10 % of 1
     assert 0.9 < out["psd_ratio_mean"]["left"] < 1.1

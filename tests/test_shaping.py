@@ -104,13 +104,13 @@ def test_pade_order_covers_the_seat_energy():
     road = paper_road()
     bus = build_bus()
     names = [f"{q}_{s}" for s in ("driver", "p1", "p2") for q in SEAT_STATISTICS.values()]
-    full = spectral_rms(bus, names, road, wheelbase=BusParameters().wheelbase)
+    full = spectral_rms(bus, names, road, vehicle=BusParameters())
 
     class Truncated:
         speed, band_hz = road.speed, (road.band_hz[0], DEFAULT_PADE_FREQUENCY_HZ)
         psd = staticmethod(road.psd)
 
-    low = spectral_rms(bus, names, Truncated(), wheelbase=BusParameters().wheelbase)
+    low = spectral_rms(bus, names, Truncated(), vehicle=BusParameters())
     for name in names:
         # variance above 15 Hz < 0.1 % (measured: all below 12.2 Hz hold 99.9 %)
         assert low[name] ** 2 >= 0.999 * full[name] ** 2, name

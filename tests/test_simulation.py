@@ -24,7 +24,7 @@ def quarter_car() -> ct.StateSpace:
     B = [[0, 0], [k / m, c / m]]
     C = [[1, 0], [-k / m, -c / m]]
     D = [[0, 0], [k / m, c / m]]
-    return ct.ss(A, B, C, D, inputs=["road_fl", "road_rate_fl"], outputs=["z", "a"], name="qc")
+    return ct.ss(A, B, C, D, inputs=["road_front_left", "road_rate_front_left"], outputs=["z", "a"], name="qc")
 
 
 def rel_to_peak(y, ref):
@@ -35,7 +35,7 @@ def rel_to_peak(y, ref):
 def test_small_system_matches_forced_response():
     # same first-order-hold model of the input: the two agree to rounding (1e-10 of the peak)
     t = np.arange(20_000) * 5e-4
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=3, n_harmonics=400)
+    prof = synthesize(paper_road(), t, rng=3, n_harmonics=400)
     sys = quarter_car()
     resp = simulate(sys, prof)
     ref = ct.forced_response(sys, t, prof.as_inputs()[[0, 4]])
@@ -54,7 +54,7 @@ def test_bus_with_absorbers_matches_forced_response_with_forces_and_states(monke
     monkeypatch.setattr(simulation, "_CHUNK", 777)
     bus = build_bus(PARAMS, PAPER_ABSORBERS)
     t = np.arange(5001) * 1e-3
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=4)
+    prof = synthesize(paper_road(), t, rng=4)
     force = 50.0 * np.sin(2 * np.pi * 1.5 * t)
     resp = simulate(bus, prof, forces={"driver": force}, return_states=True, progress=True)
     u = np.zeros((bus.ninputs, t.size))
@@ -74,14 +74,14 @@ def test_single_harmonic_reaches_the_exact_steady_state():
     road = JohannessonRoad(band_hz=(2.0, 3.0))
     h = 2e-4
     t = np.arange(int(60 / h) + 1) * h
-    prof = synthesize(road, t, wheelbase=L, rng=5, n_harmonics=1)
+    prof = synthesize(road, t, rng=5, n_harmonics=1)
     bus = build_bus(PARAMS)
     outs = ["z_driver", "a_driver", "z_p1", "a_p2", "travel_p2"]
     resp = simulate(bus, prof, outputs=outs)
     f, amp = prof.f_hz[0], prof.amplitude[0]
     w = 2 * np.pi * f
     c_front = amp * np.exp(1j * prof.phases[:, 0])
-    c = np.concatenate([c_front, c_front * np.exp(-1j * w * prof.delay)])  # fl, fr, rl, rr
+    c = np.concatenate([c_front, c_front * np.exp(-1j * w * prof.delays["rear_left"])])  # fl, fr, rl, rr
     u = np.concatenate([c, 1j * w * c])
     H = frequency_response(bus, [w], inputs=road_inputs(), outputs=outs)[:, :, 0]
     steady = np.real((H @ u)[:, None] * np.exp(1j * w * t)[None, :])
@@ -96,7 +96,7 @@ def test_long_record_mean_square_matches_the_harmonic_spectrum():
     # phases; 5 % (the criterion for the simulation method) holds with margin.
     road = paper_road()
     t = np.arange(200_001) * 1e-3
-    prof = synthesize(road, t, wheelbase=L, rng=6)
+    prof = synthesize(road, t, rng=6)
     bus = build_bus(PARAMS)
     outs = ["z_driver", "a_driver", "z_p2", "a_p1"]
     resp = simulate(bus, prof, outputs=outs)
@@ -104,7 +104,7 @@ def test_long_record_mean_square_matches_the_harmonic_spectrum():
     ms_sim = np.mean(np.asarray(resp.outputs)[:, keep] ** 2, axis=1)
     w = 2 * np.pi * prof.f_hz
     c_front = prof.amplitude * np.exp(1j * prof.phases)  # (2, N)
-    c = np.vstack([c_front, c_front * np.exp(-1j * w * prof.delay)])
+    c = np.vstack([c_front, c_front * np.exp(-1j * w * prof.delays["rear_left"])])
     u = np.vstack([c, 1j * w * c])  # (8, N)
     H = frequency_response(bus, w, inputs=road_inputs(), outputs=outs)  # (4, 8, N)
     ms_exact = np.sum(np.abs(np.einsum("ijk,jk->ik", H, u)) ** 2, axis=1) / 2
@@ -120,9 +120,9 @@ def test_long_record_mean_square_matches_the_harmonic_spectrum():
 )
 def test_real_and_defective_modes_match_forced_response(A):
     t = np.arange(3000) * 1e-3
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=7, n_harmonics=200)
+    prof = synthesize(paper_road(), t, rng=7, n_harmonics=200)
     sys = ct.ss(A, [[1.0, 0.0], [0.5, 0.2]], [[1.0, 0.0], [0.3, 1.0]], [[0.0, 0.0], [0.0, 0.1]],
-                inputs=["road_rl", "road_rate_rr"], outputs=["p", "q"])
+                inputs=["road_rear_left", "road_rate_rear_right"], outputs=["p", "q"])
     resp = simulate(sys, prof, x0=[0.001, 0.0])
     ref = ct.forced_response(sys, t, prof.as_inputs()[[2, 7]], X0=[0.001, 0.0])
     assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-10)
@@ -134,21 +134,21 @@ def test_short_records_and_repeated_calls_are_independent():
     bus = build_bus(PARAMS, PAPER_ABSORBERS)
     for n_t in (2, 3, 40):
         t = np.arange(n_t) * 1e-3
-        prof = synthesize(paper_road(), t, wheelbase=L, rng=5, n_harmonics=50)
+        prof = synthesize(paper_road(), t, rng=5, n_harmonics=50)
         x0 = np.full(bus.nstates, 1e-3)
         resp = simulate(bus, prof, x0=x0)
         ref = ct.forced_response(bus, t, resp.inputs, X0=x0)
         np.testing.assert_allclose(resp.outputs, ref.outputs, rtol=0, atol=1e-9 * np.abs(ref.outputs).max())
     t = np.arange(2000) * 1e-3
-    first = simulate(bus, synthesize(paper_road(), t, wheelbase=L, rng=8))
+    first = simulate(bus, synthesize(paper_road(), t, rng=8))
     kept = first.outputs.copy()
-    simulate(bus, synthesize(paper_road(), t, wheelbase=L, rng=9))
+    simulate(bus, synthesize(paper_road(), t, rng=9))
     np.testing.assert_array_equal(first.outputs, kept)
 
 
 def test_outputs_are_indexed_by_name():
     t = np.arange(1000) * 1e-3
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=1)
+    prof = synthesize(paper_road(), t, rng=1)
     bus = build_bus(PARAMS)
     full = simulate(bus, prof)
     some = simulate(bus, prof, outputs=["a_p1", "z_driver"])
@@ -160,7 +160,7 @@ def test_outputs_are_indexed_by_name():
 
 def test_bad_inputs_are_rejected():
     t = np.arange(100) * 1e-3
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=1)
+    prof = synthesize(paper_road(), t, rng=1)
     bus = build_bus(PARAMS)
     with pytest.raises(ParameterError, match="none of the road inputs"):
         simulate(ct.ss([[-1]], [[1]], [[1]], [[0]], inputs="u", outputs="y"), prof)
@@ -174,7 +174,7 @@ def test_bad_inputs_are_rejected():
         simulate(ct.c2d(quarter_car(), 1e-3), prof)
     with pytest.raises(ParameterError, match="RoadProfile"):
         simulate(bus, prof.as_inputs())
-    uneven = synthesize(paper_road(), np.sort(np.random.default_rng(0).uniform(0, 1, 50)), wheelbase=L, rng=1)
+    uneven = synthesize(paper_road(), np.sort(np.random.default_rng(0).uniform(0, 1, 50)), rng=1)
     with pytest.raises(ParameterError, match="must be uniform"):
         simulate(bus, uneven)
 
@@ -212,7 +212,7 @@ def test_cli_simulate_json_matches_the_library(capsys, tmp_path):
     out = json.loads(capsys.readouterr().out)
     assert png.stat().st_size > 0
     t = np.arange(4001) / 1000.0
-    prof = synthesize(paper_road(), t, wheelbase=L, rng=2)
+    prof = synthesize(paper_road(), t, rng=2)
     resp = simulate(build_bus(PARAMS, PAPER_ABSORBERS), prof)
     lib = seat_statistics(resp)
     for seat in ("driver", "p1", "p2"):

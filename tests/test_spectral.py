@@ -26,6 +26,7 @@ from busctrl.spectral import (
     spectral_statistics,
     track_transfer,
 )
+from busctrl.vehicle import paper_bus
 
 WHEELBASE = BusParameters().wheelbase
 ROAD = paper_road()
@@ -46,15 +47,15 @@ def test_track_transfer_reproduces_the_harmonic_road():
     # its response must be H_left + H_right (same delay, same jω rate convention).
     bus = build_bus(absorbers=PAPER_ABSORBERS)
     f = np.geomspace(0.5, 50, 40)
-    outs = ["z_driver", "a_p1", "travel_p2", "deflection_tyre_rl"]
-    H = track_transfer(bus, f, outs, delay_s=DELAY_S)
-    ref = harmonic_road_response(bus, 2 * np.pi * f, outs, wheelbase=WHEELBASE, speed=ROAD.speed, amplitude=1.0)
+    outs = ["z_driver", "a_p1", "travel_p2", "deflection_tyre_rear_left"]
+    H = track_transfer(bus, f, outs, speed=ROAD.speed)
+    ref = harmonic_road_response(bus, 2 * np.pi * f, outs, speed=ROAD.speed, amplitude=1.0)
     np.testing.assert_allclose(H.sum(axis=1), ref, rtol=1e-10, atol=1e-14)
 
 
 def test_road_itself_integrates_to_its_mean_square():
     sys = _road_passthrough()
-    stats = spectral_statistics(sys, ["r_fl", "r_fl_plus_rl"], ROAD, wheelbase=WHEELBASE, rtol=1e-6,
+    stats = spectral_statistics(sys, ["r_fl", "r_fl_plus_rl"], ROAD, vehicle=paper_bus(), rtol=1e-6,
                                 max_refinements=8)
     # one wheel: exactly the road's band integral (eq. 23 has a closed form)
     assert stats.rms["r_fl"] ** 2 == pytest.approx(ROAD.mean_square(), rel=1e-6)
@@ -68,13 +69,13 @@ def test_road_itself_integrates_to_its_mean_square():
 def test_response_psd_sums_tracks_and_applies_wk():
     bus = build_bus()
     f = np.array([0.7, 1.3, 3.4, 8.0, 20.0])
-    S = response_psd(bus, f, ["a_p1", "aw_p1"], ROAD, wheelbase=WHEELBASE)
-    H = track_transfer(bus, f, ["a_p1"], delay_s=DELAY_S)[0]
+    S = response_psd(bus, f, ["a_p1", "aw_p1"], ROAD)
+    H = track_transfer(bus, f, ["a_p1"], speed=ROAD.speed)[0]
     expected = (np.abs(H[0]) ** 2 + np.abs(H[1]) ** 2) * ROAD.psd(f)
     np.testing.assert_allclose(S[0], expected, rtol=1e-12)
     np.testing.assert_allclose(S[1], np.abs(wk_weighting(f)) ** 2 * expected, rtol=1e-12)
     # outside the band the road PSD, hence the response PSD, is zero
-    assert np.all(response_psd(bus, [0.2, 60.0], ["z_p1"], ROAD, wheelbase=WHEELBASE) == 0)
+    assert np.all(response_psd(bus, [0.2, 60.0], ["z_p1"], ROAD) == 0)
 
 
 @pytest.mark.parametrize("suspension_damping", [True, False], ids=["damped", "undamped"])
@@ -82,8 +83,8 @@ def test_integral_is_converged(suspension_damping):
     """The default rtol (0.1 %) result agrees with a 1e-5-converged one to < 0.05 %."""
     bus = build_bus(suspension_damping=suspension_damping)
     names = [f"{q}_{s}" for s in SEAT_NAMES for q in SEAT_STATISTICS.values()]
-    coarse = spectral_statistics(bus, names, ROAD, wheelbase=WHEELBASE)
-    fine = spectral_statistics(bus, names, ROAD, wheelbase=WHEELBASE, rtol=1e-5, max_refinements=10)
+    coarse = spectral_statistics(bus, names, ROAD)
+    fine = spectral_statistics(bus, names, ROAD, rtol=1e-5, max_refinements=10)
     assert coarse.relative_change < 1e-3
     for name in names:
         # trapezoid error falls ~4x per doubling, so the last change (< 0.1 % in variance)
@@ -114,9 +115,9 @@ def test_mean_square_is_deterministic_sum_for_given_phases():
     duration, fs = 200.0, 200.0
     outs = ["z_driver", "a_p1", "travel_p2"]
     t = np.arange(round((20 + duration) * fs)) / fs
-    prof = synthesize(ROAD, t, wheelbase=WHEELBASE, rng=7, n_harmonics=harmonics_for(duration, ROAD.band_hz))
+    prof = synthesize(ROAD, t, rng=7, n_harmonics=harmonics_for(duration, ROAD.band_hz))
     y = simulate(bus, prof, outputs=outs).outputs[:, round(20 * fs):]
-    H = track_transfer(bus, prof.f_hz, outs, delay_s=prof.delay)
+    H = track_transfer(bus, prof.f_hz, outs, speed=ROAD.speed)
     cross = 2 * np.real(H[:, 0] * np.conj(H[:, 1]) * np.exp(1j * (prof.phases[0] - prof.phases[1])))
     ms = np.sum((np.abs(H[:, 0]) ** 2 + np.abs(H[:, 1]) ** 2 + cross) * prof.amplitude**2 / 2, axis=1)
     # 0.3 %: first-order-hold sampling at 200 Hz attenuates the highest harmonics
@@ -141,7 +142,7 @@ def test_simulation_agrees_with_spectral(rng):
 
 def test_seat_rms_is_the_spectral_integral():
     bus = build_bus(absorbers=PAPER_ABSORBERS)
-    direct = spectral_rms(bus, ["z_p2", "a_p2", "aw_p2", "travel_p2"], ROAD, wheelbase=WHEELBASE)
+    direct = spectral_rms(bus, ["z_p2", "a_p2", "aw_p2", "travel_p2"], ROAD)
     table = seat_rms(absorbers=PAPER_ABSORBERS)
     assert set(table) == set(SEAT_NAMES)
     assert table["p2"] == {
@@ -163,7 +164,7 @@ def test_paper_absorbers_change_damped_bus_only_a_little():
     ("kwargs", "match"),
     [
         ({"method": "monte-carlo"}, "method = 'monte-carlo'"),
-        ({"params": "bus.toml"}, "expected a BusParameters"),
+        ({"vehicle": 3.0}, "expected a busctrl.Vehicle"),
         ({"road": object()}, "missing .psd"),
         ({"method": "simulation", "duration_s": -1.0}, "duration_s = -1.0 s"),
         ({"method": "simulation", "sample_rate_hz": 60.0}, "twice the road's upper band edge"),
@@ -178,15 +179,15 @@ def test_bad_input_rejected(kwargs, match):
 def test_bad_outputs_and_frequencies_rejected():
     bus = build_bus()
     with pytest.raises(ParameterError, match="not in system"):
-        response_psd(bus, [1.0], ["aw_nobody"], ROAD, wheelbase=WHEELBASE)
+        response_psd(bus, [1.0], ["aw_nobody"], ROAD)
     with pytest.raises(ParameterError, match="finite and >= 0 Hz"):
-        response_psd(bus, [-1.0], ["z_p1"], ROAD, wheelbase=WHEELBASE)
-    with pytest.raises(ParameterError, match="wheelbase"):
-        response_psd(bus, [1.0], ["z_p1"], ROAD, wheelbase=np.nan)
+        response_psd(bus, [-1.0], ["z_p1"], ROAD)
+    with pytest.raises(ParameterError, match="vehicle"):
+        response_psd(bus, [1.0], ["z_p1"], ROAD, vehicle=3.0)
     with pytest.raises(ParameterError, match="rtol"):
-        spectral_statistics(bus, ["z_p1"], ROAD, wheelbase=WHEELBASE, rtol=0.0)
+        spectral_statistics(bus, ["z_p1"], ROAD, rtol=0.0)
     with pytest.raises(ParameterError, match="not converged"):
-        spectral_statistics(build_bus(suspension_damping=False), ["z_p1"], ROAD, wheelbase=WHEELBASE,
+        spectral_statistics(build_bus(suspension_damping=False), ["z_p1"], ROAD,
                             rtol=1e-12, max_refinements=1)
     with pytest.raises(TypeError, match="unexpected keyword"):
         compare_methods(durration_s=3.0)

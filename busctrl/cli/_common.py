@@ -10,15 +10,17 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters, load_absorbers
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
+from busctrl.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
-           "add_json_argument", "load_params", "load_absorbers_arg", "print_json", "parse_omega"]
+           "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path", "print_json", "parse_omega"]
 
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE.toml", default=None,
-                        help="bus parameters written by BusParameters.to_toml (default: the paper's bus)")
+                        help="vehicle file (TOML: [body], [[axles]], [[seats]]; a flat [bus] parameter file also "
+                             f"works) or a shipped example: {', '.join(EXAMPLE_VEHICLES)} (default: the paper's bus)")
 
 
 def add_absorbers_argument(parser: argparse.ArgumentParser, default: str = "none") -> None:
@@ -42,9 +44,25 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
 
 
-def load_params(args: argparse.Namespace) -> BusParameters:
-    """The bus of ``--params``, or the paper's."""
-    return BusParameters() if args.params is None else BusParameters.from_toml(args.params)
+def load_params(args: argparse.Namespace) -> Vehicle:
+    """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus."""
+    value = getattr(args, "params", None)
+    if value is None:
+        return example_vehicle("paper")
+    if value in EXAMPLE_VEHICLES:
+        return example_vehicle(value)
+    return load_vehicle(value)
+
+
+def load_absorbers_for(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Absorber]:
+    """``--absorbers`` checked against the vehicle's seats (the paper's set needs its seats)."""
+    absorbers = load_absorbers_arg(args.absorbers)
+    if args.absorbers == "paper":
+        missing = [s for s in absorbers if s not in vehicle.seat_names]
+        if missing:
+            raise ParameterError(f"--absorbers paper: the paper's absorbers hang under the seats driver, p1 and p2; "
+                                 f"{vehicle.name!r} has no seat {missing[0]!r}")
+    return vehicle.check_absorbers(absorbers)
 
 
 def load_absorbers_arg(value: str) -> dict[str, Absorber]:
@@ -55,7 +73,22 @@ def load_absorbers_arg(value: str) -> dict[str, Absorber]:
         return dict(PAPER_ABSORBERS)
     if not value.endswith(".toml"):
         raise ParameterError(f"--absorbers = {value!r}: expected none, paper or a .toml file")
-    return load_absorbers(value)
+    try:
+        return load_absorbers(value)
+    except ParameterError as exc:
+        raise ParameterError(str(exc).replace("no such parameter file", "no such absorber file")) from None
+
+
+def check_plot_path(value: str) -> str:
+    """``--plot FILE.png``: refuse a folder or a file in a missing folder (one line, exit 2)."""
+    import os
+
+    if value.endswith(os.sep) or os.path.isdir(value):
+        raise ParameterError(f"--plot {value!r}: is a folder; give a file name such as {os.path.join(value, 'map.png')}")
+    folder = os.path.dirname(os.path.abspath(value))
+    if not os.path.isdir(folder):
+        raise ParameterError(f"--plot {value!r}: the folder {folder} does not exist")
+    return value
 
 
 def _jsonable(obj: Any) -> Any:

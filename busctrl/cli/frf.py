@@ -9,7 +9,7 @@ from busctrl.cli._common import (
     add_json_argument,
     add_params_argument,
     add_undamped_argument,
-    load_absorbers_arg,
+    load_absorbers_for,
     load_params,
     parse_omega,
     print_json,
@@ -36,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     omega = parse_omega(args.omega, hz=args.hz)
     params = load_params(args)
-    absorbers = load_absorbers_arg(args.absorbers)
+    absorbers = load_absorbers_for(args, params)
     amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
                                       speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
     if args.plot:

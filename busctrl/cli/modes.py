@@ -8,7 +8,7 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
-    load_absorbers_arg,
+    load_absorbers_for,
     load_params,
     print_json,
 )
@@ -28,7 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    modes = modal_analysis(load_params(args), load_absorbers_arg(args.absorbers))
+    vehicle = load_params(args)
+    modes = modal_analysis(vehicle, load_absorbers_for(args, vehicle))
     if args.json:
         print_json({
             "omega_rad_s": modes.omega_rad_s,

@@ -9,6 +9,7 @@ import traceback
 
 from busctrl.cli._common import add_params_argument, load_params
 from busctrl.errors import ParameterError
+from busctrl.parameters import BusParameters
 
 __all__ = ["register", "run"]
 
@@ -41,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--seed = {args.seed}: must be a whole number >= 0")
     if args.jobs is not None and args.jobs < 1:
         raise ParameterError(f"--jobs = {args.jobs}: must be a whole number >= 1")
-    params = load_params(args)
+    params = BusParameters.from_vehicle(load_params(args))
     try:
         result = build_report(args.out, params=params, seed=args.seed, progress=not args.no_progress,
                               jobs=args.jobs)

@@ -10,12 +10,11 @@ from busctrl.cli._common import (
     add_params_argument,
     add_road_arguments,
     add_undamped_argument,
-    load_absorbers_arg,
+    load_absorbers_for,
     load_params,
     print_json,
 )
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES
 from busctrl.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
 
 __all__ = ["register", "run", "make_road"]
@@ -81,7 +80,7 @@ def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
-    absorbers = load_absorbers_arg(args.absorbers)
+    absorbers = load_absorbers_for(args, params)
     road = make_road(args.road, args.speed_kmh)
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.plot:
@@ -91,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
 
         cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
                               methods=METHODS, **sim)
-        model = covariance_model_summary(road, wheelbase=params.wheelbase)
+        model = covariance_model_summary(road, vehicle=params)
         model["simulation_duration_s"] = args.duration
         model["simulation_sample_rate_hz"] = args.sample_rate_hz
         if args.json:
@@ -102,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"covariance: shaping filter of order {model['shaping_order']} per track, fit error "
                   f"{model['fit_max_error_db']:.4f} dB max ({model['fit_rms_error_db']:.4f} dB RMS) over "
                   f"{model['band_min_hz']:g}-{model['band_max_hz']:g} Hz; Padé delay of order {model['pade_order']} "
-                  f"for l/V = {model['delay_s']:.4f} s, phase error {abs(model['pade_phase_error_deg']):.2f}° "
+                  f"for the rear-most axle's delay {model['delay_s']:.4f} s, phase error {abs(model['pade_phase_error_deg']):.2f}° "
                   f"at {model['pade_check_hz']:g} Hz; both integrate the road band only")
             print(f"simulation: {args.duration:g} s record (one period of the synthesized road) at "
                   f"{args.sample_rate_hz:g} Hz after 20 s settling, seed {args.seed}")
@@ -116,6 +115,6 @@ def run(args: argparse.Namespace) -> int:
     keys = list(SEAT_STATISTICS) + (["vdv_m_s1_75"] if args.method == "simulation" else [])
     print(f"method: {args.method}")
     print(f"{'seat':<8}" + "".join(f"{k:>33}" for k in keys))
-    for seat in SEAT_NAMES:
+    for seat in result:
         print(f"{seat:<8}" + "".join(f"{result[seat][k]:>33.5g}" for k in keys))
     return 0

@@ -61,7 +61,7 @@ def road_summary(profile) -> dict:
         "band_hz": list(road.band_hz),
         "n_harmonics": int(profile.f_hz.size),
         "duration_s": float(profile.t[-1] - profile.t[0]),
-        "delay_s": profile.delay,
+        "delays_s": dict(profile.delays),
         "model_rms_m": road.rms(),
         "harmonic_rms_m": float(np.sqrt(profile.mean_square_exact())),
         "wheels": {
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     road = make_road(args.road, args.speed_kmh)
     params = load_params(args)
     t = time_grid(args.duration, args.sample_rate_hz)
-    profile = synthesize(road, t, wheelbase=params.wheelbase, rng=args.seed, n_harmonics=args.n_harmonics)
+    profile = synthesize(road, t, vehicle=params, rng=args.seed, n_harmonics=args.n_harmonics)
     summary = road_summary(profile)
     summary["seed"] = args.seed
     if args.plot:
@@ -103,10 +103,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"road {summary['road']} at {road.speed * 3.6:g} km/h, band {road.band_hz[0]:g}-{road.band_hz[1]:g} Hz, "
           f"N = {summary['n_harmonics']}, seed {args.seed}, {summary['duration_s']:g} s")
     print(f"model RMS {1e3 * summary['model_rms_m']:.3f} mm; harmonics RMS {1e3 * summary['harmonic_rms_m']:.3f} mm; "
-          f"rear delay l/V = {summary['delay_s']:.4f} s")
-    print(f"{'wheel':>6} {'RMS [mm]':>10} {'peak [mm]':>10} {'vel. RMS [m/s]':>15}")
+          "axle delays " + ", ".join(f"{w} {d:.4f} s" for w, d in summary["delays_s"].items() if w.endswith("_left")))
+    print(f"{'wheel':>12} {'RMS [mm]':>10} {'peak [mm]':>10} {'vel. RMS [m/s]':>15}")
     for w, s in summary["wheels"].items():
-        print(f"{w:>6} {1e3 * s['rms_m']:>10.3f} {1e3 * s['peak_m']:>10.3f} {s['velocity_rms_m_s']:>15.4f}")
+        print(f"{w:>12} {1e3 * s['rms_m']:>10.3f} {1e3 * s['peak_m']:>10.3f} {s['velocity_rms_m_s']:>15.4f}")
     g = summary["psd_ratio_mean"]
     print(f"Welch PSD / eq. 23 (mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
     return 0

@@ -10,11 +10,10 @@ from busctrl.cli._common import (
     add_params_argument,
     add_road_arguments,
     add_undamped_argument,
-    load_absorbers_arg,
+    load_absorbers_for,
     load_params,
     print_json,
 )
-from busctrl.parameters import SEAT_NAMES
 
 __all__ = ["register", "run", "simulate_seats"]
 
@@ -50,9 +49,9 @@ def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed
     from busctrl.road import synthesize
     from busctrl.simulation import simulate
 
-    profile = synthesize(road, t, wheelbase=params.wheelbase, rng=seed)
+    profile = synthesize(road, t, vehicle=params, rng=seed)
     bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
-    outputs = [f"{q}_{s}" for s in SEAT_NAMES for q in ("z", "a", "travel")]
+    outputs = [f"{q}_{s}" for s in bus.vehicle.seat_names for q in ("z", "a", "travel")]
     return profile, simulate(bus, profile, outputs=outputs, progress=progress)
 
 
@@ -62,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     from busctrl.simulation import seat_statistics
 
     params = load_params(args)
-    absorbers = load_absorbers_arg(args.absorbers)
+    absorbers = load_absorbers_for(args, params)
     road = make_road(args.road, args.speed_kmh)
     t = time_grid(args.duration, args.sample_rate_hz)
     progress = t.size >= _PROGRESS_SAMPLES

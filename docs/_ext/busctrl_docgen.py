@@ -315,7 +315,7 @@ def theory_tables(out: Path) -> None:
     wheelbase = busctrl.BusParameters().wheelbase
     rows = []
     for speed_kmh in (50.0, 80.0, 110.0):
-        m = covariance_model_summary(paper_road(speed_kmh / 3.6), wheelbase=wheelbase)
+        m = covariance_model_summary(paper_road(speed_kmh / 3.6))
         rows.append([f"{speed_kmh:.0f}", f"{m['shaping_order']}", f"{m['fit_max_error_db']:.3f}",
                      f"{1000 * m['delay_s']:.1f}", f"{m['pade_order']}",
                      f"{abs(m['pade_phase_error_deg']):.2f} at {m['pade_check_hz']:g} Hz"])

@@ -1,0 +1,241 @@
+"""The comfort map: ride comfort at every seat and over the whole floor, on a random road.
+
+:func:`comfort_map` answers a ride engineer's first question about a vehicle: which seats
+are worst, and where on the floor. It returns the four seat statistics of every seat
+(displacement, absolute and Wk-weighted acceleration, travel) and the Wk-weighted RMS
+vertical acceleration ``a_w`` of the floor on a grid of body points, by the spectral
+method (the response PSD integrated over the road's band, :func:`busctrl.spectral.integrate_psd`).
+
+Method. One modal frequency response of the whole interconnected vehicle
+(:func:`busctrl.frequency.frequency_response`) gives the body's heave, roll and pitch per
+unit profile of each road track, every axle's delay exact (:mod:`busctrl.road_input`).
+Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
+a seat (and its absorber) sees only its body point, so its displacement is its chain's
+transmissibility times the base displacement (:func:`busctrl.design.coupling.seat_chain`),
+the seats' reaction on the body being already in the body's response. The cost is one
+small response (3 outputs) plus a few operations per seat and floor point, so it grows
+about linearly with the seats; the tests check it against the seat outputs of
+:func:`busctrl.build_bus` through :func:`control.frequency_response`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from busctrl.errors import ParameterError
+from busctrl.parameters import Absorber
+from busctrl.vehicle import Vehicle
+
+__all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]
+
+#: Bounds of ISO 2631-1 Annex C's (overlapping) comfort ranges [m/s²].
+ISO2631_COMFORT_BOUNDS_M_S2: tuple[float, ...] = (0.315, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5)
+
+_BODY_DOFS = ("z_body", "roll_body", "pitch_body")
+_STATISTICS = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "displacement_rms_m", "travel_rms_m")
+
+
+@dataclass(frozen=True)
+class ComfortMap:
+    """Result of :func:`comfort_map`.
+
+    Attributes
+    ----------
+    vehicle : Vehicle
+        As analysed (undamped if so).
+    absorbers : dict of str to Absorber
+    road : road object
+    seats : dict
+        ``{seat: {"weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2",
+        "displacement_rms_m", "travel_rms_m"}}`` [m/s², m/s², m, m].
+    x_m : ndarray, shape (nx,)
+        Floor grid positions forward of the centre of gravity [m].
+    y_m : ndarray, shape (ny,)
+        Floor grid positions left of the centre line [m].
+    floor_weighted_acceleration_rms_m_s2 : ndarray, shape (ny, nx)
+        Wk-weighted RMS vertical acceleration of the body point ``(x_m[j], y_m[i])`` [m/s²].
+    band_hz : (float, float)
+        The integration band (the road's) [Hz].
+    n_points : int
+        Frequencies in the converged grid.
+    """
+
+    vehicle: Vehicle
+    absorbers: dict[str, Absorber]
+    road: Any
+    seats: dict[str, dict[str, float]]
+    x_m: np.ndarray
+    y_m: np.ndarray
+    floor_weighted_acceleration_rms_m_s2: np.ndarray
+    band_hz: tuple[float, float]
+    n_points: int = field(default=0)
+
+    def worst_seats(self, n: int = 5) -> list[tuple[str, float]]:
+        """The ``n`` seats with the highest ``a_w``, worst first: ``[(seat, a_w [m/s²]), ...]``."""
+        ranked = sorted(self.seats.items(), key=lambda kv: -kv[1]["weighted_acceleration_rms_m_s2"])
+        return [(s, v["weighted_acceleration_rms_m_s2"]) for s, v in ranked[: max(0, int(n))]]
+
+    def as_json(self) -> dict[str, Any]:
+        """What ``busctrl map --json`` prints."""
+        return {
+            "seats": {s: dict(v) for s, v in self.seats.items()},
+            "floor": {"x_m": self.x_m.tolist(), "y_m": self.y_m.tolist(),
+                      "weighted_acceleration_rms_m_s2": self.floor_weighted_acceleration_rms_m_s2.tolist()},
+        }
+
+    def plot(self, ax: Any = None, *, labels: bool = True) -> Any:
+        """Top view of the vehicle: the floor's ``a_w`` as a heat map, seats as markers, axles drawn.
+
+        Each seat's marker is coloured by its own (seat-mass) ``a_w`` on the same scale as the
+        floor; the colour bar marks the bounds of ISO 2631-1's comfort ranges.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import Normalize
+
+        from busctrl.comfort import COMFORT_REACTIONS
+
+        if ax is None:
+            length = float(np.ptp(self.x_m)) or 1.0
+            width = float(np.ptp(self.y_m)) or 1.0
+            _, ax = plt.subplots(figsize=(min(16.0, 3.0 + 0.9 * length), 2.2 + 1.1 * width), constrained_layout=True)
+        floor = self.floor_weighted_acceleration_rms_m_s2
+        seat_aw = np.array([v["weighted_acceleration_rms_m_s2"] for v in self.seats.values()])
+        values = np.concatenate([floor.ravel(), seat_aw])
+        norm = Normalize(vmin=0.0, vmax=float(values.max()) * 1.05 if values.size else 1.0)
+        mesh = ax.pcolormesh(self.x_m, self.y_m, floor, shading="gouraud", cmap="viridis", norm=norm)
+        for axle in self.vehicle.axles:
+            ax.plot([axle.x, axle.x], [-axle.tyre_half_track, axle.tyre_half_track], color="0.15", lw=2.5)
+            for y in (-axle.tyre_half_track, axle.tyre_half_track):
+                ax.add_patch(plt.Rectangle((axle.x - 0.5, y - 0.12), 1.0, 0.24, color="0.15"))
+            ax.annotate(f"{axle.name} axle", (axle.x, -axle.tyre_half_track - 0.2), ha="center", va="top",
+                        fontsize=7)
+        if self.seats:
+            xs = [self.vehicle.seat(s).x for s in self.seats]
+            ys = [self.vehicle.seat(s).y for s in self.seats]
+            ax.scatter(xs, ys, c=seat_aw, cmap="viridis", norm=norm, s=70, marker="s", edgecolors="white",
+                       linewidths=1.0, zorder=3)
+            if labels:
+                small = 6 if len(self.seats) > 20 else 8
+                for name, x, y in zip(self.seats, xs, ys):
+                    ax.annotate(name, (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
+                                fontsize=small, color="white", zorder=4)
+        bar = ax.figure.colorbar(mesh, ax=ax, pad=0.01)
+        bar.set_label("Wk-weighted RMS acceleration a_w [m/s²]")
+        top = norm.vmax
+        for lo, hi, label in COMFORT_REACTIONS:
+            if lo < top:
+                bar.ax.axhline(lo, color="white", lw=0.8)
+                mid = min((lo + min(hi, top)) / 2, top)
+                bar.ax.text(1.6, mid, label, transform=bar.ax.get_yaxis_transform(), fontsize=6, va="center")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x, forward of the centre of gravity [m] (front to the right)")
+        ax.set_ylabel("y, left [m]")
+        ax.set_title(f"{self.vehicle.name}: ride comfort on the floor and at the seats "
+                     f"({self.road.speed * 3.6:.0f} km/h)", fontsize=10)
+        return ax
+
+
+def floor_grid(vehicle: Vehicle, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
+    """``nx`` × ``ny`` body points over the box that holds the seats and the axles' tyres [m]."""
+    for name, n in (("nx", nx), ("ny", ny)):
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 2000:
+            raise ParameterError(f"{name} = {n!r}: expected a whole number of grid points from 2 to 2000")
+    xs = [a.x for a in vehicle.axles] + [s.x for s in vehicle.seats]
+    ys = [a.tyre_half_track for a in vehicle.axles] + [abs(s.y) for s in vehicle.seats]
+    half = max(ys)
+    return np.linspace(min(xs), max(xs), int(nx)), np.linspace(-half, half, int(ny))
+
+
+def comfort_map(
+    vehicle: Vehicle | None = None,
+    absorbers: Mapping[str, Absorber] | None = None,
+    *,
+    road: Any = None,
+    suspension_damping: bool = True,
+    nx: int = 20,
+    ny: int = 5,
+    rtol: float = 1e-3,
+) -> ComfortMap:
+    """Ride comfort at every seat and on a grid over the floor, on a random road.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        The paper's bus by default (any vehicle; a :class:`~busctrl.BusParameters` is converted).
+    absorbers : mapping of seat name to Absorber, optional
+    road : road object, optional
+        :func:`busctrl.road.paper_road` (80 km/h) by default.
+    suspension_damping : bool
+        ``False`` for the paper's undamped model.
+    nx, ny : int
+        Floor grid points along x and y (over the box holding the seats and axles).
+    rtol : float
+        Convergence of every variance (:func:`busctrl.spectral.integrate_psd`).
+
+    Returns
+    -------
+    ComfortMap
+
+    Examples
+    --------
+    >>> from busctrl import comfort_map
+    >>> m = comfort_map()
+    >>> m.worst_seats(1)[0][0]
+    'p2'
+    >>> m.floor_weighted_acceleration_rms_m_s2.shape
+    (5, 20)
+    """
+    from busctrl.comfort import wk_weighting
+    from busctrl.design.coupling import SeatElements, seat_chain
+    from busctrl.frequency import frequency_response
+    from busctrl.model import build_bus
+    from busctrl.road import paper_road
+    from busctrl.road_input import road_inputs, track_phasors, track_transfer
+    from busctrl.shaping import check_road
+    from busctrl.spectral import integrate_psd
+
+    road = paper_road() if road is None else road
+    band = check_road(road)
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    v = bus.vehicle
+    fitted = bus.absorbers
+    x_m, y_m = floor_grid(v, nx, ny)
+    fx, fy = np.meshgrid(x_m, y_m)  # (ny, nx)
+    points = np.stack([np.ones(fx.size), fy.ravel(), -fx.ravel()])  # (3, n_floor): z + yφ − xθ
+    seats = list(v.seats)
+    bases = np.array([[1.0, s.y, -s.x] for s in seats]).reshape(-1, 3).T  # (3, n_seats)
+    chains = [SeatElements(s.mass, s.stiffness, s.damping, fitted.get(s.name)) for s in seats]
+    inputs = road_inputs(v)
+
+    def psd(f: np.ndarray) -> np.ndarray:
+        w = 2 * np.pi * f
+        H = frequency_response(bus, w, inputs=inputs, outputs=list(_BODY_DOFS))
+        body = track_transfer(H, track_phasors(w, v, road.speed))  # (3, 2, n_f)
+        phi = np.asarray(road.psd(f), dtype=float)
+        wk_acc = -(w**2) * np.asarray(wk_weighting(f))  # displacement -> Wk-weighted acceleration
+        floor = np.einsum("dp,dtk->ptk", points, body)
+        rows = [np.sum(np.abs(floor * wk_acc) ** 2, axis=1)]
+        if seats:
+            base = np.einsum("ds,dtk->stk", bases, body)  # (n_s, 2, n_f)
+            t_s, _, _ = seat_chain(w, chains)
+            z = t_s[:, None, :] * base
+            for h in (z * wk_acc, z * -(w**2), z, z - base):
+                rows.append(np.sum(np.abs(h) ** 2, axis=1))
+        return np.concatenate(rows, axis=0) * phi[None, :]
+
+    variance, n_points, _ = integrate_psd(psd, bus, band, rtol=rtol)
+    rms = np.sqrt(np.maximum(variance, 0.0))
+    n_floor, n_s = fx.size, len(seats)
+    floor_aw = rms[:n_floor].reshape(fx.shape)
+    stats = rms[n_floor:].reshape(4, n_s) if n_s else np.zeros((4, 0))
+    table = {s.name: {key: float(stats[k, i]) for k, key in enumerate(_STATISTICS)} for i, s in enumerate(seats)}
+    return ComfortMap(vehicle=v, absorbers=dict(fitted), road=road, seats=table, x_m=x_m, y_m=y_m,
+                      floor_weighted_acceleration_rms_m_s2=floor_aw, band_hz=band, n_points=n_points)
