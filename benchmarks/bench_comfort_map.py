@@ -17,14 +17,14 @@ import control as ct
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import best_time  # noqa: E402
+from _timing import best_time
 
-from busctrl import build_bus, comfort_map, example_vehicle  # noqa: E402
-from busctrl.comfort import wk_weighting  # noqa: E402
-from busctrl.road import paper_road  # noqa: E402
-from busctrl.road_input import road_inputs, track_phasors, track_transfer  # noqa: E402
-from busctrl.spectral import integrate_psd  # noqa: E402
-from busctrl.vehicle import Seat  # noqa: E402
+from busctrl import build_bus, comfort_map, example_vehicle
+from busctrl.comfort import wk_weighting
+from busctrl.road import paper_road
+from busctrl.road_input import road_inputs, track_phasors, track_transfer
+from busctrl.spectral import integrate_psd
+from busctrl.vehicle import Seat
 
 NAME = "comfort_map"
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 from _timing import best_time
 
-from busctrl import BusParameters
 from busctrl.road import paper_road, synthesize
 
 NAME = "road_synthesis"
@@ -19,7 +18,6 @@ NAME = "road_synthesis"
 def run() -> dict:
     road = paper_road()
     t = np.arange(2**17) * 1e-3
-    l = BusParameters().wheelbase
 
     def fast():
         return synthesize(road, t, rng=7, n_harmonics=2000, method="fft").as_inputs()

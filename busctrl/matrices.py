@@ -110,9 +110,9 @@ def assemble(
     """
     v = as_vehicle(vehicle)
     absorbers = v.check_absorbers(absorbers)
-    dofs = (tuple(f"z_{s}" for s in v.seat_names) + ("z_body", "roll_body", "pitch_body")
-            + tuple(d for a in v.axle_names for d in (f"z_{a}_axle", f"roll_{a}_axle"))
-            + tuple(f"z_absorber_{s}" for s in absorbers))
+    dofs = (*(f"z_{s}" for s in v.seat_names), "z_body", "roll_body", "pitch_body",
+            *(d for a in v.axle_names for d in (f"z_{a}_axle", f"roll_{a}_axle")),
+            *(f"z_absorber_{s}" for s in absorbers))
     n = len(dofs)
     idx = {d: i for i, d in enumerate(dofs)}
     M, C, K = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))

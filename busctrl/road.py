@@ -309,7 +309,10 @@ class RoadProfile:
     wheels: tuple[str, ...]
 
     def as_inputs(self) -> np.ndarray:
-        """Road inputs of :func:`busctrl.build_bus`, shape (2·n_wheels, n_t): ``road_<wheel>`` [m], then ``road_rate_<wheel>`` [m/s]."""
+        """Road inputs of :func:`busctrl.build_bus`, shape (2·n_wheels, n_t).
+
+        ``road_<wheel>`` [m] for every wheel, then ``road_rate_<wheel>`` [m/s].
+        """
         return np.vstack([self.displacement, self.velocity])
 
     def wheel(self, name: str) -> np.ndarray:

@@ -341,8 +341,8 @@ class Vehicle:
             seen: dict[str, int] = {}
             for i, part in enumerate(parts):
                 if part.name in seen:
-                    raise ParameterError(f"{kind}[{i}].name = {part.name!r}: the same name as {kind}[{seen[part.name]}]; "
-                                         "names must be unique")
+                    raise ParameterError(f"{kind}[{i}].name = {part.name!r}: the same name as "
+                                         f"{kind}[{seen[part.name]}]; names must be unique")
                 seen[part.name] = i
         xs: dict[float, str] = {}
         for i, axle in enumerate(self.axles):
@@ -442,7 +442,8 @@ class Vehicle:
             raise ParameterError(f"absorbers = {absorbers!r}: expected a mapping of seat name to Absorber, or None")
         for seat, absorber in absorbers.items():
             if seat not in self.seat_names:
-                raise ParameterError(f"absorbers[{seat!r}]: not a seat of {self.name!r}; seats: {list(self.seat_names)}")
+                raise ParameterError(f"absorbers[{seat!r}]: not a seat of {self.name!r}; "
+                                     f"seats: {list(self.seat_names)}")
             if not isinstance(absorber, Absorber):
                 raise ParameterError(f"absorbers[{seat!r}] = {absorber!r}: expected an Absorber")
         return {s: absorbers[s] for s in self.seat_names if s in absorbers}

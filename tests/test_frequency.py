@@ -68,7 +68,8 @@ def test_wheelbase_filter_zero_in_pitch_free_heave():
                              vehicle=p, speed=speed)
     H = phys.frdata[0]
     # harmonic_road = fl + fr + e^{-jπ}(rl + rr); check against the sum of the four wheel responses.
-    four = physical_response(build_bus(p), omega, ["road_front_left", "road_front_right", "road_rear_left", "road_rear_right"], ["z_front_axle"])
+    wheels = ["road_front_left", "road_front_right", "road_rear_left", "road_rear_right"]
+    four = physical_response(build_bus(p), omega, wheels, ["z_front_axle"])
     c = four.frdata[0]
     np.testing.assert_allclose(H[1], c[0] + c[1] - c[2] - c[3], rtol=1e-10)
 

@@ -73,7 +73,8 @@ def test_two_paths_same_poles_and_frequency_response(absorbers, damped):
 def test_constant_road_lift_translates_the_bus_rigidly(absorbers):
     sys = build_bus(absorbers=absorbers)
     u = np.zeros(sys.ninputs)
-    u[[sys.input_labels.index(f"road_{w}") for w in ("front_left", "front_right", "rear_left", "rear_right")]] = 0.01  # 1 cm, at rest
+    wheels = ("front_left", "front_right", "rear_left", "rear_right")
+    u[[sys.input_labels.index(f"road_{w}") for w in wheels]] = 0.01  # 1 cm, at rest
     y = dict(zip(sys.output_labels, ct.dcgain(sys) @ u))
     vertical = [n for n in y if n.startswith(("z_",))]
     assert {"z_driver", "z_p1", "z_p2", "z_body", "z_front_axle", "z_rear_axle", "z_base_p2"} <= set(vertical)
@@ -119,7 +120,7 @@ def test_single_seat_on_rigid_base_matches_closed_form_transmissibility():
 
 
 def test_build_bus_rejects_bad_arguments():
-    with pytest.raises(ParameterError, match="expected a busctrl.Vehicle"):
+    with pytest.raises(ParameterError, match=r"expected a busctrl\.Vehicle"):
         build_bus({"body_mass": 1.0})
     with pytest.raises(ParameterError, match=r"absorbers\['rear'\]: not a seat of 'paper bus'"):
         build_bus(absorbers={"rear": PAPER_ABSORBERS["p1"]})

@@ -229,7 +229,7 @@ def test_bad_synthesis_inputs_are_rejected():
         iso8608_road("Z", 20.0)
     with pytest.raises(ParameterError, match="speed = -1 m/s"):
         iso8608_road("A", -1)
-    with pytest.raises(ParameterError, match="expected a busctrl.Vehicle"):
+    with pytest.raises(ParameterError, match=r"expected a busctrl\.Vehicle"):
         synthesize(paper_road(), t, vehicle=-1.0, rng=1)
     with pytest.raises(ParameterError, match=re.escape("numpy.random.Generator")):
         synthesize(paper_road(), t, rng=None)

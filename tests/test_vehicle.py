@@ -150,9 +150,9 @@ def test_parameter_paths():
     changed = v.with_values({"axles.rear.suspension_damping": 1000.0, "seats.p1.damping": 300.0})
     assert changed.axle("rear").suspension_damping == 1000.0 and changed.seat("p1").damping == 300.0
     assert v.expand_path("seats.*.damping") == ("seats.driver.damping", "seats.p1.damping", "seats.p2.damping")
-    with pytest.raises(ParameterError, match="did you mean 'body.mass'"):
+    with pytest.raises(ParameterError, match=r"did you mean 'body\.mass'"):
         v.value("body.mas")
-    with pytest.raises(ParameterError, match="seats.p1.damping: .*must be a finite number >= 0"):
+    with pytest.raises(ParameterError, match=r"seats\.p1\.damping: .*must be a finite number >= 0"):
         v.with_values({"seats.p1.damping": -1.0})
 
 
@@ -190,7 +190,8 @@ def vehicles(draw, max_seats: int = 20) -> Vehicle:
     points = draw(st.lists(st.tuples(st.floats(-6, 6), st.floats(-1.2, 1.2)), min_size=n_seats, max_size=n_seats,
                            unique_by=lambda p: (round(p[0], 3), round(p[1], 3))))
     seats = [Seat(name=f"s{i}", x=round(x, 3), y=round(y, 3), mass=draw(st.floats(20, 150)),
-                  stiffness=draw(st.floats(5e3, 8e4)), damping=draw(st.floats(0.0, 2e3))) for i, (x, y) in enumerate(points)]
+                  stiffness=draw(st.floats(5e3, 8e4)), damping=draw(st.floats(0.0, 2e3)))
+             for i, (x, y) in enumerate(points)]
     body = Body(draw(st.floats(5e3, 2e4)), draw(st.floats(5e3, 2e4)), draw(st.floats(5e4, 3e5)))
     del pos
     return Vehicle(body=body, axles=tuple(axles), seats=tuple(seats), name="random")

@@ -14,7 +14,8 @@ from busctrl.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
-           "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path", "print_json", "parse_omega"]
+           "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
+           "print_json", "parse_omega"]
 
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
@@ -84,7 +85,8 @@ def check_plot_path(value: str) -> str:
     import os
 
     if value.endswith(os.sep) or os.path.isdir(value):
-        raise ParameterError(f"--plot {value!r}: is a folder; give a file name such as {os.path.join(value, 'map.png')}")
+        raise ParameterError(f"--plot {value!r}: is a folder; give a file name such as "
+                             f"{os.path.join(value, 'map.png')}")
     folder = os.path.dirname(os.path.abspath(value))
     if not os.path.isdir(folder):
         raise ParameterError(f"--plot {value!r}: the folder {folder} does not exist")

@@ -101,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"covariance: shaping filter of order {model['shaping_order']} per track, fit error "
                   f"{model['fit_max_error_db']:.4f} dB max ({model['fit_rms_error_db']:.4f} dB RMS) over "
                   f"{model['band_min_hz']:g}-{model['band_max_hz']:g} Hz; Padé delay of order {model['pade_order']} "
-                  f"for the rear-most axle's delay {model['delay_s']:.4f} s, phase error {abs(model['pade_phase_error_deg']):.2f}° "
+                  f"for the rear-most axle's delay {model['delay_s']:.4f} s, phase error "
+                  f"{abs(model['pade_phase_error_deg']):.2f}° "
                   f"at {model['pade_check_hz']:g} Hz; both integrate the road band only")
             print(f"simulation: {args.duration:g} s record (one period of the synthesized road) at "
                   f"{args.sample_rate_hz:g} Hz after 20 s settling, seed {args.seed}")

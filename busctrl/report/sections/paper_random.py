@@ -52,7 +52,8 @@ def build(ctx) -> str:
     fig, axs = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, constrained_layout=True)
     fig.suptitle("Fig. 4 — a random road profile (eqs 19-23, 80 km/h): front wheels (solid) and rear wheels "
                  f"(dashed, {1e3 * prof.delays['rear_left']:.0f} ms later)", fontsize=10)
-    for ax, (front, rear, side) in zip(axs, (("front_left", "rear_left", "left"), ("front_right", "rear_right", "right")), strict=True):
+    tracks = (("front_left", "rear_left", "left"), ("front_right", "rear_right", "right"))
+    for ax, (front, rear, side) in zip(axs, tracks, strict=True):
         ax.plot(t, 100 * prof.wheel(front), color="C0", lw=0.8, label=f"front {side}")
         ax.plot(t, 100 * prof.wheel(rear), color="C1", lw=0.8, ls="--", label=f"rear {side}")
         ax.set_ylabel("road height [cm]")
@@ -85,7 +86,8 @@ def build(ctx) -> str:
         "cycle/m, Φ0 = 1.3e-6 m³ (the paper prints \"1.3\" with no unit) at V = 80 km/h, synthesised by eqs 19-22 "
         "(`busctrl.road.synthesize`, 2000 harmonics, random phases from seed "
         f"{ctx.seed}); left and right tracks independent, each rear wheel seeing its front wheel's profile "
-        f"exactly l/V = {1e3 * prof.delays['rear_left']:.0f} ms later. This realisation has an RMS of {rms_cm:.2f} cm and a "
+        f"exactly l/V = {1e3 * prof.delays['rear_left']:.0f} ms later. This realisation has an RMS of "
+        f"{rms_cm:.2f} cm and a "
         f"largest height of {peak_cm:.2f} cm, as the paper's Fig. 4 shows (about 1 cm RMS, peaks of 2-3 cm).\n\n"
         f"{fig4}\n{fig5}\n"
         "The bus starts at rest, so the records include the start-up transient; the undamped model's body modes "
