@@ -1,6 +1,6 @@
 """ISO 2631-1 whole-body vibration: frequency weightings Wk, Wd and the comfort metrics.
 
-Weightings (ISO 2631-1:1997 Annex A, ``MODEL.md``) are products of
+Weightings (ISO 2631-1:1997 Annex A) are products of
 
 - band limiting: second-order Butterworth high-pass at ``f1`` and low-pass at ``f2``;
 - the acceleration-velocity transition ``(1 + s/ω3) / (1 + s/(Q4·ω4) + s²/ω4²)``;

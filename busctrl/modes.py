@@ -10,7 +10,7 @@ Damped poles are the eigenvalues of the state-space model, with their damping ra
 ``ζ = −Re λ / |λ|``.
 
 Note the units: the paper's Table 4 prints its natural frequencies as "Hz"; they are
-in rad/s (``MODEL.md`` item 1). :data:`PAPER_TABLE4_RAD_S` holds them as printed.
+in rad/s (see *Reproducing the paper* in the documentation). :data:`PAPER_TABLE4_RAD_S` holds them as printed.
 """
 
 from __future__ import annotations

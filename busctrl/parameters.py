@@ -1,7 +1,7 @@
 """Physical parameters of the bus and of the seat absorbers.
 
 All values are SI (kg, kg·m², N/m, N·s/m, m). The defaults are the paper's Tables 1-3
-as verified in ``MODEL.md``: the per-side equivalent stiffness and damping that the
+as documented on the *Model* page: the per-side equivalent stiffness and damping that the
 vertical model uses, not Table 3's single-element values.
 
 Positions are in the body frame: x forward, y to the left, z up, origin at the body's
@@ -286,7 +286,7 @@ class BusParameters(_Validated):
     def without_suspension_damping(self) -> BusParameters:
         """The paper's "undamped model": the four suspension dampers set to zero.
 
-        Seat and tyre damping are kept (``MODEL.md`` item 3).
+        Seat and tyre damping are kept, as in the paper's Figs 6, 8, 9 and 10.
         """
         return self.replace(front_suspension_damping=0.0, rear_suspension_damping=0.0)
 

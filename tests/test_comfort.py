@@ -25,7 +25,7 @@ from busctrl.comfort import (
 )
 
 # ISO 2631-1:1997 Table 3, Wk weighting factors (x1000 in the standard), at the nominal
-# one-third-octave frequencies. Checked against the MODEL.md formula: all agree to < 0.3 %.
+# one-third-octave frequencies. Checked against the standard's filter formula (Annex A): all agree to < 0.3 %.
 WK_TABLE = [(0.1, 0.0312), (0.25, 0.182), (0.5, 0.418), (1.0, 0.482), (1.6, 0.494), (2.0, 0.531),
             (3.15, 0.804), (4.0, 0.967), (5.0, 1.039), (6.3, 1.054), (8.0, 1.036), (10.0, 0.988),
             (12.5, 0.902), (16.0, 0.768), (20.0, 0.636), (25.0, 0.513), (31.5, 0.405), (40.0, 0.314),

@@ -41,7 +41,7 @@ def _direct_amplitude(params, absorbers, omega, *, suspension_damping=False):
 
 # ------------------------------------------------------------------------ acceptance (issue 4)
 def test_stiffness_optimum_within_10_percent_of_eq24(result):
-    # Issue 4's acceptance: within 10 % of 410, 620, 620 N/m (MODEL.md: the model gives ~430, 610-630)
+    # within 10 % of the paper's 410, 620, 620 N/m (the first-principles model gives ~430, 610-630)
     for seat, k_paper in (("driver", 410.0), ("p1", 620.0), ("p2", 620.0)):
         assert abs(result.absorbers[seat].stiffness - k_paper) <= 0.10 * k_paper, seat
 
@@ -53,7 +53,7 @@ def test_passenger_masses_are_10_kg(result):
 
 
 def test_driver_mass_is_reported_not_forced(result):
-    # the model finds ~10 kg, not the paper's 15 kg (MODEL.md item 6); 1 kg = two grid steps of slack
+    # the model finds ~10 kg, not the paper's 15 kg (see the reproduction notes); 1 kg = two grid steps of slack
     assert abs(result.absorbers["driver"].mass - 10.0) <= 1.0
     assert result.paper["driver"].mass == 15.0  # eq. 24 kept beside it, unchanged
 

@@ -13,7 +13,7 @@ from busctrl.parameters import check_absorbers
 
 def test_defaults_are_the_papers_tables():
     p = BusParameters()
-    # Table 1 (geometry) and MODEL.md's per-side values of Tables 2-3.
+    # Table 1 (geometry) and the per-side equivalent values of Tables 2-3.
     assert (p.front_axle_distance, p.rear_axle_distance) == (3.61, 2.04)
     assert p.wheelbase == pytest.approx(5.65, abs=1e-12)
     assert (p.driver_seat_x, p.driver_seat_y) == (5.45, 0.65)

@@ -125,7 +125,7 @@ def test_rms_second_method_agrees(report):
 
 
 def test_paper_reductions_belong_to_the_undamped_model(report):
-    # MODEL.md item 7: large cuts on the undamped model, a few percent on the damped bus
+    # Where the paper stops: large cuts on the undamped model, a few percent on the damped bus
     for seat in SEAT_NAMES:
         undamped = report.records[f"random.rms.undamped.eq24.{seat}.acceleration_rms_m_s2_change_percent"]
         damped = report.records[f"random.rms.damped.eq24.{seat}.acceleration_rms_m_s2_change_percent"]

@@ -36,7 +36,7 @@ def test_paper_psd_is_eq23():
 
 
 def test_paper_road_is_about_one_centimetre_rms():
-    # MODEL.md item 5: Φ0 = 1.3e-6 m³ gives about 1 cm RMS
+    # the paper's Φ0 read as 1.3 cm³ = 1.3e-6 m³ gives about 1 cm RMS
     assert 0.009 < paper_road().rms() < 0.011
 
 

@@ -151,7 +151,7 @@ def test_seat_rms_is_the_spectral_integral():
 
 
 def test_paper_absorbers_change_damped_bus_only_a_little():
-    # MODEL.md item 7: on the damped bus the eq. 24 absorbers cut seat acceleration by a
+    # Where the paper stops: on the damped bus the eq. 24 absorbers cut seat acceleration by a
     # few per cent only. Measured: -3.5 % driver, -3.3 % p1, -4.2 % p2 (Wk-weighted -2.6 to -3.8 %).
     without = seat_rms()
     with_abs = seat_rms(absorbers=PAPER_ABSORBERS)

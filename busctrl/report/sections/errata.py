@@ -41,7 +41,7 @@ def build(ctx) -> str:
         "as well: the resonances the paper's figures show in \"0-30 Hz\" are the 6-22 rad/s modes of Table 4. "
         "This report uses 0-30 rad/s for the optimisation and the peak tables, and shows Hz on a secondary axis.\n"
         "- **The printed equations of motion (1)-(17) carry typos** (they were not used: the model is built from "
-        "the geometry, MODEL.md item 2). Among them: damping coefficients in stiffness terms (eq. 7: "
+        "the geometry). Among them: damping coefficients in stiffness terms (eq. 7: "
         "`2e_2² b_z φ` in the roll stiffness, eq. 8: `2b² b_z θ` in the pitch stiffness); the wrong seat's "
         "coefficients and offsets (eq. 2 for passenger 1 uses the driver's `b_sv`, `c_sv` and `s_2`, `s_3`; "
         "eqs 3 and 14 for passenger 2 use `s_3`, `s_4` where its offsets `s_5`, `s_6` belong; eq. 14 couples to "

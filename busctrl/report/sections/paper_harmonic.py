@@ -67,7 +67,7 @@ def build(ctx) -> str:
     return (
         "The harmonic road is 2 cm at every wheel, left and right in phase, the rear wheels delayed by l/V, "
         "at 80 km/h; the tyre dampers see the road's velocity. *Undamped* means the four suspension dampers "
-        "are zero; seat and tyre damping stay (MODEL.md item 3). Curves are evaluated on a grid that includes "
+        "are zero; seat and tyre damping stay. Curves are evaluated on a grid that includes "
         "every damped natural frequency and points across each resonance, so the lightly damped peaks "
         "(damping ratios down to 5e-4) are drawn at their true height.\n\n"
         f"{fig6}\n{fig7}\n"

@@ -98,6 +98,6 @@ def build(ctx) -> str:
           + ", ".join(f"{s} {drop_u[s]:.0f} %" for s in SEAT_NAMES)
           + "; on the damped bus, the bus as built, by only "
           + ", ".join(f"{s} {drop[s]:.1f} %" for s in SEAT_NAMES)
-          + ". The paper's large reductions belong to its undamped idealisation (MODEL.md item 7); the sections "
+          + ". The paper's large reductions belong to its undamped idealisation; the sections "
             "beyond the paper show what absorbers tuned on the damped bus achieve.\n"
     )
