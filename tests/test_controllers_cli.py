@@ -1,4 +1,4 @@
-"""busctrl compare: JSON layout and the acceptance block (one seat, one short road: fast)."""
+"""busctrl compare: JSON layout, plain comparisons, vehicle files (one seat, one short road: fast)."""
 
 from __future__ import annotations
 
@@ -24,11 +24,46 @@ def test_compare_json(capsys, tmp_path):
         assert data["strategies"][name]["p1"]["mean_power_W"] > 0  # dissipative: absorbs power on average
         assert data["simulation"][name]["p1"]["min_absorbed_power_W"] >= 0.0  # ... and at every step
     assert data["strategies"]["passive"]["p1"]["force_rms_N"] == 0.0
-    assert "lqr_vs_best_passive_seat" in data["acceptance"]
+    # Plain relative differences, no verdicts: (1 − lqr/best)·100 from the printed numbers.
+    assert data["reference"] == "best_passive_seat"
+    pct = data["weighted_acceleration_lower_than_reference_percent"]["lqr"]["p1"]
+    key = "weighted_acceleration_rms_m_s2"
+    assert pct == pytest.approx(100 * (1 - lqr[key] / bp[key]))
+    assert "acceptance" not in data and "PASS" not in json.dumps(data) and "FAIL" not in json.dumps(data)
+
+
+def test_compare_json_is_as_json(capsys):
+    from busctrl.controllers.strategies import compare_strategies
+
+    argv = ["compare", "--seats", "p1", "--seeds", "1", "--duration", "5", "--strategies", "passive,best_passive_seat",
+            "--json"]
+    assert main(argv) == 0
+    printed = json.loads(capsys.readouterr().out)
+    comp = compare_strategies(["p1"], strategies=["passive", "best_passive_seat"], seeds=[1], duration_s=5.0)
+    assert printed == json.loads(json.dumps(comp.as_json()))
+
+
+def test_compare_table_has_plain_comparisons(capsys):
+    assert main(["compare", "--seats", "p1", "--seeds", "1", "--duration", "5",
+                 "--strategies", "passive,best_passive_seat"]) == 0
+    out = capsys.readouterr().out
+    assert "passive is" in out and "% worse than best_passive_seat on p1" in out
+    assert "PASS" not in out and "FAIL" not in out
+
+
+def test_compare_vehicle_file(capsys):
+    # A shipped vehicle by name, one of its seats.
+    assert main(["compare", "--params", "coach-3axle", "--seats", "r3b", "--seeds", "1", "--duration", "5",
+                 "--strategies", "passive,semi_active_skyhook", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["strategies"]["passive"]) == {"r3b"}
+    assert "coach" in data["vehicle"]
 
 
 @pytest.mark.parametrize("argv, msg", [(["--seats", "p9"], "p9"), (["--seeds", "0"], "seeds"),
-                                       (["--plot", "x.pdf"], "png")])
+                                       (["--plot", "x.pdf"], "png"), (["--strategies", "moonhook"], "moonhook"),
+                                       (["--params", "coach-3axle", "--seats", "p1"], "p1")])
 def test_compare_bad_arguments(argv, msg, capsys):
     assert main(["compare", *argv]) == 2
-    assert msg in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert msg in err and "Traceback" not in err

@@ -32,15 +32,16 @@ def test_passive_seat_device_equals_the_bus_seat():
     p = BusParameters()
     bus = build_bus(p)
     eq = equip({"p1": passive_seat(p.p1_seat_stiffness, p.p1_seat_damping)}, p)
-    np.testing.assert_allclose(_fresp(eq, ["a_p1", "travel_p1"], ["road_fl"]),
-                               _fresp(bus, ["a_p1", "travel_p1"], ["road_fl"]), rtol=1e-9)
+    np.testing.assert_allclose(_fresp(eq, ["a_p1", "travel_p1"], ["road_front_left"]),
+                               _fresp(bus, ["a_p1", "travel_p1"], ["road_front_left"]), rtol=1e-9)
 
 
 def test_swapping_a_device_changes_one_argument():
     p = BusParameters()
     stiff = equip({"p1": passive_seat(40_000.0, 2000.0)}, p)
     ref = build_bus(p.replace(p1_seat_damping=2000.0))
-    np.testing.assert_allclose(_fresp(stiff, ["a_p1"], ["road_fl"]), _fresp(ref, ["a_p1"], ["road_fl"]), rtol=1e-9)
+    np.testing.assert_allclose(_fresp(stiff, ["a_p1"], ["road_front_left"]),
+                               _fresp(ref, ["a_p1"], ["road_front_left"]), rtol=1e-9)
 
 
 def test_absorber_port_damper_equals_built_in_damper():
@@ -49,12 +50,12 @@ def test_absorber_port_damper_equals_built_in_damper():
     ref = build_bus(absorbers={"p1": Absorber(ab.mass, ab.stiffness, 80.0)})
     dev = linear_seat_device({"stroke_rate": -80.0}, port="absorber", absorber=Absorber(ab.mass, ab.stiffness, 0.0))
     eq = equip({"p1": dev})
-    np.testing.assert_allclose(_fresp(eq, ["a_p1", "stroke_p1"], ["road_rl"]),
-                               _fresp(ref, ["a_p1", "stroke_p1"], ["road_rl"]), rtol=1e-9)
+    np.testing.assert_allclose(_fresp(eq, ["a_p1", "stroke_p1"], ["road_rear_left"]),
+                               _fresp(ref, ["a_p1", "stroke_p1"], ["road_rear_left"]), rtol=1e-9)
     # and a passive absorber device is the bus with that absorber.
     eq2 = equip({"p1": passive_absorber(ab)})
-    np.testing.assert_allclose(_fresp(eq2, ["a_p1"], ["road_fl"]),
-                               _fresp(build_bus(absorbers={"p1": ab}), ["a_p1"], ["road_fl"]), rtol=1e-9)
+    np.testing.assert_allclose(_fresp(eq2, ["a_p1"], ["road_front_left"]),
+                               _fresp(build_bus(absorbers={"p1": ab}), ["a_p1"], ["road_front_left"]), rtol=1e-9)
 
 
 def test_device_validation():
@@ -106,7 +107,7 @@ def test_semi_active_dampers_never_inject_energy():
     # −force·travel_rate is >= 0 (exactly, by construction: force = −c·v_rel, c >= 0).
     p = BusParameters()
     t = np.arange(0, 3.0, 1e-3)
-    road = synthesize(paper_road(), t, wheelbase=p.wheelbase, rng=7).as_inputs()
+    road = synthesize(paper_road(), t, vehicle=p, rng=7).as_inputs()
     devices = {"driver": semi_active_damper("driver", "skyhook"),
                "p1": semi_active_damper("p1", "hybrid", on_off=True),
                "p2": semi_active_damper("p2", "groundhook")}
@@ -125,7 +126,7 @@ def test_semi_active_dampers_never_inject_energy():
 def test_semi_active_absorber_is_dissipative():
     p = BusParameters()
     t = np.arange(0, 2.0, 1e-3)
-    road = synthesize(paper_road(), t, wheelbase=p.wheelbase, rng=3).as_inputs()
+    road = synthesize(paper_road(), t, vehicle=p, rng=3).as_inputs()
     dev = semi_active_absorber(PAPER_ABSORBERS["p1"])
     r = simulate_devices({"p1": dev}, road, t, p)
     out = {lab: np.asarray(r.outputs[i]) for i, lab in enumerate(r.output_labels)}
@@ -135,3 +136,96 @@ def test_semi_active_absorber_is_dissipative():
 def test_default_damping_range():
     lo, hi = damping_range("driver")
     assert (lo, hi) == pytest.approx((100.0, 2000.0))  # ζ 0.05..1 with k = 1e4 N/m, m = 100 kg
+
+
+# ---------------------------------------------------------------- any vehicle, user devices
+def _filtered_skyhook(c_sky: float = 1500.0, tau: float = 0.02, seat: str = "p1") -> ct.StateSpace:
+    # force = −c_sky·v_f, v_f the seat velocity through a first-order low-pass of time constant tau [s].
+    return ct.ss([[-1.0 / tau]], [[1.0 / tau]], [[-c_sky]], [[0.0]], inputs=[f"v_{seat}"], outputs=["force"])
+
+
+def test_user_state_space_device_covariance_matches_its_simulation():
+    # A linear device with a state, given by mapping: its covariance (exact, augmented plant,
+    # road band) and its simulation (3 roads x 30 s) are two independent evaluations.
+    from busctrl.controllers import compare_strategies
+
+    comp = compare_strategies(["p1"], strategies={"filtered_skyhook": _filtered_skyhook()}, seeds=(1, 2, 3),
+                              duration_s=30.0)
+    r = comp.results["filtered_skyhook"]
+    assert r.linear and r.stable and r.details["states"] == 1
+    for key in ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m", "force_rms_N"):
+        assert r.simulation["p1"][key] == pytest.approx(r.covariance["p1"][key], rel=0.05), key
+    # The mean power (a cross-correlation) scatters more from road to road: within 4 standard
+    # errors of the three roads' mean.
+    sim, spread = r.simulation["p1"]["mean_power_W"], r.simulation["p1"]["mean_power_W_std"]
+    assert abs(sim - r.covariance["p1"]["mean_power_W"]) < 4 * spread / np.sqrt(3)
+    # A sky damper takes energy out of the seat on average.
+    assert r.covariance["p1"]["mean_power_W"] > 0
+
+
+def test_user_device_by_list_and_transfer_function():
+    # strategies=[device] must work (devices are not hashable); a TransferFunction with the
+    # plant's signal names is the same device as its state-space form with seat-local names.
+    from busctrl.controllers import compare_strategies
+
+    tau, c_sky = 0.02, 1500.0
+    tf = ct.tf([-c_sky], [tau, 1.0], inputs=["v"], outputs=["force"])
+    comp = compare_strategies(["p1"], strategies=[_filtered_skyhook(c_sky, tau), tf], seeds=(1,), duration_s=5.0)
+    a, b = comp.results["device_1"], comp.results["device_2"]
+    assert a.covariance["p1"] == pytest.approx(b.covariance["p1"], rel=1e-9)
+
+
+def test_user_device_errors():
+    from busctrl.controllers.devices import as_seat_device
+
+    with pytest.raises(ParameterError, match="continuous"):
+        as_seat_device(ct.ss([], [], [], [[1.0]], dt=0.01, inputs=["v"], outputs=["force"]))
+    with pytest.raises(ParameterError, match="several seats"):
+        as_seat_device(ct.ss([], [], [], [[1.0, 1.0]], inputs=["v_p1", "v_p2"], outputs=["force"]))
+    with pytest.raises(ParameterError, match="not a seat signal"):
+        as_seat_device(ct.ss([], [], [], [[1.0]], inputs=["speed"], outputs=["force"]))
+
+
+def test_coach_passenger_seat():
+    # The 3-axle coach, one named passenger seat: built-in devices use that seat's own values
+    # and a user device addressed by the plant's names (v_r3b) goes to that seat.
+    from busctrl import example_vehicle
+    from busctrl.controllers import compare_strategies
+
+    coach = example_vehicle("coach-3axle")
+    seat = "r3b"
+    comp = compare_strategies([seat], vehicle=coach, seeds=(1,), duration_s=5.0, strategies={
+        "passive": "passive", "skyhook": "semi_active_skyhook", "filtered_skyhook": _filtered_skyhook(seat=seat)})
+    assert comp.seats == (seat,) and set(comp.results["passive"].metrics) == {seat}
+    s = coach.seat(seat)
+    c_crit = 2.0 * np.sqrt(s.stiffness * s.mass)
+    assert damping_range(seat, coach) == pytest.approx((0.05 * c_crit, c_crit))
+    assert comp.results["skyhook"].details[seat]["c_max_N_s_m"] == pytest.approx(c_crit)
+    assert comp.results["skyhook"].simulation[seat]["min_absorbed_power_W"] >= 0.0
+    key = "weighted_acceleration_rms_m_s2"
+    # A sky damper of 1500 N·s/m on a seat damped at 220 N·s/m lowers its Wk-weighted RMS.
+    assert comp.results["filtered_skyhook"].covariance[seat][key] < comp.results["passive"].covariance[seat][key]
+    assert comp.results["filtered_skyhook"].details["seats"] == [seat]
+
+
+def test_simulated_statistics_weight_the_whole_record_then_cut():
+    # One rule for every simulated figure: Wk over the whole record (from rest), then the
+    # settling time cut. The other order differs (the Wk filter restarts from rest at the cut).
+    from busctrl.comfort import weight_signal
+    from busctrl.controllers import compare_strategies
+    from busctrl.simulation import seat_statistics, simulate
+
+    p = BusParameters()
+    fs, duration, settle = 1000.0, 5.0, 2.0
+    comp = compare_strategies(["p1"], vehicle=p, strategies=["passive"], seeds=(4,), duration_s=duration,
+                              settle_s=settle, sample_rate_hz=fs)
+    t = np.arange(round(duration * fs)) / fs
+    resp = simulate(build_bus(p), synthesize(paper_road(), t, vehicle=p, rng=4))
+    lib = seat_statistics(resp, ["p1"], settle_s=settle)["p1"]
+    sim = comp.results["passive"].simulation["p1"]
+    for key in ("weighted_acceleration_rms_m_s2", "vdv_m_s1_75", "acceleration_rms_m_s2", "travel_rms_m"):
+        assert sim[key] == pytest.approx(lib[key], rel=1e-9), key
+    a = np.asarray(resp.outputs[list(resp.output_labels).index("a_p1")])
+    n0 = round(settle * fs)
+    cut_first = float(np.sqrt(np.mean(weight_signal(a[n0:], fs) ** 2)))
+    assert abs(cut_first / lib["weighted_acceleration_rms_m_s2"] - 1) > 1e-3

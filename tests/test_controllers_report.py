@@ -20,6 +20,8 @@ def test_strategies_section(tmp_path):
     for name, r in comp.results.items():
         for key, value in r.metrics["p1"].items():
             assert ctx.records[f"strategies.{name}.p1.{key}"] == pytest.approx(value, rel=1e-15)
-    assert ctx.records["strategies.acceptance.lqr_vs_best_passive_seat.pass"] is True
+    # Plain comparisons with the reference, no verdict words.
+    assert "lqr is" in text and "better than best_passive_seat on p1" in text
+    assert "PASS" not in text and "FAIL" not in text
     assert (tmp_path / "strategies_comparison.png").stat().st_size > 0
     assert "UNSTABLE" not in text

@@ -13,20 +13,28 @@ Modules
 :mod:`~busctrl.controllers.stepping`
     Fixed-step closed-loop simulation of the bus with per-step controllers.
 :mod:`~busctrl.controllers.strategies`, :mod:`~busctrl.controllers.compare`
-    The comparison behind ``busctrl compare`` and its presentation.
+    The comparison behind ``busctrl compare`` (a registry of named strategies; your own
+    devices by mapping) and its presentation.
 """
 
-from busctrl.controllers.devices import SeatDevice, equip, passive_absorber, passive_seat, seat_port_bus
+from busctrl.controllers.devices import (
+    SeatDevice,
+    as_seat_device,
+    equip,
+    passive_absorber,
+    passive_seat,
+    seat_port_bus,
+)
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, UnstableClosedLoop, closed_loop, lqr_design
 from busctrl.controllers.semi_active import semi_active_absorber, semi_active_damper
 from busctrl.controllers.stepping import simulate_devices
-from busctrl.controllers.strategies import STRATEGIES, Comparison, compare_strategies
+from busctrl.controllers.strategies import REGISTRY, STRATEGIES, Comparison, Strategy, compare_strategies
 
 __all__ = [
-    "SeatDevice", "equip", "passive_seat", "passive_absorber", "seat_port_bus",
+    "SeatDevice", "as_seat_device", "equip", "passive_seat", "passive_absorber", "seat_port_bus",
     "semi_active_damper", "semi_active_absorber", "simulate_devices",
     "LQRWeights", "LQRDesign", "lqr_design", "closed_loop", "UnstableClosedLoop",
     "SensorNoise", "LQGDesign", "lqg_design", "lqg_closed_loop",
-    "STRATEGIES", "Comparison", "compare_strategies",
+    "STRATEGIES", "REGISTRY", "Strategy", "Comparison", "compare_strategies",
 ]

@@ -1,4 +1,4 @@
-"""Presenting a strategy comparison: a text table, a plot, and the plain verdicts."""
+"""Presenting a strategy comparison: a text table, a plot, and plain comparisons with the reference."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ _COLUMNS = (
 
 def format_table(comp: Comparison) -> str:
     """A text table per seat and strategy (RMS values; power absorbed, negative = injected)."""
-    lines = []
+    lines = [f"vehicle: {comp.vehicle_name}"] if comp.vehicle_name else []
     head = f"{'strategy':<21} {'method':<10} " + " ".join(f"{h:>15}" for h, *_ in _COLUMNS)
     for seat in comp.seats:
         lines += [f"seat {seat}", head]
@@ -61,39 +61,22 @@ def stability_line(comp: Comparison) -> str:
 
 
 def verdicts(comp: Comparison) -> list[str]:
-    """One plain sentence per acceptance check, with its numbers."""
-    acc, out = comp.acceptance, []
-    if "lqr_vs_best_passive_seat" in acc:
-        a = acc["lqr_vs_best_passive_seat"]
-        parts = [f"{s}: {v['reduction_percent']:.1f} % lower a_w, travel {1e3 * v['travel_rms_m']:.1f} mm, "
-                 f"force {v['force_rms_N']:.0f} N RMS" for s, v in a["seats"].items()]
-        out.append(f"LQR vs best passive seat, by covariance ({'PASS' if a['pass'] else 'FAIL'}: >= 40 % and "
-                   "< 15 mm): "
-                   + "; ".join(parts))
-    for name in ("semi_active", "semi_active_skyhook"):
-        if f"{name}_vs_best_passive_seat" not in acc:
-            continue
-        a = acc[f"{name}_vs_best_passive_seat"]
-        parts = [f"{s}: {v['improvement_percent']:.1f} % (best constant damping {v['best_passive_damping_N_s_m']:.0f}"
-                 f" N·s/m; lowest absorbed power at any step {v['min_absorbed_power_W']:.3g} W)"
-                 for s, v in a["seats"].items()]
-        line = (f"{name} vs best passive seat, both simulated on the same roads "
-                f"({'PASS' if a['pass'] else 'FAIL'}: >= 10 % on p1 and p2): "
-                + "; ".join(parts))
-        if not a["pass"]:
-            ranges = comp.results["best_passive_seat"].details.get("range_N_s_m", {})
-            where = [f"{s} {100 * v['best_passive_damping_N_s_m'] / ranges[s][1]:.0f} %"
-                     for s, v in a["seats"].items() if s in ranges]
-            line += (". Why not: the best constant damping already sits near the top of the semi-active range ("
-                     + ", ".join(where) + " of c_max), i.e. heavy damping is nearly optimal for these stiff seats "
-                     "whose resonance (about 3.4 Hz for the passengers) lies inside the Wk band; this law, bounded "
-                     "by the same c_max and only able to dissipate, gains little beyond that constant setting.")
-        out.append(line)
-    if "lqg_vs_lqr" in acc:
-        a = acc["lqg_vs_lqr"]
-        parts = [f"{s}: +{v['excess_percent']:.1f} %" for s, v in a["seats"].items()]
-        out.append(f"LQG vs LQR, by covariance ({'PASS' if a['pass'] else 'FAIL'}: within 25 %): "
-                   + "; ".join(parts))
+    """Plain comparisons with the reference strategy, one sentence per strategy and seat.
+
+    E.g. ``"semi_active_skyhook is 7.5 % better than best_passive_seat on p1 (Wk-weighted RMS
+    acceleration 1.62 vs 1.75 m/s²)"``.
+    """
+    ref = comp.reference()
+    if ref is None:
+        return []
+    out = []
+    key = "weighted_acceleration_rms_m_s2"
+    for name, seats in comp.relative_to_reference(key).items():
+        for seat, pct in seats.items():
+            word = "better" if pct >= 0 else "worse"
+            out.append(f"{name} is {abs(pct):.1f} % {word} than {ref} on {seat} (Wk-weighted RMS acceleration "
+                       f"{comp.results[name].metrics[seat][key]:.3g} vs {comp.results[ref].metrics[seat][key]:.3g} "
+                       "m/s²)")
     return out
 
 

@@ -46,8 +46,10 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.model import build_bus, road_inputs
-from busctrl.parameters import SEAT_NAMES, Absorber, BusParameters, check_absorbers, check_seat_name
+from busctrl.model import build_bus
+from busctrl.parameters import Absorber, BusParameters
+from busctrl.road_input import road_inputs
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "SEAT_SIGNALS",
@@ -59,6 +61,7 @@ __all__ = [
     "passive_absorber",
     "linear_seat_device",
     "device_force_name",
+    "as_seat_device",
 ]
 
 #: Seat-local signals a seat-port device may read.
@@ -121,22 +124,36 @@ def device_force_name(seat: str, device: SeatDevice) -> str:
 
 
 def seat_port_bus(
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
 ) -> ct.StateSpace:
     """:func:`busctrl.build_bus` plus the absorber port of every seat with an absorber.
 
-    Adds the input ``force_absorber_<seat>`` [N] (up on the absorber mass, down on the
-    seat mass) and the outputs ``v_absorber_<seat>`` [m/s] and ``stroke_rate_<seat>``
-    [m/s] (absorber minus seat). Everything else is the bus of ``build_bus``.
+    Parameters
+    ----------
+    vehicle : Vehicle or BusParameters, optional
+        Any vehicle (:func:`busctrl.vehicle.as_vehicle`; the paper's bus by default).
+    absorbers : mapping of seat name to Absorber, optional
+        Checked against the vehicle's seats.
+    suspension_damping : bool
+        As for :func:`busctrl.build_bus`.
+
+    Returns
+    -------
+    control.StateSpace
+        The bus of ``build_bus`` (attribute ``vehicle`` kept) plus, per seat with an
+        absorber, the input ``force_absorber_<seat>`` [N] (up on the absorber mass, down
+        on the seat mass) and the outputs ``v_absorber_<seat>`` [m/s] and
+        ``stroke_rate_<seat>`` [m/s] (absorber minus seat).
     """
-    absorbers = check_absorbers(absorbers)
-    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+    v = as_vehicle(vehicle)
+    absorbers = v.check_absorbers(absorbers)
+    bus = build_bus(v, absorbers, suspension_damping=suspension_damping)
     if not absorbers:
         return bus
-    p = BusParameters() if params is None else params
+    p = v
     states = list(bus.state_labels)
     outputs = list(bus.output_labels)
     A, B, C, D = (np.asarray(m, float) for m in (bus.A, bus.B, bus.C, bus.D))
@@ -158,31 +175,36 @@ def seat_port_bus(
     C_new = np.vstack([C, np.array(new_c)])
     D_new = np.vstack([D_new, np.zeros((len(new_c), B_new.shape[1]))])
     out_new = outputs + [name for s in absorbers for name in (f"v_absorber_{s}", f"stroke_rate_{s}")]
-    return ct.ss(A, B_new, C_new, D_new, inputs=list(bus.input_labels) + [f"force_absorber_{s}" for s in absorbers],
-                 outputs=out_new, states=states, name=bus.name)
+    sys = ct.ss(A, B_new, C_new, D_new, inputs=list(bus.input_labels) + [f"force_absorber_{s}" for s in absorbers],
+                outputs=out_new, states=states, name=bus.name)
+    sys.vehicle = bus.vehicle
+    sys.absorbers = absorbers
+    return sys
 
 
-def _bus_with_devices(params: BusParameters, absorbers: Mapping[str, Absorber] | None,
-                      devices: Mapping[str, SeatDevice]) -> tuple[BusParameters, dict[str, Absorber]]:
-    """Bus parameters and absorbers as modified by the devices."""
+def _bus_with_devices(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None,
+                      devices: Mapping[str, SeatDevice]) -> tuple[Vehicle, dict[str, Absorber]]:
+    """The vehicle and absorbers as modified by the devices."""
     changes: dict[str, float] = {}
-    merged = dict(check_absorbers(absorbers))
+    merged = dict(vehicle.check_absorbers(absorbers))
+    if not isinstance(devices, Mapping):
+        raise ParameterError(f"devices = {devices!r}: expected a mapping of seat name to SeatDevice")
+    vehicle.check_seats(list(devices), what="devices")
     for seat, dev in devices.items():
-        check_seat_name(seat)
         if not isinstance(dev, SeatDevice):
             raise ParameterError(f"devices[{seat!r}] = {dev!r}: expected a SeatDevice")
         if dev.cushion_stiffness is not None:
-            changes[f"{seat}_seat_stiffness"] = dev.cushion_stiffness
+            changes[f"seats.{seat}.stiffness"] = dev.cushion_stiffness
         if dev.cushion_damping is not None:
-            changes[f"{seat}_seat_damping"] = dev.cushion_damping
+            changes[f"seats.{seat}.damping"] = dev.cushion_damping
         if dev.absorber is not None:
             merged[seat] = dev.absorber
-    return params.replace(**changes), merged
+    return (vehicle.with_values(changes) if changes else vehicle), merged
 
 
 def equip(
     devices: Mapping[str, SeatDevice],
-    params: BusParameters | None = None,
+    vehicle: Vehicle | BusParameters | None = None,
     *,
     absorbers: Mapping[str, Absorber] | None = None,
     suspension_damping: bool = True,
@@ -194,8 +216,8 @@ def equip(
     ----------
     devices : mapping of seat name to SeatDevice
         At most one device per seat; seats without a device keep their passive seat.
-    params : BusParameters, optional
-        The bus (the paper's by default).
+    vehicle : Vehicle or BusParameters, optional
+        Any vehicle (:func:`busctrl.vehicle.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Passive absorbers of the bus; a device's own absorber replaces the one at its seat.
     suspension_damping : bool
@@ -205,7 +227,8 @@ def equip(
     -------
     control.InputOutputSystem
         A ``LinearICSystem`` if every device is linear, else a nonlinear
-        ``InterconnectedSystem``. Inputs: the eight road inputs plus ``force_<seat>`` of
+        ``InterconnectedSystem``; attribute ``vehicle`` (as built, device changes
+        included). Inputs: the vehicle's road inputs plus ``force_<seat>`` of
         every seat whose seat port is still free (for an outer controller). Outputs:
         every output of :func:`seat_port_bus` plus the device forces, named
         ``force_<seat>`` / ``force_absorber_<seat>`` [N].
@@ -220,8 +243,7 @@ def equip(
     >>> type(sky).__name__, "force_p1" in sky.output_labels, "force_p1" in sky.input_labels
     ('InterconnectedSystem', True, False)
     """
-    params = BusParameters() if params is None else params
-    p_bus, abs_bus = _bus_with_devices(params, absorbers, devices)
+    p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
     bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
     bus = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
                 states=bus.state_labels, name="bus")
@@ -241,14 +263,88 @@ def equip(
         driven.add(force)
         outlist.append(f"{dname}.force")
         outputs.append(force)
-    free_forces = [f"force_{s}" for s in SEAT_NAMES if f"force_{s}" not in driven]
-    ext_inputs = road_inputs() + free_forces
+    free_forces = [f"force_{s}" for s in p_bus.seat_names if f"force_{s}" not in driven]
+    ext_inputs = road_inputs(p_bus) + free_forces
     if not connections:  # only structural devices: the bus itself, seat ports free
-        return ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
-                     states=bus.state_labels, name=name)[list(bus.output_labels), ext_inputs]
-    return ct.interconnect(systems, connections=connections, inplist=[f"bus.{u}" for u in ext_inputs],
-                           inputs=ext_inputs, outlist=outlist, outputs=outputs, name=name,
-                           check_unused=False)
+        out = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
+                    states=bus.state_labels, name=name)[list(bus.output_labels), ext_inputs]
+    else:
+        out = ct.interconnect(systems, connections=connections, inplist=[f"bus.{u}" for u in ext_inputs],
+                              inputs=ext_inputs, outlist=outlist, outputs=outputs, name=name,
+                              check_unused=False)
+    out.vehicle = p_bus
+    return out
+
+
+def as_seat_device(spec: SeatDevice | ct.InputOutputSystem, vehicle: Vehicle | BusParameters | None = None
+                   ) -> tuple[SeatDevice, str | None]:
+    """A :class:`SeatDevice` from a device or a python-control system, and the seat it names.
+
+    Parameters
+    ----------
+    spec : SeatDevice or control.InputOutputSystem
+        A ``SeatDevice`` is returned as is. A continuous-time ``StateSpace`` or
+        ``TransferFunction`` (or a static ``nlsys``) becomes a seat-port device: its inputs
+        are seat signals, either seat-local (``v``, ``travel_rate``, ... see
+        :data:`SEAT_SIGNALS`) or the plant's names of one seat (``v_p1``,
+        ``travel_rate_p1``); its one output is ``force`` or ``force_<seat>`` [N] (up on
+        the seat, down on the body).
+    vehicle : Vehicle or BusParameters, optional
+        To recognise the seat names (the paper's bus by default).
+
+    Returns
+    -------
+    (SeatDevice, str or None)
+        The device (inputs renamed seat-local) and the seat its signals named (``None``
+        if they were seat-local: the device may go to any seat).
+
+    Raises
+    ------
+    ParameterError
+        For a discrete-time system, inputs that are not seat signals, signals of several
+        seats, or an output other than one ``force``.
+    """
+    if isinstance(spec, SeatDevice):
+        return spec, None
+    if isinstance(spec, ct.TransferFunction):
+        spec = ct.ss(spec)
+    if not isinstance(spec, ct.InputOutputSystem):
+        raise ParameterError(f"device = {spec!r}: expected a SeatDevice or a python-control system")
+    if not spec.isctime():
+        raise ParameterError(f"device {spec.name!r}: sample time dt = {spec.dt!r}; a seat device must be "
+                             "continuous-time (dt = 0)")
+    v = as_vehicle(vehicle)
+    seats: set[str] = set()
+    local = []
+    for name in [*spec.input_labels, *spec.output_labels]:
+        if name in SEAT_SIGNALS or name == "force":
+            local.append(name)
+            continue
+        for sig in (*SEAT_SIGNALS, "force"):
+            seat = name[len(sig) + 1:]
+            if name.startswith(sig + "_") and seat in v.seat_names:
+                seats.add(seat)
+                local.append(sig)
+                break
+        else:
+            raise ParameterError(f"device {spec.name!r}: signal {name!r} is not a seat signal; use one of "
+                                 f"{list(SEAT_SIGNALS)} (optionally with a seat suffix such as '_p1') and the "
+                                 "output 'force'")
+    if len(seats) > 1:
+        raise ParameterError(f"device {spec.name!r}: its signals name several seats {sorted(seats)}; "
+                             "a seat device reads and drives one seat")
+    n_in = spec.ninputs
+    if local[n_in:] != ["force"]:
+        raise ParameterError(f"device {spec.name!r} outputs {list(spec.output_labels)}: expected exactly one "
+                             "output, 'force'")
+    if isinstance(spec, ct.StateSpace):
+        system = ct.ss(spec.A, spec.B, spec.C, spec.D, inputs=local[:n_in], outputs=["force"],
+                       states=spec.nstates, name="user_device")
+    else:
+        system = spec.copy()
+        system.set_inputs(local[:n_in])
+        system.set_outputs(["force"])
+    return SeatDevice(system, label=f"user device ({system.nstates} states)"), (seats.pop() if seats else None)
 
 
 def linear_seat_device(gains: Mapping[str, float], *, label: str = "", port: str = "seat",

@@ -41,7 +41,8 @@ import numpy as np
 
 from busctrl.controllers.devices import SeatDevice
 from busctrl.errors import ParameterError
-from busctrl.parameters import Absorber, BusParameters, check_seat_name
+from busctrl.parameters import Absorber, BusParameters
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["LAWS", "damping_command", "clipped_damping", "semi_active_damper", "semi_active_absorber",
            "damping_range"]
@@ -109,14 +110,15 @@ def _check_range(c_min: float, c_max: float) -> tuple[float, float]:
     return c_min, c_max
 
 
-def damping_range(seat: str, params: BusParameters | None = None, *, zeta_min: float = 0.05,
+def damping_range(seat: str, vehicle: Vehicle | BusParameters | None = None, *, zeta_min: float = 0.05,
                   zeta_max: float = 1.0) -> tuple[float, float]:
     """The default semi-active range of a seat damper [N·s/m]: damping ratios ``zeta_min..zeta_max``.
 
-    ``c = 2·ζ·sqrt(k·m)`` with the seat's cushion stiffness ``k`` and mass ``m``. With the
+    ``c = 2·ζ·sqrt(k·m)`` with the seat's cushion stiffness ``k`` [N/m] and mass ``m``
+    [kg] (``vehicle.seat(seat)``; any vehicle, the paper's bus by default). With the
     paper's bus: driver 100-2000 N·s/m, passengers 190-3795 N·s/m.
     """
-    s = (BusParameters() if params is None else params).seat(check_seat_name(seat))
+    s = as_vehicle(vehicle).seat(seat)
     c_crit = 2.0 * math.sqrt(s.stiffness * s.mass)
     return zeta_min * c_crit, zeta_max * c_crit
 
@@ -136,7 +138,7 @@ def _law_system(law: str, up: str, low: str, rel: str, *, c_min: float, c_max: f
     return ct.nlsys(None, force, inputs=[up, low, rel], outputs=["force"], params=params, name=name)
 
 
-def semi_active_damper(seat: str, law: str = "skyhook", *, params: BusParameters | None = None,
+def semi_active_damper(seat: str, law: str = "skyhook", *, vehicle: Vehicle | BusParameters | None = None,
                        c_min: float | None = None, c_max: float | None = None, c_sky: float | None = None,
                        c_ground: float | None = None, alpha: float = 0.5, on_off: bool = False) -> SeatDevice:
     """A semi-active seat damper replacing the seat's passive damper.
@@ -146,7 +148,8 @@ def semi_active_damper(seat: str, law: str = "skyhook", *, params: BusParameters
     seat : str
         Seat name (for the default range).
     law : {"skyhook", "groundhook", "hybrid"}
-    params : BusParameters, optional
+    vehicle : Vehicle or BusParameters, optional
+        The vehicle of that seat (the paper's bus by default).
     c_min, c_max : float, optional
         Damping range [N·s/m]; default :func:`damping_range`.
     c_sky, c_ground : float, optional
@@ -162,7 +165,7 @@ def semi_active_damper(seat: str, law: str = "skyhook", *, params: BusParameters
         A static ``control.nlsys`` with inputs ``v``, ``v_base``, ``travel_rate`` and output
         ``force = −c(t)·travel_rate`` [N]; the bus is built with zero cushion damping.
     """
-    lo, hi = damping_range(seat, params)
+    lo, hi = damping_range(seat, vehicle)
     c_min, c_max = _check_range(lo if c_min is None else c_min, hi if c_max is None else c_max)
     c_sky = c_max if c_sky is None else float(c_sky)
     c_ground = c_max if c_ground is None else float(c_ground)

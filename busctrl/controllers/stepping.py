@@ -19,8 +19,9 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.controllers.devices import SeatDevice
-from busctrl.model import road_inputs
 from busctrl.parameters import Absorber, BusParameters
+from busctrl.road_input import road_inputs
+from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["DiscretePlant", "discretize", "run_closed_loop", "simulate_devices"]
 
@@ -134,7 +135,7 @@ def run_closed_loop(plant: DiscretePlant, road: np.ndarray,
 
 
 def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.ndarray,
-                     params: BusParameters | None = None, *, absorbers: Mapping[str, Absorber] | None = None,
+                     vehicle: Vehicle | BusParameters | None = None, *, absorbers: Mapping[str, Absorber] | None = None,
                      suspension_damping: bool = True) -> ct.TimeResponseData:
     """Time response of the bus with (static, possibly nonlinear) seat devices.
 
@@ -143,10 +144,12 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
     devices : mapping of seat name to SeatDevice
         Each device system must be static (no states); it is evaluated once per step
         through its python-control ``output`` method.
-    road : ndarray, shape (8, n_t)
-        Road inputs in :func:`busctrl.model.road_inputs` order (``RoadProfile.as_inputs()``).
+    road : ndarray, shape (2·n_wheels, n_t)
+        Road inputs in :func:`busctrl.road_input.road_inputs` order (``RoadProfile.as_inputs()``).
     t : ndarray, shape (n_t,)
         Uniform sample times [s].
+    vehicle : Vehicle or BusParameters, optional
+        Any vehicle (the paper's bus by default).
 
     Returns
     -------
@@ -156,10 +159,9 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
     """
     from busctrl.controllers.devices import _bus_with_devices, device_force_name, seat_port_bus
 
-    params = BusParameters() if params is None else params
     t = np.asarray(t, float)
     dt = float(t[1] - t[0])
-    p_bus, abs_bus = _bus_with_devices(params, absorbers, devices)
+    p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
     bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
     active = {s: d for s, d in devices.items() if d.system is not None}
     for seat, dev in active.items():
@@ -167,7 +169,7 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
             raise ValueError(f"device at {seat!r} has {dev.system.nstates} states; simulate_devices needs static "
                              "devices (use control.input_output_response on equip(...) instead)")
     forces = [device_force_name(s, d) for s, d in active.items()]
-    plant = discretize(bus, dt, road_inputs=road_inputs(), force_inputs=forces)
+    plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=forces)
     taps = [(d.system, plant.output_index([f"{sig}_{s}" for sig in d.system.input_labels]))
             for s, d in active.items()]
     empty = np.zeros(0)

@@ -1,14 +1,15 @@
-"""Seat strategies compared on the same bus, the same roads and the same metrics.
+"""Seat strategies compared on the same vehicle, the same roads and the same metrics.
 
-Strategies (:data:`STRATEGIES`):
+Built-in strategies (:data:`REGISTRY`; :data:`STRATEGIES` are run by default):
 
 ``passive``
-    The paper's bus as built (no absorbers, its own seats).
+    The vehicle as built (no absorbers, its own seats).
 ``paper_absorber``
-    The eq. 24 absorbers (:data:`busctrl.PAPER_ABSORBERS`).
+    The eq. 24 absorbers (:data:`busctrl.PAPER_ABSORBERS`; seats ``driver``, ``p1``, ``p2`` only).
 ``optimal_absorber``
-    H2-optimal absorbers of the same masses (:func:`busctrl.design.h2.h2_absorbers`,
-    Wk-weighted acceleration objective on the damped bus).
+    H2-optimal absorbers (:func:`busctrl.design.h2.h2_absorbers`, Wk-weighted acceleration
+    objective on the damped vehicle) of the eq. 24 masses (other seats: the passengers'
+    absorber-to-seat mass ratio, 1/9).
 ``best_passive_seat``
     The best *constant* seat damping within the semi-active range of each seat
     (:func:`busctrl.controllers.semi_active.damping_range`), minimising that seat's
@@ -18,31 +19,42 @@ Strategies (:data:`STRATEGIES`):
     :func:`busctrl.controllers.semi_active.semi_active_damper`).
 ``semi_active``
     Clipped-optimal semi-active seat dampers with the same range: the damper tracks the
-    force of a full-state LQR (designed on the bus whose seat damping is ``c_min``, weights
-    :data:`SEMI_ACTIVE_WEIGHTS`) whenever that force is dissipative
+    force of a full-state LQR (designed on the vehicle whose seat damping is ``c_min``,
+    weights :data:`SEMI_ACTIVE_WEIGHTS`) whenever that force is dissipative
     (:func:`busctrl.controllers.semi_active.clipped_damping`), else it sits at ``c_min``.
 ``lqr``
     Full-state LQR seat actuators (:mod:`busctrl.controllers.lqr`).
+``lqg``
+    The LQR gain on a Kalman estimate from noisy sensors (seat accelerometer, travel sensor,
+    base accelerometer) at every reported seat (:mod:`busctrl.controllers.lqg`).
 ``semi_active_absorber`` (not run by default)
     The H2-optimal absorbers with a controllable damper: skyhook on the absorber mass,
     ``c_sky = 2 c_opt`` within ``[c_opt/2, 3 c_opt]`` (``c_opt`` the H2 design's damping).
-``lqg``
-    The LQR gain on a Kalman estimate from noisy sensors (seat accelerometer, travel sensor, base
-    accelerometer) at every seat, even when fewer seats are actuated (:mod:`busctrl.controllers.lqg`).
+
+Your own strategy: pass ``strategies={"name": spec}`` with ``spec`` a built-in name, a
+:class:`~busctrl.controllers.devices.SeatDevice` or a continuous python-control system
+(``StateSpace`` / ``TransferFunction``, see :func:`~busctrl.controllers.devices.as_seat_device`)
+whose inputs are seat signals and whose one output is ``force``. It is put at every
+reported seat (or, if its inputs name one seat, e.g. ``v_p1``, at that seat). A linear
+device, with or without states, is evaluated exactly by covariance of the plant augmented
+with it and simulated as part of that plant; a static nonlinear device is simulated.
 
 Two evaluations
 ---------------
-*Covariance* (linear strategies only): exact stationary statistics of the road-driven
-model (:func:`busctrl.covariance.road_driven_system`: shaping filter over its full
-spectrum, Padé delays), by :func:`control.lyap`.
+*Covariance* (linear strategies): exact stationary statistics of the road-driven model
+(:func:`busctrl.covariance.road_driven_system`: shaping filter, Padé delays) by
+:func:`busctrl.covariance.output_covariance`, with the road restricted to its band (as the
+synthesized roads are; frequency-limited Gramian) and an estimator's sensor noise white
+over all frequencies; after an exact diagonal balancing of the state, which keeps slow
+road states and fast estimator states accurate together.
 
 *Simulation* (every strategy): the same synthesized roads (:func:`busctrl.road.synthesize`,
-eqs 19-22, one road per seed) drive every strategy, through the exact discretisation of
-:mod:`busctrl.controllers.stepping`; Wk-weighted RMS, RMS, VDV, force RMS and mean power
-per seed, reported as mean and spread (standard deviation over seeds). The first
-``settle_s`` seconds are dropped. The full-state LQR in simulation reads the bus and Wk
-states exactly and the road-model states from a Kalman estimate driven by the measured
-front-wheel road (a synthesized profile has no shaping-filter state of its own).
+one road per seed) drive every strategy. Statistics by :func:`busctrl.simulation.seat_statistics`
+(the Wk weighting applied to the whole record from rest, then the first ``settle_s`` seconds
+cut), as every other simulated figure of busctrl; plus force RMS and mean power per seed,
+reported as mean and spread (standard deviation over seeds). The full-state LQR in
+simulation reads the vehicle and Wk states exactly and the road-model states from a
+Kalman estimate driven by the measured front-axle road.
 
 Mean power ``mean_power_W = −E[force·travel_rate]`` is what the device absorbs (negative:
 it injects energy).
@@ -50,25 +62,20 @@ it injects energy).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import control as ct
 import numpy as np
+import scipy.linalg
 import scipy.optimize
 
-from busctrl.comfort import vdv, weight_signal
-from busctrl.controllers.devices import seat_port_bus
+from busctrl.comfort import weight_signal
+from busctrl.controllers.devices import SeatDevice, as_seat_device, device_force_name, equip, seat_port_bus
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, kalman_filter, lqg_closed_loop, lqg_design
-from busctrl.controllers.lqr import (
-    LQRDesign,
-    LQRWeights,
-    closed_loop,
-    covariance_metrics,
-    is_stable,
-    lqr_design,
-)
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design, lqr_weights
+from busctrl.controllers.riccati import solve_riccati
 from busctrl.controllers.semi_active import (
     clipped_damping,
     damping_range,
@@ -76,27 +83,30 @@ from busctrl.controllers.semi_active import (
     semi_active_damper,
 )
 from busctrl.controllers.stepping import discretize, run_closed_loop, simulate_devices
-from busctrl.covariance import NOISE_INPUTS, road_driven_system
+from busctrl.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
 from busctrl.errors import ParameterError
-from busctrl.model import build_bus, road_inputs
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, check_seat_name
-from busctrl.road import paper_road, synthesize
-from busctrl.simulation import simulate
+from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters
+from busctrl.road import RoadProfile, paper_road, synthesize
+from busctrl.road_input import road_inputs, vehicle_of
+from busctrl.simulation import seat_statistics, simulate
+from busctrl.spectral import response_psd
+from busctrl.vehicle import Vehicle, as_vehicle
 
-__all__ = ["STRATEGIES", "ALL_STRATEGIES", "METRICS", "StrategyResult", "Comparison", "compare_strategies",
-           "best_passive_damping", "road_input_plant", "model_psd", "acceptance", "SEMI_ACTIVE_WEIGHTS"]
+__all__ = ["STRATEGIES", "ALL_STRATEGIES", "REGISTRY", "Strategy", "METRICS", "StrategyResult", "Comparison",
+           "compare_strategies", "best_passive_damping", "road_input_plant", "model_psd", "covariance_metrics",
+           "record_statistics", "SEMI_ACTIVE_WEIGHTS", "MODEL_PSD_F_HZ"]
 
-STRATEGIES: tuple[str, ...] = ("passive", "paper_absorber", "optimal_absorber", "best_passive_seat",
-                               "semi_active_skyhook", "semi_active", "lqr", "lqg")
-#: Every strategy :func:`compare_strategies` knows; the extra ones are not run by default.
-ALL_STRATEGIES: tuple[str, ...] = (*STRATEGIES, "semi_active_absorber")
 #: Metric keys per seat (JSON names, SI units in the names).
 METRICS: tuple[str, ...] = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m",
                             "force_rms_N", "mean_power_W")
 #: LQR weights of the clipped-optimal semi-active law: a heavier force weight than the active
 #: LQR, so that the desired force is one a damper can mostly realise.
 SEMI_ACTIVE_WEIGHTS = LQRWeights(force=0.3)
-_LINEAR = {"passive", "paper_absorber", "optimal_absorber", "best_passive_seat", "lqr", "lqg"}
+#: Frequencies of the model PSDs drawn by :func:`busctrl.controllers.compare.plot_comparison` [Hz].
+MODEL_PSD_F_HZ = np.geomspace(0.5, 50.0, 100)
+# Seat-local signals of seat_port_bus (output "<signal>_<seat>").
+_SEAT_OUTPUTS = ("z", "v", "a", "travel", "travel_rate", "z_base", "v_base", "a_base", "z_absorber", "stroke",
+                 "v_absorber", "stroke_rate")
 
 
 @dataclass
@@ -107,6 +117,7 @@ class StrategyResult:
     ----------
     name, description : str
     linear : bool
+        Evaluated by covariance (headline numbers) as well as by simulation.
     stable : bool
         Closed-loop stability (always True for passive and semi-active devices, which
         are dissipative).
@@ -118,15 +129,14 @@ class StrategyResult:
         The headline numbers: covariance for linear strategies, simulation mean otherwise,
         with the simulation's VDV added.
     details : dict
-        Design data (damping values, gains' poles, absorber designs...).
+        Design data (damping values, poles, absorber designs...).
     psd : dict
-        ``{seat: (f_hz, psd)}`` of the Wk-weighted seat acceleration (from the first seed).
+        ``{seat: (f_hz, psd)}`` of the Wk-weighted seat acceleration (Welch, first seed).
     history : dict
         ``{seat: (t, a_w)}`` Wk-weighted acceleration time history (first seed).
     model_psd : dict
-        ``{seat: (f_hz, psd)}``: one-sided PSD of the Wk-weighted acceleration from the
-        closed loop's frequency response, ``2·Σ|H(j2πf)|²`` over its unit-intensity noise
-        inputs [(m/s²)²/Hz] (linear strategies).
+        ``{seat: (f_hz, psd)}``: one-sided model PSD of the Wk-weighted acceleration
+        [(m/s²)²/Hz] (linear strategies).
     """
 
     name: str
@@ -144,34 +154,58 @@ class StrategyResult:
 
 @dataclass
 class Comparison:
-    """All strategies on the same bus and roads, plus the acceptance checks."""
+    """All strategies on the same vehicle and roads."""
 
     seats: tuple[str, ...]
     results: dict[str, StrategyResult]
     seeds: tuple[int, ...]
     duration_s: float
     sample_rate_hz: float
-    acceptance: dict[str, Any] = field(default_factory=dict)
+    vehicle_name: str = ""
+
+    @property
+    def acceptance(self) -> dict[str, Any]:
+        """Empty: the comparison states plain relative differences (:meth:`relative_to_reference`)."""
+        return {}
+
+    def reference(self) -> str | None:
+        """The strategy others are compared with: ``best_passive_seat`` if run, else ``passive``."""
+        for name in ("best_passive_seat", "passive"):
+            if name in self.results and self.results[name].stable:
+                return name
+        return None
+
+    def relative_to_reference(self, metric: str = "weighted_acceleration_rms_m_s2") -> dict[str, dict[str, float]]:
+        """``{strategy: {seat: percent}}``: how much lower ``metric`` is than the reference's (negative: higher)."""
+        ref = self.reference()
+        if ref is None:
+            return {}
+        base = self.results[ref].metrics
+        return {name: {s: 100.0 * (1.0 - r.metrics[s][metric] / base[s][metric]) for s in self.seats}
+                for name, r in self.results.items() if name != ref and r.stable}
 
     def as_json(self) -> dict[str, Any]:
-        """``{"strategies": {name: {seat: {metric: value}}}, ...}`` (see ``busctrl compare --json``)."""
+        """Exactly what ``busctrl compare --json`` prints (plain JSON types)."""
         strategies = {}
         for name, r in self.results.items():
             strategies[name] = {s: {k: r.metrics[s][k] for k in (*METRICS, "vdv_m_s1_75") if k in r.metrics[s]}
                                 for s in self.seats} if r.stable else {"unstable": True}
-        return {
+        return _plain({
+            "vehicle": self.vehicle_name,
+            "seats": list(self.seats),
             "strategies": strategies,
             "method": {n: ("covariance" if r.linear else "simulation") for n, r in self.results.items()},
             "simulation": {n: r.simulation for n, r in self.results.items()},
             "stable": {n: r.stable for n, r in self.results.items()},
-            "details": {n: _plain(r.details) for n, r in self.results.items()},
+            "details": {n: r.details for n, r in self.results.items()},
+            "reference": self.reference(),
+            "weighted_acceleration_lower_than_reference_percent": self.relative_to_reference(),
             "seeds": list(self.seeds), "duration_s": self.duration_s, "sample_rate_hz": self.sample_rate_hz,
-            "acceptance": self.acceptance,
-        }
+        })
 
 
 def _plain(obj: Any) -> Any:
-    if isinstance(obj, dict):
+    if isinstance(obj, Mapping):
         return {str(k): _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [_plain(v) for v in obj]
@@ -185,26 +219,37 @@ def _plain(obj: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- plants
-def road_input_plant(bus: ct.StateSpace) -> ct.StateSpace:
+def _seats_of(sys: ct.StateSpace, vehicle: Vehicle) -> list[str]:
+    return [s for s in vehicle.seat_names if f"a_{s}" in sys.output_labels]
+
+
+def road_input_plant(bus: ct.StateSpace, *, vehicle: Vehicle | BusParameters | None = None) -> ct.StateSpace:
     """``bus`` with Wk filters on its seat accelerations, driven by the road inputs.
 
     States: the bus's then ``wk_<seat>_*``, named exactly as in
     :func:`busctrl.covariance.road_driven_system` (so gains designed there can be mapped
-    by state name). Outputs: the bus's plus ``aw_<seat>``.
+    by state name). Outputs: the bus's plus ``aw_<seat>`` for every seat with an ``a_<seat>``
+    output. ``vehicle``: by default ``bus.vehicle``.
     """
     from busctrl.comfort import wk_filter
 
+    v = vehicle_of(bus, None if vehicle is None else as_vehicle(vehicle))
+    seats = _seats_of(bus, v)
     wk = ct.tf2ss(wk_filter())
     blocks = [bus]
-    for s in SEAT_NAMES:
+    for s in seats:
         blocks.append(ct.ss(wk.A, wk.B, wk.C, wk.D, inputs=[f"a_{s}"], outputs=[f"aw_{s}"],
-                            states=[f"wk_{s}_x{k + 1}" for k in range(wk.nstates)], name=f"wk_{s}"))
+                            states=[f"x{k + 1}" for k in range(wk.nstates)], name=f"wk_{s}"))
     inputs = list(bus.input_labels)
-    outputs = list(bus.output_labels) + [f"aw_{s}" for s in SEAT_NAMES]
+    outputs = list(bus.output_labels) + [f"aw_{s}" for s in seats]
     sys = ct.interconnect(blocks, inplist=inputs, inputs=inputs, outlist=outputs, outputs=outputs,
                           name="bus_wk")
-    return ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=sys.input_labels, outputs=sys.output_labels,
-                 states=sys.state_labels, name="bus_wk")
+    # the bus's states keep their own names, as in road_driven_system (interconnect would prefix them)
+    states = list(bus.state_labels) + list(sys.state_labels[bus.nstates:])
+    out = ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=sys.input_labels, outputs=sys.output_labels,
+                states=states, name="bus_wk")
+    out.vehicle = v
+    return out
 
 
 def _state_map(model: ct.StateSpace, sim: ct.StateSpace) -> np.ndarray:
@@ -217,66 +262,170 @@ def _state_map(model: ct.StateSpace, sim: ct.StateSpace) -> np.ndarray:
     return idx
 
 
-# ---------------------------------------------------------------------- designs
-def best_passive_damping(model: ct.StateSpace, seat: str, c_nominal: float, c_range: tuple[float, float],
-                         *, seats_forces: Sequence[str] | None = None) -> tuple[float, float]:
-    """Constant seat damping [N·s/m] within ``c_range`` minimising the seat's Wk-weighted RMS.
+def _reported(sys: ct.StateSpace, seats: Sequence[str], vehicle: Vehicle, name: str = "bus") -> ct.StateSpace:
+    """``sys`` as a StateSpace with only the outputs of the reported ``seats`` (and device forces).
 
-    Evaluated on the road-driven ``model`` (built with the seat's damping ``c_nominal``):
-    a damping ``c`` is the static feedback ``force = −(c − c_nominal)·travel_rate``, exact
-    and cheap (one :func:`control.lyap` per evaluation). Returns ``(c_best, aw_rms)``.
+    Fewer outputs mean fewer Wk filters in the road-driven model: a 54-seat coach analysed at
+    one seat has the states of one Wk filter, not 54.
     """
-    i_tr = list(model.output_labels).index(f"travel_rate_{seat}")
-    c_tr = np.asarray(model.C, float)[i_tr]
-    force = f"force_{seat}"
-
-    def aw(c: float) -> float:
-        cl = closed_loop(model, (c - c_nominal) * c_tr[None, :], [force])
-        return covariance_metrics(cl, [seat], noise_inputs=NOISE_INPUTS)[seat]["weighted_acceleration_rms_m_s2"]
-
-    # A coarse log grid first (the objective may have several local minima), then refine.
-    grid = np.geomspace(c_range[0], c_range[1], 9)
-    values = [aw(c) for c in grid]
-    j = int(np.argmin(values))
-    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
-    res = scipy.optimize.minimize_scalar(lambda lc: aw(float(np.exp(lc))), bounds=(np.log(lo), np.log(hi)),
-                                         method="bounded", options={"xatol": 1e-3})
-    c_best = float(np.exp(res.x))
-    return (c_best, float(res.fun)) if res.fun <= values[j] else (float(grid[j]), float(values[j]))
+    wanted = {f"{sig}_{s}" for s in seats for sig in _SEAT_OUTPUTS}
+    wanted |= {f"force_{s}" for s in vehicle.seat_names} | {f"force_absorber_{s}" for s in vehicle.seat_names}
+    outs = [o for o in sys.output_labels if o in wanted]
+    full = ct.ss(sys.A, sys.B, sys.C, sys.D, inputs=sys.input_labels, outputs=sys.output_labels,
+                 states=sys.state_labels, name=name)
+    out = full[outs, list(sys.input_labels)]
+    out = ct.ss(out.A, out.B, out.C, out.D, inputs=out.input_labels, outputs=out.output_labels,
+                states=list(sys.state_labels), name=name)
+    out.vehicle = vehicle
+    return out
 
 
-MODEL_PSD_F_HZ = np.geomspace(0.3, 50.0, 160)
+# ---------------------------------------------------------------------- statistics
+def _balanced(sys: ct.StateSpace) -> ct.StateSpace:
+    """``sys`` after an exact diagonal similarity (powers of two) that balances ``A``.
+
+    The LQG loop mixes road states of ~0.1 rad/s with estimator poles of ~1500 rad/s;
+    unbalanced, the Lyapunov solution of the seat acceleration variance loses 3 digits.
+    Output covariances are unchanged by the transformation.
+    """
+    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
+    if A.shape[0] == 0:
+        return sys
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return ct.ss(A / scale[:, None] * scale[None, :], B / scale[:, None], C * scale[None, :], D,
+                 inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name)
+
+
+def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs: Sequence[str] = NOISE_INPUTS,
+                       band_hz: Sequence[float] | None = None, white_inputs: Sequence[str] = (),
+                       ports: Mapping[str, tuple[str, str]] | None = None) -> dict[str, dict[str, float]]:
+    """Stationary seat statistics of a (closed-loop) road-driven system, by :mod:`busctrl.covariance`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Strictly stable, with the unit-intensity ``noise_inputs`` and outputs ``aw_<s>``,
+        ``a_<s>``, ``travel_<s>`` and, for seats with a device, its force and rate.
+    seats : sequence of str
+    noise_inputs : sequence of str
+        The road's white noises (unit intensity).
+    band_hz : (float, float), optional
+        Restrict the road noises to the road's band [Hz] (what a synthesized road holds);
+        ``None``: the shaping filter's full spectrum.
+    white_inputs : sequence of str
+        Further independent unit-intensity white noises over all frequencies (sensor
+        noise of an estimator); their covariance adds to the road's.
+    ports : mapping, optional
+        ``{seat: (force_output, rate_output)}`` for the power ``−E[force·rate]``; by default
+        ``force_<s>`` with ``travel_rate_<s>`` where ``sys`` has a ``force_<s>`` output.
+
+    Returns
+    -------
+    dict
+        ``{seat: {metric: value}}`` for :data:`METRICS` (seats without a force: zero force
+        and power).
+
+    Raises
+    ------
+    ParameterError
+        If ``sys`` is not strictly stable (:func:`busctrl.covariance.check_stable`) or an output
+        has white-noise feedthrough.
+    """
+    labels = list(sys.output_labels)
+    if ports is None:
+        ports = {s: (f"force_{s}", f"travel_rate_{s}") for s in seats if f"force_{s}" in labels}
+    names: list[str] = []
+    for s in seats:
+        names += [f"aw_{s}", f"a_{s}", f"travel_{s}"]
+        if s in ports:
+            names += list(ports[s])
+    names = list(dict.fromkeys(names))
+    bal = _balanced(sys)
+    Y = output_covariance(bal, names, inputs=list(noise_inputs), band_hz=band_hz)
+    if white_inputs:
+        Y = Y + output_covariance(bal, names, inputs=list(white_inputs))
+    k = {n: i for i, n in enumerate(names)}
+
+    def rms(n: str) -> float:
+        return float(np.sqrt(max(Y[k[n], k[n]], 0.0)))
+
+    out = {}
+    for s in seats:
+        res = {"weighted_acceleration_rms_m_s2": rms(f"aw_{s}"), "acceleration_rms_m_s2": rms(f"a_{s}"),
+               "travel_rms_m": rms(f"travel_{s}"), "force_rms_N": 0.0, "mean_power_W": 0.0}
+        if s in ports:
+            f, r = ports[s]
+            res["force_rms_N"], res["mean_power_W"] = rms(f), float(-Y[k[f], k[r]])
+        out[s] = res
+    return out
 
 
 def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: np.ndarray = MODEL_PSD_F_HZ
               ) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a closed loop driven by unit-intensity noises.
+    """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a loop driven by unit-intensity white noises.
 
-    The frequency-response counterpart of the covariance: ``∫ psd df`` over all
-    frequencies is the variance :func:`~busctrl.controllers.lqr.covariance_metrics` gives.
+    For the LQR and LQG loops, whose controllers act on the road-model states and so have
+    no road-input form for :func:`busctrl.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
+    noise inputs; ``∫ psd df`` over all frequencies is the covariance's variance.
     """
-    H = ct.frequency_response(cl[[f"aw_{seat}"], list(noise_inputs)], 2 * np.pi * f_hz).complex
-    return f_hz, 2.0 * np.sum(np.abs(H.reshape(len(noise_inputs), -1)) ** 2, axis=0)
+    from busctrl.frequency import frequency_response
+
+    H = frequency_response(cl, 2 * np.pi * np.asarray(f_hz, float), inputs=list(noise_inputs),
+                           outputs=[f"aw_{seat}"])
+    H = np.asarray(H).reshape(len(noise_inputs), -1)
+    return np.asarray(f_hz, float), 2.0 * np.sum(np.abs(H) ** 2, axis=0)
 
 
-# ---------------------------------------------------------------------- simulation helpers
-def _seat_stats(y: dict[str, np.ndarray], seats: Sequence[str], fs: float, n0: int,
-                forces: dict[str, np.ndarray]) -> dict[str, dict[str, float]]:
+def _model_psds(cl: ct.StateSpace, seats: Sequence[str], noise_inputs: Sequence[str]
+                ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """:func:`model_psd` of every seat in one frequency-response evaluation."""
+    from busctrl.frequency import frequency_response
+
+    f = MODEL_PSD_F_HZ
+    H = frequency_response(cl, 2 * np.pi * f, inputs=list(noise_inputs), outputs=[f"aw_{s}" for s in seats])
+    return {s: (f, 2.0 * np.sum(np.abs(H[k]) ** 2, axis=0)) for k, s in enumerate(seats)}
+
+
+def record_statistics(t: np.ndarray, outputs: Mapping[str, np.ndarray], seats: Sequence[str], settle_s: float,
+                      ports: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None
+                      ) -> dict[str, dict[str, float]]:
+    """Seat statistics of one simulated record, by :func:`busctrl.simulation.seat_statistics`.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n_t,)
+        Uniform time grid [s], starting from rest.
+    outputs : mapping
+        ``z_<s>`` [m], ``a_<s>`` [m/s²], ``travel_<s>`` [m] per seat (shape (n_t,)).
+    seats : sequence of str
+    settle_s : float
+        Start-up time cut *after* the Wk weighting of the whole record [s].
+    ports : mapping, optional
+        ``{seat: (force, rate)}`` records [N], [m/s] for force RMS and absorbed power.
+
+    Returns
+    -------
+    dict
+        ``{seat: {METRICS..., "vdv_m_s1_75", "min_absorbed_power_W"}}``
+        (``min_absorbed_power_W`` over the whole record).
+    """
+    ports = {} if ports is None else ports
+    names = [f"{q}_{s}" for s in seats for q in ("z", "a", "travel")]
+    resp = ct.TimeResponseData(np.asarray(t, float), np.vstack([outputs[n] for n in names]), None, None,
+                               output_labels=names, issiso=False)
+    stats = seat_statistics(resp, seats, settle_s=settle_s)
+    keep = t >= t[0] + settle_s - 1e-9 * (t[1] - t[0])
     out = {}
     for s in seats:
-        a = y[f"a_{s}"]
-        a_w = weight_signal(a, fs)[n0:]
-        f = forces.get(s)
-        tr = y[f"travel_{s}"][n0:]
-        d = {
-            "weighted_acceleration_rms_m_s2": float(np.sqrt(np.mean(a_w ** 2))),
-            "acceleration_rms_m_s2": float(np.sqrt(np.mean(a[n0:] ** 2))),
-            "travel_rms_m": float(np.sqrt(np.mean(tr ** 2))),
-            "force_rms_N": 0.0 if f is None else float(np.sqrt(np.mean(f[n0:] ** 2))),
-            "mean_power_W": 0.0 if f is None else float(-np.mean(f[n0:] * y[f"travel_rate_{s}"][n0:])),
-            "vdv_m_s1_75": float(vdv(a[n0:], fs)),
-            "min_absorbed_power_W": 0.0 if f is None else float(np.min(-f * y[f"travel_rate_{s}"])),
-        }
+        d = {k: float(stats[s][k]) for k in ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2",
+                                              "travel_rms_m", "vdv_m_s1_75")}
+        if s in ports:
+            f, r = (np.asarray(x, float) for x in ports[s])
+            d["force_rms_N"] = float(np.sqrt(np.mean(f[keep] ** 2)))
+            d["mean_power_W"] = float(-np.mean(f[keep] * r[keep]))
+            d["min_absorbed_power_W"] = float(np.min(-f * r))
+        else:
+            d["force_rms_N"] = d["mean_power_W"] = d["min_absorbed_power_W"] = 0.0
         out[s] = d
     return out
 
@@ -298,205 +447,10 @@ def _aggregate(per_seed: list[dict[str, dict[str, float]]]) -> dict[str, dict[st
 def _welch_psd(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     import scipy.signal
 
-    f, p = scipy.signal.welch(x, fs=fs, nperseg=min(len(x), int(8 * fs)))
-    return f, p
+    return scipy.signal.welch(x, fs=fs, nperseg=min(len(x), int(8 * fs)))
 
 
-# ---------------------------------------------------------------------- the comparison
-def compare_strategies(
-    seats: Sequence[str] = SEAT_NAMES,
-    *,
-    params: BusParameters | None = None,
-    strategies: Sequence[str] = STRATEGIES,
-    seeds: Sequence[int] = (1, 2, 3),
-    duration_s: float = 16.0,
-    settle_s: float = 2.0,
-    sample_rate_hz: float = 1000.0,
-    lqr_weights: LQRWeights | None = None,
-    sensor_noise: SensorNoise | None = None,
-    semi_active_law: str = "skyhook",
-    semi_active_on_off: bool = False,
-    optimal_absorbers: dict[str, Absorber] | None = None,
-) -> Comparison:
-    """Evaluate the strategies on the paper's bus and road; see the module docstring.
-
-    Parameters
-    ----------
-    seats : sequence of str
-        Seats that get the devices / actuators (and whose metrics are reported).
-    params : BusParameters, optional
-    strategies : sequence of str
-        Subset of :data:`STRATEGIES`.
-    seeds : sequence of int
-        One synthesized road per seed.
-    duration_s, settle_s : float
-        Record length and initial transient dropped [s].
-    sample_rate_hz : float
-        Simulation (and Kalman filter) rate [Hz].
-    lqr_weights, sensor_noise : optional
-        LQR/LQG settings.
-    semi_active_law, semi_active_on_off :
-        The semi-active law (see :mod:`busctrl.controllers.semi_active`).
-    optimal_absorbers : dict, optional
-        Use these instead of running the H2 optimisation.
-
-    Returns
-    -------
-    Comparison
-
-    Examples
-    --------
-    >>> from busctrl.controllers import compare_strategies
-    >>> comp = compare_strategies(["p1"], strategies=["best_passive_seat", "lqr"], seeds=[1], duration_s=5.0)
-    >>> comp.acceptance["lqr_vs_best_passive_seat"]["pass"]
-    True
-    """
-    seats = tuple(check_seat_name(s) for s in seats)
-    unknown = sorted(set(strategies) - set(ALL_STRATEGIES))
-    if unknown:
-        raise ParameterError(f"unknown strategies {unknown}; choose from {list(ALL_STRATEGIES)}")
-    if not seeds:
-        raise ParameterError("seeds: need at least one seed")
-    if not (duration_s > settle_s >= 0):
-        raise ParameterError(f"duration_s = {duration_s!r} s must exceed settle_s = {settle_s!r} s")
-    params = BusParameters() if params is None else params
-    road = paper_road()
-    fs = float(sample_rate_hz)
-    dt = 1.0 / fs
-    t = np.arange(round(duration_s * fs)) * dt
-    n0 = round(settle_s * fs)
-    road_profiles = [synthesize(road, t, wheelbase=params.wheelbase, rng=int(seed)) for seed in seeds]
-    profiles = [prof.as_inputs() for prof in road_profiles]
-    noise = SensorNoise(sample_rate_hz=fs) if sensor_noise is None else sensor_noise
-    if abs(noise.sample_rate_hz - fs) > 1e-9 * fs:
-        raise ParameterError("sensor_noise.sample_rate_hz must equal sample_rate_hz")
-
-    models: dict[Any, ct.StateSpace] = {}
-
-    def model_for(p: BusParameters, absorbers: dict[str, Absorber] | None) -> ct.StateSpace:
-        key = (tuple(sorted(p.as_dict().items())), tuple(sorted((absorbers or {}).items())))
-        if key not in models:
-            models[key] = road_driven_system(seat_port_bus(p, absorbers), road, wheelbase=p.wheelbase)
-        return models[key]
-
-    results: dict[str, StrategyResult] = {}
-
-    def linear_passive(name: str, description: str, p: BusParameters, absorbers: dict[str, Absorber] | None,
-                       details: dict[str, Any]) -> None:
-        model = model_for(p, absorbers)
-        cl = closed_loop(model, np.zeros((0, model.nstates)), [])
-        res = StrategyResult(name, description, True, details=details)
-        res.covariance = covariance_metrics(cl, seats)
-        res.model_psd = {s: model_psd(cl, s, NOISE_INPUTS) for s in seats}
-        per_seed = []
-        bus = build_bus(p, absorbers)
-        for i, prof in enumerate(road_profiles):
-            r = simulate(bus, prof)  # linear and passive: the fast exact simulation of busctrl.simulation
-            y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
-            per_seed.append(_seat_stats(y, seats, fs, n0, {}))
-            if i == 0:
-                _keep_traces(res, y, seats, fs, n0, t)
-        res.simulation = _aggregate(per_seed)
-        res.metrics = _headline(res, seats)
-        results[name] = res
-
-    if "passive" in strategies:
-        linear_passive("passive", "the paper's bus as built", params, None, {})
-    if "paper_absorber" in strategies:
-        linear_passive("paper_absorber", "eq. 24 absorbers", params, dict(PAPER_ABSORBERS),
-                       {"absorbers": dict(PAPER_ABSORBERS)})
-    if optimal_absorbers is None and ("optimal_absorber" in strategies or "semi_active_absorber" in strategies):
-        from busctrl.design.h2 import h2_absorbers
-
-        masses = {s: PAPER_ABSORBERS[s].mass for s in seats}
-        optimal_absorbers = dict(h2_absorbers(params, masses=masses, seats=list(seats), n_starts=0).absorbers)
-    if "optimal_absorber" in strategies:
-        linear_passive("optimal_absorber", "H2-optimal absorbers, eq. 24 masses", params, optimal_absorbers,
-                       {"absorbers": optimal_absorbers})
-    ranges = {s: damping_range(s, params) for s in seats}
-    if "best_passive_seat" in strategies:
-        base = model_for(params, None)
-        best = {s: best_passive_damping(base, s, params.seat(s).damping, ranges[s]) for s in seats}
-        p_best = params.replace(**{f"{s}_seat_damping": best[s][0] for s in seats})
-        linear_passive("best_passive_seat", "best constant seat damping within the semi-active range", p_best, None,
-                       {"damping_N_s_m": {s: best[s][0] for s in seats},
-                        "range_N_s_m": {s: list(ranges[s]) for s in seats}})
-    if "semi_active_skyhook" in strategies:
-        devices = {s: semi_active_damper(s, semi_active_law, params=params, on_off=semi_active_on_off)
-                   for s in seats}
-        res = StrategyResult("semi_active_skyhook", f"semi-active seat damper, {devices[seats[0]].label}", False,
-                             details={s: dict(devices[s].info) for s in seats})
-        per_seed = []
-        for i, road_in in enumerate(profiles):
-            r = simulate_devices(devices, road_in, t, params)
-            y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
-            per_seed.append(_seat_stats(y, seats, fs, n0, {s: y[f"force_{s}"] for s in seats}))
-            if i == 0:
-                _keep_traces(res, y, seats, fs, n0, t)
-        res.simulation = _aggregate(per_seed)
-        res.metrics = _headline(res, seats)
-        results["semi_active_skyhook"] = res
-    if "semi_active" in strategies:
-        p_min = params.replace(**{f"{s}_seat_damping": ranges[s][0] for s in seats})
-        model_min = model_for(p_min, None)
-        sdesign = lqr_design(model_min, seats=seats, weights=SEMI_ACTIVE_WEIGHTS)
-        c_lo = np.array([ranges[s][0] for s in seats])
-        c_hi = np.array([ranges[s][1] for s in seats])
-
-        def realise(f_des: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            c = clipped_damping(f_des, v_rel, c_min=c_lo, c_max=c_hi)
-            # The bus already has c_min; the controllable part adds (c − c_min).
-            return -(c - c_lo) * v_rel, -c * v_rel
-
-        res = StrategyResult("semi_active", "clipped-optimal semi-active seat damper (tracks an LQR force when "
-                             "dissipative)", False,
-                             details={"range_N_s_m": {s: list(ranges[s]) for s in seats},
-                                      "weights": _plain(SEMI_ACTIVE_WEIGHTS.__dict__),
-                                      "max_pole_real_rad_s": float(np.max(sdesign.poles.real))})
-        res.stable = sdesign.stable
-        if res.stable:
-            _simulate_state_feedback(res, sdesign, model_min, p_min, profiles, t, seats, fs, n0, realise)
-        results["semi_active"] = res
-    if "semi_active_absorber" in strategies:
-        assert optimal_absorbers is not None
-        devices = {s: semi_active_absorber(optimal_absorbers[s], "skyhook", c_sky=2 * optimal_absorbers[s].damping,
-                                           c_min=optimal_absorbers[s].damping / 2,
-                                           c_max=3 * optimal_absorbers[s].damping) for s in seats}
-        res = StrategyResult("semi_active_absorber", "H2 absorbers with a skyhook-controlled damper", False,
-                             details={s: dict(devices[s].info) for s in seats})
-        per_seed = []
-        for i, road_in in enumerate(profiles):
-            r = simulate_devices(devices, road_in, t, params)
-            y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
-            # The absorber damper works across the stroke: its power uses stroke_rate.
-            st = _seat_stats(y, seats, fs, n0, {})
-            for s in seats:
-                f, v = y[f"force_absorber_{s}"][n0:], y[f"stroke_rate_{s}"][n0:]
-                st[s]["force_rms_N"] = float(np.sqrt(np.mean(f ** 2)))
-                st[s]["mean_power_W"] = float(-np.mean(f * v))
-                st[s]["min_absorbed_power_W"] = float(np.min(-f * v))
-            per_seed.append(st)
-            if i == 0:
-                _keep_traces(res, y, seats, fs, n0, t)
-        res.simulation = _aggregate(per_seed)
-        res.metrics = _headline(res, seats)
-        results["semi_active_absorber"] = res
-    if "lqr" in strategies or "lqg" in strategies:
-        model = model_for(params, None)
-        weights = LQRWeights() if lqr_weights is None else lqr_weights
-        if "lqr" in strategies:
-            design = lqr_design(model, seats=seats, weights=weights)
-            results["lqr"] = _evaluate_lqr(design, model, params, profiles, t, seats, fs, n0)
-        if "lqg" in strategies:
-            gdesign = lqg_design(model, seats=seats, weights=weights, noise=noise, sensor_seats="all")
-            results["lqg"] = _evaluate_lqg(gdesign, model, params, profiles, t, seats, fs, n0, seeds)
-    ordered = {n: results[n] for n in ALL_STRATEGIES if n in results}
-    comp = Comparison(seats, ordered, tuple(int(s) for s in seeds), float(duration_s), fs)
-    comp.acceptance = acceptance(comp)
-    return comp
-
-
-def _keep_traces(res: StrategyResult, y: dict[str, np.ndarray], seats: Sequence[str], fs: float, n0: int,
+def _keep_traces(res: StrategyResult, y: Mapping[str, np.ndarray], seats: Sequence[str], fs: float, n0: int,
                  t: np.ndarray) -> None:
     for s in seats:
         a_w = weight_signal(y[f"a_{s}"], fs)
@@ -513,11 +467,439 @@ def _headline(res: StrategyResult, seats: Sequence[str]) -> dict[str, dict[str, 
     return out
 
 
-def _road_observer(model: ct.StateSpace, fs: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+# ---------------------------------------------------------------------- designs
+def best_passive_damping(model: ct.StateSpace, seat: str, c_nominal: float, c_range: tuple[float, float]
+                         ) -> tuple[float, float]:
+    """Constant seat damping [N·s/m] within ``c_range`` minimising the seat's Wk-weighted RMS.
+
+    Evaluated on the road-driven ``model`` (built with the seat's damping ``c_nominal``):
+    a damping ``c`` is the static feedback ``force = −(c − c_nominal)·travel_rate``, exact
+    and cheap (one Lyapunov solution per evaluation, the road over the shaping filter's full
+    spectrum: the Wk weighting leaves below 0.1 % of ``a_w`` outside the road band). Returns
+    ``(c_best, aw_rms)`` with ``aw_rms`` of that full-spectrum objective.
+    """
+    i_tr = list(model.output_labels).index(f"travel_rate_{seat}")
+    c_tr = np.asarray(model.C, float)[i_tr]
+    force = f"force_{seat}"
+
+    def aw(c: float) -> float:
+        cl = closed_loop(model, (c - c_nominal) * c_tr[None, :], [force])
+        # Full spectrum: one Lyapunov solution (the band-limited Gramian needs a matrix
+        # logarithm); Wk removes the sub-band part of the weighted acceleration.
+        return covariance_metrics(cl, [seat], ports={})[seat]["weighted_acceleration_rms_m_s2"]
+
+    # A coarse log grid first (the objective may have several local minima), then refine.
+    grid = np.geomspace(c_range[0], c_range[1], 9)
+    values = [aw(c) for c in grid]
+    j = int(np.argmin(values))
+    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
+    res = scipy.optimize.minimize_scalar(lambda lc: aw(float(np.exp(lc))), bounds=(np.log(lo), np.log(hi)),
+                                         method="bounded", options={"xatol": 1e-3})
+    c_best = float(np.exp(res.x))
+    return (c_best, float(res.fun)) if res.fun <= values[j] else (float(grid[j]), float(values[j]))
+
+
+def _lqr(model: ct.StateSpace, seats: Sequence[str], weights: LQRWeights) -> LQRDesign:
+    """:func:`~busctrl.controllers.lqr.lqr_design` for any seat names.
+
+    ``lqr_design`` still checks seat names against the paper's three seats; for other
+    vehicles the same Riccati problem is posed from its parts.
+    """
+    if all(s in SEAT_NAMES for s in seats):
+        return lqr_design(model, seats=tuple(seats), weights=weights)
+    Q, R, N, iu = lqr_weights(model, seats, weights)
+    sol = solve_riccati(np.asarray(model.A, float), np.asarray(model.B, float)[:, iu], Q, R, N, what="LQR")
+    return LQRDesign(sol.gain, tuple(seats), tuple(f"force_{s}" for s in seats), Q, R, N, sol.X, sol.poles,
+                     weights, tuple(model.state_labels), sol.residual, sol.method)
+
+
+# ---------------------------------------------------------------------- the setting
+@dataclass
+class _Setting:
+    """Everything the strategies share: vehicle, seats, roads, settings and model caches."""
+
+    vehicle: Vehicle
+    seats: tuple[str, ...]
+    road: Any
+    t: np.ndarray
+    fs: float
+    settle_s: float
+    road_profiles: list[RoadProfile]
+    seeds: tuple[int, ...]
+    noise: SensorNoise
+    lqr_weights: LQRWeights
+    semi_active_law: str
+    semi_active_on_off: bool
+    optimal_absorbers: dict[str, Absorber] | None
+    models: dict[Any, ct.StateSpace] = field(default_factory=dict)
+    ranges: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def n0(self) -> int:
+        return round(self.settle_s * self.fs)
+
+    @property
+    def profiles(self) -> list[np.ndarray]:
+        return [p.as_inputs() for p in self.road_profiles]
+
+    def bus(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None) -> ct.StateSpace:
+        v = self.vehicle if vehicle is None else vehicle
+        return _reported(seat_port_bus(v, absorbers), self.seats, v)
+
+    def model(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None
+              ) -> ct.StateSpace:
+        """The road-driven model of the vehicle (cached)."""
+        v = self.vehicle if vehicle is None else vehicle
+        key = (v, tuple((absorbers or {}).items()))
+        if key not in self.models:
+            self.models[key] = road_driven_system(self.bus(v, absorbers), self.road, vehicle=v)
+        return self.models[key]
+
+    def damping_range(self, seat: str) -> tuple[float, float]:
+        if seat not in self.ranges:
+            self.ranges[seat] = damping_range(seat, self.vehicle)
+        return self.ranges[seat]
+
+    def absorbers(self) -> dict[str, Absorber]:
+        """The H2-optimal absorbers of the reported seats (designed once)."""
+        if self.optimal_absorbers is None:
+            from busctrl.design.h2 import h2_absorbers
+
+            ratio = PAPER_ABSORBERS["p1"].mass / BusParameters().seat("p1").mass
+            masses = {s: PAPER_ABSORBERS[s].mass if s in PAPER_ABSORBERS else ratio * self.vehicle.seat(s).mass
+                      for s in self.seats}
+            design = h2_absorbers(self.vehicle, masses=masses, seats=list(self.seats), n_starts=0)
+            self.optimal_absorbers = dict(design.absorbers)
+        return self.optimal_absorbers
+
+
+# ---------------------------------------------------------------------- evaluations
+def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, vehicle: Vehicle,
+            details: dict[str, Any], ports: Mapping[str, tuple[str, str]] | None = None) -> StrategyResult:
+    """A linear time-invariant strategy: ``system`` has the road inputs (the vehicle, with any linear devices).
+
+    Covariance of its road-driven model, simulation by :func:`busctrl.simulation.simulate`
+    (exact for a linear system), model PSD by :func:`busctrl.spectral.response_psd`.
+    """
+    ports = {} if ports is None else dict(ports)
+    res = StrategyResult(name, description, True, details=details)
+    model = road_driven_system(system, st.road, vehicle=vehicle)
+    try:
+        check_stable(model)
+    except ParameterError as exc:
+        res.stable = False
+        res.details["unstable"] = str(exc)
+        return res
+    res.covariance = covariance_metrics(model, st.seats, ports=ports, band_hz=model.band_hz)
+    S = response_psd(system, MODEL_PSD_F_HZ, [f"aw_{s}" for s in st.seats], st.road, vehicle=vehicle)
+    res.model_psd = {s: (MODEL_PSD_F_HZ, S[k]) for k, s in enumerate(st.seats)}
+    names = [f"{q}_{s}" for s in st.seats for q in ("z", "a", "travel")]
+    names += list(dict.fromkeys(sig for pair in ports.values() for sig in pair))
+    per_seed = []
+    for i, prof in enumerate(st.road_profiles):
+        r = simulate(system, prof, outputs=names)
+        y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(names)}
+        per_seed.append(record_statistics(st.t, y, st.seats, st.settle_s,
+                                          {s: (y[f], y[v]) for s, (f, v) in ports.items() if s in st.seats}))
+        if i == 0:
+            _keep_traces(res, y, st.seats, st.fs, st.n0, st.t)
+    res.simulation = _aggregate(per_seed)
+    res.metrics = _headline(res, st.seats)
+    return res
+
+
+def _devices(st: _Setting, name: str, devices: Mapping[str, SeatDevice], description: str,
+             details: dict[str, Any]) -> StrategyResult:
+    """Seat devices: exactly (augmented plant) if all are linear, else simulated step by step."""
+    ports = {s: (device_force_name(s, d), "travel_rate_" + s if d.port == "seat" else "stroke_rate_" + s)
+             for s, d in devices.items() if d.system is not None}
+    if all(d.is_linear for d in devices.values()):
+        eq = equip(devices, st.vehicle)
+        return _linear(st, name, description, _reported(eq, st.seats, eq.vehicle, name="equipped_bus"),
+                       eq.vehicle, details, ports)
+    stateful = [s for s, d in devices.items() if d.system is not None and d.system.nstates]
+    if stateful:
+        raise ParameterError(f"strategy {name!r}: a nonlinear device with states (at {stateful}) cannot be "
+                             "compared; use a linear StateSpace device or a static nonlinear one")
+    res = StrategyResult(name, description, False, details=details)
+    per_seed = []
+    for i, road_in in enumerate(st.profiles):
+        r = simulate_devices(devices, road_in, st.t, st.vehicle)
+        y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
+        per_seed.append(record_statistics(st.t, y, st.seats, st.settle_s,
+                                          {s: (y[f], y[v]) for s, (f, v) in ports.items() if s in st.seats}))
+        if i == 0:
+            _keep_traces(res, y, st.seats, st.fs, st.n0, st.t)
+    res.simulation = _aggregate(per_seed)
+    res.metrics = _headline(res, st.seats)
+    return res
+
+
+def _run_passive(st: _Setting, name: str) -> StrategyResult:
+    return _linear(st, name, f"{st.vehicle.name} as built", st.bus(), st.vehicle, {})
+
+
+def _run_paper_absorber(st: _Setting, name: str) -> StrategyResult:
+    missing = [s for s in st.seats if s not in PAPER_ABSORBERS]
+    if missing:
+        raise ParameterError(f"strategy 'paper_absorber': the eq. 24 absorbers exist for seats "
+                             f"{list(PAPER_ABSORBERS)} only, not {missing}")
+    absorbers = {s: PAPER_ABSORBERS[s] for s in st.vehicle.seat_names if s in PAPER_ABSORBERS}
+    return _linear(st, name, "eq. 24 absorbers", st.bus(absorbers=absorbers), st.vehicle,
+                   {"absorbers": absorbers})
+
+
+def _run_optimal_absorber(st: _Setting, name: str) -> StrategyResult:
+    absorbers = st.absorbers()
+    return _linear(st, name, "H2-optimal absorbers", st.bus(absorbers=absorbers), st.vehicle,
+                   {"absorbers": absorbers})
+
+
+def _run_best_passive_seat(st: _Setting, name: str) -> StrategyResult:
+    base = st.model()
+    best = {s: best_passive_damping(base, s, st.vehicle.seat(s).damping, st.damping_range(s)) for s in st.seats}
+    v_best = st.vehicle.with_values({f"seats.{s}.damping": best[s][0] for s in st.seats})
+    return _linear(st, name, "best constant seat damping within the semi-active range", st.bus(v_best), v_best,
+                   {"damping_N_s_m": {s: best[s][0] for s in st.seats},
+                    "range_N_s_m": {s: list(st.damping_range(s)) for s in st.seats}})
+
+
+def _run_skyhook(st: _Setting, name: str) -> StrategyResult:
+    devices = {s: semi_active_damper(s, st.semi_active_law, vehicle=st.vehicle, on_off=st.semi_active_on_off)
+               for s in st.seats}
+    return _devices(st, name, devices, f"semi-active seat damper, {devices[st.seats[0]].label}",
+                    {s: dict(devices[s].info) for s in st.seats})
+
+
+def _run_semi_active_absorber(st: _Setting, name: str) -> StrategyResult:
+    ab = st.absorbers()
+    devices = {s: semi_active_absorber(ab[s], "skyhook", c_sky=2 * ab[s].damping, c_min=ab[s].damping / 2,
+                                       c_max=3 * ab[s].damping) for s in st.seats}
+    return _devices(st, name, devices, "H2 absorbers with a skyhook-controlled damper",
+                    {s: dict(devices[s].info) for s in st.seats})
+
+
+def _run_clipped_optimal(st: _Setting, name: str) -> StrategyResult:
+    seats = st.seats
+    v_min = st.vehicle.with_values({f"seats.{s}.damping": st.damping_range(s)[0] for s in seats})
+    model_min = st.model(v_min)
+    sdesign = _lqr(model_min, seats, SEMI_ACTIVE_WEIGHTS)
+    c_lo = np.array([st.damping_range(s)[0] for s in seats])
+    c_hi = np.array([st.damping_range(s)[1] for s in seats])
+
+    def realise(f_des: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        c = clipped_damping(f_des, v_rel, c_min=c_lo, c_max=c_hi)
+        # The vehicle already has c_min; the controllable part adds (c − c_min).
+        return -(c - c_lo) * v_rel, -c * v_rel
+
+    res = StrategyResult(name, "clipped-optimal semi-active seat damper (tracks an LQR force when dissipative)",
+                         False, details={"range_N_s_m": {s: list(st.damping_range(s)) for s in seats},
+                                         "weights": dict(SEMI_ACTIVE_WEIGHTS.__dict__),
+                                         "max_pole_real_rad_s": float(np.max(sdesign.poles.real))})
+    res.stable = sdesign.stable
+    if res.stable:
+        _simulate_state_feedback(res, sdesign, model_min, v_min, st.profiles, st.t, seats, st.fs, st.n0, realise,
+                                 settle_s=st.settle_s)
+    return res
+
+
+def _run_lqr(st: _Setting, name: str) -> StrategyResult:
+    model = st.model()
+    design = _lqr(model, st.seats, st.lqr_weights)
+    res = _evaluate_lqr(design, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, settle_s=st.settle_s)
+    res.name = name
+    return res
+
+
+def _run_lqg(st: _Setting, name: str) -> StrategyResult:
+    other = [s for s in st.seats if s not in SEAT_NAMES]
+    if other:
+        raise ParameterError(f"strategy 'lqg' needs seats named {list(SEAT_NAMES)} for now; got {other}")
+    model = st.model()
+    gdesign = lqg_design(model, seats=st.seats, weights=st.lqr_weights, noise=st.noise, sensor_seats=st.seats)
+    res = _evaluate_lqg(gdesign, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, st.seeds,
+                        settle_s=st.settle_s)
+    res.name = name
+    return res
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A built-in strategy: its design and device, run on a shared setting.
+
+    Attributes
+    ----------
+    name, description : str
+    run : callable ``(setting, name) -> StrategyResult``
+    default : bool
+        Run by :func:`compare_strategies` when no strategies are given.
+    """
+
+    name: str
+    description: str
+    run: Callable[[_Setting, str], StrategyResult]
+    default: bool = True
+
+
+#: The built-in strategies, by name, in their default order.
+REGISTRY: dict[str, Strategy] = {s.name: s for s in (
+    Strategy("passive", "the vehicle as built", _run_passive),
+    Strategy("paper_absorber", "eq. 24 absorbers", _run_paper_absorber),
+    Strategy("optimal_absorber", "H2-optimal absorbers", _run_optimal_absorber),
+    Strategy("best_passive_seat", "best constant seat damping within the semi-active range", _run_best_passive_seat),
+    Strategy("semi_active_skyhook", "seat-local semi-active damper", _run_skyhook),
+    Strategy("semi_active", "clipped-optimal semi-active seat damper", _run_clipped_optimal),
+    Strategy("lqr", "full-state LQR seat actuator(s)", _run_lqr),
+    Strategy("lqg", "LQR gain on a Kalman estimate from noisy seat sensors", _run_lqg),
+    Strategy("semi_active_absorber", "H2 absorbers with a skyhook-controlled damper", _run_semi_active_absorber,
+             default=False),
+)}
+#: Strategies run by default.
+STRATEGIES: tuple[str, ...] = tuple(n for n, s in REGISTRY.items() if s.default)
+#: Every built-in strategy.
+ALL_STRATEGIES: tuple[str, ...] = tuple(REGISTRY)
+
+StrategySpec = str | SeatDevice | ct.InputOutputSystem
+
+
+def _strategy_items(strategies: Any) -> list[tuple[str, StrategySpec]]:
+    if strategies is None:
+        return [(n, n) for n in STRATEGIES]
+    if isinstance(strategies, (str, SeatDevice, ct.InputOutputSystem)):
+        strategies = [strategies]
+    if isinstance(strategies, Mapping):
+        items = [(str(k), v) for k, v in strategies.items()]
+    else:
+        items, k = [], 0
+        for spec in strategies:
+            if isinstance(spec, str):
+                items.append((spec, spec))
+            else:
+                k += 1
+                items.append((f"device_{k}", spec))
+    if not items:
+        raise ParameterError("strategies: need at least one strategy")
+    names = [n for n, _ in items]
+    if len(set(names)) != len(names):
+        raise ParameterError(f"strategies: names must be distinct, got {names}")
+    for n, spec in items:
+        if isinstance(spec, str) and spec not in REGISTRY:
+            raise ParameterError(f"strategies[{n!r}] = {spec!r}: unknown strategy; built-in ones are "
+                                 f"{list(REGISTRY)}, or give a SeatDevice or a StateSpace/TransferFunction device")
+        if not isinstance(spec, (str, SeatDevice, ct.InputOutputSystem)):
+            raise ParameterError(f"strategies[{n!r}] = {spec!r}: expected a built-in name, a SeatDevice or a "
+                                 "python-control system")
+    return items
+
+
+def _run_spec(st: _Setting, name: str, spec: StrategySpec) -> StrategyResult:
+    if isinstance(spec, str):
+        return REGISTRY[spec].run(st, name)
+    device, at = as_seat_device(spec, st.vehicle)
+    seats = st.seats if at is None else (at,)
+    description = device.label or f"user device ({type(device.system).__name__})"
+    return _devices(st, name, {s: device for s in seats}, description,
+                    {"seats": list(seats), "states": 0 if device.system is None else int(device.system.nstates)})
+
+
+# ---------------------------------------------------------------------- the comparison
+def compare_strategies(
+    seats: str | Sequence[str] | None = None,
+    *,
+    vehicle: Vehicle | BusParameters | str | None = None,
+    strategies: Sequence[StrategySpec] | Mapping[str, StrategySpec] | StrategySpec | None = None,
+    seeds: Sequence[int] = (1, 2, 3),
+    duration_s: float = 16.0,
+    settle_s: float = 2.0,
+    sample_rate_hz: float = 1000.0,
+    lqr_weights: LQRWeights | None = None,
+    sensor_noise: SensorNoise | None = None,
+    semi_active_law: str = "skyhook",
+    semi_active_on_off: bool = False,
+    optimal_absorbers: Mapping[str, Absorber] | None = None,
+    progress: bool = False,
+) -> Comparison:
+    """Evaluate strategies on a vehicle and the paper's road; see the module docstring.
+
+    Parameters
+    ----------
+    seats : str or sequence of str, optional
+        Seats that get the devices / actuators and whose metrics are reported (names of
+        ``vehicle``'s seats); all of them by default.
+    vehicle : Vehicle, BusParameters, file or example name, optional
+        :func:`busctrl.vehicle.as_vehicle`; the paper's bus by default.
+    strategies : optional
+        Built-in names (:data:`REGISTRY`; default :data:`STRATEGIES`), devices, or a
+        mapping ``{name: spec}`` with ``spec`` a built-in name, a
+        :class:`~busctrl.controllers.devices.SeatDevice` or a continuous ``StateSpace`` /
+        ``TransferFunction`` device (:func:`~busctrl.controllers.devices.as_seat_device`).
+        Devices given in a list are named ``device_1``, ``device_2``, ...
+    seeds : sequence of int
+        One synthesized road per seed.
+    duration_s, settle_s : float
+        Record length and start-up time cut from the statistics [s].
+    sample_rate_hz : float
+        Simulation (and Kalman filter) rate [Hz].
+    lqr_weights, sensor_noise : optional
+        LQR/LQG settings.
+    semi_active_law, semi_active_on_off :
+        The semi-active law (see :mod:`busctrl.controllers.semi_active`).
+    optimal_absorbers : mapping, optional
+        Use these instead of running the H2 optimisation.
+    progress : bool
+        Show a tqdm progress bar over the strategies (on a terminal).
+
+    Returns
+    -------
+    Comparison
+
+    Examples
+    --------
+    >>> from busctrl.controllers import compare_strategies
+    >>> comp = compare_strategies(["p1"], strategies=["best_passive_seat", "lqr"], seeds=[1], duration_s=5.0)
+    >>> comp.relative_to_reference()["lqr"]["p1"] > 40  # % lower Wk-weighted RMS than the best passive seat
+    True
+    """
+    v = as_vehicle(vehicle)
+    seats_t = v.check_seats(seats)
+    items = _strategy_items(strategies)
+    if not seeds:
+        raise ParameterError("seeds: need at least one seed")
+    if not (duration_s > settle_s >= 0):
+        raise ParameterError(f"duration_s = {duration_s!r} s must exceed settle_s = {settle_s!r} s")
+    road = paper_road()
+    fs = float(sample_rate_hz)
+    t = np.arange(round(duration_s * fs)) / fs
+    noise = SensorNoise(sample_rate_hz=fs) if sensor_noise is None else sensor_noise
+    if abs(noise.sample_rate_hz - fs) > 1e-9 * fs:
+        raise ParameterError("sensor_noise.sample_rate_hz must equal sample_rate_hz")
+    st = _Setting(v, seats_t, road, t, fs, float(settle_s),
+                  [synthesize(road, t, vehicle=v, rng=int(seed)) for seed in seeds], tuple(int(s) for s in seeds),
+                  noise, LQRWeights() if lqr_weights is None else lqr_weights, semi_active_law, semi_active_on_off,
+                  None if optimal_absorbers is None else v.check_absorbers(optimal_absorbers))
+    from tqdm.auto import tqdm
+
+    results: dict[str, StrategyResult] = {}
+    bar = tqdm(items, desc="compare", unit="strategy", disable=None if progress else True, leave=False)
+    for name, spec in bar:
+        bar.set_postfix_str(name)
+        results[name] = _run_spec(st, name, spec)
+    return Comparison(seats_t, results, st.seeds, float(duration_s), fs, v.name)
+
+
+def _front_wheels(vehicle: Vehicle) -> list[str]:
+    """The front-most axle's wheel names, left then right (the road they see is measured)."""
+    delays = vehicle.wheel_delays(1.0)
+    front = min(vehicle.axles, key=lambda a: delays[f"{a.name}_left"]).name
+    return [f"{front}_left", f"{front}_right"]
+
+
+def _road_observer(model: ct.StateSpace, fs: float, vehicle: Vehicle
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Steady-state Kalman estimator of the road-model states from the measured front road.
 
     Returns ``(F, K, H, idx)``: discrete road-model transition, filter gain, measurement
-    matrix (``road_fl``, ``road_rate_fl``, ``road_fr``, ``road_rate_fr``) and the state
+    matrix (road and road rate under the front-axle wheels, left then right) and the state
     indices of the road model in ``model``.
     """
     from busctrl.controllers.lqg import discrete_noise_covariance
@@ -527,7 +909,7 @@ def _road_observer(model: ct.StateSpace, fs: float) -> tuple[np.ndarray, np.ndar
     A = np.asarray(model.A)[np.ix_(idx, idx)]
     iw = [list(model.input_labels).index(u) for u in NOISE_INPUTS]
     Bw = np.asarray(model.B)[np.ix_(idx, iw)]
-    meas = ["road_fl", "road_rate_fl", "road_fr", "road_rate_fr"]
+    meas = [f"{q}_{w}" for w in _front_wheels(vehicle) for q in ("road", "road_rate")]
     H = np.asarray(model.C)[np.ix_([list(model.output_labels).index(m) for m in meas], idx)]
     F, Qd = discrete_noise_covariance(A, Bw, 1.0 / fs)
     # The road is measured almost exactly: a tiny noise keeps the Riccati equation regular.
@@ -537,41 +919,54 @@ def _road_observer(model: ct.StateSpace, fs: float) -> tuple[np.ndarray, np.ndar
     return F, K, H, idx
 
 
-def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, params: BusParameters, profiles: list[np.ndarray],
-                  t: np.ndarray, seats: Sequence[str], fs: float, n0: int) -> StrategyResult:
+def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | BusParameters | None,
+                  profiles: list[np.ndarray], t: np.ndarray, seats: Sequence[str], fs: float, n0: int, *,
+                  settle_s: float | None = None) -> StrategyResult:
     res = StrategyResult("lqr", "full-state LQR seat actuator(s)", True,
                          details={"weights": _plain(design.weights.__dict__),
                                   "max_pole_real_rad_s": float(np.max(design.poles.real))})
     cl = closed_loop(model, design.gain, design.forces)
-    res.stable = design.stable and is_stable(cl)
+    res.stable = design.stable and _is_stable(cl)
     if not res.stable:
         res.details["unstable"] = True
         return res
-    res.covariance = covariance_metrics(cl, seats)
-    res.model_psd = {s: model_psd(cl, s, NOISE_INPUTS) for s in seats}
-    _simulate_state_feedback(res, design, model, params, profiles, t, seats, fs, n0, None)
+    res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None))
+    res.model_psd = _model_psds(cl, seats, NOISE_INPUTS)
+    _simulate_state_feedback(res, design, model, as_vehicle(vehicle), profiles, t, seats, fs, n0, None,
+                             settle_s=settle_s)
     return res
 
 
-def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.StateSpace, params: BusParameters,
+def _is_stable(sys: ct.StateSpace) -> bool:
+    try:
+        check_stable(sys)
+    except ParameterError:
+        return False
+    return True
+
+
+def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle,
                              profiles: list[np.ndarray], t: np.ndarray, seats: Sequence[str], fs: float, n0: int,
-                             realise: Any) -> None:
+                             realise: Any, *, settle_s: float | None = None) -> None:
     """Simulate ``f = −K x`` (bus and Wk states exact, road-model states estimated).
 
     ``realise(f_desired, travel_rate) -> (applied, reported)`` turns the desired forces
     into the forces applied at the bus inputs and those reported (``None``: both desired).
     """
-    sim_sys = road_input_plant(seat_port_bus(params))
+    settle_s = n0 / fs if settle_s is None else settle_s
+    sim_sys = road_input_plant(_reported(seat_port_bus(vehicle), seats, vehicle), vehicle=vehicle)
     idx = _state_map(model, sim_sys)
     K_sim = design.gain[:, idx]
-    F_r, K_r, H_r, idx_r = _road_observer(model, fs)
+    F_r, K_r, H_r, idx_r = _road_observer(model, fs, vehicle)
     K_road = design.gain[:, idx_r]
-    plant = discretize(sim_sys, 1.0 / fs, road_inputs=road_inputs(), force_inputs=design.forces)
+    r_names = road_inputs(vehicle)
+    plant = discretize(sim_sys, 1.0 / fs, road_inputs=r_names, force_inputs=design.forces)
     i_rate = plant.output_index([f"travel_rate_{s}" for s in design.seats])
+    i_meas = [r_names.index(f"{q}_{w}") for w in _front_wheels(vehicle) for q in ("road", "road_rate")]
     per_seed = []
     for i, road_in in enumerate(profiles):
         xr = np.zeros(len(idx_r))
-        meas = road_in[[0, 4, 1, 5]]  # road_fl, road_rate_fl, road_fr, road_rate_fr
+        meas = road_in[i_meas]
         reported = np.zeros((len(design.seats), road_in.shape[1]))
 
         def controller(k: int, y: np.ndarray, x: np.ndarray, meas=meas, reported=reported) -> np.ndarray:
@@ -587,15 +982,17 @@ def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.S
 
         y_arr, _ = run_closed_loop(plant, road_in, controller)
         y = {lab: y_arr[j] for j, lab in enumerate(plant.outputs)}
-        per_seed.append(_seat_stats(y, seats, fs, n0, {s: reported[j] for j, s in enumerate(design.seats)}))
+        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (reported[j], y[f"travel_rate_{s}"])
+                                                                  for j, s in enumerate(design.seats)}))
         if i == 0:
             _keep_traces(res, y, seats, fs, n0, t)
     res.simulation = _aggregate(per_seed)
     res.metrics = _headline(res, seats)
 
 
-def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters, profiles: list[np.ndarray],
-                  t: np.ndarray, seats: Sequence[str], fs: float, n0: int, seeds: Sequence[int]) -> StrategyResult:
+def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, profiles: list[np.ndarray],
+                  t: np.ndarray, seats: Sequence[str], fs: float, n0: int, seeds: Sequence[int], *,
+                  settle_s: float | None = None) -> StrategyResult:
     description = ("LQR gain on a discrete Kalman estimate (filterpy) from the noisy sensors "
                    + ", ".join(design.sensors))
     res = StrategyResult("lqg", description, True,
@@ -605,15 +1002,17 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters
                                   "dlqe_check_max_rel_diff": float(
                                       np.max(np.abs(design.predictor_gain - design.F @ design.kalman_gain))
                                       / np.max(np.abs(design.predictor_gain)))})
+    settle_s = n0 / fs if settle_s is None else settle_s
     cl = lqg_closed_loop(model, design)
-    res.stable = design.stable and is_stable(cl)
+    res.stable = design.stable and _is_stable(cl)
     if not res.stable:
         res.details["unstable"] = True
         return res
-    res.covariance = covariance_metrics(cl, seats, noise_inputs=cl.input_labels)
-    res.model_psd = {s: model_psd(cl, s, cl.input_labels) for s in seats}
-    sim_sys = seat_port_bus(params)
-    plant = discretize(sim_sys, design.dt, road_inputs=road_inputs(), force_inputs=design.lqr.forces)
+    res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None),
+                                        white_inputs=[u for u in cl.input_labels if u not in NOISE_INPUTS])
+    res.model_psd = _model_psds(cl, seats, cl.input_labels)
+    sim_sys = _reported(seat_port_bus(vehicle), seats, vehicle)
+    plant = discretize(sim_sys, design.dt, road_inputs=road_inputs(vehicle), force_inputs=design.lqr.forces)
     i_sens = plant.output_index(design.sensors)
     K = design.lqr.gain
     per_seed = []
@@ -634,50 +1033,10 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, params: BusParameters
 
         y_arr, u = run_closed_loop(plant, road_in, controller)
         y = {lab: y_arr[j] for j, lab in enumerate(plant.outputs)}
-        per_seed.append(_seat_stats(y, seats, fs, n0, {s: u[j] for j, s in enumerate(design.lqr.seats)}))
+        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (u[j], y[f"travel_rate_{s}"])
+                                                                  for j, s in enumerate(design.lqr.seats)}))
         if i == 0:
             _keep_traces(res, y, seats, fs, n0, t)
     res.simulation = _aggregate(per_seed)
     res.metrics = _headline(res, seats)
     return res
-
-
-def acceptance(comp: Comparison) -> dict[str, Any]:
-    """The issue's acceptance checks, with the numbers behind each verdict."""
-    r, out = comp.results, {}
-    key = "weighted_acceleration_rms_m_s2"
-    if "lqr" in r and "best_passive_seat" in r and r["lqr"].stable:
-        rows = {}
-        for s in comp.seats:
-            ref = r["best_passive_seat"].covariance[s][key]
-            val = r["lqr"].covariance[s][key]
-            rows[s] = {"best_passive_seat": ref, "lqr": val, "reduction_percent": 100 * (1 - val / ref),
-                       "travel_rms_m": r["lqr"].covariance[s]["travel_rms_m"],
-                       "force_rms_N": r["lqr"].covariance[s]["force_rms_N"]}
-        out["lqr_vs_best_passive_seat"] = {
-            "seats": rows, "method": "covariance",
-            "pass": all(v["reduction_percent"] >= 40 and v["travel_rms_m"] < 0.015 for v in rows.values())}
-    for name in ("semi_active", "semi_active_skyhook"):
-        if name not in r or "best_passive_seat" not in r or not r[name].stable:
-            continue
-        rows = {}
-        for s in comp.seats:
-            ref = r["best_passive_seat"].simulation[s][key]
-            val = r[name].simulation[s][key]
-            rows[s] = {"best_passive_seat": ref, name: val, "improvement_percent": 100 * (1 - val / ref),
-                       "best_passive_damping_N_s_m": r["best_passive_seat"].details["damping_N_s_m"][s],
-                       "min_absorbed_power_W": r[name].simulation[s]["min_absorbed_power_W"]}
-        passengers = [s for s in ("p1", "p2") if s in rows]
-        out[f"{name}_vs_best_passive_seat"] = {
-            "seats": rows, "method": "simulation (same roads, mean over seeds)",
-            "pass": bool(passengers) and all(rows[s]["improvement_percent"] >= 10 for s in passengers)}
-    if "lqg" in r and "lqr" in r and r["lqg"].stable and r["lqr"].stable:
-        rows = {}
-        for s in comp.seats:
-            a, b = r["lqg"].covariance[s][key], r["lqr"].covariance[s][key]
-            rows[s] = {"lqg": a, "lqr": b, "excess_percent": 100 * (a / b - 1)}
-        out["lqg_vs_lqr"] = {"seats": rows, "method": "covariance",
-                             "pass": all(v["excess_percent"] <= 25 for v in rows.values())}
-    return out
-
-
