@@ -104,6 +104,20 @@ def test_peak_table_equals_the_library(report):
                                                                                                      rel=1e-12)
 
 
+def test_fig10_and_fig11_draw_every_peak_at_its_height(report):
+    # Each curve is drawn on a grid through its own poles, so its drawn maximum is the resolved peak of the
+    # peak table (which zooms in further: the drawn maximum can only be lower, and not by more than 1 %).
+    for fig, label in ((10, "undamped"), (11, "damped")):
+        for name in ("none", "eq24"):
+            for seat in SEAT_NAMES:
+                drawn = report.records[f"harmonic.fig{fig}.drawn_peak.{name}.{seat}_m"]
+                table = report.records[f"harmonic.peak.{label}.{name}.{seat}_m"]
+                assert table * 0.99 <= drawn <= table * (1 + 1e-9), (fig, name, seat)
+    # the undamped 10-DOF peaks Fig. 7 shows: metres for a 2 cm road
+    assert report.records["harmonic.fig10.drawn_peak.none.driver_m"] == pytest.approx(9.44, rel=0.01)
+    assert report.records["harmonic.fig10.drawn_peak.none.p2_m"] == pytest.approx(24.28, rel=0.01)
+
+
 def test_rms_tables_equal_the_library(report):
     from busctrl.spectral import seat_rms
 

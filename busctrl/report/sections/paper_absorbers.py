@@ -20,17 +20,22 @@ MODELS = (("undamped", False), ("damped", True))
 
 def _figure(ctx, damped: bool, fig_no: int) -> str:
     p = ctx.params
-    w = response_grid(p, PAPER_ABSORBERS, (0.0, 30.0), fast=ctx.fast)
-    bare = seat_displacement_amplitude(w, p, None, suspension_damping=damped)
-    with_abs = seat_displacement_amplitude(w, p, PAPER_ABSORBERS, suspension_damping=damped)
     label = "damped" if damped else "undamped"
+    # each curve on a grid that resolves its own poles: the 10-DOF peaks lie between the 13-DOF ones
+    w_bare = response_grid(p, None, (0.0, 30.0), fast=ctx.fast)
+    w_abs = response_grid(p, PAPER_ABSORBERS, (0.0, 30.0), fast=ctx.fast)
+    bare = seat_displacement_amplitude(w_bare, p, None, suspension_damping=damped)
+    with_abs = seat_displacement_amplitude(w_abs, p, PAPER_ABSORBERS, suspension_damping=damped)
+    for seat in SEAT_NAMES:  # what the figure draws, checked against the peak table in the tests
+        ctx.record(f"harmonic.fig{fig_no:02d}.drawn_peak.none.{seat}_m", float(bare[seat].max()))
+        ctx.record(f"harmonic.fig{fig_no:02d}.drawn_peak.eq24.{seat}_m", float(with_abs[seat].max()))
     fig, axes = seat_figure(f"Fig. {fig_no} — seat displacement amplitude, {label} model, without and with the "
                             "eq. 24 absorbers (harmonic road, 2 cm, 80 km/h)")
     w10 = [x for x in modal_analysis(p).omega_rad_s if x <= 30]
     w13 = [x for x in modal_analysis(p, PAPER_ABSORBERS).omega_rad_s if x <= 30]
     for seat, ax in axes.items():
-        ax.semilogy(w, bare[seat], color="C0", lw=1.0, label="10-DOF, no absorber")
-        ax.semilogy(w, with_abs[seat], color="C3", lw=1.2, ls="--", label="13-DOF, eq. 24 absorbers")
+        ax.semilogy(w_bare, bare[seat], color="C0", lw=1.0, label="10-DOF, no absorber")
+        ax.semilogy(w_abs, with_abs[seat], color="C3", lw=1.2, ls="--", label="13-DOF, eq. 24 absorbers")
         if not damped:
             mark_frequencies(ax, w10, label="natural frequencies, 10-DOF", color="C0")
             mark_frequencies(ax, w13, label="natural frequencies, 13-DOF", color="C3", ls="-.")
