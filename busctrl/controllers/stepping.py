@@ -134,6 +134,18 @@ def run_closed_loop(plant: DiscretePlant, road: np.ndarray,
     return y, u_hist
 
 
+def _output_function(system: ct.InputOutputSystem) -> Callable[[float, np.ndarray], float]:
+    """``(t, u) -> force`` of a static device, without python-control's per-call checks."""
+    empty = np.zeros(0)
+    if isinstance(system, ct.StateSpace):
+        D = np.asarray(system.D, float)[0]
+        return lambda t, u: float(D @ u)
+    outfcn, params = getattr(system, "outfcn", None), dict(getattr(system, "params", {}) or {})
+    if outfcn is None:
+        return lambda t, u: float(system.output(t, empty, u)[0])
+    return lambda t, u: float(np.asarray(outfcn(t, empty, u, params)).ravel()[0])
+
+
 def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.ndarray,
                      vehicle: Vehicle | BusParameters | None = None, *, absorbers: Mapping[str, Absorber] | None = None,
                      suspension_damping: bool = True) -> ct.TimeResponseData:
@@ -170,12 +182,11 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
                              "devices (use control.input_output_response on equip(...) instead)")
     forces = [device_force_name(s, d) for s, d in active.items()]
     plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=forces)
-    taps = [(d.system, plant.output_index([f"{sig}_{s}" for sig in d.system.input_labels]))
+    taps = [(_output_function(d.system), plant.output_index([f"{sig}_{s}" for sig in d.system.input_labels]))
             for s, d in active.items()]
-    empty = np.zeros(0)
 
     def controller(k: int, y: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return np.array([float(system.output(t[k], empty, y[idx])[0]) for system, idx in taps])
+        return np.array([out(t[k], y[idx]) for out, idx in taps])
 
     y, u = run_closed_loop(plant, road, controller if taps else None)
     return ct.TimeResponseData(t, np.vstack([y, u]), None, road, output_labels=list(plant.outputs) + forces,

@@ -378,11 +378,10 @@ def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: n
 
 def _model_psds(cl: ct.StateSpace, seats: Sequence[str], noise_inputs: Sequence[str]
                 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """:func:`model_psd` of every seat in one frequency-response evaluation."""
-    from busctrl.frequency import frequency_response
-
+    """:func:`model_psd` of every seat in one frequency-response evaluation (python-control's)."""
     f = MODEL_PSD_F_HZ
-    H = frequency_response(cl, 2 * np.pi * f, inputs=list(noise_inputs), outputs=[f"aw_{s}" for s in seats])
+    sub = cl[[f"aw_{s}" for s in seats], list(noise_inputs)]
+    H = np.asarray(ct.frequency_response(sub, 2 * np.pi * f, squeeze=False).complex)
     return {s: (f, 2.0 * np.sum(np.abs(H[k]) ** 2, axis=0)) for k, s in enumerate(seats)}
 
 
