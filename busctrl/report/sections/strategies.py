@@ -9,17 +9,17 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 
 def build(ctx: Any) -> str:
-    from busctrl.controllers.compare import plot_comparison, stability_line, verdicts
+    from busctrl.controllers.compare import HISTORY_STRATEGIES, plot_comparison, stability_line, verdicts
     from busctrl.controllers.strategies import METRICS, compare_strategies
 
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
     duration = 6.0 if ctx.fast else 16.0
     comp = ctx.cached("strategies_comparison",
-                      lambda: compare_strategies(params=ctx.params, seeds=seeds, duration_s=duration))
+                      lambda: compare_strategies(vehicle=ctx.params, seeds=seeds, duration_s=duration))
     parts = [
         "Every strategy acts on the same bus (the paper's, damped) under the paper's random road at 80 km/h. "
         "Linear strategies are evaluated exactly by covariance of the road-driven model (shaping filter, Padé "
-        f"wheelbase delay, Wk filters; `control.lyap`); every strategy is also simulated on the same {len(seeds)} "
+        f"delay of the rear axle, Wk filters; `control.lyap`); every strategy is also simulated on the same {len(seeds)} "
         f"synthesized road(s) of {duration:g} s (eqs 19-22, seeds {list(seeds)}), which gives the semi-active "
         "results (mean ± spread over seeds) and every VDV. Power is the mean power the device absorbs "
         "(negative: injected).\n",
@@ -39,9 +39,6 @@ def build(ctx: Any) -> str:
             rows.append([name, "covariance" if r.linear else "simulation", m[METRICS[0]], m[METRICS[1]],
                          1e3 * m["travel_rms_m"], m["force_rms_N"], m["mean_power_W"], m["vdv_m_s1_75"]])
         parts.append(f"### Seat {seat}\n\n" + ctx.table(headers, rows))
-    acc = comp.acceptance
-    for check, block in acc.items():
-        ctx.record(f"strategies.acceptance.{check}.pass", bool(block["pass"]))
     if "best_passive_seat" in comp.results:
         d = comp.results["best_passive_seat"].details["damping_N_s_m"]
         parts.append("Best constant seat damping within the semi-active range: "
@@ -50,9 +47,18 @@ def build(ctx: Any) -> str:
     for name, r in comp.results.items():
         ctx.record(f"strategies.{name}.stable", bool(r.stable))
     parts.append(stability_line(comp).capitalize() + ".\n")
-    parts.append("### Acceptance\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
+    ref = comp.reference()
+    if ref is not None:
+        for name, seats in comp.relative_to_reference().items():
+            for seat, pct in seats.items():
+                ctx.record(f"strategies.{name}.{seat}.weighted_acceleration_lower_than_{ref}_percent", pct)
+        parts.append(f"### Compared with `{ref}`\n\n"
+                     "How much lower (better) or higher (worse) each strategy's Wk-weighted RMS seat acceleration "
+                     f"is than `{ref}`'s:\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
     fig = plot_comparison(comp)
+    shown = [n for n in HISTORY_STRATEGIES if n in comp.results]
     parts.append(ctx.save_figure(fig, "strategies_comparison.png",
-                                 "Wk-weighted seat acceleration: PSDs (left) and the last 4 s of the first road "
-                                 "(right), every strategy on the same road."))
+                                 "Wk-weighted seat acceleration of every strategy on the same road: PSDs (left) and "
+                                 "the last 4 s of the first road (right; for legibility only "
+                                 + ", ".join(shown) + ")."))
     return "\n".join(parts)
