@@ -19,9 +19,51 @@ from busctrl.frequency import PAPER_SPEED, check_omega, frequency_response
 from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.vehicle import Vehicle
 
-__all__ = ["physical_response", "bode", "plot_seat_amplitude"]
+__all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis", "signal_unit"]
 
 HARMONIC_ROAD = "harmonic_road"
+
+#: Units of busctrl's signals, by name prefix (longest prefix first).
+_UNITS: tuple[tuple[str, str], ...] = (
+    ("travel_rate_", "m/s"), ("road_rate_", "m/s"), ("roll_", "rad"), ("pitch_", "rad"), ("travel_", "m"),
+    ("stroke_", "m"), ("deflection_", "m"), ("force_", "N"), ("road_", "m"), ("harmonic_road", "m"),
+    ("z_", "m"), ("v_", "m/s"), ("a_", "m/s²"),
+)
+
+
+def signal_unit(name: str) -> str:
+    """The SI unit of a busctrl signal, from its name (``"a_p1"`` -> ``"m/s²"``); ``""`` if unknown.
+
+    Examples
+    --------
+    >>> signal_unit("a_driver"), signal_unit("road_front_left"), signal_unit("force_p1")
+    ('m/s²', 'm', 'N')
+    """
+    for prefix, unit in _UNITS:
+        if name.startswith(prefix):
+            return unit
+    return ""
+
+
+def _ratio_unit(output: str, input_: str) -> str:
+    out, inp = signal_unit(output), signal_unit(input_)
+    if not out or not inp:
+        return "-"
+    return "-" if out == inp else f"({out})/{inp}" if "/" in out else f"{out}/{inp}"
+
+
+def add_hz_axis(ax) -> None:
+    """A secondary x axis on top of ``ax`` in Hz, for a primary x axis in rad/s.
+
+    busctrl's figures follow one rule: frequency in rad/s on the primary (bottom) axis,
+    the same frequency in Hz on a secondary axis on top.
+    """
+    if getattr(ax, "_busctrl_hz_axis", False):  # drawing twice on the same axes: one Hz axis
+        return
+    sec = ax.secondary_xaxis("top", functions=(lambda w: w / (2 * np.pi), lambda f: f * 2 * np.pi))
+    sec.set_xlabel("frequency [Hz]", fontsize=8)
+    sec.tick_params(labelsize=8)
+    ax._busctrl_hz_axis = True
 
 
 def physical_response(
@@ -82,15 +124,19 @@ def physical_response(
     return ct.FrequencyResponseData(data, w, inputs=list(inputs), outputs=list(outputs), name=sys.name)
 
 
-def _mark(axes: np.ndarray, omega_marks: Sequence[float] | None, hz: bool) -> None:
+def _mark(axes: np.ndarray, omega_marks: Sequence[float] | None, hz: bool,
+          label: str = "natural frequencies") -> None:
+    """Dotted vertical lines at ``omega_marks`` [rad/s]; one legend entry ``label`` per axes."""
     if omega_marks is None:
         return
     scale = 1 / (2 * np.pi) if hz else 1.0
     for ax in np.ravel(axes):
         lo, hi = ax.get_xlim()
+        first = True
         for w in omega_marks:
             if lo <= w * scale <= hi:
-                ax.axvline(w * scale, color="0.6", lw=0.7, ls=":", zorder=0)
+                ax.axvline(w * scale, color="0.6", lw=0.7, ls=":", zorder=0, label=label if first else None)
+                first = False
         ax.set_xlim(lo, hi)
 
 
@@ -108,6 +154,11 @@ def bode(
 ) -> ct.ControlPlot:
     """Bode plot of named inputs to named outputs, drawn by :func:`control.bode_plot`.
 
+    The title names the channels, the magnitude carries the unit of the ratio (e.g.
+    ``(m/s²)/m`` for a seat acceleration per metre of road; ``-`` for m/m), the phase is
+    wrapped to about ±180°, and for one input with ``hz=False`` a secondary axis on top gives
+    the frequency in Hz.
+
     Parameters
     ----------
     sys, inputs, outputs, vehicle, speed
@@ -117,19 +168,39 @@ def bode(
     hz : bool
         Frequency axis in Hz instead of rad/s.
     natural_frequencies : sequence of float, optional
-        Frequencies to mark with vertical lines [rad/s], e.g.
-        ``modal_analysis().omega_rad_s``.
+        Frequencies to mark with dotted vertical lines, labelled "natural frequencies"
+        [rad/s], e.g. ``modal_analysis().omega_rad_s``.
     **bode_kwargs
-        Passed to :func:`control.bode_plot` (e.g. ``dB=True``).
+        Passed to :func:`control.bode_plot` (e.g. ``dB=True``, ``title=...``,
+        ``wrap_phase=False``).
 
     Returns
     -------
     control.ControlPlot
     """
+    if isinstance(inputs, str):
+        inputs = [inputs]
+    if isinstance(outputs, str):
+        outputs = [outputs]
     w = np.logspace(-1, 3, 2000) if omega is None else omega
     frd = physical_response(sys, w, inputs, outputs, vehicle=vehicle, speed=speed)
+    units = sorted({_ratio_unit(o, i) for o in outputs for i in inputs})
+    single = len(inputs) == 1 and len(outputs) == 1
+    bode_kwargs.setdefault("wrap_phase", -179.0)  # [-179°, 181°): a phase of ±180° (numerically either) shows as 180°
+    title = "Bode plot: " + ", ".join(inputs) + " → " + ", ".join(outputs)
+    if not bode_kwargs.get("dB"):
+        if single:
+            bode_kwargs.setdefault("magnitude_label", f"magnitude [{units[0]}]")
+        else:
+            title += " (magnitudes in " + ", ".join(units) + ")"
+    bode_kwargs.setdefault("title", title)
     cplt = ct.bode_plot(frd, Hz=hz, **bode_kwargs)
     _mark(cplt.axes, natural_frequencies, hz)
+    if natural_frequencies is not None:
+        cplt.axes[0, 0].legend(fontsize=8, loc="best")
+    if not hz and len(inputs) == 1:  # with several inputs python-control labels the columns on top
+        add_hz_axis(cplt.axes[0, 0])
+        cplt.figure.subplots_adjust(top=0.84)  # room for the Hz axis under the title
     return cplt
 
 
@@ -140,33 +211,49 @@ def plot_seat_amplitude(
     hz: bool = False,
     natural_frequencies: Sequence[float] | None = None,
     title: str | None = None,
+    log: bool = True,
 ) -> plt.Figure:
-    """Seat displacement amplitude against frequency, one panel per seat (paper Figs 6, 7, 10, 11).
+    """Seat displacement amplitude [m] against frequency, one panel per seat (paper Figs 6, 7, 10, 11).
+
+    The frequency axis is rad/s with Hz on a secondary axis on top (or Hz alone with
+    ``hz=True``); the amplitude is in metres, like ``busctrl frf``'s table.
 
     Parameters
     ----------
     omega : ndarray, shape (n_freq,)
-        Frequencies [rad/s].
+        Frequencies [rad/s]. Use a grid that resolves the resonances (e.g.
+        :func:`busctrl.design.paper.resonance_grid`), or lightly damped peaks are under-drawn.
     curves : mapping of label to {seat: amplitude [m]}
         E.g. ``{"undamped": seat_displacement_amplitude(...)}``.
     hz : bool
         Plot against Hz instead of rad/s.
     natural_frequencies : sequence of float, optional
-        Vertical lines at these frequencies [rad/s].
+        Dotted vertical lines at these frequencies [rad/s], labelled "natural frequencies".
     title : str, optional
         Figure title.
+    log : bool
+        Logarithmic amplitude axis (default), as the report's figures.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     seats = list(next(iter(curves.values())))
-    fig, axes = plt.subplots(len(seats), 1, sharex=True, figsize=(7, 2.4 * len(seats)), squeeze=False)
+    fig, axes = plt.subplots(len(seats), 1, sharex=True, figsize=(7, 2.4 * len(seats) + 0.4), squeeze=False)
     x = omega / (2 * np.pi) if hz else omega
     for ax, seat in zip(axes[:, 0], seats):
         for label, amp in curves.items():
-            ax.plot(x, 100 * amp[seat], label=label)
-        ax.set_ylabel(f"{seat} seat\namplitude [cm]")
-        ax.grid(True, alpha=0.3)
+            ax.plot(x, amp[seat], label=label)
+        if log:
+            ax.set_yscale("log")
+        ax.set_ylabel(f"{seat} seat\namplitude [m]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_xlim(x[0], x[-1])
     _mark(axes, natural_frequencies, hz)
     axes[-1, 0].set_xlabel("frequency [Hz]" if hz else "frequency ω [rad/s]")
-    axes[0, 0].legend(loc="upper right")
+    if not hz:
+        add_hz_axis(axes[0, 0])
+    axes[0, 0].legend(loc="upper right", fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

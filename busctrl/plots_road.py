@@ -88,12 +88,16 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
     lo, hi = profile.road.band_hz
     band = (f >= lo) & (f <= hi)
     ax = axes[2]
-    ax.loglog(f[band], p[0, band], lw=0.8, label="synthesized, left (Welch)")
-    ax.loglog(f[band], p[1, band], lw=0.8, label="synthesized, right (Welch)")
+    w = 2 * np.pi * f[band]
+    ax.loglog(w, p[0, band], lw=0.8, label="synthesized, left (Welch)")
+    ax.loglog(w, p[1, band], lw=0.8, label="synthesized, right (Welch)")
     fm = np.geomspace(lo, hi, 200)
-    ax.loglog(fm, profile.road.psd(fm), "k--", lw=1.5, label="eq. 23 / model PSD")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("PSD [m²/Hz]")
+    ax.loglog(2 * np.pi * fm, profile.road.psd(fm), "k--", lw=1.5, label="eq. 23 / model PSD")
+    ax.set_xlabel("frequency ω [rad/s]")
+    ax.set_ylabel("PSD [m²/Hz] (per Hz)")
+    from busctrl.bode import add_hz_axis
+
+    add_hz_axis(ax)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.suptitle(f"Random road profile at {profile.road.speed * 3.6:.0f} km/h (N = {profile.f_hz.size})")

@@ -45,6 +45,9 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
                       unit: str = "unit²/Hz", **line_kw: object):
     """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.spectral.response_psd`).
 
+    Like every busctrl figure, the frequency axis is rad/s with Hz on top; the density
+    stays per Hz (its integral over f in Hz is the variance).
+
     Parameters
     ----------
     sys : control.StateSpace
@@ -75,9 +78,12 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     S = response_psd(sys, f, outputs, road, vehicle=vehicle)
     ax = _axes(ax)
     for name, row in zip(outputs, S, strict=True):
-        ax.loglog(f, row, label=f"{label_prefix}{name}", **line_kw)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"one-sided PSD [{unit}]")
+        ax.loglog(2 * np.pi * f, row, label=f"{label_prefix}{name}", **line_kw)
+    ax.set_xlabel("frequency ω [rad/s]")
+    ax.set_ylabel(f"one-sided PSD [{unit}] (per Hz)")
+    from busctrl.bode import add_hz_axis
+
+    add_hz_axis(ax)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     return ax
@@ -124,5 +130,7 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
     seats = bus.vehicle.check_seats(seats)
     ax = plot_response_psd(bus, [f"{prefix}_{s}" for s in seats], road, f_hz=f_hz,
                            ax=ax, label_prefix=label_prefix, unit=unit, **line_kw)
-    ax.set_title(f"seat {quantity.replace('_', ' ')} PSD on the random road")
+    ax.set_title(f"seat {quantity.replace('_', ' ')} PSD on the random road", pad=24)
+    top = max(line.get_ydata().max() for line in ax.get_lines())
+    ax.set_ylim(top / 1e6, top * 3)  # six decades: the resonances, not the roll-off
     return ax
