@@ -26,12 +26,16 @@ M, C, K are assembled directly (:func:`busctrl.matrices.assemble`) and diagonali
 that resolves its lightly damped poles (:func:`busctrl.spectral.frequency_grid` at a fixed
 ``density``, default 4, i.e. two doublings finer than the first grid
 :func:`busctrl.spectral.integrate_psd` tries). That response, from every wheel's road
-input to each seat's displacement and the body's heave, roll and pitch, serves every
-speed and road: a speed only changes the axles' delays
-(:func:`busctrl.road_input.track_phasors`), a road only the PSD. Per track profile, the
-seat displacement is ``z``, its acceleration ``−ω² z``, the Wk-weighted acceleration
-``Wk·(−ω² z)`` and the travel ``z − (z_b + y·φ − x·θ)``; the one-sided PSD sums the two
-independent tracks and is integrated by the trapezoidal rule. The tests check the result
+input to the body's heave, roll and pitch, serves every speed and road: a speed only
+changes the axles' delays (:func:`busctrl.road_input.track_phasors`), a road only the PSD.
+Per unit profile of a track, a seat's base point moves ``b = z_b + y·φ − x·θ``; the seat
+(and its absorber) sees only that point, so its displacement is ``z = T_s·b`` with the
+chain's transmissibility ``T_s`` (:func:`busctrl.design.coupling.seat_chain`; the seats'
+reactions on the body are already in the body's response, as in
+:func:`busctrl.comfort_map`), its acceleration ``−ω² z``, the Wk-weighted acceleration
+``Wk·(−ω² z)`` and the travel ``z − b``. The one-sided PSD sums the two independent tracks
+and is integrated by the trapezoidal rule; the cost per point grows about linearly with
+the seats reported. The tests check the result
 against :func:`busctrl.seat_rms` (which refines its grid until converged to 0.1 %) and
 against a twice finer grid.
 
@@ -262,6 +266,7 @@ class _ModalModel:
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], seats: Sequence[str],
                  band_hz: tuple[float, float], density: int) -> None:
         from busctrl.comfort import wk_weighting
+        from busctrl.design.coupling import SeatElements, seat_chain
         from busctrl.frequency import frequency_response
         from busctrl.matrices import assemble
         from busctrl.road_input import TRACKS, road_inputs
@@ -272,14 +277,17 @@ class _ModalModel:
         self.f = frequency_grid(sys, band_hz, density=density)
         self.w = 2 * np.pi * self.f
         self.seats = tuple(seats)
-        n_s, n_w = len(self.seats), len(vehicle.wheels)
-        outputs = [f"z_{s}" for s in self.seats] + list(_BODY_DOFS)
-        # (n_seats + 3, 2·n_wheels, n_f) from every wheel's displacement and rate input
-        H = frequency_response(sys, self.w, inputs=road_inputs(vehicle), outputs=outputs)
-        G = H[:, :n_w] + (1j * self.w) * H[:, n_w:]  # per metre of road under each wheel (rate = jω·road)
-        bases = np.array([[1.0, vehicle.seat(s).y, -vehicle.seat(s).x] for s in self.seats]).reshape(-1, 3)
-        base = np.einsum("sd,dwk->swk", bases, G[n_s:])
-        self.G = np.stack([G[:n_s], G[:n_s] - base])  # (z, travel) × seat × wheel × ω
+        n_w = len(vehicle.wheels)
+        # the body's heave, roll, pitch per metre of road under each wheel (road rate = jω·road)
+        H = frequency_response(sys, self.w, inputs=road_inputs(vehicle), outputs=list(_BODY_DOFS))
+        self.body = H[:, :n_w] + (1j * self.w) * H[:, n_w:]  # (3, n_wheels, n_f)
+        self.bases = np.array([[1.0, vehicle.seat(s).y, -vehicle.seat(s).x] for s in self.seats]).reshape(-1, 3)
+        # a seat (and its absorber) sees only its body point: z = T_s·base; its reaction on the
+        # body is already in the body's response
+        fitted = dict(absorbers)
+        chains = [SeatElements(vehicle.seat(s).mass, vehicle.seat(s).stiffness, vehicle.seat(s).damping,
+                               fitted.get(s)) for s in self.seats]
+        self.t_s = seat_chain(self.w, chains)[0] if chains else np.zeros((0, self.w.size), dtype=complex)
         self.sides = [[i for i, wh in enumerate(vehicle.wheels) if wh.side == side] for side in TRACKS]
         w2 = self.w**2
         self.acc2 = w2 * w2
@@ -293,13 +301,17 @@ class _ModalModel:
 
             n_w = len(self.vehicle.wheels)
             phasors = track_phasors(self.w, self.vehicle, speed)[:, :n_w]  # e^{-jωτ} on each track's wheels
-            power = np.zeros(self.G.shape[:2] + self.w.shape)
+            sz = np.zeros(self.t_s.shape)
+            st = np.zeros(self.t_s.shape)
             for t, wheels in enumerate(self.sides):
-                h = self.G[:, :, wheels[0]] * phasors[t, wheels[0]]
+                body = self.body[:, wheels[0]] * phasors[t, wheels[0]]
                 for i in wheels[1:]:
-                    h += self.G[:, :, i] * phasors[t, i]
-                power += h.real**2 + h.imag**2  # the two tracks are independent
-            sz, st = power
+                    body = body + self.body[:, i] * phasors[t, i]
+                base = self.bases @ body  # (n_seats, n_f) per unit profile of track t
+                z = self.t_s * base
+                travel = z - base
+                sz += z.real**2 + z.imag**2  # the two tracks are independent
+                st += travel.real**2 + travel.imag**2
             self._unit = {speed: np.stack([sz * self.aw2, sz * self.acc2, sz, st])}
         return self._unit[speed]
 

@@ -62,6 +62,20 @@ def test_points_agree_with_seat_rms(sampled):
     assert checked == 3 * 4 * 3
 
 
+def test_three_axle_coach_agrees_with_seat_rms():
+    # three axles (two delays), seats with empty masses, both load cases, an ISO road
+    from busctrl import example_vehicle
+
+    coach = example_vehicle("coach-3axle")
+    small = dataclasses.replace(coach, seats=(coach.seats[0], coach.seats[5], coach.seats[-1]))
+    r = comfort_sweep(small, speeds_kmh=[90], roads=["iso-C"], loads=["full", "empty"], executor="serial")
+    for load in ("full", "empty"):
+        ref = seat_rms(small.with_load(load), road=iso8608_road("C", 90 / 3.6))
+        for _, row in r.rows[r.rows["load"] == load].iterrows():
+            for key in STATISTICS:
+                assert row[key] == pytest.approx(ref[row["seat"]][key], rel=2e-3)
+
+
 def test_fixed_grid_is_converged():
     kw = dict(speeds_kmh=[30, 120], roads=["johannesson"], executor="serial")
     coarse = comfort_sweep(None, PAPER_ABSORBERS, density=4, **kw)
