@@ -45,6 +45,18 @@ extensions = [
     "busctrl_docgen",
 ]
 
+# --- math: rendered offline -------------------------------------------------------------
+# MathJax 3 ships inside the pip package sphinx-mathjax-offline (the "docs" extra): it is
+# copied into _static/mathjax, so the pages need no network. (Its import name has hyphens.)
+try:
+    import importlib
+
+    importlib.import_module("sphinx-mathjax-offline")
+except ImportError:  # pragma: no cover - an environment without the docs extra
+    print("busctrl docs: sphinx-mathjax-offline is not installed; math will load MathJax from the network")
+else:
+    extensions.append("sphinx-mathjax-offline")
+
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 exclude_patterns = ["_build", "_generated/*", "**.ipynb_checkpoints", "notebooks/README*"]
 templates_path = ["_templates"]
@@ -52,7 +64,7 @@ templates_path = ["_templates"]
 # --- API reference: autosummary + numpydoc ------------------------------------------
 autosummary_generate = True
 autosummary_imported_members = False
-autosummary_ignore_module_all = True  # so the package page lists its submodules (busctrl.__all__ names functions only)
+autosummary_ignore_module_all = False  # a module page documents its __all__: the public API, not the internals
 autodoc_typehints = "none"  # numpydoc docstrings carry the types (with units and shapes)
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False  # autosummary lists members; avoid duplicate entries
