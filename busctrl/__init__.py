@@ -30,6 +30,7 @@ Subpackages and modules, one job each:
 ``busctrl.simulation``         fast exact time simulation on synthesized roads
 ``busctrl.comfort``            ISO 2631-1 weightings and comfort metrics
 ``busctrl.comfortmap``         comfort at every seat and over the floor
+``busctrl.sweep``              comfort over speeds, roads, loads and uncertain parameters
 ``busctrl.design``             the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
                                sensitivities, mass trade studies
 ``busctrl.controllers``        seat devices: passive, semi-active, LQR, LQG; comparison
@@ -76,6 +77,7 @@ from busctrl.road import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road
 from busctrl.shaping import road_shaping_filter, wheelbase_delay
 from busctrl.simulation import simulate
 from busctrl.spectral import compare_methods, response_psd, seat_rms, spectral_rms
+from busctrl.sweep import SweepInterrupted, SweepResult, comfort_sweep
 from busctrl.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
 
 __version__ = "0.1.0"
@@ -115,6 +117,9 @@ __all__ = [
     "wk_weighting",
     "ComfortMap",
     "comfort_map",
+    "SweepResult",
+    "SweepInterrupted",
+    "comfort_sweep",
     "compare_methods",
     "h2_norm",
     "iso8608_road",
