@@ -19,9 +19,9 @@ def build(ctx: Any) -> str:
     parts = [
         "Every strategy acts on the same bus (the paper's, damped) under the paper's random road at 80 km/h. "
         "Linear strategies are evaluated exactly by covariance of the road-driven model (shaping filter, Padé "
-        f"delay of the rear axle, Wk filters; `control.lyap`); every strategy is also simulated on the same {len(seeds)} "
-        f"synthesized road(s) of {duration:g} s (eqs 19-22, seeds {list(seeds)}), which gives the semi-active "
-        "results (mean ± spread over seeds) and every VDV. Power is the mean power the device absorbs "
+        f"delay of the rear axle, Wk filters; `control.lyap`); every strategy is also simulated on the same "
+        f"{len(seeds)} synthesized road(s) of {duration:g} s (eqs 19-22, seeds {list(seeds)}), which gives the "
+        "semi-active results (mean ± spread over seeds) and every VDV. Power is the mean power the device absorbs "
         "(negative: injected).\n",
     ]
     parts.append("Strategies:\n\n" + "\n".join(f"- `{n}`: {r.description}" for n, r in comp.results.items()) + "\n")
