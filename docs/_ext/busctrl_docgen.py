@@ -64,13 +64,21 @@ def _spring_damper(ax, x, y0, y1, *, gap=0.16, damped=True, color="k"):
 
 def _arrow(ax, x, y, dy, label, *, color="C3", dx_label=0.08):
     ax.add_patch(FancyArrowPatch((x, y), (x, y + dy), arrowstyle="-|>", mutation_scale=10, color=color, lw=1.3))
-    ax.text(x + dx_label, y + dy, label, color=color, fontsize=9, va="center")
+    ax.text(x + dx_label, y + dy, label, color=color, fontsize=11.5, va="center")
 
 
 def _rotation(ax, x, y, r, label, *, color="C0"):
     ax.add_patch(FancyArrowPatch((x + r, y), (x, y + r), connectionstyle="arc3,rad=0.45", arrowstyle="-|>",
                                  mutation_scale=10, color=color, lw=1.3))
-    ax.text(x + 0.8 * r, y + 0.8 * r, label, color=color, fontsize=10)
+    ax.text(x + 0.8 * r, y + 0.8 * r, label, color=color, fontsize=12.5)
+
+
+def _kc_label(k: float, c: float) -> str:
+    """Two-line label of a spring-damper: stiffness in N/m, damping in N·s/m."""
+    def num(x: float) -> str:
+        return f"{x:,.0f}".replace(",", "\u2009") if abs(x) >= 1000 else f"{x:.4g}"
+
+    return f"k = {num(k)} N/m\nc = {num(c)} N·s/m"
 
 
 # --- the degrees-of-freedom figure ----------------------------------------------------------
@@ -80,7 +88,7 @@ def dof_figure(path: Path) -> None:
 
     p = busctrl.BusParameters()
     a, b = p.front_axle_distance, p.rear_axle_distance
-    fig, (side, rear) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [2.4, 1]})
+    fig, (side, rear) = plt.subplots(1, 2, figsize=(13.5, 5.6), gridspec_kw={"width_ratios": [2.4, 1]})
 
     # side view: x forward to the right
     x_rear, x_front = -b - 4.9, a + 2.6
@@ -88,7 +96,7 @@ def dof_figure(path: Path) -> None:
     side.add_patch(Rectangle((x_rear, floor), x_front - x_rear, roof - floor, fc="0.93", ec="k", lw=1.2))
     side.plot([x_rear - 0.3, x_front + 0.3], [-0.25, -0.25], color="0.4", lw=2)
     side.plot(0, 1.9, "k+", ms=10)
-    side.text(-0.1, 1.72, "CG", fontsize=8, ha="right")
+    side.text(-0.1, 1.72, "CG", fontsize=10.5, ha="right")
     _arrow(side, 0.0, 1.9, 0.7, "z", dx_label=-0.3)
     _rotation(side, -1.7, 2.0, 0.45, "θ")
     for name, x_axle, label in (("front", a, "z₁, φ₁"), ("rear", -b, "z₂, φ₂")):
@@ -96,7 +104,12 @@ def dof_figure(path: Path) -> None:
         _spring_damper(side, x_axle, 0.67, floor)
         _spring_damper(side, x_axle, -0.25, 0.45, damped=True, color="0.35")
         _arrow(side, x_axle + 0.45, 0.56, 0.45, label)
-        side.text(x_axle, -0.55, f"{name} axle\nx = {x_axle:+.2f} m", ha="center", va="top", fontsize=8)
+        ks, cs = getattr(p, f"{name}_suspension_stiffness"), getattr(p, f"{name}_suspension_damping")
+        kt, ct_ = getattr(p, f"{name}_tyre_stiffness"), getattr(p, f"{name}_tyre_damping")
+        side.text(x_axle - 0.42, 0.5 * (0.67 + floor), _kc_label(ks, cs), ha="right", va="center",
+                  fontsize=8.5, color="0.15")
+        side.text(x_axle - 0.42, 0.1, _kc_label(kt, ct_), ha="right", va="center", fontsize=8.5, color="0.35")
+        side.text(x_axle, -0.55, f"{name} axle\nx = {x_axle:+.2f} m", ha="center", va="top", fontsize=10.5)
     for seat, sym in (("driver", "z_v"), ("p1", "z_p1"), ("p2", "z_p2")):
         s = p.seat(seat)
         _spring_damper(side, s.x, floor, floor + 0.75, gap=0.12)
@@ -107,17 +120,18 @@ def dof_figure(path: Path) -> None:
             _arrow(side, s.x - 0.38, floor + 0.9, 0.45, sym, dx_label=-0.45)
         else:
             _arrow(side, s.x + 0.38, floor + 0.9, 0.45, sym)
-        side.text(s.x, roof + 0.1, f"{seat}\nx = {s.x:+.2f} m", ha="center", va="bottom", fontsize=8)
-    side.text(x_rear + 0.1, roof - 0.25, "body: z, φ, θ", fontsize=9)
+        side.text(s.x, roof + 0.1, f"{seat}\nx = {s.x:+.2f} m\n{_kc_label(s.stiffness, s.damping)}",
+                  ha="center", va="bottom", fontsize=10.5)
+    side.text(x_rear + 0.1, roof - 0.25, "body: z, φ, θ", fontsize=11.5)
     s_d = p.seat("driver")
-    side.text(s_d.x - 0.3, floor + 1.95, "absorber (13-DOF)", color="C2", fontsize=8, ha="right", va="center")
+    side.text(s_d.x - 0.3, floor + 1.65, "absorber (13-DOF)", color="C2", fontsize=10.5, ha="right", va="center")
     _arrow(side, x_front + 0.2, -0.25, 0.0, "")
     side.annotate("", xy=(x_front + 0.9, 0.1), xytext=(x_front + 0.1, 0.1),
                   arrowprops={"arrowstyle": "-|>", "color": "k"})
-    side.text(x_front + 0.5, 0.2, "x, V", ha="center", fontsize=9)
-    side.text(0.5 * (x_rear + x_front), -0.25 - 0.1, "road r(t); rear wheels see it l/V later", ha="center",
-              va="top", fontsize=8, color="0.3")
-    side.set(xlim=(x_rear - 0.5, x_front + 1.2), ylim=(-1.3, roof + 1.0), aspect="equal",
+    side.text(x_front + 0.5, 0.2, "x, V", ha="center", fontsize=11.5)
+    side.text(0.5 * (x_rear + x_front), -1.35, "road r(t); rear wheels see it l/V later", ha="center",
+              va="top", fontsize=10.5, color="0.3")
+    side.set(xlim=(x_rear - 0.5, x_front + 1.2), ylim=(-1.8, roof + 1.9), aspect="equal",
              title=f"side view (wheelbase l = {p.wheelbase:.2f} m)")
     side.axis("off")
 
@@ -138,13 +152,13 @@ def dof_figure(path: Path) -> None:
         rear.add_patch(Rectangle((Y(s.y) - 0.1, floor + 0.75), 0.2, 0.3, fc="C1", ec="k"))
         rear.plot([Y(s.y)] * 2, [floor, floor + 0.75], color="k", lw=1)
         rear.text(Y(s.y), floor + {"p1": 1.15, "driver": 1.45, "p2": 1.8}[seat], f"{seat} (y = {s.y:+.2f} m)",
-                  ha="center", fontsize=7)
+                  ha="center", fontsize=9.5)
     _rotation(rear, 0.55, 3.05, 0.3, "φ")
     _rotation(rear, 0.0, 0.56, 0.3, "φ₁")
     rear.text(0, -0.4, f"front axle: suspension at ±e₁ = ±{e:.2f} m,\ntyres at ±f₁ = ±{f:.2f} m", ha="center",
-              va="top", fontsize=8)
-    rear.text(-half, roof + 0.1, "← left (y > 0)", fontsize=8)
-    rear.set(xlim=(-1.8, 1.8), ylim=(-1.3, roof + 1.0), aspect="equal", title="rear view (from behind)")
+              va="top", fontsize=10.5)
+    rear.text(-half, roof + 0.1, "← left (y > 0)", fontsize=10.5)
+    rear.set(xlim=(-1.8, 1.8), ylim=(-1.8, roof + 1.9), aspect="equal", title="rear view (from behind)")
     rear.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -172,14 +186,14 @@ def block_diagram(path: Path) -> None:
     layout = bus_layout(p, busctrl.PAPER_ABSORBERS)
     rows = {"absorber": 4.0, "seat": 3.0, "body": 2.0, "front": 0.8, "rear": 0.8}
     pos = {}
-    fig, ax = plt.subplots(figsize=(11, 6.2))
+    fig, ax = plt.subplots(figsize=(14, 8))
     for body in layout.bodies:
         x, wdt = _body_x(body, p)
         y = rows[body.name.split("_")[0]]
         pos[body.name] = (x, y)
         ax.add_patch(FancyBboxPatch((x - wdt / 2, y - 0.2), wdt, 0.4, boxstyle="round,pad=0.02", fc="#dbe8f5",
                                     ec="k"))
-        ax.text(x, y, f"{body.name}\n" + ", ".join(body.dofs), ha="center", va="center", fontsize=6.5)
+        ax.text(x, y, f"{body.name}\n" + ", ".join(body.dofs), ha="center", va="center", fontsize=9)
     for el in layout.elements:
         top_body = next(b for b in layout.bodies if b.name == el.top[0])
         x_top = _element_x(el, top_body, p)
@@ -187,22 +201,22 @@ def block_diagram(path: Path) -> None:
         if el.bottom[0] == ROAD:
             y_bot = -0.4
             ax.text(x_top, y_bot - 0.08, f"road_{el.bottom[1]}\nroad_rate_{el.bottom[1]}", ha="center", va="top",
-                    fontsize=6, color="C3")
+                    fontsize=8, color="C3")
         else:
             y_bot = pos[el.bottom[0]][1] + 0.2
         ax.annotate("", xy=(x_top, y_bot), xytext=(x_top, y_top),
                     arrowprops={"arrowstyle": "<|-|>", "color": "0.35", "lw": 0.9, "mutation_scale": 7})
         ym = 0.5 * (y_top + y_bot)
-        ax.text(x_top, ym, f"{el.name}\nk={el.stiffness:g}\nc={el.damping:g}", ha="center", va="center",
-                fontsize=5.5, bbox={"boxstyle": "round,pad=0.15", "fc": "#fff3d6", "ec": "0.5", "lw": 0.5})
+        ax.text(x_top, ym, f"{el.name}\n{_kc_label(el.stiffness, el.damping)}", ha="center", va="center",
+                fontsize=7.5, bbox={"boxstyle": "round,pad=0.15", "fc": "#fff3d6", "ec": "0.5", "lw": 0.5})
     for seat in busctrl.SEAT_NAMES:
         x, y = pos[f"seat_{seat}"]
-        ax.annotate(f"force_{seat}", xy=(x + 0.8, y), xytext=(x + 1.7, y + 0.35), fontsize=6.5, color="C3",
+        ax.annotate(f"force_{seat}", xy=(x + 0.8, y), xytext=(x + 1.7, y + 0.35), fontsize=9, color="C3",
                     arrowprops={"arrowstyle": "-|>", "color": "C3", "lw": 0.8})
     ax.set(xlim=(-7.5, 7.5), ylim=(-1.0, 4.5))
     ax.set_title("build_bus(absorbers=PAPER_ABSORBERS): rigid-body blocks (blue) joined through spring-damper "
                  "blocks (yellow)\nby control.interconnect; each element reads the motion of its two ends and "
-                 "returns its force; red: external inputs", fontsize=8.5)
+                 "returns its force (k in N/m, c in N·s/m); red: external inputs", fontsize=11)
     ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -307,12 +321,10 @@ def reproduction_tables(out: Path) -> None:
 
 def theory_tables(out: Path) -> None:
     """The covariance method's approximations at three speeds, and |Wk| at the standard's frequencies."""
-    import busctrl
     from busctrl.comfort import wk_weighting
     from busctrl.covariance import covariance_model_summary
     from busctrl.road import paper_road
 
-    wheelbase = busctrl.BusParameters().wheelbase
     rows = []
     for speed_kmh in (50.0, 80.0, 110.0):
         m = covariance_model_summary(paper_road(speed_kmh / 3.6))
