@@ -21,7 +21,7 @@ COMMANDS = {
     "optimize": ["--method", "h2", "--seats", "r3b", "--starts", "0"],
     "sensitivity": ["--seats", "r3b", "--parameters", "seats.r3b.damping,axles.tag.suspension_damping"],
     "trade": ["--seats", "r3b", "--masses-kg", "5,10"],
-    "compare": ["--seats", "r3b", "--strategies", "passive,skyhook", "--seeds", "1", "--duration", "6"],
+    "compare": ["--seats", "r3b", "--strategies", "passive,semi_active_skyhook", "--seeds", "1", "--duration", "6"],
     "sweep": ["--speeds-kmh", "60,90", "--roads", "iso-B", "--samples", "0", "--executor", "serial"],
 }
 
