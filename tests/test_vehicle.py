@@ -197,8 +197,8 @@ def vehicles(draw, max_seats: int = 20) -> Vehicle:
     return Vehicle(body=body, axles=tuple(axles), seats=tuple(seats), name="random")
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(vehicles(max_seats=12))
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
+@given(vehicles(max_seats=20))
 def test_interconnection_equals_independent_mck(v):
     bus = build_bus(v)
     m = assemble(v)
@@ -214,8 +214,8 @@ def test_interconnection_equals_independent_mck(v):
     np.testing.assert_allclose(bus.B, B_ref, rtol=1e-9, atol=1e-9 * np.abs(B_ref).max())
 
 
-@settings(max_examples=10, deadline=None)
-@given(vehicles(max_seats=6))
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(vehicles(max_seats=20))
 def test_vehicle_on_free_tyres_has_rigid_body_modes(v):
     # Tyres removed (zero stiffness is not a valid vehicle, so take K without the tyre terms):
     # the vehicle floats; heave, roll and pitch of the whole vehicle cost no strain energy.
