@@ -299,15 +299,24 @@ def stationary_covariance(
     check_stable(sys)
     A = np.asarray(sys.A, dtype=float)
     B = np.asarray(sys.B, dtype=float)[:, _noise_inputs(sys, inputs)]
-    Q = B @ B.T
-    X = ct.lyap(A, (Q + Q.T) / 2)
+    if A.shape[0] == 0:
+        return np.zeros((0, 0))
+    # Balance first: an exact diagonal similarity by powers of two, A_b = D⁻¹ A D. A loop that
+    # mixes slow road states (~0.1 rad/s) with fast estimator poles (~1500 rad/s) otherwise
+    # loses about 3 digits in the Lyapunov solution, and the result depends on the BLAS
+    # thread count. X = D X_b D is then exact.
+    _, (d, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    A_b = A / d[:, None] * d[None, :]
+    B_b = B / d[:, None]
+    Q = B_b @ B_b.T
+    X = ct.lyap(A_b, (Q + Q.T) / 2)
     X = (X + X.T) / 2
-    if band_hz is None:
-        return X
-    lo, hi = _check_band(band_hz)
-    S = _band_operator(A, 2 * np.pi * lo, 2 * np.pi * hi)
-    Xb = S @ X + X @ S.T
-    return (Xb + Xb.T) / 2
+    if band_hz is not None:
+        lo, hi = _check_band(band_hz)
+        S = _band_operator(A_b, 2 * np.pi * lo, 2 * np.pi * hi)
+        X = S @ X + X @ S.T
+        X = (X + X.T) / 2
+    return X * d[:, None] * d[None, :]
 
 
 def output_covariance(

@@ -41,7 +41,7 @@ import numpy as np
 import scipy.linalg
 from filterpy.kalman import KalmanFilter
 
-from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, _seats, lqr_design
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, _seats, lqr_design, plant_seats
 from busctrl.controllers.riccati import kalman_gain
 from busctrl.errors import ParameterError
 
@@ -182,7 +182,8 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     noise : SensorNoise, optional
     noise_inputs : sequence of str
     sensor_seats : "all", a seat name, a sequence of seat names, or None
-        Seats carrying the three sensors; ``None`` (default): the controlled seats.
+        Seats carrying the three sensors; ``None`` (default): the controlled seats;
+        ``"all"``: every seat of ``plant`` with the sensor outputs.
         Instrumenting every seat helps a controller at the rear seat, whose road the
         front seats feel first.
 
@@ -198,7 +199,14 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     """
     noise = SensorNoise() if noise is None else noise
     reg = lqr_design(plant, seats=seats, weights=weights)
-    instrumented = reg.seats if sensor_seats is None else _seats(sensor_seats)
+    if sensor_seats is None:
+        instrumented = reg.seats
+    elif isinstance(sensor_seats, str) and sensor_seats == "all":
+        # every seat of the plant that carries the three sensor outputs
+        instrumented = tuple(s for s in plant_seats(plant)
+                             if all(f"{kind}_{s}" in plant.output_labels for kind in SENSORS))
+    else:
+        instrumented = _seats(sensor_seats, plant, "sensor_seats")
     sensors = tuple(f"{kind}_{s}" for s in instrumented for kind in SENSORS)
     std = np.array([noise.std(kind) for _ in instrumented for kind in SENSORS])
     iy = _index(plant.output_labels, sensors, "output")
@@ -260,7 +268,7 @@ def lqg_closed_loop(plant: ct.StateSpace, design: LQGDesign, *,
 
     States ``[x, x̂]``; inputs the road noises and one unit-intensity noise per sensor
     (``sensor_noise_<sensor>``, scaled by the sensor's noise intensity ``std²·dt``), so
-    that :func:`~busctrl.controllers.lqr.covariance_metrics` with all of them as
+    that :func:`busctrl.covariance.output_covariance` with all of them as
     ``noise_inputs`` gives the stationary statistics. Outputs: the plant outputs and the
     forces ``force_<seat>``.
     """

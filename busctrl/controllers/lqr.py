@@ -37,17 +37,16 @@ from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
-import scipy.linalg
 
 from busctrl.controllers.riccati import solve_riccati
+from busctrl.covariance import check_stable
 from busctrl.errors import ParameterError
-from busctrl.parameters import SEAT_NAMES, check_seat_name
 
 __all__ = ["LQRWeights", "LQRDesign", "lqr_weights", "lqr_design", "closed_loop", "is_stable",
-           "covariance_metrics", "UnstableClosedLoop"]
+           "covariance_metrics", "plant_seats", "UnstableClosedLoop"]
 
 
-class UnstableClosedLoop(ValueError):
+class UnstableClosedLoop(ParameterError):
     """A closed loop is unstable: its statistics do not exist and it must not be simulated."""
 
 
@@ -140,12 +139,28 @@ def _index(labels: Sequence[str], names: Sequence[str], what: str) -> list[int]:
     return [list(labels).index(n) for n in names]
 
 
-def _seats(seats: str | Sequence[str]) -> tuple[str, ...]:
+def plant_seats(plant: ct.StateSpace) -> tuple[str, ...]:
+    """The seats of ``plant``: those with a seat force input ``force_<seat>``, in input order.
+
+    ``force_absorber_<seat>`` (an absorber port, :func:`~busctrl.controllers.devices.seat_port_bus`)
+    is not a seat of its own.
+    """
+    names = [u[len("force_"):] for u in plant.input_labels if u.startswith("force_")]
+    return tuple(n for n in names if not (n.startswith("absorber_") and n[len("absorber_"):] in names))
+
+
+def _seats(seats: str | Sequence[str], plant: ct.StateSpace, what: str = "seats") -> tuple[str, ...]:
+    """Seat names checked against ``plant``'s ``force_<seat>`` inputs; ``"all"``: every seat of the plant."""
+    available = plant_seats(plant)
     if isinstance(seats, str):
-        seats = SEAT_NAMES if seats == "all" else (seats,)
-    out = tuple(check_seat_name(s) for s in seats)
+        seats = available if seats == "all" else (seats,)
+    out = tuple(str(s) for s in seats)
+    unknown = [s for s in out if s not in available]
+    if unknown:
+        raise ParameterError(f"{what} = {list(out)!r}: the plant has no input "
+                             f"{[f'force_{s}' for s in unknown]}; its seats are {list(available)}")
     if not out or len(set(out)) != len(out):
-        raise ParameterError(f"seats = {seats!r}: expected distinct seat names")
+        raise ParameterError(f"{what} = {seats!r}: expected distinct seat names of the plant {list(available)}")
     return out
 
 
@@ -191,7 +206,8 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
         Inputs include ``force_<seat>`` and outputs ``aw_<seat>``, ``a_<seat>``,
         ``travel_<seat>`` for the controlled seats (those with a non-zero weight).
     seats : "all", a seat name or a sequence of seat names
-        Seats with an actuator.
+        Seats with an actuator: names with a ``force_<seat>`` input of ``plant``; ``"all"``
+        every such seat (:func:`plant_seats`).
     weights : LQRWeights, optional
 
     Returns
@@ -201,10 +217,10 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
     Raises
     ------
     ParameterError
-        If no Riccati solver reaches a relative residual of
+        If a seat has no force input in ``plant``, or if no Riccati solver reaches a relative residual of
         :data:`~busctrl.controllers.riccati.RESIDUAL_TOL`.
     """
-    seats = _seats(seats)
+    seats = _seats(seats, plant)
     weights = LQRWeights() if weights is None else weights
     Q, R, N, iu = lqr_weights(plant, seats, weights)
     A, B = np.asarray(plant.A, float), np.asarray(plant.B, float)[:, iu]
@@ -214,8 +230,12 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
 
 
 def is_stable(sys: ct.StateSpace) -> bool:
-    """True if every pole of the continuous-time ``sys`` has a negative real part."""
-    return bool(sys.nstates == 0 or np.max(np.linalg.eigvals(np.asarray(sys.A, float)).real) < 0)
+    """True if the continuous-time ``sys`` is strictly stable (:func:`busctrl.covariance.check_stable`)."""
+    try:
+        check_stable(sys)
+    except ParameterError:
+        return False
+    return True
 
 
 def closed_loop(plant: ct.StateSpace, gain: np.ndarray, forces: Sequence[str], *,
@@ -241,11 +261,11 @@ def closed_loop(plant: ct.StateSpace, gain: np.ndarray, forces: Sequence[str], *
 
 def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
                        noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> dict[str, dict[str, float]]:
-    """Stationary seat statistics of a closed loop driven by unit-intensity white noise.
+    """Stationary seat statistics of a closed loop driven by unit-intensity white noise (full spectrum).
 
-    The state covariance solves the Lyapunov equation of the closed loop after diagonal
-    balancing (:func:`scipy.linalg.matrix_balance`), which keeps the figures accurate
-    when slow road states and fast estimator states share one loop.
+    :func:`busctrl.controllers.strategies.covariance_metrics` (that is,
+    :func:`busctrl.covariance.output_covariance`) with every ``noise_inputs`` white over all
+    frequencies.
 
     Parameters
     ----------
@@ -265,44 +285,15 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
     Raises
     ------
     UnstableClosedLoop
-        If ``sys`` is not stable.
+        If ``sys`` is not strictly stable.
     """
-    if not is_stable(sys):
-        poles = np.linalg.eigvals(np.asarray(sys.A, float))
-        raise UnstableClosedLoop(f"closed loop is unstable: largest pole real part {np.max(poles.real):.4g} rad/s")
-    iw = _index(sys.input_labels, list(noise_inputs), "input")
-    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-    # Balance first (diagonal scaling by powers of two, exact): the LQG loop mixes road states
-    # of ~0.1 rad/s with estimator poles of ~1500 rad/s, and unbalanced the Lyapunov solution
-    # of the seat acceleration variance loses 3 digits and depends on the BLAS thread count.
-    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    Bw = B[:, iw] / scale[:, None]
-    X = ct.lyap(A / scale[:, None] * scale[None, :], Bw @ Bw.T)
-    X = (X + X.T) / 2
-    C = C * scale[None, :]  # c X_orig cᵀ = (c D) X_balanced (c D)ᵀ with D = diag(scale)
-    labels = list(sys.output_labels)
-    out: dict[str, dict[str, float]] = {}
+    from busctrl.controllers.strategies import covariance_metrics as seat_covariance
 
-    def row(name: str) -> np.ndarray:
-        i = labels.index(name)
-        if np.any(D[i, iw] != 0):
-            raise ParameterError(f"output {name!r} has white-noise feedthrough: its variance is infinite")
-        return C[i]
-
-    for s in seats:
-        res = {}
-        for key, sig in (("weighted_acceleration_rms_m_s2", f"aw_{s}"), ("acceleration_rms_m_s2", f"a_{s}"),
-                         ("travel_rms_m", f"travel_{s}")):
-            c = row(sig)
-            res[key] = float(np.sqrt(max(c @ X @ c, 0.0)))
-        if f"force_{s}" in labels:
-            cf, cv = row(f"force_{s}"), row(f"travel_rate_{s}")
-            res["force_rms_N"] = float(np.sqrt(max(cf @ X @ cf, 0.0)))
-            res["mean_power_W"] = float(-(cf @ X @ cv))
-        else:
-            res["force_rms_N"], res["mean_power_W"] = 0.0, 0.0
-        out[s] = res
-    return out
+    try:
+        check_stable(sys)
+    except ParameterError as exc:
+        raise UnstableClosedLoop(f"closed loop is unstable: {exc}") from None
+    return seat_covariance(sys, seats, noise_inputs=noise_inputs)
 
 
 def metrics_from_mapping(metrics: Mapping[str, Mapping[str, float]]) -> dict[str, dict[str, float]]:

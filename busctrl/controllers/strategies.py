@@ -74,8 +74,8 @@ import scipy.optimize
 from busctrl.comfort import weight_signal
 from busctrl.controllers.devices import SeatDevice, as_seat_device, device_force_name, equip, seat_port_bus
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, kalman_filter, lqg_closed_loop, lqg_design
-from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design, lqr_weights
-from busctrl.controllers.riccati import solve_riccati
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design
+from busctrl.controllers.riccati import kalman_gain
 from busctrl.controllers.semi_active import (
     clipped_damping,
     damping_range,
@@ -85,7 +85,7 @@ from busctrl.controllers.semi_active import (
 from busctrl.controllers.stepping import discretize, run_closed_loop, simulate_devices
 from busctrl.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters
+from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.road import RoadProfile, paper_road, synthesize
 from busctrl.road_input import road_inputs, vehicle_of
 from busctrl.simulation import seat_statistics, simulate
@@ -281,21 +281,6 @@ def _reported(sys: ct.StateSpace, seats: Sequence[str], vehicle: Vehicle, name: 
 
 
 # ---------------------------------------------------------------------- statistics
-def _balanced(sys: ct.StateSpace) -> ct.StateSpace:
-    """``sys`` after an exact diagonal similarity (powers of two) that balances ``A``.
-
-    The LQG loop mixes road states of ~0.1 rad/s with estimator poles of ~1500 rad/s;
-    unbalanced, the Lyapunov solution of the seat acceleration variance loses 3 digits.
-    Output covariances are unchanged by the transformation.
-    """
-    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-    if A.shape[0] == 0:
-        return sys
-    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    return ct.ss(A / scale[:, None] * scale[None, :], B / scale[:, None], C * scale[None, :], D,
-                 inputs=sys.input_labels, outputs=sys.output_labels, name=sys.name)
-
-
 def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs: Sequence[str] = NOISE_INPUTS,
                        band_hz: Sequence[float] | None = None, white_inputs: Sequence[str] = (),
                        ports: Mapping[str, tuple[str, str]] | None = None) -> dict[str, dict[str, float]]:
@@ -340,10 +325,9 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs
         if s in ports:
             names += list(ports[s])
     names = list(dict.fromkeys(names))
-    bal = _balanced(sys)
-    Y = output_covariance(bal, names, inputs=list(noise_inputs), band_hz=band_hz)
+    Y = output_covariance(sys, names, inputs=list(noise_inputs), band_hz=band_hz)
     if white_inputs:
-        Y = Y + output_covariance(bal, names, inputs=list(white_inputs))
+        Y = Y + output_covariance(sys, names, inputs=list(white_inputs))
     k = {n: i for i, n in enumerate(names)}
 
     def rms(n: str) -> float:
@@ -368,10 +352,10 @@ def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: n
     no road-input form for :func:`busctrl.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
     noise inputs; ``∫ psd df`` over all frequencies is the covariance's variance.
     """
-    from busctrl.frequency import frequency_response
+    from busctrl.frequency import ModalResponse
 
-    H = frequency_response(cl, 2 * np.pi * np.asarray(f_hz, float), inputs=list(noise_inputs),
-                           outputs=[f"aw_{seat}"])
+    H = ModalResponse(cl, inputs=list(noise_inputs),
+                      outputs=[f"aw_{seat}"])(2 * np.pi * np.asarray(f_hz, float))
     H = np.asarray(H).reshape(len(noise_inputs), -1)
     return np.asarray(f_hz, float), 2.0 * np.sum(np.abs(H) ** 2, axis=0)
 
@@ -499,17 +483,8 @@ def best_passive_damping(model: ct.StateSpace, seat: str, c_nominal: float, c_ra
 
 
 def _lqr(model: ct.StateSpace, seats: Sequence[str], weights: LQRWeights) -> LQRDesign:
-    """:func:`~busctrl.controllers.lqr.lqr_design` for any seat names.
-
-    ``lqr_design`` still checks seat names against the paper's three seats; for other
-    vehicles the same Riccati problem is posed from its parts.
-    """
-    if all(s in SEAT_NAMES for s in seats):
-        return lqr_design(model, seats=tuple(seats), weights=weights)
-    Q, R, N, iu = lqr_weights(model, seats, weights)
-    sol = solve_riccati(np.asarray(model.A, float), np.asarray(model.B, float)[:, iu], Q, R, N, what="LQR")
-    return LQRDesign(sol.gain, tuple(seats), tuple(f"force_{s}" for s in seats), Q, R, N, sol.X, sol.poles,
-                     weights, tuple(model.state_labels), sol.residual, sol.method)
+    """:func:`~busctrl.controllers.lqr.lqr_design` for the named seats of ``model``."""
+    return lqr_design(model, seats=tuple(seats), weights=weights)
 
 
 # ---------------------------------------------------------------------- the setting
@@ -711,9 +686,6 @@ def _run_lqr(st: _Setting, name: str) -> StrategyResult:
 
 
 def _run_lqg(st: _Setting, name: str) -> StrategyResult:
-    other = [s for s in st.seats if s not in SEAT_NAMES]
-    if other:
-        raise ParameterError(f"strategy 'lqg' needs seats named {list(SEAT_NAMES)} for now; got {other}")
     model = st.model()
     gdesign = lqg_design(model, seats=st.seats, weights=st.lqr_weights, noise=st.noise, sensor_seats=st.seats)
     res = _evaluate_lqg(gdesign, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, st.seeds,
@@ -911,9 +883,11 @@ def _road_observer(model: ct.StateSpace, fs: float, vehicle: Vehicle
     meas = [f"{q}_{w}" for w in _front_wheels(vehicle) for q in ("road", "road_rate")]
     H = np.asarray(model.C)[np.ix_([list(model.output_labels).index(m) for m in meas], idx)]
     F, Qd = discrete_noise_covariance(A, Bw, 1.0 / fs)
-    # The road is measured almost exactly: a tiny noise keeps the Riccati equation regular.
+    # The road is measured almost exactly: a tiny noise keeps the Riccati equation regular;
+    # kalman_gain checks the solution's residual (and falls back to SLICOT) as for every gain.
     Rd = np.diag([1e-10, 1e-8, 1e-10, 1e-8])
-    _, P, _ = ct.dlqe(F, np.eye(len(idx)), H, Qd, Rd)
+    _, sol = kalman_gain(F, np.eye(len(idx)), H, Qd, Rd, discrete=True, what="road estimator")
+    P = sol.X
     K = np.linalg.solve(H @ P @ H.T + Rd, H @ P).T
     return F, K, H, idx
 
@@ -998,9 +972,9 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, pro
                          details={"sensors": list(design.sensors), "noise_std": design.noise_std.tolist(),
                                   "max_regulator_pole_abs": float(np.max(np.abs(design.regulator_poles))),
                                   "max_estimator_pole_abs": float(np.max(np.abs(design.estimator_poles))),
-                                  "dlqe_check_max_rel_diff": float(
-                                      np.max(np.abs(design.predictor_gain - design.F @ design.kalman_gain))
-                                      / np.max(np.abs(design.predictor_gain)))})
+                                  "regulator_riccati_residual": float(design.lqr.riccati_residual),
+                                  "filter_riccati_residual": float(design.filter_residual),
+                                  "continuous_filter_riccati_residual": float(design.continuous_filter_residual)})
     settle_s = n0 / fs if settle_s is None else settle_s
     cl = lqg_closed_loop(model, design)
     res.stable = design.stable and _is_stable(cl)
