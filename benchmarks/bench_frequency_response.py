@@ -1,4 +1,8 @@
-"""Fast modal frequency response against control.frequency_response (13-DOF bus, 10 000 frequencies)."""
+"""Fast modal frequency response against control.frequency_response (13-DOF bus, 10 000 frequencies).
+
+busctrl: :func:`busctrl.frequency.frequency_response`, the public form (one modal
+decomposition, the result as a named :class:`control.FrequencyResponseData`).
+"""
 
 from __future__ import annotations
 
@@ -15,8 +19,8 @@ NAME = "frequency_response"
 def run() -> dict:
     sys = build_bus(absorbers=PAPER_ABSORBERS)
     omega = np.linspace(0.1, 200.0, 10_000)
-    t_fast, fast = best_time(lambda: frequency_response(sys, omega))
-    t_ref, ref = best_time(lambda: ct.frequency_response(sys, omega).complex, repeat=3)
+    t_fast, fast = best_time(lambda: frequency_response(sys, omega).frdata)
+    t_ref, ref = best_time(lambda: ct.frequency_response(sys, omega).frdata, repeat=3)
     scale = np.abs(ref).max(axis=2, keepdims=True)
     rel = np.abs(fast - ref) / np.where(scale > 0, scale, 1.0)
     return {

@@ -15,7 +15,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from busctrl.frequency import PAPER_SPEED, check_omega, frequency_response
+from busctrl.frequency import PAPER_SPEED, ModalResponse, check_omega
 from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.vehicle import Vehicle
 
@@ -111,15 +111,15 @@ def physical_response(
     for name in inputs:
         if name == HARMONIC_ROAD:
             v = vehicle_of(sys, vehicle)
-            H = frequency_response(sys, w, inputs=road_inputs(v), outputs=outputs)
+            H = ModalResponse(sys, inputs=road_inputs(v), outputs=outputs)(w)
             u = harmonic_road_input(w, v, speed=speed, amplitude=1.0)
             columns.append(np.einsum("ijk,jk->ik", H, u))
         elif name.startswith("road_") and not name.startswith("road_rate_") and f"road_rate_{name[5:]}" in \
                 sys.input_labels:
-            H = frequency_response(sys, w, inputs=[name, f"road_rate_{name[5:]}"], outputs=outputs)
+            H = ModalResponse(sys, inputs=[name, f"road_rate_{name[5:]}"], outputs=outputs)(w)
             columns.append(H[:, 0] + 1j * w * H[:, 1])
         else:
-            columns.append(frequency_response(sys, w, inputs=[name], outputs=outputs)[:, 0])
+            columns.append(ModalResponse(sys, inputs=[name], outputs=outputs)(w)[:, 0])
     data = np.stack(columns, axis=1)
     return ct.FrequencyResponseData(data, w, inputs=list(inputs), outputs=list(outputs), name=sys.name)
 

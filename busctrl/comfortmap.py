@@ -7,7 +7,7 @@ vertical acceleration ``a_w`` of the floor on a grid of body points, by the spec
 method (the response PSD integrated over the road's band, :func:`busctrl.spectral.integrate_psd`).
 
 Method. One modal frequency response of the whole interconnected vehicle
-(:func:`busctrl.frequency.frequency_response`) gives the body's heave, roll and pitch per
+(:class:`busctrl.frequency.ModalResponse`) gives the body's heave, roll and pitch per
 unit profile of each road track, every axle's delay exact (:mod:`busctrl.road_input`).
 Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
 a seat (and its absorber) sees only its body point, so its displacement is its chain's
@@ -195,7 +195,7 @@ def comfort_map(
     """
     from busctrl.comfort import wk_weighting
     from busctrl.design.coupling import SeatElements, seat_chain
-    from busctrl.frequency import frequency_response
+    from busctrl.frequency import ModalResponse
     from busctrl.model import build_bus
     from busctrl.road import paper_road
     from busctrl.road_input import road_inputs, track_phasors, track_transfer
@@ -217,7 +217,7 @@ def comfort_map(
 
     def psd(f: np.ndarray) -> np.ndarray:
         w = 2 * np.pi * f
-        H = frequency_response(bus, w, inputs=inputs, outputs=list(_BODY_DOFS))
+        H = ModalResponse(bus, inputs=inputs, outputs=list(_BODY_DOFS))(w)
         body = track_transfer(H, track_phasors(w, v, road.speed))  # (3, 2, n_f)
         phi = np.asarray(road.psd(f), dtype=float)
         wk_acc = -(w**2) * np.asarray(wk_weighting(f))  # displacement -> Wk-weighted acceleration

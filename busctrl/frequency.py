@@ -1,11 +1,18 @@
 """Fast frequency responses of linear systems, and the bus's response to the harmonic road.
 
-:func:`frequency_response` evaluates ``H(jω) = C (jωI − A)⁻¹ B + D`` at many
-frequencies at once by modal superposition: ``A`` is diagonalised once,
-``A = V Λ V⁻¹``, so that ``H(jω) = (C V) diag(1/(jω − λ)) (V⁻¹ B) + D`` costs
-``O(n)`` per frequency and input-output pair instead of an ``O(n³)`` solve. When ``A`` is
-defective or its eigenvectors are badly conditioned, it falls back to batched LU solves.
-Both agree with :func:`control.frequency_response` to about 1e-12 relative on the bus.
+busctrl's one frequency-response engine is :class:`ModalResponse`: it evaluates
+``H(jω) = C (jωI − A)⁻¹ B + D`` at many frequencies at once by modal superposition.
+``A`` is diagonalised once, ``A = V Λ V⁻¹``, so that
+``H(jω) = (C V) diag(1/(jω − λ)) (V⁻¹ B) + D`` costs ``O(n)`` per frequency and
+input-output pair instead of an ``O(n³)`` solve, and a :class:`ModalResponse` built once
+evaluates ``H`` (or ``H·u`` for given input phasors, :meth:`ModalResponse.apply`) on as
+many frequency grids as wanted. When ``A`` is defective or its eigenvectors are badly
+conditioned, it falls back to batched LU solves. Both agree with
+:func:`control.frequency_response` to about 1e-12 relative on the bus.
+
+:func:`frequency_response` is the python-control-native form: it returns a
+:class:`control.FrequencyResponseData` with the system's signal names, which
+:func:`control.bode_plot` and the rest of python-control take as they are.
 
 The harmonic road has the same amplitude at every wheel, left and right in phase, each
 axle delayed by exactly its distance behind the front axle over the speed. Its input
@@ -22,14 +29,18 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
-from busctrl.signals import signal_indices
+from busctrl.signals import describe_system, signal_indices
 from busctrl.vehicle import Vehicle
 
 __all__ = [
     "PAPER_SPEED",
     "HARMONIC_AMPLITUDE",
+    "HARMONIC_ROAD_INPUT",
+    "HarmonicRoadResponse",
+    "ModalResponse",
     "frequency_response",
     "harmonic_road_input",
+    "harmonic_road_phasors",
     "harmonic_road_response",
     "seat_displacement_amplitude",
     "check_omega",
@@ -39,6 +50,8 @@ __all__ = [
 PAPER_SPEED: float = 80.0 / 3.6
 #: The paper's harmonic road amplitude, 2 cm [m].
 HARMONIC_AMPLITUDE: float = 0.02
+#: Name of the one input of :func:`harmonic_road_response`'s result.
+HARMONIC_ROAD_INPUT: str = "harmonic_road"
 
 _MAX_EIGVEC_CONDITION = 1e8
 
@@ -54,14 +67,132 @@ def check_omega(omega: Sequence[float] | np.ndarray, name: str = "omega") -> np.
     return w
 
 
+class ModalResponse:
+    """A continuous-time system's frequency response, diagonalised once and evaluated many times.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (``dt = 0``).
+    inputs, outputs : sequence of str, optional
+        Names of the inputs and outputs to evaluate; all by default.
+
+    Attributes
+    ----------
+    input_labels, output_labels : list of str
+        The selected signals, in the order of every result.
+    poles : ndarray of complex, shape (n_states,)
+        Eigenvalues of ``A`` [rad/s].
+    modal : bool
+        ``True`` when the modal form is used, ``False`` for the LU fallback (defective or
+        badly conditioned eigenvectors, condition number >= 1e8).
+
+    Examples
+    --------
+    >>> from busctrl import build_bus
+    >>> from busctrl.frequency import ModalResponse
+    >>> resp = ModalResponse(build_bus(), inputs=["road_front_left"], outputs=["z_driver", "z_p1"])
+    >>> resp([1.0, 10.0]).shape
+    (2, 1, 2)
+    """
+
+    def __init__(self, sys: ct.StateSpace, *, inputs: Sequence[str] | None = None,
+                 outputs: Sequence[str] | None = None) -> None:
+        if not isinstance(sys, ct.StateSpace) or not sys.isctime():
+            raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
+        i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
+        i_in = signal_indices(sys.input_labels, inputs, "input", sys.name)
+        self.name: str = sys.name
+        self.input_labels: list[str] = [sys.input_labels[i] for i in i_in]
+        self.output_labels: list[str] = [sys.output_labels[i] for i in i_out]
+        A = np.asarray(sys.A, dtype=float)
+        self._B = np.asarray(sys.B, dtype=float)[:, i_in]
+        self._C = np.asarray(sys.C, dtype=float)[i_out, :]
+        self._D = np.asarray(sys.D, dtype=float)[np.ix_(i_out, i_in)]
+        self._A = A
+        if A.shape[0] == 0:
+            self.poles, self.modal = np.zeros(0, dtype=complex), True
+            self._CV = np.zeros((len(i_out), 0), dtype=complex)
+            self._WB = np.zeros((0, len(i_in)), dtype=complex)
+        else:
+            lam, V = np.linalg.eig(A)
+            self.poles = lam
+            self.modal = bool(np.linalg.cond(V) < _MAX_EIGVEC_CONDITION)
+            if self.modal:
+                self._CV = self._C @ V
+                self._WB = np.linalg.solve(V, self._B)
+        if self.modal:
+            residues = self._CV[:, None, :] * self._WB.T[None, :, :]  # (p, m, n)
+            self._residues = residues.reshape(len(i_out) * len(i_in), self.poles.size)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_outputs, n_inputs)`` of the selected sub-system."""
+        return len(self.output_labels), len(self.input_labels)
+
+    def __call__(self, omega: Sequence[float] | np.ndarray) -> np.ndarray:
+        """``H(jω)``, complex, shape (n_outputs, n_inputs, n_freq) (never squeezed).
+
+        ``H[i, j, k]`` is output ``i`` per unit input ``j`` at ``omega[k]`` [rad/s]; the
+        layout of ``control.FrequencyResponseData.frdata``.
+        """
+        w = check_omega(omega)
+        p, m = self.shape
+        s = 1j * w
+        if self.modal:
+            resolvent = 1.0 / (s[None, :] - self.poles[:, None])  # (n, n_freq)
+            H = (self._residues @ resolvent).reshape(p, m, w.size)
+        else:  # defective or nearly so: solve (sI − A) X = B for every frequency
+            n = self._A.shape[0]
+            X = np.linalg.solve(s[:, None, None] * np.eye(n) - self._A, np.broadcast_to(self._B, (w.size, n, m)))
+            H = np.einsum("in,knj->ijk", self._C, X)
+        return H + self._D[:, :, None]
+
+    def apply(self, omega: Sequence[float] | np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Output phasors ``y(ω_k) = H(jω_k) u(ω_k)`` for input phasors ``u``, shape (n_outputs, n_freq).
+
+        Cheaper than forming ``H``: ``O(n·(n_in + n_out))`` per frequency.
+
+        Parameters
+        ----------
+        omega : array_like, shape (n_freq,)
+            Frequencies [rad/s].
+        u : array_like of complex, shape (n_inputs, n_freq)
+            Input phasors [input units], in the order of :attr:`input_labels`.
+        """
+        w = check_omega(omega)
+        m = len(self.input_labels)
+        u = np.asarray(u)
+        if u.shape != (m, w.size):
+            raise ParameterError(f"u: expected input phasors of shape (n_inputs, n_freq) = {(m, w.size)}, "
+                                 f"got {u.shape}")
+        s = 1j * w
+        if self.modal:
+            q = (self._WB @ u) / (s[None, :] - self.poles[:, None])  # modal coordinates (n, n_freq)
+            y = self._CV @ q
+        else:
+            n = self._A.shape[0]
+            x = np.linalg.solve(s[:, None, None] * np.eye(n) - self._A, (self._B @ u).T[:, :, None])[:, :, 0]
+            y = self._C @ x.T
+        return y + self._D @ u
+
+    def frd(self, omega: Sequence[float] | np.ndarray) -> ct.FrequencyResponseData:
+        """:meth:`__call__` as a :class:`control.FrequencyResponseData` with the signal names."""
+        w = check_omega(omega)
+        return ct.frd(self(w), w, inputs=self.input_labels, outputs=self.output_labels, name=self.name)
+
+
 def frequency_response(
     sys: ct.StateSpace,
     omega: Sequence[float] | np.ndarray,
     *,
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
-) -> np.ndarray:
-    """Complex frequency response of a continuous-time state-space system.
+) -> ct.FrequencyResponseData:
+    """Frequency response of a continuous-time state-space system, by modal superposition.
+
+    The same result as :func:`control.frequency_response` on the sub-system
+    ``sys[outputs, inputs]``, much faster for many frequencies (:class:`ModalResponse`).
 
     Parameters
     ----------
@@ -74,9 +205,11 @@ def frequency_response(
 
     Returns
     -------
-    ndarray of complex, shape (n_outputs, n_inputs, n_freq)
-        ``H[i, j, k]`` is output ``i`` per unit input ``j`` at ``omega[k]``; the same
-        layout as :func:`control.frequency_response` (never squeezed).
+    control.FrequencyResponseData
+        Named like ``sys`` and its signals; ``.frdata[i, j, k]`` (complex, shape
+        (n_outputs, n_inputs, n_freq), never squeezed) is output ``i`` per unit input ``j``
+        at ``omega[k]``. Plot it with :func:`control.bode_plot`. For the bare array, use
+        :class:`ModalResponse`.
 
     Examples
     --------
@@ -85,32 +218,104 @@ def frequency_response(
     >>> from busctrl.frequency import frequency_response
     >>> bus = build_bus()
     >>> H = frequency_response(bus, [1.0, 10.0], inputs=["road_front_left"], outputs=["z_driver"])
-    >>> H.shape
-    (1, 1, 2)
+    >>> H.frdata.shape, H.output_labels
+    ((1, 1, 2), ['z_driver'])
     """
-    if not isinstance(sys, ct.StateSpace) or not sys.isctime():
-        raise ParameterError(f"sys = {sys!r}: expected a continuous-time control.StateSpace")
-    w = check_omega(omega)
-    i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
-    i_in = signal_indices(sys.input_labels, inputs, "input", sys.name)
-    A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
-    B, C, D = B[:, i_in], C[i_out, :], D[np.ix_(i_out, i_in)]
-    s = 1j * w
-    if A.shape[0] == 0:
-        return np.repeat(D[:, :, None].astype(complex), w.size, axis=2)
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < _MAX_EIGVEC_CONDITION:
-        CV = C @ V
-        WB = np.linalg.solve(V, B)
-        resolvent = 1.0 / (s[None, :] - lam[:, None])  # (n, n_freq)
-        residues = CV[:, None, :] * WB.T[None, :, :]  # (p, m, n)
-        H = (residues.reshape(-1, lam.size) @ resolvent).reshape(len(i_out), len(i_in), w.size)
-    else:  # defective or nearly so: solve (sI − A) X = B for every frequency
-        n = A.shape[0]
-        X = np.linalg.solve(s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (w.size, *B.shape)))
-        H = np.einsum("in,knj->ijk", C, X)
-    H += D[:, :, None]
-    return H
+    return ModalResponse(sys, inputs=inputs, outputs=outputs).frd(omega)
+
+
+class HarmonicRoadResponse:
+    """Output phasors under the harmonic road, set up once and evaluated on many frequency grids.
+
+    The harmonic road's input vector is, per distinct axle delay ``τ_d``,
+    ``e^{−jωτ_d}·(r_d + jω·ṙ_d)``: the wheels that share a delay are summed once here, in
+    the modal coordinates of a :class:`ModalResponse`, so an evaluation costs
+    ``O(n·(n_delays + n_outputs))`` per frequency (two distinct delays on a two-axle bus).
+
+    Parameters
+    ----------
+    sys : control.StateSpace or ModalResponse
+        A system with the road inputs of ``vehicle``, or a :class:`ModalResponse` over
+        exactly those inputs (``inputs=road_inputs(vehicle)``).
+    outputs : sequence of str, optional
+        Output names (for a system; all by default).
+    vehicle : Vehicle, optional
+        Where the axles are; by default ``sys.vehicle``.
+    speed : float
+        Forward speed [m/s], > 0.
+    amplitude : float
+        Road amplitude [m] at every wheel, >= 0.
+
+    Attributes
+    ----------
+    output_labels : list of str
+    poles : ndarray of complex
+        The system's poles [rad/s].
+    """
+
+    def __init__(self, sys: ct.StateSpace | ModalResponse, outputs: Sequence[str] | None = None, *,
+                 vehicle: Vehicle | None = None, speed: float = PAPER_SPEED,
+                 amplitude: float = HARMONIC_AMPLITUDE) -> None:
+        if isinstance(sys, ModalResponse):
+            if vehicle is None:
+                raise ParameterError("vehicle: a ModalResponse does not carry its vehicle; pass vehicle=")
+            v = vehicle_of(None, vehicle)
+            if outputs is not None and list(outputs) != sys.output_labels:
+                raise ParameterError(f"outputs = {list(outputs)}: this ModalResponse evaluates {sys.output_labels}")
+            if sys.input_labels != road_inputs(v):
+                raise ParameterError(f"sys: this ModalResponse's inputs {sys.input_labels[:2]} ... are not the road "
+                                     f"inputs of {v.name!r}; build it with inputs=road_inputs(vehicle)")
+            engine = sys
+        else:
+            v = vehicle_of(sys, vehicle)
+            engine = ModalResponse(sys, inputs=road_inputs(v), outputs=outputs)
+        harmonic_road_input([0.0], v, speed=speed, amplitude=amplitude)  # checks speed and amplitude
+        self.engine, self.vehicle = engine, v
+        self.speed, self.amplitude = float(speed), float(amplitude)
+        self.output_labels = engine.output_labels
+        self.poles = engine.poles
+        wheel_delay = v.wheel_delays(self.speed)
+        tau = np.array([wheel_delay[w] for w in v.wheel_names])
+        self._delays = np.unique(tau)  # (n_d,)
+        group = (tau[None, :] == self._delays[:, None]).astype(float).T * self.amplitude  # (n_wheels, n_d)
+        if engine.modal:
+            n_w = tau.size
+            self._rd = engine._WB[:, :n_w] @ group, engine._WB[:, n_w:] @ group  # displacement, rate (n, n_d)
+            self._dd = engine._D[:, :n_w] @ group, engine._D[:, n_w:] @ group  # feedthrough (p, n_d)
+
+    def __call__(self, omega: Sequence[float] | np.ndarray) -> np.ndarray:
+        """Output phasors [output unit], complex, shape (n_outputs, n_freq), at ``omega`` [rad/s]."""
+        w = check_omega(omega)
+        engine = self.engine
+        if not engine.modal:
+            return engine.apply(w, harmonic_road_input(w, self.vehicle, speed=self.speed, amplitude=self.amplitude))
+        s = 1j * w
+        # the phase is reduced modulo 2π before the exponential, for accuracy at high ωτ
+        e = np.exp(-1j * np.mod(self._delays[:, None] * w[None, :], 2 * np.pi))  # (n_d, n_freq)
+        q = (self._rd[0] @ e + (self._rd[1] @ e) * s) / (s[None, :] - engine.poles[:, None])
+        return engine._CV @ q + self._dd[0] @ e + (self._dd[1] @ e) * s
+
+
+def harmonic_road_phasors(
+    sys: ct.StateSpace | ModalResponse,
+    omega: Sequence[float] | np.ndarray,
+    outputs: Sequence[str] | None = None,
+    *,
+    vehicle: Vehicle | None = None,
+    speed: float = PAPER_SPEED,
+    amplitude: float = HARMONIC_AMPLITUDE,
+) -> np.ndarray:
+    """Output phasors under the harmonic road as a bare array: the engine behind :func:`harmonic_road_response`.
+
+    Parameters are those of :class:`HarmonicRoadResponse` plus ``omega`` [rad/s],
+    shape (n_freq,); for repeated evaluations build a :class:`HarmonicRoadResponse` once.
+
+    Returns
+    -------
+    ndarray of complex, shape (n_outputs, n_freq)
+        Output phasors [output units]; take ``abs`` for the amplitude.
+    """
+    return HarmonicRoadResponse(sys, outputs, vehicle=vehicle, speed=speed, amplitude=amplitude)(omega)
 
 
 def harmonic_road_response(
@@ -121,7 +326,7 @@ def harmonic_road_response(
     vehicle: Vehicle | None = None,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
-) -> np.ndarray:
+) -> ct.FrequencyResponseData:
     """Complex steady-state amplitude of ``outputs`` under the harmonic road.
 
     Parameters
@@ -141,13 +346,28 @@ def harmonic_road_response(
 
     Returns
     -------
-    ndarray of complex, shape (n_outputs, n_freq)
-        Output phasors [output units]; take ``abs`` for the amplitude.
+    control.FrequencyResponseData
+        One input, :data:`HARMONIC_ROAD_INPUT` (``"harmonic_road"``: the road of
+        ``amplitude`` m at ``speed``), the outputs named ``outputs``.
+        ``.frdata[i, 0, k]`` is output ``i``'s phasor [output unit] at ``omega[k]``
+        (not per metre: the amplitude is included); take ``abs`` for the amplitude, or
+        plot it with :func:`control.bode_plot`. The bare array (n_outputs, n_freq) is
+        :func:`harmonic_road_phasors`.
+
+    Examples
+    --------
+    >>> from busctrl import build_bus
+    >>> from busctrl.frequency import harmonic_road_response
+    >>> r = harmonic_road_response(build_bus(), [1.0, 8.0], ["z_driver", "z_p1"])
+    >>> r.frdata.shape, r.input_labels
+    ((2, 1, 2), ['harmonic_road'])
     """
-    v = vehicle_of(sys, vehicle)
-    H = frequency_response(sys, omega, inputs=road_inputs(v), outputs=outputs)
-    u = harmonic_road_input(omega, v, speed=speed, amplitude=amplitude)
-    return np.einsum("ijk,jk->ik", H, u)
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    w = check_omega(omega)
+    z = harmonic_road_phasors(sys, w, outputs, vehicle=vehicle, speed=speed, amplitude=amplitude)
+    return ct.frd(z[:, None, :], w, inputs=[HARMONIC_ROAD_INPUT], outputs=list(outputs),
+                  name=f"{sys.name}_harmonic_road")
 
 
 def seat_displacement_amplitude(
@@ -169,9 +389,11 @@ def seat_displacement_amplitude(
     dict of str to ndarray, shape (n_freq,)
         ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
     """
+    from busctrl.matrices import assemble
     from busctrl.model import build_bus
 
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    assemble(bus.vehicle, bus.absorbers, suspension_damping=suspension_damping)  # refuses a hopeless conditioning
     seats = bus.vehicle.seat_names
-    z = harmonic_road_response(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
+    z = harmonic_road_phasors(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
     return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}

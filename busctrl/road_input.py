@@ -108,12 +108,12 @@ def track_phasors(omega: Sequence[float] | np.ndarray, vehicle: Vehicle, speed: 
     delays = v.wheel_delays(check_speed(speed))
     n = len(v.wheels)
     out = np.zeros((2, 2 * n, w.size), dtype=complex)
-    for i, wheel in enumerate(v.wheels):
-        t = TRACKS.index(wheel.side)
-        # The phase is reduced modulo 2π before the exponential, for accuracy at high ωτ.
-        e = np.exp(-1j * np.mod(w * delays[wheel.name], 2 * np.pi))
-        out[t, i] = e
-        out[t, n + i] = 1j * w * e
+    track = np.array([TRACKS.index(wheel.side) for wheel in v.wheels])
+    tau = np.array([delays[wheel.name] for wheel in v.wheels])
+    # The phase is reduced modulo 2π before the exponential, for accuracy at high ωτ.
+    e = np.exp(-1j * np.mod(tau[:, None] * w[None, :], 2 * np.pi))  # (n_wheels, n_freq)
+    out[track, np.arange(n)] = e
+    out[track, n + np.arange(n)] = 1j * w * e
     return out
 
 

@@ -3,10 +3,43 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from busctrl.errors import ParameterError
 
-__all__ = ["signal_indices"]
+__all__ = ["describe_system", "signal_indices"]
+
+_MAX_NAME = 60
+
+
+def describe_system(sys: Any) -> str:
+    """A short description of ``sys`` for error messages: its type, name and time base.
+
+    Never the system's printout (a state-space system's ``repr`` lists every matrix: tens
+    of kilobytes for the bus). At most about 120 characters.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from busctrl.signals import describe_system
+    >>> describe_system(ct.ss([[-1.0]], [[1.0]], [[1.0]], 0, 0.01, name="G"))
+    "StateSpace 'G' (discrete, dt = 0.01 s)"
+    >>> describe_system(3.0)
+    'float'
+    """
+    kind = type(sys).__name__
+    name = getattr(sys, "name", None)
+    if not isinstance(name, str):
+        return kind
+    if len(name) > _MAX_NAME:
+        name = name[:_MAX_NAME - 3] + "..."
+    out = f"{kind} {name!r}"
+    dt = getattr(sys, "dt", None)
+    if dt is True:
+        out += " (discrete, unspecified dt)"
+    elif isinstance(dt, (int, float)) and not isinstance(dt, bool) and dt != 0:
+        out += f" (discrete, dt = {dt:g} s)"
+    return out
 
 
 def signal_indices(labels: Sequence[str], wanted: Sequence[str] | str | None, kind: str,

@@ -42,7 +42,7 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.frequency import frequency_response
+from busctrl.frequency import ModalResponse
 from busctrl.parameters import Absorber
 from busctrl.road_input import road_inputs, track_phasors, vehicle_of
 from busctrl.road_input import track_transfer as _combine_tracks
@@ -141,7 +141,7 @@ def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outpu
     f = _check_f(f_hz)
     w = 2 * np.pi * f
     v = vehicle_of(sys, vehicle)
-    H = frequency_response(sys, w, inputs=road_inputs(v), outputs=list(outputs))
+    H = ModalResponse(sys, inputs=road_inputs(v), outputs=list(outputs))(w)
     return _combine_tracks(H, track_phasors(w, v, speed))
 
 

@@ -22,7 +22,7 @@ values, so ``nominal.with_values(row values).with_load(row load)`` rebuilds its 
 
 Method (spectral, the road's band). For each vehicle sample and load case the bus's
 M, C, K are assembled directly (:func:`busctrl.matrices.assemble`) and diagonalised once
-(:func:`busctrl.frequency.frequency_response`, the modal engine) on one frequency grid
+(:class:`busctrl.frequency.ModalResponse`, the modal engine) on one frequency grid
 that resolves its lightly damped poles (:func:`busctrl.spectral.frequency_grid` at a fixed
 ``density``, default 4, i.e. two doublings finer than the first grid
 :func:`busctrl.spectral.integrate_psd` tries). That response, from every wheel's road
@@ -267,7 +267,7 @@ class _ModalModel:
                  band_hz: tuple[float, float], density: int) -> None:
         from busctrl.comfort import wk_weighting
         from busctrl.design.coupling import SeatElements, seat_chain
-        from busctrl.frequency import frequency_response
+        from busctrl.frequency import ModalResponse
         from busctrl.matrices import assemble
         from busctrl.road_input import TRACKS, road_inputs
         from busctrl.spectral import frequency_grid
@@ -279,7 +279,7 @@ class _ModalModel:
         self.seats = tuple(seats)
         n_w = len(vehicle.wheels)
         # the body's heave, roll, pitch per metre of road under each wheel (road rate = jω·road)
-        H = frequency_response(sys, self.w, inputs=road_inputs(vehicle), outputs=list(_BODY_DOFS))
+        H = ModalResponse(sys, inputs=road_inputs(vehicle), outputs=list(_BODY_DOFS))(self.w)
         self.body = H[:, :n_w] + (1j * self.w) * H[:, n_w:]  # (3, n_wheels, n_f)
         self.bases = np.array([[1.0, vehicle.seat(s).y, -vehicle.seat(s).x] for s in self.seats]).reshape(-1, 3)
         # a seat (and its absorber) sees only its body point: z = T_s·base; its reaction on the

@@ -41,7 +41,7 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
         A different vehicle (e.g. other seat parameters) on the same grid; it must have
         the evaluator's ported seats.
     response : {"busctrl", "control"}
-        Frequency response by :func:`busctrl.frequency.frequency_response` (modal) or by
+        Frequency response by :class:`busctrl.frequency.ModalResponse` (modal) or by
         :func:`control.frequency_response`.
 
     Returns
@@ -49,7 +49,7 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
     dict
         ``{seat: {quantity_key: value}}`` for the evaluator's ported seats, SI units.
     """
-    from busctrl.frequency import frequency_response
+    from busctrl.frequency import ModalResponse
     from busctrl.model import build_bus
 
     v = evaluator.vehicle if vehicle is None else as_vehicle(vehicle)
@@ -61,7 +61,7 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
     outputs = [f"{q}_{s}" for q in ("z", "travel") for s in ports] + [f"stroke_{s}" for s in fitted]
     inputs = road_inputs(v)
     if response == "busctrl":
-        h = frequency_response(bus, omega, inputs=inputs, outputs=outputs)  # (n_out, 2·n_wheels, n)
+        h = ModalResponse(bus, inputs=inputs, outputs=outputs)(omega)  # (n_out, 2·n_wheels, n)
     elif response == "control":
         import control as ct
 

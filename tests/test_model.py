@@ -8,7 +8,7 @@ import pytest
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, assemble, build_bus
 from busctrl.blocks import Attachment, rigid_body, spring_damper
-from busctrl.frequency import frequency_response
+from busctrl.frequency import ModalResponse
 
 CONFIGS = [
     pytest.param({}, True, id="10dof-damped"),
@@ -110,7 +110,7 @@ def test_single_seat_on_rigid_base_matches_closed_form_transmissibility():
     m, k, c = 100.0, 10000.0, 750.0  # the driver's seat
     sys = _single_seat(m, k, c)
     omega = np.linspace(0.0, 60.0, 601)
-    H = frequency_response(sys, omega)
+    H = ModalResponse(sys)(omega)
     T = H[0, 0] + 1j * omega * H[0, 1]  # base displacement with its rate
     # Exact: X/Y = (k + jωc) / (k − mω² + jωc); acceleration = −ω² X.
     exact = (k + 1j * omega * c) / (k - m * omega**2 + 1j * omega * c)

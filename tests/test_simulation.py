@@ -8,7 +8,7 @@ import pytest
 
 import busctrl.simulation as simulation
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
-from busctrl.frequency import frequency_response
+from busctrl.frequency import ModalResponse
 from busctrl.model import road_inputs
 from busctrl.road import JohannessonRoad, paper_road, synthesize
 from busctrl.simulation import simulate
@@ -83,7 +83,7 @@ def test_single_harmonic_reaches_the_exact_steady_state():
     c_front = amp * np.exp(1j * prof.phases[:, 0])
     c = np.concatenate([c_front, c_front * np.exp(-1j * w * prof.delays["rear_left"])])  # fl, fr, rl, rr
     u = np.concatenate([c, 1j * w * c])
-    H = frequency_response(bus, [w], inputs=road_inputs(), outputs=outs)[:, :, 0]
+    H = ModalResponse(bus, inputs=road_inputs(), outputs=outs)([w])[:, :, 0]
     steady = np.real((H @ u)[:, None] * np.exp(1j * w * t)[None, :])
     late = t > 50
     assert np.all(rel_to_peak(np.asarray(resp.outputs)[:, late], steady[:, late]) < 2e-5)
@@ -106,7 +106,7 @@ def test_long_record_mean_square_matches_the_harmonic_spectrum():
     c_front = prof.amplitude * np.exp(1j * prof.phases)  # (2, N)
     c = np.vstack([c_front, c_front * np.exp(-1j * w * prof.delays["rear_left"])])
     u = np.vstack([c, 1j * w * c])  # (8, N)
-    H = frequency_response(bus, w, inputs=road_inputs(), outputs=outs)  # (4, 8, N)
+    H = ModalResponse(bus, inputs=road_inputs(), outputs=outs)(w)  # (4, 8, N)
     ms_exact = np.sum(np.abs(np.einsum("ijk,jk->ik", H, u)) ** 2, axis=1) / 2
     np.testing.assert_allclose(ms_sim, ms_exact, rtol=0.05)
 

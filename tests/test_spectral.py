@@ -9,7 +9,7 @@ import scipy.integrate
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
 from busctrl.comfort import wk_weighting
-from busctrl.frequency import harmonic_road_response
+from busctrl.frequency import harmonic_road_phasors
 from busctrl.model import road_inputs
 from busctrl.parameters import SEAT_NAMES
 from busctrl.psdplot import plot_seat_psd
@@ -49,7 +49,7 @@ def test_track_transfer_reproduces_the_harmonic_road():
     f = np.geomspace(0.5, 50, 40)
     outs = ["z_driver", "a_p1", "travel_p2", "deflection_tyre_rear_left"]
     H = track_transfer(bus, f, outs, speed=ROAD.speed)
-    ref = harmonic_road_response(bus, 2 * np.pi * f, outs, speed=ROAD.speed, amplitude=1.0)
+    ref = harmonic_road_phasors(bus, 2 * np.pi * f, outs, speed=ROAD.speed, amplitude=1.0)
     np.testing.assert_allclose(H.sum(axis=1), ref, rtol=1e-10, atol=1e-14)
 
 

@@ -54,8 +54,9 @@ so a uniform grid misses the peak height. :func:`peak_seat_amplitude` therefore
 
 The responses are busctrl's one frequency-response engine: the first-order form of the
 assembled M, C, K (:meth:`busctrl.matrices.SecondOrderModel.state_space`) evaluated by
-:func:`busctrl.frequency.harmonic_road_response` (modal superposition, every wheel with
-its exact delay from :mod:`busctrl.road_input`), with single-threaded BLAS (the products
+:class:`busctrl.frequency.HarmonicRoadResponse` (modal superposition, diagonalised once per
+design and evaluated on every grid, every wheel with its exact delay from
+:mod:`busctrl.road_input`), with single-threaded BLAS (the products
 are small), so a design costs a few milliseconds (``benchmarks/bench_paper_sweep.py``
 compares it with ``control.interconnect`` + ``control.frequency_response`` on the same
 frequencies).
@@ -77,7 +78,7 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, harmonic_road_response
+from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, HarmonicRoadResponse
 from busctrl.matrices import assemble
 from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.vehicle import Vehicle, as_vehicle
@@ -149,14 +150,15 @@ class _SeatResponse:
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool,
                  speed: float, amplitude: float) -> None:
         self.system = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
-        self.poles = np.linalg.eigvals(np.asarray(self.system.A))
         self._vehicle, self._speed, self._amplitude = vehicle, speed, amplitude
         self._outputs = [f"z_{s}" for s in PAPER_SEATS]
+        self._road = HarmonicRoadResponse(self.system, self._outputs, vehicle=vehicle, speed=speed,
+                                          amplitude=amplitude)  # diagonalised once, evaluated many times
+        self.poles = self._road.poles
 
     def amplitude(self, omega: np.ndarray) -> np.ndarray:
         """``|z_seat|`` [m], shape (3, n_freq), seats in :data:`PAPER_SEATS` order."""
-        z = harmonic_road_response(self.system, omega, self._outputs, vehicle=self._vehicle,
-                                   speed=self._speed, amplitude=self._amplitude)
+        z = self._road(omega)
         return np.abs(z)
 
 
