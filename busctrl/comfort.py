@@ -35,6 +35,12 @@ Metrics (ISO 2631-1 §6): weighted RMS ``a_w``, the running-RMS maximum MTVV (li
 integration over ``τ = 1 s``), the fourth-power vibration dose value VDV and the crest
 factor ``max|a_w|/a_w``. :func:`comfort_reaction` gives the standard's (overlapping)
 comfort labels.
+
+Every metric takes either an array and its sampling rate, ``weighted_rms(a, fs)``, or a
+:class:`control.TimeResponseData` (e.g. from :func:`busctrl.simulate` or
+:func:`control.forced_response`) and an output name, ``weighted_rms(resp, "a_p1")`` (or a
+list of names); the sampling rate is then that of the response's time grid, which must be
+uniform.
 """
 
 from __future__ import annotations
@@ -55,6 +61,7 @@ __all__ = [
     "comfort_reactions",
     "crest_factor",
     "mtvv",
+    "response_series",
     "running_rms",
     "vdv",
     "wd_filter",
@@ -188,6 +195,70 @@ def wd_filter(*, inputs: str = "a", outputs: str = "a_w", name: str = "Wd") -> c
     return weighting_filter("d", inputs=inputs, outputs=outputs, name_sys=name)
 
 
+#: Relative spread of a time grid's steps still counted as uniform.
+_UNIFORM_GRID_RTOL = 1e-6
+
+#: An acceleration record: samples with their rate, or a TimeResponseData with an output name.
+Record = Sequence[float] | np.ndarray | ct.TimeResponseData
+
+
+def response_series(response: ct.TimeResponseData, outputs: str | Sequence[str] | None
+                    ) -> tuple[np.ndarray, float]:
+    """Samples of ``outputs`` of a :class:`control.TimeResponseData` and its sampling rate [Hz].
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        One trace, on a uniform time grid (steps equal to 1e-6 relative).
+    outputs : str or sequence of str
+        Output name (result shape (n_t,)) or names (shape (n_outputs, n_t)); may be omitted
+        for a response with one output.
+
+    Returns
+    -------
+    samples : ndarray
+    fs : float
+        ``1/Δt`` [Hz].
+    """
+    labels = list(response.output_labels)
+    if outputs is None:
+        if len(labels) != 1:
+            raise ParameterError(f"output: name the output of this response to use, one of {labels}")
+        outputs = labels[0]
+    names = [outputs] if isinstance(outputs, str) else list(outputs)
+    if not names or not all(isinstance(n, str) for n in names):
+        raise ParameterError(f"output = {outputs!r}: expected an output name or a list of names of the response")
+    missing = [n for n in names if n not in labels]
+    if missing:
+        shown = labels if len(labels) <= 20 else [*labels[:20], "..."]
+        raise ParameterError(f"output(s) {missing} not in this response; available: {shown}")
+    y = np.asarray(response.y, dtype=float)
+    if y.ndim != 2:
+        raise ParameterError(f"response: expected one trace (outputs of shape (n_outputs, n_t)), got shape {y.shape}")
+    t = np.asarray(response.time, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ParameterError(f"response: expected a time grid of at least 2 samples, got shape {t.shape}")
+    dt = np.diff(t)
+    step = float(np.mean(dt))
+    if not (step > 0 and np.all(np.abs(dt - step) <= _UNIFORM_GRID_RTOL * step)):
+        raise ParameterError(f"response: its time grid is not uniform (steps {dt.min():.6g} to {dt.max():.6g} s); "
+                             "the metrics need a fixed sampling rate")
+    rows = y[[labels.index(n) for n in names]]
+    return (rows[0] if isinstance(outputs, str) else rows), 1.0 / step
+
+
+def _record(acc: Record, fs: float | str | Sequence[str] | None) -> tuple[np.ndarray, float]:
+    """``(samples, fs)`` from either form of a record."""
+    if isinstance(acc, ct.TimeResponseData):
+        return response_series(acc, fs)  # type: ignore[arg-type]
+    if fs is None:
+        raise ParameterError("fs: give the sampling rate [Hz] of the samples (or pass a control.TimeResponseData)")
+    if isinstance(fs, str) or (isinstance(fs, Sequence) and not isinstance(fs, (bytes, bytearray))):
+        raise ParameterError(f"fs = {fs!r}: an output name needs a control.TimeResponseData; "
+                             "with an array, give the sampling rate [Hz]")
+    return _check_series(acc, fs)
+
+
 def _check_series(acc: Sequence[float] | np.ndarray, fs: float) -> tuple[np.ndarray, float]:
     a = np.asarray(acc, dtype=float)
     if a.ndim not in (1, 2) or a.shape[-1] < 2:
@@ -240,21 +311,24 @@ def weight_signal(acc: Sequence[float] | np.ndarray, fs: float, weighting_name: 
 
 
 def _maybe_weight(acc, fs, weighting_name):
-    a, fs = _check_series(acc, fs)
+    a, fs = _record(acc, fs)
+    a, fs = _check_series(a, fs)
     if weighting_name is None:
         return a, fs
     return weight_signal(a, fs, weighting_name), fs
 
 
-def weighted_rms(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | None = "k") -> np.ndarray | float:
+def weighted_rms(acc: Record, fs: float | str | Sequence[str] | None = None,
+                 weighting: str | None = "k") -> np.ndarray | float:
     """Frequency-weighted RMS acceleration ``a_w = sqrt(mean(a_w(t)²))`` [m/s²].
 
     Parameters
     ----------
-    acc : array_like, shape (n_t,) or (n_signals, n_t)
-        Acceleration [m/s²] at rate ``fs`` [Hz].
-    fs : float
-        Sampling rate [Hz].
+    acc : array_like, shape (n_t,) or (n_signals, n_t), or control.TimeResponseData
+        Acceleration [m/s²] sampled at ``fs``; or a response whose output(s) ``fs`` names.
+    fs : float, or str or sequence of str
+        Sampling rate [Hz] of an array; for a response, the output name(s) (optional if it
+        has one output), its rate being that of its uniform time grid.
     weighting : {"k", "d"} or None
         Weighting to apply first; None if ``acc`` is already weighted (or for plain RMS).
 
@@ -267,23 +341,27 @@ def weighted_rms(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | 
     return float(out) if out.ndim == 0 else out
 
 
-def vdv(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | None = "k") -> np.ndarray | float:
+def vdv(acc: Record, fs: float | str | Sequence[str] | None = None, weighting: str | None = "k"
+        ) -> np.ndarray | float:
     """Vibration dose value ``VDV = (∫ a_w(t)⁴ dt)^(1/4)`` [m/s^1.75].
 
     The integral is the rectangle sum ``Σ a_w⁴ / fs``. For a sine of amplitude ``a``
-    over a whole number of periods ``T`` it is ``a·(3T/8)^(1/4)``.
+    over a whole number of periods ``T`` it is ``a·(3T/8)^(1/4)``. ``acc``, ``fs`` and
+    ``weighting`` as for :func:`weighted_rms` (an array and its rate, or a
+    :class:`control.TimeResponseData` and an output name).
     """
     aw, fs = _maybe_weight(acc, fs, weighting)
     out = (np.sum(aw**4, axis=-1) / fs) ** 0.25
     return float(out) if out.ndim == 0 else out
 
 
-def running_rms(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | None = "k", *,
+def running_rms(acc: Record, fs: float | str | Sequence[str] | None = None, weighting: str | None = "k", *,
                 tau_s: float = 1.0) -> np.ndarray:
     """Running RMS with linear integration over ``tau_s`` seconds (ISO 2631-1 eq. 2) [m/s²].
 
     ``a_w(t0) = sqrt((1/τ) ∫_{t0−τ}^{t0} a_w² dt)``, evaluated at every sample from
-    ``t0 = τ`` on (shape (..., n_t − n_τ + 1), ``n_τ = round(τ·fs)``).
+    ``t0 = τ`` on (shape (..., n_t − n_τ + 1), ``n_τ = round(τ·fs)``). ``acc``, ``fs`` and
+    ``weighting`` as for :func:`weighted_rms`.
     """
     aw, fs = _maybe_weight(acc, fs, weighting)
     n_tau = round(tau_s * fs)
@@ -296,15 +374,22 @@ def running_rms(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | N
     return np.sqrt(np.maximum(ms, 0.0))
 
 
-def mtvv(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | None = "k", *,
+def mtvv(acc: Record, fs: float | str | Sequence[str] | None = None, weighting: str | None = "k", *,
          tau_s: float = 1.0) -> np.ndarray | float:
-    """Maximum transient vibration value: the maximum of :func:`running_rms` (τ = 1 s) [m/s²]."""
+    """Maximum transient vibration value: the maximum of :func:`running_rms` (τ = 1 s) [m/s²].
+
+    ``acc``, ``fs`` and ``weighting`` as for :func:`weighted_rms`.
+    """
     out = np.max(running_rms(acc, fs, weighting, tau_s=tau_s), axis=-1)
     return float(out) if np.ndim(out) == 0 else out
 
 
-def crest_factor(acc: Sequence[float] | np.ndarray, fs: float, weighting: str | None = "k") -> np.ndarray | float:
-    """Crest factor ``max|a_w(t)| / a_w`` [-] of the weighted signal (√2 for a sine)."""
+def crest_factor(acc: Record, fs: float | str | Sequence[str] | None = None, weighting: str | None = "k"
+                 ) -> np.ndarray | float:
+    """Crest factor ``max|a_w(t)| / a_w`` [-] of the weighted signal (√2 for a sine).
+
+    ``acc``, ``fs`` and ``weighting`` as for :func:`weighted_rms`.
+    """
     aw, _ = _maybe_weight(acc, fs, weighting)
     rms = np.sqrt(np.mean(aw**2, axis=-1))
     if np.any(rms == 0):

@@ -173,3 +173,58 @@ def test_bad_inputs_are_rejected():
         crest_factor(x, 100.0, None)
     with pytest.raises(ParameterError, match="f_hz"):
         wk_weighting(-1.0)
+
+
+def _sine_response(fs: float = 400.0, T: float = 12.0) -> tuple[ct.TimeResponseData, np.ndarray, np.ndarray]:
+    """python-control's response of two static gains to a 2 Hz sine, on a uniform grid."""
+    t = np.arange(int(T * fs)) / fs
+    u = np.sin(2 * np.pi * 2.0 * t)
+    gains = ct.ss([], [], [], [[0.8], [2.5]], inputs=["u"], outputs=["a_p1", "a_p2"], name="gains")
+    return ct.forced_response(gains, t, u), t, u
+
+
+def test_metrics_take_a_time_response_and_an_output_name():
+    resp, t, u = _sine_response()
+    fs = 1.0 / (t[1] - t[0])
+    a1, a2 = 0.8 * u, 2.5 * u
+    # the rate comes from the grid (1/mean step: equal to 1/(t1 - t0) up to rounding)
+    assert weighted_rms(resp, "a_p1") == pytest.approx(weighted_rms(a1, fs), rel=1e-12)
+    assert vdv(resp, "a_p2") == pytest.approx(vdv(a2, fs), rel=1e-12)
+    assert mtvv(resp, "a_p1", None) == pytest.approx(mtvv(a1, fs, None), rel=1e-12)
+    assert crest_factor(resp, "a_p2") == pytest.approx(crest_factor(a2, fs), rel=1e-12)
+    np.testing.assert_allclose(running_rms(resp, "a_p1", tau_s=0.5), running_rms(a1, fs, tau_s=0.5), rtol=1e-12)
+    # several names give one value per name, in the order asked
+    np.testing.assert_allclose(weighted_rms(resp, ["a_p2", "a_p1"], None),
+                               weighted_rms(np.vstack([a2, a1]), fs, None), rtol=1e-12)
+    # the closed form of an unweighted sine: amplitude/√2
+    assert weighted_rms(resp, "a_p2", None) == pytest.approx(2.5 / np.sqrt(2), rel=1e-12)
+
+
+def test_metrics_of_a_simulated_bus_equal_the_array_form():
+    from busctrl import build_bus, simulate, synthesize
+    from busctrl.road import paper_road
+
+    t = np.arange(3001) / 1000.0
+    resp = simulate(build_bus(), synthesize(paper_road(), t, rng=4))
+    a = resp.y[resp.output_labels.index("a_p1")]
+    assert weighted_rms(resp, "a_p1") == pytest.approx(weighted_rms(a, 1000.0), rel=1e-12)
+    assert vdv(resp, "a_p1") == pytest.approx(vdv(a, 1000.0), rel=1e-12)
+
+
+def test_a_time_response_needs_a_uniform_grid_and_a_known_output():
+    resp, t, u = _sine_response(fs=100.0, T=3.0)
+    with pytest.raises(ParameterError, match=r"output\(s\) \['a_p9'\] not in this response"):
+        weighted_rms(resp, "a_p9")
+    with pytest.raises(ParameterError, match="name the output"):
+        weighted_rms(resp)
+    t2 = np.concatenate([t[:150], t[150:] + 0.003])  # one step longer than the others
+    gains = ct.ss([], [], [], [[1.0]], inputs=["u"], outputs=["a"])
+    uneven = ct.TimeResponseData(t2, u[None, :], output_labels=["a"], issiso=False)
+    with pytest.raises(ParameterError, match="not uniform"):
+        weighted_rms(uneven, "a")
+    # one output: its name may be left out
+    assert weighted_rms(ct.forced_response(gains, t, u), weighting=None) == pytest.approx(1 / np.sqrt(2), rel=1e-12)
+    with pytest.raises(ParameterError, match="sampling rate"):
+        weighted_rms(np.zeros(10))
+    with pytest.raises(ParameterError, match=r"needs a control\.TimeResponseData"):
+        weighted_rms(np.zeros(10), "a_p1")
