@@ -178,8 +178,10 @@ def test_user_device_by_list_and_transfer_function():
 def test_user_device_errors():
     from busctrl.controllers.devices import as_seat_device
 
-    with pytest.raises(ParameterError, match="continuous"):
-        as_seat_device(ct.ss([], [], [], [[1.0]], dt=0.01, inputs=["v"], outputs=["force"]))
+    with pytest.raises(ParameterError, match="sample time"):
+        as_seat_device(ct.ss([], [], [], [[1.0]], dt=True, inputs=["v"], outputs=["force"]))
+    dev, at = as_seat_device(ct.ss([], [], [], [[1.0]], dt=0.01, inputs=["v_p2"], outputs=["force"]))
+    assert dev.is_sampled and dev.dt == 0.01 and at == "p2"
     with pytest.raises(ParameterError, match="several seats"):
         as_seat_device(ct.ss([], [], [], [[1.0, 1.0]], inputs=["v_p1", "v_p2"], outputs=["force"]))
     with pytest.raises(ParameterError, match="not a seat signal"):

@@ -98,24 +98,67 @@ class SeatDevice:
     absorber: Absorber | None = None
     label: str = ""
     info: Mapping[str, float] = field(default_factory=dict)
+    stepper: object | None = None
+    delay_samples: int = 0
+    vectorized: bool = False
 
     def __post_init__(self) -> None:
         if self.port not in ("seat", "absorber"):
             raise ParameterError(f"port = {self.port!r}: expected 'seat' or 'absorber'")
         if self.port == "absorber" and self.absorber is None:
             raise ParameterError("an absorber-port device needs an absorber (mass, stiffness, damping)")
-        if self.system is not None:
-            allowed = set(SEAT_SIGNALS) | (set(ABSORBER_SIGNALS) if self.port == "absorber" else set())
-            bad = sorted(set(self.system.input_labels) - allowed)
+        if self.system is not None and self.stepper is not None:
+            raise ParameterError("a seat device has either a python-control system or a step object, not both")
+        allowed = set(SEAT_SIGNALS) | (set(ABSORBER_SIGNALS) if self.port == "absorber" else set())
+        if self.system is not None or self.stepper is not None:
+            bad = sorted(set(self.input_labels) - allowed)
             if bad:
                 raise ParameterError(f"device inputs {bad} are not seat signals; allowed: {sorted(allowed)}")
-            if list(self.system.output_labels) != ["force"]:
-                raise ParameterError(f"device outputs {self.system.output_labels}: expected exactly ['force']")
+        if self.system is not None and list(self.system.output_labels) != ["force"]:
+            raise ParameterError(f"device outputs {self.system.output_labels}: expected exactly ['force']")
+        if self.stepper is not None:
+            dt = getattr(self.stepper, "dt", None)
+            if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
+                raise ParameterError(f"step device dt = {dt!r} s: a step device needs its sample time dt > 0")
+        if self.delay_samples not in (0, 1):
+            raise ParameterError(f"delay_samples = {self.delay_samples!r}: expected 0 or 1 (one-sample "
+                                 "computational delay)")
+        if self.delay_samples and self.dt is None:
+            raise ParameterError("delay_samples = 1 needs a sampled device (a discrete-time system, dt > 0, "
+                                 "or a step device)")
+
+    @property
+    def input_labels(self) -> list[str]:
+        """The seat-local signals the device reads."""
+        if self.stepper is not None:
+            return [str(n) for n in self.stepper.inputs]  # type: ignore[attr-defined]
+        return [] if self.system is None else list(self.system.input_labels)
+
+    @property
+    def dt(self) -> float | None:
+        """Sample time [s] of a sampled device (discrete-time system or step device); ``None`` if continuous."""
+        if self.stepper is not None:
+            return float(self.stepper.dt)  # type: ignore[attr-defined]
+        if self.system is not None and not self.system.isctime():
+            return float(self.system.dt)
+        return None
 
     @property
     def is_linear(self) -> bool:
-        """True if the device system is linear (or absent)."""
-        return self.system is None or isinstance(self.system, ct.StateSpace)
+        """True if the device system is linear (or absent); a step device counts as nonlinear."""
+        return self.stepper is None and (self.system is None or isinstance(self.system, ct.StateSpace))
+
+    @property
+    def is_sampled(self) -> bool:
+        """True for a discrete-time system or a step device (sampled at :attr:`dt`, zero-order hold)."""
+        return self.dt is not None
+
+    @property
+    def nstates(self) -> int:
+        """States of the device system (``-1`` for a step device, whose state is its own)."""
+        if self.stepper is not None:
+            return -1
+        return 0 if self.system is None else int(self.system.nstates)
 
 
 def device_force_name(seat: str, device: SeatDevice) -> str:
@@ -188,7 +231,9 @@ def _bus_with_devices(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None
     changes: dict[str, float] = {}
     merged = dict(vehicle.check_absorbers(absorbers))
     if not isinstance(devices, Mapping):
-        raise ParameterError(f"devices = {devices!r}: expected a mapping of seat name to SeatDevice")
+        from busctrl.signals import describe_system
+
+        raise ParameterError(f"devices = {describe_system(devices)}: expected a mapping of seat name to SeatDevice")
     vehicle.check_seats(list(devices), what="devices")
     for seat, dev in devices.items():
         if not isinstance(dev, SeatDevice):
@@ -244,6 +289,11 @@ def equip(
     ('InterconnectedSystem', True, False)
     """
     p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
+    sampled = [s for s, d in devices.items() if d.is_sampled]
+    if sampled:
+        raise ParameterError(f"devices at {sampled} are sampled (dt > 0 or a step device): a continuous "
+                             "interconnection cannot hold them; use busctrl.controllers.simulate_devices or "
+                             "compare_strategies")
     bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
     bus = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
                 states=bus.state_labels, name="bus")
@@ -282,13 +332,16 @@ def as_seat_device(spec: SeatDevice | ct.InputOutputSystem, vehicle: Vehicle | B
 
     Parameters
     ----------
-    spec : SeatDevice or control.InputOutputSystem
-        A ``SeatDevice`` is returned as is. A continuous-time ``StateSpace`` or
-        ``TransferFunction`` (or a static ``nlsys``) becomes a seat-port device: its inputs
-        are seat signals, either seat-local (``v``, ``travel_rate``, ... see
-        :data:`SEAT_SIGNALS`) or the plant's names of one seat (``v_p1``,
-        ``travel_rate_p1``); its one output is ``force`` or ``force_<seat>`` [N] (up on
-        the seat, down on the body).
+    spec : SeatDevice, control.InputOutputSystem or step device
+        A ``SeatDevice`` is returned as is. A ``StateSpace``, ``TransferFunction`` or
+        ``nlsys``, continuous (``dt = 0``) or discrete (``dt > 0``: sampled at its ``dt``
+        with zero-order hold), becomes a seat-port device: its inputs are seat signals,
+        either seat-local (``v``, ``travel_rate``, ... see :data:`SEAT_SIGNALS`) or the
+        plant's names of one seat (``v_p1``, ``travel_rate_p1``); its one output is
+        ``force`` or ``force_<seat>`` [N] (up on the seat, down on the body). A *step
+        device* is any object with ``inputs`` (signal names), ``dt`` [s], ``reset()`` and
+        ``step(measurement) -> force`` (the measurement an array in ``inputs`` order), as
+        :mod:`busctrl.controllers.sampled` describes.
     vehicle : Vehicle or BusParameters, optional
         To recognise the seat names (the paper's bus by default).
 
@@ -301,22 +354,30 @@ def as_seat_device(spec: SeatDevice | ct.InputOutputSystem, vehicle: Vehicle | B
     Raises
     ------
     ParameterError
-        For a discrete-time system, inputs that are not seat signals, signals of several
-        seats, or an output other than one ``force``.
+        For inputs that are not seat signals, signals of several seats, an output other
+        than one ``force``, or an object that is none of the above.
     """
     if isinstance(spec, SeatDevice):
         return spec, None
     if isinstance(spec, ct.TransferFunction):
         spec = ct.ss(spec)
+    stepper = None
     if not isinstance(spec, ct.InputOutputSystem):
-        raise ParameterError(f"device = {spec!r}: expected a SeatDevice or a python-control system")
-    if not spec.isctime():
-        raise ParameterError(f"device {spec.name!r}: sample time dt = {spec.dt!r}; a seat device must be "
-                             "continuous-time (dt = 0)")
+        if all(hasattr(spec, a) for a in ("reset", "step", "inputs", "dt")):
+            stepper = spec
+        else:
+            raise ParameterError(f"device = {type(spec).__name__}: expected a SeatDevice, a python-control "
+                                 "system, or a step device (attributes inputs and dt, methods reset() and "
+                                 "step(measurement) -> force)")
+    elif spec.dt is True or (not spec.isctime() and not (isinstance(spec.dt, (int, float)) and spec.dt > 0)):
+        raise ParameterError(f"device {spec.name!r}: sample time dt = {spec.dt!r}; give dt = 0 (continuous) "
+                             "or the device's sample time in s")
     v = as_vehicle(vehicle)
     seats: set[str] = set()
     local = []
-    for name in [*spec.input_labels, *spec.output_labels]:
+    labels = [*spec.inputs, "force"] if stepper is not None else [*spec.input_labels, *spec.output_labels]
+    name_of = getattr(spec, "name", type(spec).__name__)
+    for name in labels:
         if name in SEAT_SIGNALS or name == "force":
             local.append(name)
             continue
@@ -327,24 +388,49 @@ def as_seat_device(spec: SeatDevice | ct.InputOutputSystem, vehicle: Vehicle | B
                 local.append(sig)
                 break
         else:
-            raise ParameterError(f"device {spec.name!r}: signal {name!r} is not a seat signal; use one of "
+            raise ParameterError(f"device {name_of!r}: signal {name!r} is not a seat signal; use one of "
                                  f"{list(SEAT_SIGNALS)} (optionally with a seat suffix such as '_p1') and the "
                                  "output 'force'")
     if len(seats) > 1:
-        raise ParameterError(f"device {spec.name!r}: its signals name several seats {sorted(seats)}; "
+        raise ParameterError(f"device {name_of!r}: its signals name several seats {sorted(seats)}; "
                              "a seat device reads and drives one seat")
+    at = seats.pop() if seats else None
+    if stepper is not None:
+        if list(local[:-1]) != [str(n) for n in spec.inputs]:
+            stepper = _RenamedStepper(stepper, tuple(local[:-1]))
+        return SeatDevice(None, stepper=stepper, label=f"user step device ({1 / float(spec.dt):g} Hz)"), at
     n_in = spec.ninputs
     if local[n_in:] != ["force"]:
-        raise ParameterError(f"device {spec.name!r} outputs {list(spec.output_labels)}: expected exactly one "
+        raise ParameterError(f"device {name_of!r} outputs {list(spec.output_labels)}: expected exactly one "
                              "output, 'force'")
+    dt = spec.dt if not spec.isctime() else 0
     if isinstance(spec, ct.StateSpace):
         system = ct.ss(spec.A, spec.B, spec.C, spec.D, inputs=local[:n_in], outputs=["force"],
-                       states=spec.nstates, name="user_device")
+                       states=spec.nstates, name="user_device", dt=dt)
     else:
         system = spec.copy()
         system.set_inputs(local[:n_in])
         system.set_outputs(["force"])
-    return SeatDevice(system, label=f"user device ({system.nstates} states)"), (seats.pop() if seats else None)
+    rate = f", {1 / dt:g} Hz" if dt else ""
+    return SeatDevice(system, label=f"user device ({system.nstates} states{rate})"), at
+
+
+class _RenamedStepper:
+    """A step device read through seat-local input names (its own may carry a seat suffix)."""
+
+    def __init__(self, inner: object, inputs: tuple[str, ...]) -> None:
+        self.inner, self.inputs, self.dt = inner, inputs, float(inner.dt)  # type: ignore[attr-defined]
+
+    def reset(self) -> None:
+        self.inner.reset()  # type: ignore[attr-defined]
+
+    def step(self, measurement: np.ndarray) -> float:
+        return self.inner.step(measurement)  # type: ignore[attr-defined]
+
+    def __deepcopy__(self, memo: dict) -> _RenamedStepper:
+        import copy
+
+        return _RenamedStepper(copy.deepcopy(self.inner, memo), self.inputs)
 
 
 def linear_seat_device(gains: Mapping[str, float], *, label: str = "", port: str = "seat",

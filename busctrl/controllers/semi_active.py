@@ -172,7 +172,7 @@ def semi_active_damper(seat: str, law: str = "skyhook", *, vehicle: Vehicle | Bu
     system = _law_system(law, "v", "v_base", "travel_rate", c_min=c_min, c_max=c_max, c_sky=c_sky,
                          c_ground=c_ground, alpha=alpha, on_off=on_off, name="semi_active_damper")
     label = f"{law} ({'on-off' if on_off else 'continuous'})"
-    return SeatDevice(system, cushion_damping=0.0, label=label,
+    return SeatDevice(system, cushion_damping=0.0, label=label, vectorized=True,
                       info=dict(c_min_N_s_m=c_min, c_max_N_s_m=c_max, c_sky_N_s_m=c_sky,
                                 c_ground_N_s_m=c_ground, alpha=alpha))
 
@@ -195,7 +195,7 @@ def semi_active_absorber(absorber: Absorber, law: str = "groundhook", *, c_min: 
     system = _law_system(law, "v_absorber", "v", "stroke_rate", c_min=c_min, c_max=c_max, c_sky=c_sky,
                          c_ground=c_ground, alpha=alpha, on_off=on_off, name="semi_active_absorber")
     passive = Absorber(absorber.mass, absorber.stiffness, 0.0)
-    return SeatDevice(system, port="absorber", absorber=passive,
+    return SeatDevice(system, port="absorber", absorber=passive, vectorized=True,
                       label=f"semi-active absorber, {law} ({'on-off' if on_off else 'continuous'})",
                       info=dict(c_min_N_s_m=c_min, c_max_N_s_m=c_max, mass_kg=absorber.mass,
                                 stiffness_N_m=absorber.stiffness))

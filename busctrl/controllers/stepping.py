@@ -134,6 +134,78 @@ def run_closed_loop(plant: DiscretePlant, road: np.ndarray,
     return y, u_hist
 
 
+def run_closed_loop_batch(plant: DiscretePlant, roads: np.ndarray,
+                          controller: Callable[[int, np.ndarray, np.ndarray], np.ndarray] | None = None, *,
+                          measured: Sequence[int] | None = None, outputs: Sequence[str] | None = None
+                          ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """:func:`run_closed_loop` for several independent records at once (the fast step loop).
+
+    Parameters
+    ----------
+    plant : DiscretePlant
+    roads : ndarray, shape (n_records, n_r, n_t)
+        Road inputs per record, in ``plant.road_inputs`` order.
+    controller : callable ``(k, y, x) -> u`` or None
+        ``y``: the ``measured`` outputs at step ``k`` with the previous force applied, shape
+        ``(n_measured, n_records)``; ``x``: the plant states, shape ``(n, n_records)``;
+        returns the forces, shape ``(n_u, n_records)``, held over ``[t_k, t_k+1)``.
+    measured : sequence of int, optional
+        Output indices the controller reads (default all).
+    outputs : sequence of str, optional
+        Outputs returned (default all), computed after the loop from the stored states.
+
+    Returns
+    -------
+    y : ndarray, shape (n_records, n_out, n_t)
+        Outputs at each sample with that sample's force.
+    u : ndarray, shape (n_records, n_u, n_t)
+    names : list of str
+        The names of ``y``'s outputs.
+
+    Raises
+    ------
+    FloatingPointError
+        If the state stops being finite (an unstable loop).
+    """
+    roads = np.asarray(roads, float)
+    n_b, _, n_t = roads.shape
+    n, nu = plant.phi.shape[0], plant.gamma_u.shape[1]
+    meas = list(range(plant.C.shape[0])) if measured is None else list(measured)
+    Cm, Drm, Dum = plant.C[meas], plant.D_r[meas], plant.D_u[meas]
+    slope = np.diff(roads, axis=2, append=roads[:, :, -1:])
+    # (n_t, n, n_b): road terms of x+ and of the measured outputs, precomputed
+    road_x = np.ascontiguousarray(np.einsum("ij,bjt->tib", plant.gamma_r, roads, optimize=True)
+                                  + np.einsum("ij,bjt->tib", plant.gamma_r_slope, slope, optimize=True))
+    road_m = np.ascontiguousarray(np.einsum("ij,bjt->tib", Drm, roads, optimize=True))
+    phi, gu = plant.phi, plant.gamma_u
+    x = np.zeros((n, n_b))
+    u = np.zeros((nu, n_b))
+    xs = np.empty((n_t, n, n_b))
+    us = np.zeros((n_t, nu, n_b))
+    feedthrough = bool(np.any(Dum))
+    for k in range(n_t):
+        xs[k] = x
+        if controller is not None:
+            ym = Cm @ x
+            ym += road_m[k]
+            if feedthrough:
+                ym += Dum @ u
+            u = controller(k, ym, x)
+            us[k] = u
+        x = phi @ x
+        x += road_x[k]
+        x += gu @ u
+        if k % 256 == 255 and not (np.all(np.isfinite(x)) and np.max(np.abs(x)) <= 1e6):
+            raise FloatingPointError(f"closed loop diverged at step {k} (t = {k * plant.dt:.3f} s): unstable")
+    names = list(plant.outputs) if outputs is None else list(outputs)
+    io = [plant.outputs.index(o) for o in names]
+    x2 = xs.transpose(1, 0, 2).reshape(n, n_t * n_b)
+    u2 = us.transpose(1, 0, 2).reshape(nu, n_t * n_b)
+    y = (plant.C[io] @ x2 + plant.D_u[io] @ u2).reshape(len(io), n_t, n_b).transpose(2, 0, 1)
+    y = y + np.einsum("ij,bjt->bit", plant.D_r[io], roads, optimize=True)
+    return y, np.transpose(us, (2, 1, 0)), names
+
+
 def _output_function(system: ct.InputOutputSystem) -> Callable[[float, np.ndarray], float]:
     """``(t, u) -> force`` of a static device, without python-control's per-call checks."""
     empty = np.zeros(0)
@@ -149,17 +221,21 @@ def _output_function(system: ct.InputOutputSystem) -> Callable[[float, np.ndarra
 def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.ndarray,
                      vehicle: Vehicle | BusParameters | None = None, *, absorbers: Mapping[str, Absorber] | None = None,
                      suspension_damping: bool = True) -> ct.TimeResponseData:
-    """Time response of the bus with (static, possibly nonlinear) seat devices.
+    """Time response of the bus with seat devices, by the fast step loop.
 
     Parameters
     ----------
     devices : mapping of seat name to SeatDevice
-        Each device system must be static (no states); it is evaluated once per step
-        through its python-control ``output`` method.
-    road : ndarray, shape (2·n_wheels, n_t)
-        Road inputs in :func:`busctrl.road_input.road_inputs` order (``RoadProfile.as_inputs()``).
+        Static devices (python-control systems without states, evaluated once per step),
+        discrete-time systems (``StateSpace`` or ``nlsys`` with ``dt`` equal to the time
+        step) and step devices (``reset()``/``step(measurement)``, see
+        :mod:`busctrl.controllers.sampled`); linear continuous devices with states are
+        better joined to the bus (:func:`~busctrl.controllers.devices.equip`).
+    road : ndarray, shape (2·n_wheels, n_t) or (n_records, 2·n_wheels, n_t)
+        Road inputs in :func:`busctrl.road_input.road_inputs` order (``RoadProfile.as_inputs()``);
+        several records are stepped together.
     t : ndarray, shape (n_t,)
-        Uniform sample times [s].
+        Uniform sample times [s] starting at 0: the simulation's time step is ``t[1] − t[0]``.
     vehicle : Vehicle or BusParameters, optional
         Any vehicle (the paper's bus by default).
 
@@ -167,27 +243,29 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
     -------
     control.TimeResponseData
         Outputs: every output of :func:`~busctrl.controllers.devices.seat_port_bus` plus
-        the device forces (``force_<seat>``/``force_absorber_<seat>``) [N], indexed by name.
+        the device forces (``force_<seat>``/``force_absorber_<seat>``) [N], indexed by name
+        (for several records: a list, one per record).
+
+    Raises
+    ------
+    ParameterError
+        If a sampled device's ``dt`` differs from the time step, or a continuous nonlinear
+        device has states.
     """
     from busctrl.controllers.devices import _bus_with_devices, device_force_name, seat_port_bus
+    from busctrl.controllers.sampled import simulate_device_batch
 
     t = np.asarray(t, float)
     dt = float(t[1] - t[0])
     p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
     bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
-    active = {s: d for s, d in devices.items() if d.system is not None}
-    for seat, dev in active.items():
-        if dev.system.nstates:
-            raise ValueError(f"device at {seat!r} has {dev.system.nstates} states; simulate_devices needs static "
-                             "devices (use control.input_output_response on equip(...) instead)")
+    active = {s: d for s, d in devices.items() if d.system is not None or d.stepper is not None}
     forces = [device_force_name(s, d) for s, d in active.items()]
     plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=forces)
-    taps = [(_output_function(d.system), plant.output_index([f"{sig}_{s}" for sig in d.system.input_labels]))
-            for s, d in active.items()]
-
-    def controller(k: int, y: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return np.array([out(t[k], y[idx]) for out, idx in taps])
-
-    y, u = run_closed_loop(plant, road, controller if taps else None)
-    return ct.TimeResponseData(t, np.vstack([y, u]), None, road, output_labels=list(plant.outputs) + forces,
-                               input_labels=list(plant.road_inputs), title="bus with seat devices")
+    road = np.asarray(road, float)
+    batch = road.ndim == 3
+    y, u, names = simulate_device_batch(plant, active, road if batch else road[None], bus=bus)
+    out = [ct.TimeResponseData(t, np.vstack([y[b], u[b]]), None, road[b] if batch else road,
+                               output_labels=names + forces, input_labels=list(plant.road_inputs),
+                               title="bus with seat devices") for b in range(y.shape[0])]
+    return out if batch else out[0]

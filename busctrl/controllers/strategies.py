@@ -72,19 +72,28 @@ import scipy.linalg
 import scipy.optimize
 
 from busctrl.comfort import weight_signal
-from busctrl.controllers.devices import SeatDevice, as_seat_device, device_force_name, equip, seat_port_bus
-from busctrl.controllers.lqg import LQGDesign, SensorNoise, kalman_filter, lqg_closed_loop, lqg_design
+from busctrl.controllers.devices import (
+    SeatDevice,
+    _bus_with_devices,
+    as_seat_device,
+    device_force_name,
+    equip,
+    seat_port_bus,
+)
+from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design
 from busctrl.controllers.riccati import kalman_gain
+from busctrl.controllers.sampled import check_rate, sampled_covariance_metrics, simulate_device_batch
 from busctrl.controllers.semi_active import (
     clipped_damping,
     damping_range,
     semi_active_absorber,
     semi_active_damper,
 )
-from busctrl.controllers.stepping import discretize, run_closed_loop, simulate_devices
+from busctrl.controllers.stepping import discretize, run_closed_loop_batch
 from busctrl.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
 from busctrl.errors import ParameterError
+from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.road import RoadProfile, paper_road, synthesize
 from busctrl.road_input import road_inputs, vehicle_of
@@ -97,8 +106,8 @@ __all__ = ["STRATEGIES", "ALL_STRATEGIES", "REGISTRY", "Strategy", "METRICS", "S
            "record_statistics", "SEMI_ACTIVE_WEIGHTS", "MODEL_PSD_F_HZ"]
 
 #: Metric keys per seat (JSON names, SI units in the names).
-METRICS: tuple[str, ...] = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m",
-                            "force_rms_N", "mean_power_W")
+METRICS: tuple[str, ...] = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, TRAVEL_RMS,
+                            FORCE_RMS, MEAN_POWER)
 #: LQR weights of the clipped-optimal semi-active law: a heavier force weight than the active
 #: LQR, so that the desired force is one a damper can mostly realise.
 SEMI_ACTIVE_WEIGHTS = LQRWeights(force=0.3)
@@ -175,7 +184,7 @@ class Comparison:
                 return name
         return None
 
-    def relative_to_reference(self, metric: str = "weighted_acceleration_rms_m_s2") -> dict[str, dict[str, float]]:
+    def relative_to_reference(self, metric: str = WEIGHTED_ACCELERATION_RMS) -> dict[str, dict[str, float]]:
         """``{strategy: {seat: percent}}``: how much lower ``metric`` is than the reference's (negative: higher)."""
         ref = self.reference()
         if ref is None:
@@ -188,7 +197,7 @@ class Comparison:
         """Exactly what ``busctrl compare --json`` prints (plain JSON types)."""
         strategies = {}
         for name, r in self.results.items():
-            strategies[name] = {s: {k: r.metrics[s][k] for k in (*METRICS, "vdv_m_s1_75") if k in r.metrics[s]}
+            strategies[name] = {s: {k: r.metrics[s][k] for k in (*METRICS, VDV) if k in r.metrics[s]}
                                 for s in self.seats} if r.stable else {"unstable": True}
         return _plain({
             "vehicle": self.vehicle_name,
@@ -327,7 +336,7 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs
     names = list(dict.fromkeys(names))
     Y = output_covariance(sys, names, inputs=list(noise_inputs), band_hz=band_hz)
     if white_inputs:
-        Y = Y + output_covariance(sys, names, inputs=list(white_inputs))
+        Y = Y + output_covariance(sys, names, inputs=list(white_inputs), band_hz=None)  # over all frequencies
     k = {n: i for i, n in enumerate(names)}
 
     def rms(n: str) -> float:
@@ -335,11 +344,11 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs
 
     out = {}
     for s in seats:
-        res = {"weighted_acceleration_rms_m_s2": rms(f"aw_{s}"), "acceleration_rms_m_s2": rms(f"a_{s}"),
-               "travel_rms_m": rms(f"travel_{s}"), "force_rms_N": 0.0, "mean_power_W": 0.0}
+        res = {WEIGHTED_ACCELERATION_RMS: rms(f"aw_{s}"), ACCELERATION_RMS: rms(f"a_{s}"),
+               TRAVEL_RMS: rms(f"travel_{s}"), FORCE_RMS: 0.0, MEAN_POWER: 0.0}
         if s in ports:
             f, r = ports[s]
-            res["force_rms_N"], res["mean_power_W"] = rms(f), float(-Y[k[f], k[r]])
+            res[FORCE_RMS], res[MEAN_POWER] = rms(f), float(-Y[k[f], k[r]])
         out[s] = res
     return out
 
@@ -400,15 +409,15 @@ def record_statistics(t: np.ndarray, outputs: Mapping[str, np.ndarray], seats: S
     keep = t >= t[0] + settle_s - 1e-9 * (t[1] - t[0])
     out = {}
     for s in seats:
-        d = {k: float(stats[s][k]) for k in ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2",
-                                              "travel_rms_m", "vdv_m_s1_75")}
+        d = {k: float(stats[s][k]) for k in (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS,
+                                              TRAVEL_RMS, VDV)}
         if s in ports:
             f, r = (np.asarray(x, float) for x in ports[s])
-            d["force_rms_N"] = float(np.sqrt(np.mean(f[keep] ** 2)))
-            d["mean_power_W"] = float(-np.mean(f[keep] * r[keep]))
+            d[FORCE_RMS] = float(np.sqrt(np.mean(f[keep] ** 2)))
+            d[MEAN_POWER] = float(-np.mean(f[keep] * r[keep]))
             d["min_absorbed_power_W"] = float(np.min(-f * r))
         else:
-            d["force_rms_N"] = d["mean_power_W"] = d["min_absorbed_power_W"] = 0.0
+            d[FORCE_RMS] = d[MEAN_POWER] = d["min_absorbed_power_W"] = 0.0
         out[s] = d
     return out
 
@@ -446,7 +455,7 @@ def _headline(res: StrategyResult, seats: Sequence[str]) -> dict[str, dict[str, 
     for s in seats:
         src = res.covariance[s] if (res.linear and res.covariance) else res.simulation[s]
         out[s] = {k: float(src[k]) for k in METRICS}
-        out[s]["vdv_m_s1_75"] = res.simulation[s]["vdv_m_s1_75"] if res.simulation else float("nan")
+        out[s][VDV] = res.simulation[s][VDV] if res.simulation else float("nan")
     return out
 
 
@@ -469,7 +478,7 @@ def best_passive_damping(model: ct.StateSpace, seat: str, c_nominal: float, c_ra
         cl = closed_loop(model, (c - c_nominal) * c_tr[None, :], [force])
         # Full spectrum: one Lyapunov solution (the band-limited Gramian needs a matrix
         # logarithm); Wk removes the sub-band part of the weighted acceleration.
-        return covariance_metrics(cl, [seat], ports={})[seat]["weighted_acceleration_rms_m_s2"]
+        return covariance_metrics(cl, [seat], ports={})[seat][WEIGHTED_ACCELERATION_RMS]
 
     # A coarse log grid first (the objective may have several local minima), then refine.
     grid = np.geomspace(c_range[0], c_range[1], 9)
@@ -584,24 +593,58 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
 
 def _devices(st: _Setting, name: str, devices: Mapping[str, SeatDevice], description: str,
              details: dict[str, Any]) -> StrategyResult:
-    """Seat devices: exactly (augmented plant) if all are linear, else simulated step by step."""
+    """Seat devices: exactly (augmented plant) if all are linear and continuous; linear sampled devices
+    by the covariance of the discretised loop and the fast step loop; any other by the fast step loop."""
     ports = {s: (device_force_name(s, d), "travel_rate_" + s if d.port == "seat" else "stroke_rate_" + s)
-             for s, d in devices.items() if d.system is not None}
-    if all(d.is_linear for d in devices.values()):
+             for s, d in devices.items() if d.system is not None or d.stepper is not None}
+    dt = 1.0 / st.fs
+    for s, d in devices.items():
+        check_rate(s, d, dt)
+    sampled = {s: d for s, d in devices.items() if d.is_sampled}
+    if all(d.is_linear for d in devices.values()) and not sampled:
         eq = equip(devices, st.vehicle)
         return _linear(st, name, description, _reported(eq, st.seats, eq.vehicle, name="equipped_bus"),
                        eq.vehicle, details, ports)
-    stateful = [s for s, d in devices.items() if d.system is not None and d.system.nstates]
-    if stateful:
-        raise ParameterError(f"strategy {name!r}: a nonlinear device with states (at {stateful}) cannot be "
-                             "compared; use a linear StateSpace device or a static nonlinear one")
-    res = StrategyResult(name, description, False, details=details)
+    plant_side = [s for s, d in devices.items() if d.is_linear and not d.is_sampled and d.nstates > 0]
+    if plant_side:
+        raise ParameterError(f"strategy {name!r}: continuous linear devices with states (at {plant_side}) cannot "
+                             "share a strategy with sampled or nonlinear devices; discretise them "
+                             "(control.sample_system) or give them their own strategy")
+    p_bus, abs_bus = _bus_with_devices(st.vehicle, None, devices)
+    shown = tuple(dict.fromkeys([*st.seats, *devices]))
+    bus = _reported(seat_port_bus(p_bus, abs_bus), shown, p_bus)
+    linear_sampled = bool(sampled) and len(sampled) == len(ports) and all(
+        d.is_linear for d in sampled.values())
+    res = StrategyResult(name, description, linear_sampled, details=dict(details))
+    if sampled:
+        res.details["sample_rate_hz"] = st.fs
+        res.details["delay_samples"] = max(d.delay_samples for d in sampled.values())
+    if linear_sampled:
+        model = road_driven_system(bus, st.road, vehicle=p_bus)
+        try:
+            res.covariance, poles = sampled_covariance_metrics(model, sampled, st.seats, dt, band_hz=model.band_hz)
+        except ParameterError as exc:
+            res.stable = False
+            res.details["unstable"] = str(exc)
+            return res
+        res.details["max_pole_abs"] = float(np.max(np.abs(poles)))
+        res.details["covariance"] = "discretised loop at the sample instants, road in its band"
+    plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=[ports[s][0] for s in ports])
+    names = [f"{q}_{s}" for s in st.seats for q in ("z", "a", "travel")]
+    names = list(dict.fromkeys(names + [r for s, (_, r) in ports.items() if s in st.seats]))
+    try:
+        y_all, u_all, _ = simulate_device_batch(plant, devices, np.stack(st.profiles), outputs=names, bus=bus)
+    except FloatingPointError as exc:
+        res.stable = False
+        res.details["unstable"] = str(exc)
+        return res
+    forces = list(ports)
     per_seed = []
-    for i, road_in in enumerate(st.profiles):
-        r = simulate_devices(devices, road_in, st.t, st.vehicle)
-        y = {lab: np.asarray(r.outputs[j]) for j, lab in enumerate(r.output_labels)}
+    for i in range(y_all.shape[0]):
+        y = {lab: y_all[i, j] for j, lab in enumerate(names)}
         per_seed.append(record_statistics(st.t, y, st.seats, st.settle_s,
-                                          {s: (y[f], y[v]) for s, (f, v) in ports.items() if s in st.seats}))
+                                          {s: (u_all[i, forces.index(s)], y[r]) for s, (_, r) in ports.items()
+                                           if s in st.seats}))
         if i == 0:
             _keep_traces(res, y, st.seats, st.fs, st.n0, st.t)
     res.simulation = _aggregate(per_seed)
@@ -658,8 +701,8 @@ def _run_clipped_optimal(st: _Setting, name: str) -> StrategyResult:
     v_min = st.vehicle.with_values({f"seats.{s}.damping": st.damping_range(s)[0] for s in seats})
     model_min = st.model(v_min)
     sdesign = _lqr(model_min, seats, SEMI_ACTIVE_WEIGHTS)
-    c_lo = np.array([st.damping_range(s)[0] for s in seats])
-    c_hi = np.array([st.damping_range(s)[1] for s in seats])
+    c_lo = np.array([st.damping_range(s)[0] for s in seats])[:, None]  # (seats, records)
+    c_hi = np.array([st.damping_range(s)[1] for s in seats])[:, None]
 
     def realise(f_des: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         c = clipped_damping(f_des, v_rel, c_min=c_lo, c_max=c_hi)
@@ -733,10 +776,14 @@ ALL_STRATEGIES: tuple[str, ...] = tuple(REGISTRY)
 StrategySpec = str | SeatDevice | ct.InputOutputSystem
 
 
+def _is_stepper(obj: Any) -> bool:
+    return all(hasattr(obj, a) for a in ("reset", "step", "inputs", "dt"))
+
+
 def _strategy_items(strategies: Any) -> list[tuple[str, StrategySpec]]:
     if strategies is None:
         return [(n, n) for n in STRATEGIES]
-    if isinstance(strategies, (str, SeatDevice, ct.InputOutputSystem)):
+    if isinstance(strategies, (str, SeatDevice, ct.InputOutputSystem)) or _is_stepper(strategies):
         strategies = [strategies]
     if isinstance(strategies, Mapping):
         items = [(str(k), v) for k, v in strategies.items()]
@@ -757,9 +804,11 @@ def _strategy_items(strategies: Any) -> list[tuple[str, StrategySpec]]:
         if isinstance(spec, str) and spec not in REGISTRY:
             raise ParameterError(f"strategies[{n!r}] = {spec!r}: unknown strategy; built-in ones are "
                                  f"{list(REGISTRY)}, or give a SeatDevice or a StateSpace/TransferFunction device")
-        if not isinstance(spec, (str, SeatDevice, ct.InputOutputSystem)):
-            raise ParameterError(f"strategies[{n!r}] = {spec!r}: expected a built-in name, a SeatDevice or a "
-                                 "python-control system")
+        if not (isinstance(spec, (str, SeatDevice, ct.InputOutputSystem)) or _is_stepper(spec)):
+            from busctrl.signals import describe_system
+
+            raise ParameterError(f"strategies[{n!r}] = {describe_system(spec)}: expected a built-in name, a "
+                                 "SeatDevice, a python-control system or a step device (inputs, dt, reset(), step())")
     return items
 
 
@@ -770,7 +819,7 @@ def _run_spec(st: _Setting, name: str, spec: StrategySpec) -> StrategyResult:
     seats = st.seats if at is None else (at,)
     description = device.label or f"user device ({type(device.system).__name__})"
     return _devices(st, name, {s: device for s in seats}, description,
-                    {"seats": list(seats), "states": 0 if device.system is None else int(device.system.nstates)})
+                    {"seats": list(seats), "states": device.nstates})
 
 
 # ---------------------------------------------------------------------- the comparison
@@ -936,26 +985,31 @@ def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.S
     plant = discretize(sim_sys, 1.0 / fs, road_inputs=r_names, force_inputs=design.forces)
     i_rate = plant.output_index([f"travel_rate_{s}" for s in design.seats])
     i_meas = [r_names.index(f"{q}_{w}") for w in _front_wheels(vehicle) for q in ("road", "road_rate")]
+    roads = np.stack(profiles)  # every road at once: (n_records, n_road, n_t)
+    n_b, n_t = roads.shape[0], roads.shape[2]
+    meas = np.ascontiguousarray(roads[:, i_meas, :].transpose(2, 1, 0))  # (n_t, 4, n_records)
+    reported = np.zeros((n_t, len(design.seats), n_b))
+    xr = np.zeros((len(idx_r), n_b))
+
+    def controller(k: int, y: np.ndarray, x: np.ndarray) -> np.ndarray:
+        nonlocal xr
+        if k:
+            xr = F_r @ xr
+        xr = xr + K_r @ (meas[k] - H_r @ xr)
+        f = -(K_sim @ x + K_road @ xr)
+        if realise is None:
+            reported[k] = f
+            return f
+        applied, reported[k] = realise(f, y)
+        return applied
+
+    names = list(dict.fromkeys([f"{q}_{s}" for s in seats for q in ("z", "a", "travel", "travel_rate")]
+                               + [f"travel_rate_{s}" for s in design.seats]))
+    y_all, _, _ = run_closed_loop_batch(plant, roads, controller, measured=i_rate, outputs=names)
     per_seed = []
-    for i, road_in in enumerate(profiles):
-        xr = np.zeros(len(idx_r))
-        meas = road_in[i_meas]
-        reported = np.zeros((len(design.seats), road_in.shape[1]))
-
-        def controller(k: int, y: np.ndarray, x: np.ndarray, meas=meas, reported=reported) -> np.ndarray:
-            nonlocal xr
-            xr = F_r @ xr if k else xr
-            xr = xr + K_r @ (meas[:, k] - H_r @ xr)
-            f = -(K_sim @ x + K_road @ xr)
-            if realise is None:
-                reported[:, k] = f
-                return f
-            applied, reported[:, k] = realise(f, y[i_rate])
-            return applied
-
-        y_arr, _ = run_closed_loop(plant, road_in, controller)
-        y = {lab: y_arr[j] for j, lab in enumerate(plant.outputs)}
-        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (reported[j], y[f"travel_rate_{s}"])
+    for i in range(n_b):
+        y = {lab: y_all[i, j] for j, lab in enumerate(names)}
+        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (reported[:, j, i], y[f"travel_rate_{s}"])
                                                                   for j, s in enumerate(design.seats)}))
         if i == 0:
             _keep_traces(res, y, seats, fs, n0, t)
@@ -988,25 +1042,33 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, pro
     plant = discretize(sim_sys, design.dt, road_inputs=road_inputs(vehicle), force_inputs=design.lqr.forces)
     i_sens = plant.output_index(design.sensors)
     K = design.lqr.gain
+    roads = np.stack(profiles)
+    n_b, n_t = roads.shape[0], roads.shape[2]
+    # the sensor noise of each road's record, as filterpy's steady-state filter sees it
+    noise = np.stack([np.random.default_rng(10_000 + int(seed)).standard_normal((len(i_sens), n_t))
+                      * design.noise_std[:, None] for seed in seeds[:n_b]]).transpose(2, 1, 0)
+    noise = np.ascontiguousarray(noise)  # (n_t, n_sensors, n_records)
+    F, G_u, H, Kf, D_u = design.F, design.G_u, design.H, design.kalman_gain, design.D_u
+    xh = np.zeros((F.shape[0], n_b))
+    u_prev = np.zeros((len(design.lqr.forces), n_b))
+
+    def controller(k: int, y: np.ndarray, x: np.ndarray) -> np.ndarray:
+        # filterpy's predict_steadystate / update_steadystate, for every record at once
+        nonlocal xh, u_prev
+        z = y + noise[k] - D_u @ u_prev
+        if k:
+            xh = F @ xh + G_u @ u_prev
+        xh = xh + Kf @ (z - H @ xh)
+        u_prev = -K @ xh
+        return u_prev
+
+    names = list(dict.fromkeys([f"{q}_{s}" for s in seats for q in ("z", "a", "travel", "travel_rate")]
+                               + [f"travel_rate_{s}" for s in design.lqr.seats]))
+    y_all, u_all, _ = run_closed_loop_batch(plant, roads, controller, measured=i_sens, outputs=names)
     per_seed = []
-    for i, road_in in enumerate(profiles):
-        kf = kalman_filter(design)
-        rng = np.random.default_rng(10_000 + int(seeds[i]))
-        v = rng.standard_normal((len(i_sens), road_in.shape[1])) * design.noise_std[:, None]
-        u_prev = np.zeros((len(design.lqr.forces), 1))
-
-        def controller(k: int, y: np.ndarray, x: np.ndarray, v=v, kf=kf) -> np.ndarray:
-            nonlocal u_prev
-            z = y[i_sens] + v[:, k] - design.D_u @ u_prev[:, 0]
-            if k:
-                kf.predict_steadystate(u_prev)
-            kf.update_steadystate(z[:, None])
-            u_prev = -K @ kf.x
-            return u_prev[:, 0]
-
-        y_arr, u = run_closed_loop(plant, road_in, controller)
-        y = {lab: y_arr[j] for j, lab in enumerate(plant.outputs)}
-        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (u[j], y[f"travel_rate_{s}"])
+    for i in range(n_b):
+        y = {lab: y_all[i, j] for j, lab in enumerate(names)}
+        per_seed.append(record_statistics(t, y, seats, settle_s, {s: (u_all[i, j], y[f"travel_rate_{s}"])
                                                                   for j, s in enumerate(design.lqr.seats)}))
         if i == 0:
             _keep_traces(res, y, seats, fs, n0, t)
