@@ -220,10 +220,11 @@ def check_stable(sys: ct.StateSpace) -> None:
     worst = int(np.argmax(lam.real + margin))
     if lam[worst].real > margin[worst]:
         raise ParameterError(f"system {sys.name!r} is unstable (pole {lam[worst]:.6g} rad/s): "
-                             "no stationary covariance, infinite H2 norm")
+                             "no stationary covariance, infinite H2 norm and RMS")
     if lam[worst].real > -margin[worst]:
         raise ParameterError(f"system {sys.name!r} is marginally stable (pole {lam[worst]:.6g} rad/s): "
-                             "stationary covariance and H2 norm are infinite; use strictly stable filters")
+                             "stationary covariance, H2 norm and RMS are infinite (a mode without damping: "
+                             "give the suspension, tyres or seats some damping)")
 
 
 def _noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None) -> list[int]:

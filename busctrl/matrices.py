@@ -23,10 +23,11 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from busctrl.errors import ParameterError
 from busctrl.parameters import Absorber
 from busctrl.vehicle import Vehicle, as_vehicle
 
-__all__ = ["SecondOrderModel", "assemble", "PAPER_DOFS"]
+__all__ = ["SecondOrderModel", "assemble", "check_conditioning", "PAPER_DOFS"]
 
 #: The paper's 10 degrees of freedom, in its order.
 PAPER_DOFS: tuple[str, ...] = (
@@ -129,8 +130,9 @@ def assemble(
         return row(z_body=1.0, roll_body=y, pitch_body=-x)
 
     def element(r: np.ndarray, k: float, c: float) -> None:
-        K[:] += k * np.outer(r, r)
-        C[:] += c * np.outer(r, r)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused by check_conditioning
+            K[:] += k * np.outer(r, r)
+            C[:] += c * np.outer(r, r)
 
     for dof, inertia in (("z_body", v.body.mass), ("roll_body", v.body.roll_inertia),
                          ("pitch_body", v.body.pitch_inertia)):
@@ -159,4 +161,51 @@ def assemble(
             K_r[:, wheel] = axle.tyre_stiffness * tyre
             C_r[:, wheel] = axle.tyre_damping * tyre
 
-    return SecondOrderModel(dofs, M, C, K, K_r, C_r, F_u, v.wheel_names, v.seat_names)
+    model = SecondOrderModel(dofs, M, C, K, K_r, C_r, F_u, v.wheel_names, v.seat_names)
+    check_conditioning(model, v.name)
+    return model
+
+
+#: Largest ratio of the largest to the smallest eigenvalue of the mass matrix accepted.
+MAX_MASS_CONDITION: float = 1e12
+#: Largest ratio of the highest to the lowest undamped natural frequency accepted.
+MAX_FREQUENCY_RATIO: float = 1e5
+
+
+def check_conditioning(model: SecondOrderModel, name: str = "vehicle") -> None:
+    """Refuse a model whose matrices make every answer numerically meaningless.
+
+    In double precision (16 digits) a response mixes terms of the sizes of ``M``'s and
+    ``K``'s eigenvalues; when masses and inertias span more than
+    :data:`MAX_MASS_CONDITION` (12 orders of magnitude, e.g. a body of 1e-300 kg) or the
+    natural frequencies more than :data:`MAX_FREQUENCY_RATIO` (eigenvalues 10 orders,
+    e.g. a tyre of 1e-9 N/m), the results keep too few correct digits to mean anything
+    (a static amplitude of 0.0235 m instead of the road's 0.02 m). Such values are almost
+    always a unit mistake.
+
+    Raises
+    ------
+    ParameterError
+        Naming the vehicle, the span found and the limit.
+    """
+    import scipy.linalg
+
+    mats = {"mass": model.mass, "stiffness": model.stiffness, "damping": model.damping,
+            "road stiffness": model.road_stiffness, "road damping": model.road_damping}
+    for what, mat in mats.items():
+        if not np.all(np.isfinite(mat)):
+            raise ParameterError(f"vehicle {name!r}: its {what} matrix is not finite (a position or parameter is "
+                                 "too large, e.g. a seat 1e200 m from the centre of gravity); check the units")
+    m_eig = np.linalg.eigvalsh(model.mass)
+    if not m_eig[0] > 0 or m_eig[-1] / m_eig[0] > MAX_MASS_CONDITION:
+        span = m_eig[-1] / m_eig[0] if m_eig[0] > 0 else np.inf
+        raise ParameterError(f"vehicle {name!r}: its masses and inertias span a factor {span:.3g} (more than "
+                             f"{MAX_MASS_CONDITION:.0e}), too badly conditioned for meaningful answers in double "
+                             "precision; check the units of the masses and inertias")
+    lam = scipy.linalg.eigh(model.stiffness, model.mass, eigvals_only=True)
+    low, high = np.sqrt(max(lam[0], 0.0)), np.sqrt(max(lam[-1], 0.0))
+    if not (low > 0 and high / low <= MAX_FREQUENCY_RATIO):
+        raise ParameterError(f"vehicle {name!r}: its natural frequencies span {low:.3g} to {high:.3g} rad/s (a ratio "
+                             f"above {MAX_FREQUENCY_RATIO:.0e}), too badly conditioned for meaningful answers in "
+                             "double precision; check the units of the stiffnesses and masses (e.g. a tyre "
+                             "stiffness of 1e-9 N/m)")

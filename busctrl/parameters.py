@@ -58,17 +58,28 @@ def _param(default: float, unit: str, symbol: str, doc: str, kind: str = _POSITI
 
 def _check_number(name: str, value: Any, unit: str, kind: str) -> float:
     """Return ``value`` as a float or raise :class:`ParameterError` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not (isinstance(value, (int, float)) or _is_numpy_real(value)):
         raise ParameterError(
             f"{name} = {value!r} ({type(value).__name__}): expected a number in {unit}"
         )
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an integer beyond the float range (e.g. 340 digits)
+        raise ParameterError(f"{name} = {str(value)[:12]}... ({len(str(value))} digits) {unit}: "
+                             f"{_RANGE_TEXT[kind]}") from None
     ok = math.isfinite(value) and (
         kind == _FINITE or (kind == _NONNEGATIVE and value >= 0.0) or (kind == _POSITIVE and value > 0.0)
     )
     if not ok:
         raise ParameterError(f"{name} = {value!r} {unit}: {_RANGE_TEXT[kind]}")
     return value
+
+
+def _is_numpy_real(value: Any) -> bool:
+    """A numpy real scalar (``np.float32(1e3)``, ``np.int64(5)``) counts as a number."""
+    import numpy as np
+
+    return isinstance(value, (np.floating, np.integer))
 
 
 class _Validated:
@@ -304,14 +315,27 @@ class BusParameters(_Validated):
             If the file cannot be read or parsed, has unknown keys, or holds invalid values.
         """
         data = _read_toml(path)
-        data = data.get("bus", data)
-        if not isinstance(data, dict):
-            raise ParameterError(f"{path}: [bus] must be a table of parameters")
+        if not data:
+            raise ParameterError(f"{path}: the file is empty; a parameter file holds a [bus] table of parameters")
+        if "bus" in data:
+            extra = sorted(set(data) - {"bus"})
+            if extra:
+                raise ParameterError(f"{path}: unknown table or key {extra[0]!r} beside [bus]; a parameter file "
+                                     "holds only the [bus] table")
+            data = data["bus"]
+            if not isinstance(data, dict):
+                raise ParameterError(f"{path}: [bus] must be a table of parameters")
+            if not data:
+                raise ParameterError(f"{path}: [bus] is empty; give at least one parameter (missing ones take "
+                                     "the paper's values)")
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
             raise ParameterError(f"{path}: unknown parameter(s) {unknown}; valid names: {sorted(names)}")
-        return cls(**data)
+        try:
+            return cls(**data)
+        except ParameterError as exc:
+            raise ParameterError(f"{path}: {exc}") from None
 
     def to_toml(self, path: str | os.PathLike[str]) -> None:
         """Write all parameters to ``path`` as TOML, atomically (temporary file, then rename)."""
@@ -426,26 +450,67 @@ def save_absorbers(absorbers: Mapping[str, Absorber], path: str | os.PathLike[st
     _write_atomic(path, "\n".join(lines))
 
 
+#: Largest parameter, vehicle or absorber file read [bytes]; a larger one (or an endless
+#: device such as /dev/zero) is refused after reading this much.
+MAX_FILE_BYTES = 4 * 1024 * 1024
+
+
 def _read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
     try:
         with open(path, "rb") as fh:
-            return tomllib.load(fh)
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise ParameterError(f"{path}: no such parameter file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: not valid TOML ({exc})") from None
+    except IsADirectoryError:
+        raise ParameterError(f"{path}: is a folder, not a parameter file") from None
     except OSError as exc:
         raise ParameterError(f"{path}: cannot read ({exc.strerror})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ParameterError(f"{path}: more than {MAX_FILE_BYTES} bytes; a parameter file is a short TOML text")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ParameterError(f"{path}: not a UTF-8 text file (byte 0x{raw[exc.start]:02x} on line {line}); "
+                             "TOML files are UTF-8: save it as UTF-8") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: not valid TOML ({exc})") from None
 
 
 def _write_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename.
+
+    A new file gets the mode ``0666 & ~umask`` (as ``open`` would give it); an existing
+    file keeps its mode. A symlink is followed: its target is replaced, the link stays.
+
+    Raises
+    ------
+    ParameterError
+        If the folder does not exist, ``path`` is a folder, or the file cannot be written;
+        the message names ``path``.
+    """
+    target = Path(os.path.realpath(path))  # write through a symlink onto its target
+    if target.is_dir():
+        raise ParameterError(f"{path}: is a folder; give a file name")
+    if not target.parent.is_dir():
+        raise ParameterError(f"{path}: the folder {target.parent} does not exist")
+    try:
+        mode = target.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    try:
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot write ({exc.strerror})") from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
+            os.fchmod(fh.fileno(), mode)
             os.fsync(fh.fileno())
         os.replace(tmp, target)
     except BaseException:

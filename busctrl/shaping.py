@@ -45,6 +45,7 @@ __all__ = [
     "pade_order_for",
     "check_road",
     "DEFAULT_SHAPING_ORDER",
+    "MAX_SHAPING_ORDER",
     "DEFAULT_PADE_FREQUENCY_HZ",
     "DEFAULT_PADE_TOLERANCE_DEG",
     "MAX_PADE_SECTION_ORDER",
@@ -52,6 +53,8 @@ __all__ = [
 
 #: Default number of poles of the shaping filter (4 zeros). Fits eq. 23 to about 0.015 dB.
 DEFAULT_SHAPING_ORDER: int = 6
+#: Largest shaping-filter order fitted (order 10 fits in about 2 s, order 12 in about a minute).
+MAX_SHAPING_ORDER: int = 10
 #: Upper frequency [Hz] up to which the Padé delay must be accurate. 99.9 % of the
 #: variance of every seat output (displacement, acceleration, Wk-weighted acceleration,
 #: travel; damped bus, with and without the paper's absorbers) lies below 12.2 Hz.
@@ -195,7 +198,7 @@ def fit_road_psd(road: object, *, order: int = DEFAULT_SHAPING_ORDER) -> Shaping
     road : road object
         See :func:`check_road`.
     order : int
-        Number of poles, >= 2.
+        Number of poles, 2 to :data:`MAX_SHAPING_ORDER`.
 
     Returns
     -------
@@ -205,6 +208,10 @@ def fit_road_psd(road: object, *, order: int = DEFAULT_SHAPING_ORDER) -> Shaping
     f_min, f_max = check_road(road)
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 2:
         raise ParameterError(f"order = {order!r}: the shaping filter needs an integer number of poles >= 2")
+    if order > MAX_SHAPING_ORDER:
+        raise ParameterError(f"order = {order!r}: the shaping filter takes at most {MAX_SHAPING_ORDER} poles (the "
+                             f"default {DEFAULT_SHAPING_ORDER} fits the paper's road within 0.015 dB; more poles "
+                             "gain less than 0.01 dB while the fit's time grows to minutes)")
     order = int(order)
     n_zeros = order - 2
     f = np.geomspace(f_min, f_max, _FIT_POINTS)

@@ -272,10 +272,14 @@ def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, b
     Raises
     ------
     ParameterError
-        If the integral has not converged after ``max_refinements`` doublings.
+        If ``sys`` is not strictly stable, or the integral has not converged after
+        ``max_refinements`` doublings.
     """
+    from busctrl.covariance import check_stable
+
     if not (math.isfinite(rtol) and rtol > 0):
         raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
+    check_stable(sys)  # a mode without damping has an infinite stationary variance: refuse, do not integrate
     previous = None
     change = math.inf
     for level in range(max_refinements + 1):
@@ -306,6 +310,9 @@ def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object
     """
     if isinstance(outputs, str):
         outputs = [outputs]
+    outputs = list(outputs)
+    if not outputs:
+        raise ParameterError("outputs = []: name at least one output of the system, e.g. 'a_p1'")
     band = check_road(road)
     variance, n_points, change = integrate_psd(lambda f: response_psd(sys, f, outputs, road, vehicle=vehicle),
                                                sys, band, rtol=rtol, max_refinements=max_refinements)
@@ -387,7 +394,13 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
             and sample_rate_hz > 2 * band[1]):
         raise ParameterError(f"sample_rate_hz = {sample_rate_hz!r} Hz: must exceed twice the road's upper "
                              f"band edge ({2 * band[1]} Hz)")
+    from busctrl.covariance import check_stable
+    from busctrl.limits import BYTES_PER_SAMPLE, check_memory
+
+    check_stable(bus)  # no stationary statistics of a response that never settles
     fs = float(sample_rate_hz)
+    check_memory(f"duration_s = {duration_s:g} s (after {_SETTLE_S:g} s settling) at sample_rate_hz = {fs:g} Hz",
+                 (_SETTLE_S + duration_s) * fs, BYTES_PER_SAMPLE, hint="shorten the record or lower the rate")
     if n_harmonics is None:
         n_harmonics = harmonics_for(duration_s, band)
     n_settle = round(_SETTLE_S * fs)

@@ -84,4 +84,4 @@ def test_invalid_parameter_file_exits_2(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "busctrl", "modes", "--params", str(path)],
                           capture_output=True, text=True, check=False)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "busctrl modes: error: body_mass = -1.0 kg: must be a positive finite number"
+    assert proc.stderr.strip() == f"busctrl modes: error: {path}: body_mass = -1.0 kg: must be a positive finite number"

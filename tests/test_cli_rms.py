@@ -77,7 +77,7 @@ def test_table_and_plot(capsys, tmp_path):
         (["--road", "gravel"], "--road = 'gravel'"),
         (["--speed-kmh", "0"], "must be positive"),
         (["--absorbers", "heavy"], "expected none, paper or a .toml file"),
-        (["--method", "simulation", "--duration", "-5"], "duration_s = -5.0 s"),
+        (["--method", "simulation", "--duration", "-5"], "--duration = -5.0 s"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, message):

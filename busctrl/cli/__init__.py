@@ -22,7 +22,15 @@ __all__ = ["main", "build_parser"]
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are a single line on stderr and exit status 2."""
+    """An ArgumentParser whose errors are a single line on stderr and exit status 2.
+
+    Abbreviated options (``--dur`` for ``--duration``) are refused: an abbreviation that
+    matches today may match two options tomorrow, or silently the wrong one.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -30,7 +38,11 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every discovered subcommand."""
-    parser = _Parser(prog="busctrl", description="Ride-vibration analysis and control of an intercity bus.")
+    from busctrl import __version__
+
+    parser = _Parser(prog="busctrl", description="Ride-vibration analysis and control of an intercity bus.",
+                     epilog="Run 'busctrl COMMAND --help' for a command's options.")
+    parser.add_argument("--version", action="version", version=f"busctrl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     package = importlib.import_module(__name__)
@@ -46,6 +58,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:  # bare `busctrl`: the usage line and the commands, on stderr (a usage error)
+        parser.print_help(sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
@@ -56,6 +72,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except (ParameterError, ValueError, OSError) as exc:
         print(f"busctrl {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except MemoryError:  # a size no estimate caught (busctrl.limits checks the known ones first)
+        print(f"busctrl {args.command}: error: not enough memory for this request; ask for a shorter record, "
+              "fewer frequencies or fewer points", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"busctrl {args.command}: interrupted", file=sys.stderr)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from typing import Any
 
@@ -15,7 +16,7 @@ from busctrl.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_veh
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
-           "print_json", "parse_omega"]
+           "print_json", "parse_omega", "seed_type", "check_output_path", "add_plot_argument", "check_stable_vehicle"]
 
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
@@ -46,13 +47,24 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def load_params(args: argparse.Namespace) -> Vehicle:
-    """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus."""
+    """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus.
+
+    A file whose values give non-finite or badly conditioned matrices
+    (:func:`busctrl.matrices.check_conditioning`) is refused here, naming the file.
+    """
+    from busctrl.matrices import assemble
+
     value = getattr(args, "params", None)
     if value is None:
         return example_vehicle("paper")
     if value in EXAMPLE_VEHICLES:
         return example_vehicle(value)
-    return load_vehicle(value)
+    vehicle = load_vehicle(value)
+    try:
+        assemble(vehicle)  # refuses non-finite or hopelessly conditioned matrices before any work
+    except ParameterError as exc:
+        raise ParameterError(f"--params {value}: {exc}") from None
+    return vehicle
 
 
 def load_absorbers_for(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Absorber]:
@@ -80,17 +92,68 @@ def load_absorbers_arg(value: str) -> dict[str, Absorber]:
         raise ParameterError(str(exc).replace("no such parameter file", "no such absorber file")) from None
 
 
-def check_plot_path(value: str) -> str:
-    """``--plot FILE.png``: refuse a folder or a file in a missing folder (one line, exit 2)."""
+def seed_type(text: str) -> int:
+    """argparse type of ``--seed``: a whole number >= 0 (argparse names the option in its message)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {value}")
+    return value
+
+
+def add_plot_argument(parser: argparse.ArgumentParser, help: str = "save a plot to FILE.png") -> None:
+    """``--plot FILE.png``, checked by :func:`check_plot_path` when parsed (a folder is refused up front)."""
+    parser.add_argument("--plot", metavar="FILE.png", default=None, type=_plot_type, help=help)
+
+
+def _plot_type(text: str) -> str:
+    try:
+        return check_plot_path(text)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--plot {text!r}: ")) from None
+
+
+def check_stable_vehicle(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True) -> None:
+    """Refuse a vehicle whose model is not strictly stable (no stationary response to report).
+
+    Raises
+    ------
+    ParameterError
+        Naming the vehicle and the least damped pole (e.g. every damping zero).
+    """
+    from busctrl.covariance import check_stable
+    from busctrl.model import build_bus
+
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    try:
+        check_stable(bus)
+    except ParameterError as exc:
+        found = re.search(r"is (marginally stable|unstable) \(pole [^)]*\)", str(exc))
+        what = found.group(0) if found else "is not strictly stable"
+        model = " (undamped model)" if not suspension_damping else ""
+        raise ParameterError(f"vehicle {vehicle.name!r}{model} {what}: its response to the road never settles "
+                             "and every statistic would be infinite; give the suspension, tyres or seats some "
+                             "damping") from None
+
+
+def check_output_path(value: str, option: str, example: str) -> str:
+    """An output file option (``--plot``, ``--save``): refuse a folder or a file in a missing folder."""
     import os
 
     if value.endswith(os.sep) or os.path.isdir(value):
-        raise ParameterError(f"--plot {value!r}: is a folder; give a file name such as "
-                             f"{os.path.join(value, 'map.png')}")
+        raise ParameterError(f"{option} {value!r}: is a folder; give a file name such as "
+                             f"{os.path.join(value, example)}")
     folder = os.path.dirname(os.path.abspath(value))
     if not os.path.isdir(folder):
-        raise ParameterError(f"--plot {value!r}: the folder {folder} does not exist")
+        raise ParameterError(f"{option} {value!r}: the folder {folder} does not exist")
     return value
+
+
+def check_plot_path(value: str) -> str:
+    """``--plot FILE.png``: refuse a folder or a file in a missing folder (one line, exit 2)."""
+    return check_output_path(value, "--plot", "plot.png")
 
 
 def _jsonable(obj: Any) -> Any:
@@ -114,8 +177,11 @@ def print_json(data: dict[str, Any]) -> None:
 def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     """Parse ``LIST`` (``1,2.5,10``) or ``START:STOP:STEP`` (inclusive of STOP) into rad/s.
 
-    With ``hz`` the numbers are in Hz and are converted to rad/s.
+    With ``hz`` the numbers are in Hz and are converted to rad/s. A grid too large for
+    memory (:func:`busctrl.limits.check_memory`) is refused before it is built.
     """
+    from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
+
     unit = "Hz" if hz else "rad/s"
     try:
         parts = [float(p) for p in text.split(":")] if ":" in text else None
@@ -126,10 +192,15 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
         if len(parts) != 3:
             raise ParameterError(f"--omega {text!r}: START:STOP:STEP needs exactly three numbers")
         start, stop, step = parts
+        if not all(np.isfinite(parts)):
+            raise ParameterError(f"--omega {text!r}: START, STOP and STEP must be finite numbers ({unit})")
         if not step > 0 or not stop >= start:
             raise ParameterError(
                 f"--omega {text!r}: need STEP > 0 and STOP >= START (got {start}:{stop}:{step} {unit})")
-        values = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
+        n = np.floor((stop - start) / step + 1e-9) + 1
+        check_memory(f"--omega {text}", n, BYTES_PER_FREQUENCY, hint="use a coarser STEP or a narrower range")
+        values = start + step * np.arange(int(n))
+    check_memory(f"--omega {text[:40]}{'...' if len(text) > 40 else ''}", values.size, BYTES_PER_FREQUENCY)
     if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
         raise ParameterError(f"--omega {text!r}: frequencies must be finite and >= 0 {unit}")
     return 2 * np.pi * values if hz else values

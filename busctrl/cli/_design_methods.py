@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from busctrl.cli._common import seed_type
 from busctrl.errors import ParameterError
 from busctrl.vehicle import Vehicle
 
@@ -46,7 +47,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--starts", type=int, default=None, metavar="N",
                        help="Latin-hypercube starts besides the classical tuning (default 4; hinf 2, "
                             "its evaluations cost more)")
-    group.add_argument("--seed", type=int, default=0, help="seed of the start points (default 0)")
+    group.add_argument("--seed", type=seed_type, default=0, help="seed of the start points (default 0)")
     group.add_argument("--band-rad-s", default="0.1:30", metavar="LOW:HIGH",
                        help="hinf: frequency band [rad/s] (default 0.1:30, the paper's 0-30 rad/s)")
     group.add_argument("--with-absorbers", action="store_true",

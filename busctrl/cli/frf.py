@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_plot_argument,
     add_undamped_argument,
+    check_stable_vehicle,
     load_absorbers_for,
     load_params,
     parse_omega,
     print_json,
 )
+from busctrl.errors import ParameterError
 from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
 
 
@@ -21,24 +25,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "frf", help="seat displacement amplitude under the harmonic road",
         description="Seat displacement amplitude [m] under the paper's harmonic road: 2 cm at every wheel, "
-                    "left and right in phase, rear wheels delayed by l/V at 80 km/h.")
+                    "left and right in phase, each axle delayed by its distance behind the front axle over the "
+                    "speed (80 km/h by default).")
     parser.add_argument("--omega", required=True, metavar="LIST|START:STOP:STEP",
                         help="frequencies, e.g. 1,2,5 or 0:30:0.01 (rad/s; Hz with --hz)")
     parser.add_argument("--hz", action="store_true", help="--omega is in Hz (and so is the plot's axis)")
     add_undamped_argument(parser)
     add_absorbers_argument(parser)
     add_params_argument(parser)
-    parser.add_argument("--plot", metavar="FILE.png", help="save a plot of the amplitudes")
+    parser.add_argument("--speed-kmh", type=float, default=PAPER_SPEED * 3.6,
+                        help=f"forward speed [km/h], which sets the axles' delays (default {PAPER_SPEED * 3.6:g})")
+    add_plot_argument(parser, help="save a plot of the amplitudes")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     omega = parse_omega(args.omega, hz=args.hz)
+    speed = args.speed_kmh / 3.6
+    if not (math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"--speed-kmh {args.speed_kmh!r} km/h: must be a positive finite number")
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
+    check_stable_vehicle(params, absorbers, suspension_damping=not args.undamped)
     amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
-                                      speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
+                                      speed=speed, amplitude=HARMONIC_AMPLITUDE)
     if args.plot:
         from busctrl.bode import plot_seat_amplitude
         from busctrl.modes import modal_analysis
@@ -46,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
         fig = plot_seat_amplitude(omega, {label: amp}, hz=args.hz,
                                   natural_frequencies=modal_analysis(params, absorbers).omega_rad_s,
-                                  title="Seat displacement amplitude, 2 cm harmonic road, 80 km/h")
+                                  title=f"Seat displacement amplitude, 2 cm harmonic road, {args.speed_kmh:g} km/h")
         fig.savefig(args.plot, dpi=120)
     if args.json:
         print_json({"omega_rad_s": omega, "seats": {s: {"displacement_m": a} for s, a in amp.items()}})

@@ -8,6 +8,7 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
     load_absorbers_for,
@@ -28,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_undamped_argument(parser)
     parser.add_argument("--nx", type=int, default=20, help="floor grid points along the vehicle (default 20)")
     parser.add_argument("--ny", type=int, default=5, help="floor grid points across it (default 5)")
-    parser.add_argument("--plot", metavar="FILE.png", default=None, help="save a top view of the comfort map")
+    add_plot_argument(parser, help="save a top view of the comfort map")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 

@@ -121,9 +121,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from busctrl.cli._common import check_output_path
+
     method = METHODS.get(args.method)
     if method is None:
         raise ParameterError(f"--method {args.method}: not implemented yet (available: {sorted(METHODS)})")
+    if args.save is not None:  # before the design runs: a bad path must not cost a whole optimisation
+        check_output_path(args.save, "--save", "absorbers.toml")
+    if getattr(args, "save_params", None) is not None:
+        if args.method != "seat":
+            raise ParameterError(f"--save-params {args.save_params!r}: only --method seat designs a vehicle to save")
+        check_output_path(args.save_params, "--save-params", "vehicle.toml")
     doc = method.run(args, load_params(args))
     if args.save is not None:
         save_absorbers(_json_to_absorbers(doc["absorbers"]), args.save)

@@ -7,7 +7,7 @@ import signal
 import sys
 import traceback
 
-from busctrl.cli._common import add_params_argument, load_params
+from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
 from busctrl.parameters import BusParameters
 
@@ -25,12 +25,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "SIGTERM stops it cleanly (exit status 143), leaving no temporary folder or process behind.")
     parser.add_argument("--out", metavar="DIR", default="busctrl-report",
                         help="report folder (default: busctrl-report)")
-    parser.add_argument("--seed", type=int, default=2024, help="seed of the random road realisations (default 2024)")
+    parser.add_argument("--seed", type=int, default=2024,
+                        help="seed of the random road realisations (default 2024)")
     parser.add_argument("--no-progress", action="store_true", help="do not show the progress bar")
     parser.add_argument("--jobs", type=int, default=None, metavar="N",
                         help="worker processes for the report's section groups, each with a single-threaded "
                              "BLAS (default: the CPUs available, at most 4)")
     add_params_argument(parser)
+    add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -53,6 +55,12 @@ def run(args: argparse.Namespace) -> int:
     except ReportStopped:
         print("busctrl reproduce: stopped by SIGTERM; no report written", file=sys.stderr)
         return 128 + signal.SIGTERM
+    if args.json:  # a short summary of what was written (every number is in numbers.json)
+        print_json({"out": str(result.path), "report_html": str(result.path / "report.html"),
+                    "report_md": str(result.path / "report.md"), "numbers_json": str(result.path / "numbers.json"),
+                    "figures": list(result.figures), "seconds": round(result.seconds, 3),
+                    "not_computed": dict(result.not_computed)})
+        return 0
     print(f"wrote {result.path / 'report.html'} and report.md with {len(result.figures)} figures "
           f"in {result.seconds:.1f} s")
     if result.not_computed:

@@ -8,11 +8,13 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
     load_absorbers_for,
     load_params,
     print_json,
+    seed_type,
 )
 from busctrl.errors import ParameterError
 from busctrl.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
@@ -49,15 +51,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_undamped_argument(parser)
     add_road_arguments(parser)
     parser.add_argument("--method", choices=METHODS, default="spectral", help="how to compute (default spectral)")
-    parser.add_argument("--seed", type=int, default=0, help="simulation: random-phase seed (default 0)")
+    parser.add_argument("--seed", type=seed_type, default=0, help="simulation: random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",
                         help=f"simulation: analysed record length [s] (default {DEFAULT_DURATION_S:g})")
     parser.add_argument("--sample-rate-hz", type=float, default=200.0,
                         help="simulation: sampling rate [Hz] (default 200)")
     parser.add_argument("--compare", action="store_true",
                         help="compute all three methods and print their agreement (relative to spectral)")
-    parser.add_argument("--plot", metavar="FILE.png", default=None,
-                        help="also save the seat PSDs (Wk-weighted acceleration and displacement) to FILE.png")
+    add_plot_argument(parser, help="also save the seat PSDs (Wk-weighted acceleration and displacement) to FILE.png")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -83,6 +84,10 @@ def run(args: argparse.Namespace) -> int:
     absorbers = load_absorbers_for(args, params)
     road = make_road(args.road, args.speed_kmh)
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
+    if args.compare or args.method == "simulation":
+        from busctrl.cli.road import time_grid
+
+        time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
     if args.plot:
         _plot(args.plot, params, absorbers, args.undamped, road)
     if args.compare:

@@ -6,7 +6,15 @@ import argparse
 
 import numpy as np
 
-from busctrl.cli._common import add_json_argument, add_params_argument, add_road_arguments, load_params, print_json
+from busctrl.cli._common import (
+    add_json_argument,
+    add_params_argument,
+    add_plot_argument,
+    add_road_arguments,
+    load_params,
+    print_json,
+    seed_type,
+)
 from busctrl.errors import ParameterError
 
 __all__ = ["register", "run", "road_summary"]
@@ -19,23 +27,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "tracks, rear wheels l/V later (exact phase shift). Prints the profile RMS and peaks and "
                     "the model's RMS; --plot draws the profile pair and the PSD against eq. 23.")
     add_road_arguments(parser)
-    parser.add_argument("--seed", type=int, default=0, help="random-phase seed (default 0)")
+    parser.add_argument("--seed", type=seed_type, default=0, help="random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=120.0, metavar="S", help="record length [s] (default 120)")
     parser.add_argument("--sample-rate-hz", type=float, default=1000.0, help="sampling rate [Hz] (default 1000)")
     parser.add_argument("--n-harmonics", type=int, default=2000, help="N in eq. 19 (default 2000)")
     add_params_argument(parser)
-    parser.add_argument("--plot", metavar="FILE.png", default=None, help="save the Fig. 4 style plot")
+    add_plot_argument(parser, help="save the Fig. 4 style plot")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
 
-def time_grid(duration_s: float, sample_rate_hz: float) -> np.ndarray:
-    """``t = k/fs`` for ``k = 0..round(duration·fs)`` [s]."""
+def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0,
+              allocate: bool = True) -> np.ndarray | None:
+    """``t = k/fs`` for ``k = 0..round((settle + duration)·fs)`` [s].
+
+    A record too long for memory (:func:`busctrl.limits.check_memory`) is refused before
+    it is allocated; with ``allocate=False`` only the checks run (returns ``None``).
+    """
+    from busctrl.limits import BYTES_PER_SAMPLE, check_memory
+
     if not (np.isfinite(duration_s) and duration_s > 0):
         raise ParameterError(f"--duration = {duration_s!r} s: must be positive")
     if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
         raise ParameterError(f"--sample-rate-hz = {sample_rate_hz!r} Hz: must be positive")
-    return np.arange(round(duration_s * sample_rate_hz) + 1) / sample_rate_hz
+    n = round((settle_s + duration_s) * sample_rate_hz) + 1
+    settle = f" after {settle_s:g} s of settling" if settle_s else ""
+    check_memory(f"--duration {duration_s:g} s{settle} at --sample-rate-hz {sample_rate_hz:g} Hz", n,
+                 BYTES_PER_SAMPLE, hint="shorten the record or lower the sampling rate")
+    return np.arange(n) / sample_rate_hz if allocate else None
 
 
 def _road_name(road) -> str:
@@ -78,10 +97,13 @@ def road_summary(profile) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     from busctrl.cli.rms import make_road
+    from busctrl.limits import BYTES_PER_HARMONIC, check_memory
     from busctrl.road import synthesize
 
     road = make_road(args.road, args.speed_kmh)
     params = load_params(args)
+    check_memory(f"--n-harmonics {args.n_harmonics}", args.n_harmonics, BYTES_PER_HARMONIC,
+                 hint="2000 harmonics (the default) already resolve the road's PSD")
     t = time_grid(args.duration, args.sample_rate_hz)
     profile = synthesize(road, t, vehicle=params, rng=args.seed, n_harmonics=args.n_harmonics)
     summary = road_summary(profile)

@@ -13,6 +13,7 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
     load_absorbers_for,
@@ -40,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--parameters", default=None, metavar="PATH,PATH,...",
                         help="parameter paths or patterns, e.g. 'seats.*.damping,body.mass' (default: all)")
     parser.add_argument("--top", type=int, default=None, metavar="N", help="show only the N largest (table, plot)")
-    parser.add_argument("--plot", metavar="FILE.png", default=None, help="write a bar chart to FILE.png")
+    add_plot_argument(parser, help="write a bar chart to FILE.png")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 

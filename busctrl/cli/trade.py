@@ -9,6 +9,7 @@ import numpy as np
 from busctrl.cli._common import (
     add_json_argument,
     add_params_argument,
+    add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
     load_params,
@@ -20,16 +21,25 @@ __all__ = ["register", "run"]
 
 
 def _masses(text: str) -> np.ndarray:
+    from busctrl.limits import MAX_DESIGNS, check_count
+
+    bad = f"--masses-kg {text!r}: expected START:STOP:STEP or a list M1,M2,... [kg]"
     try:
-        if ":" in text:
-            start, stop, step = (float(v) for v in text.split(":"))
-            if not (step > 0 and stop >= start):
-                raise ValueError
-            values = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
-        else:
-            values = np.array([float(v) for v in text.split(",")])
+        parts = [float(v) for v in text.split(":")] if ":" in text else None
+        values = None if parts else np.array([float(v) for v in text.split(",")])
     except ValueError:
-        raise ParameterError(f"--masses-kg {text!r}: expected START:STOP:STEP or a list M1,M2,... [kg]") from None
+        raise ParameterError(bad) from None
+    if parts is not None:
+        if len(parts) != 3 or not np.isfinite(parts).all() or not (parts[2] > 0 and parts[1] >= parts[0]):
+            raise ParameterError(f"{bad}, finite, with STEP > 0 and STOP >= START")
+        start, stop, step = parts
+        n = np.floor((stop - start) / step + 1e-9) + 1
+        check_count(f"--masses-kg {text}", n, MAX_DESIGNS, unit="masses (one H2 design each)",
+                    hint="use a coarser STEP")
+        values = start + step * np.arange(int(n))
+    if not np.all(np.isfinite(values) & (values > 0)):
+        raise ParameterError(f"--masses-kg {text!r}: every mass must be a positive finite number [kg]")
+    check_count(f"--masses-kg {text[:40]}", values.size, MAX_DESIGNS, unit="masses (one H2 design each)")
     return values
 
 
@@ -51,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="upper bound on each absorber's stroke RMS [m]")
     add_undamped_argument(parser)
     add_road_arguments(parser)
-    parser.add_argument("--plot", metavar="FILE.png", default=None, help="write reduction against mass to FILE.png")
+    add_plot_argument(parser, help="write reduction against mass to FILE.png")
     add_json_argument(parser)
     parser.set_defaults(func=run)
 
@@ -64,11 +74,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
+    masses = _masses(args.masses_kg)
     vehicle = load_params(args)
     seats = _seats(args.seats, vehicle)
     evaluator = SpectralEvaluator(vehicle, road=make_road(args.road, args.speed_kmh),
                                   suspension_damping=not args.undamped, ports=seats)
-    study = mass_trade_study(_masses(args.masses_kg), objective=args.objective, seats=seats,
+    study = mass_trade_study(masses, objective=args.objective, seats=seats,
                              max_stroke_rms_m=args.max_stroke_rms_m, evaluator=evaluator, progress=True)
     names = list(study.reduction_percent)
     if args.plot is not None:

@@ -26,8 +26,9 @@ Closed forms (stated here as used and verified by the tests):
   Dyn.* 10, 1982), Asami et al. (2002): ``f = sqrt(1 + μ/2) / (1+μ)``,
   ``ζ = sqrt(μ (1 + 3μ/4) / (4 (1+μ)(1 + μ/2)))``; this one is exact.
 
-The numerical optimisers below use :func:`control.linfnorm` (exact H-infinity norm,
-SLICOT) and :func:`control.lyap` (exact variance) with :func:`scipy.optimize.minimize`.
+The numerical optimisers below use :func:`sdof_peak` (the peak of the exact frequency
+response on a pole-resolving grid, refined) and :func:`control.lyap` (exact variance)
+with :func:`scipy.optimize.minimize`.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ __all__ = [
     "sdof_with_absorber",
     "optimize_sdof_hinf",
     "optimize_sdof_h2",
+    "sdof_peak",
 ]
 
 
@@ -141,11 +143,54 @@ def _optimize(objective, x0: tuple[float, float]) -> TuningResult:
 def optimize_sdof_hinf(mu: float, *, start: tuple[float, float] = (1.0, 0.1)) -> TuningResult:
     """Minimise the peak of ``|x K/F|`` over frequency, numerically.
 
-    Uses the exact H-infinity norm of :func:`control.linfnorm`, so no frequency grid is
-    involved; the result should equal :func:`nishihara_asami_harmonic` to about 1e-7.
+    The peak of each design is :func:`sdof_peak`: the exact ``|H(jω)|`` on a grid that
+    resolves both resonances, each local maximum then refined to 1e-12 rad/s. (SLICOT's
+    :func:`control.linfnorm` fails on this system for some mass ratios, e.g. 0.001294, with
+    "QR algorithm did not converge".) The result equals :func:`nishihara_asami_harmonic`
+    to about 1e-7.
     """
     mu = _check_mu(mu)
-    return _optimize(lambda x: ct.linfnorm(sdof_with_absorber(mu, *np.exp(x)))[0], start)
+    return _optimize(lambda x: sdof_peak(mu, *np.exp(x)), start)
+
+
+def sdof_peak(mu: float, f: float, zeta: float) -> float:
+    """Peak over ω of ``|x K/F|`` of :func:`sdof_with_absorber`, from its frequency response.
+
+    ``H(jω) = N/D`` with ``N = k − μω² + jcω`` and
+    ``D = (1 + k − ω² + jcω) N − (k + jcω)²`` (``k = μf²``, ``c = 2ζμf``, primary
+    ``M = K = 1``). Sampled on a uniform grid plus points across every pole
+    (``Im λ + t·|Re λ|``, ``t`` in [−4, 4]); every sampled local maximum is refined by a
+    bounded scalar search. Returns ``inf`` for an undamped design (``ζ = 0``).
+    """
+    mu = _check_mu(mu)
+    k, c = mu * f**2, 2.0 * zeta * mu * f
+    if not (np.isfinite(k) and np.isfinite(c) and k > 0):
+        raise ParameterError(f"f = {f!r}, zeta = {zeta!r}: need a positive finite tuning and damping")
+    if c <= 0:
+        return float("inf")
+
+    def mag(w: np.ndarray | float) -> np.ndarray:
+        jw = 1j * np.asarray(w, dtype=float)
+        num = k + mu * jw**2 + c * jw
+        den = (1.0 + k + jw**2 + c * jw) * num - (k + c * jw) ** 2
+        return np.abs(num / den)
+
+    poles = np.linalg.eigvals(np.asarray(sdof_with_absorber(mu, f, zeta).A, dtype=float))
+    top = 2.0 * max(1.0, float(np.max(np.abs(poles))))
+    t = np.linspace(-4.0, 4.0, 41)
+    grid = [np.linspace(0.0, top, 2001)]
+    grid += [lam.imag + t * max(-lam.real, 1e-12 * top) for lam in poles if lam.imag > 0]
+    w = np.unique(np.clip(np.concatenate(grid), 0.0, top))
+    a = mag(w)
+    best = float(a.max())
+    padded = np.pad(a, 1, constant_values=-np.inf)
+    for i in np.nonzero((padded[1:-1] >= padded[:-2]) & (padded[1:-1] >= padded[2:]))[0]:
+        lo, hi = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
+        if hi > lo:
+            res = scipy.optimize.minimize_scalar(lambda x: -float(mag(x)), bounds=(lo, hi), method="bounded",
+                                                 options={"xatol": 1e-12})
+            best = max(best, -float(res.fun))
+    return best
 
 
 def optimize_sdof_h2(mu: float, *, start: tuple[float, float] = (1.0, 0.1)) -> TuningResult:

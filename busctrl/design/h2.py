@@ -42,7 +42,8 @@ from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
-           "design_evaluator", "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
+           "design_evaluator", "check_design_vehicle", "check_n_starts",
+           "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
 
 #: Bounds on the absorber's fixed-base natural frequency ``sqrt(k/m)/2π`` [Hz].
 TUNING_BOUNDS_HZ: tuple[float, float] = (0.3, 20.0)
@@ -246,8 +247,19 @@ def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: Spectra
         If ``evaluator`` does not couple a needed seat.
     """
     if evaluator is None:
+        from busctrl.shaping import check_road
+
         v = as_vehicle(vehicle)
+        if kwargs.get("road") is not None:
+            check_road(kwargs["road"])
+        check_design_vehicle(v, suspension_damping=kwargs.get("suspension_damping", True))
         return SpectralEvaluator(v, ports=v.check_seats(list(needed)), **kwargs)
+    if not isinstance(evaluator, SpectralEvaluator):
+        from busctrl.signals import describe_system
+
+        raise ParameterError(f"evaluator = {describe_system(evaluator)}: expected a "
+                             "busctrl.design.coupling.SpectralEvaluator")
+    check_design_vehicle(evaluator.vehicle, suspension_damping=evaluator.suspension_damping)
     missing = [s for s in needed if s not in evaluator.model.ports]
     if missing:
         raise ParameterError(f"evaluator: couples the seats {list(evaluator.model.ports)} but the design needs "
@@ -322,9 +334,40 @@ def _classical_start(vehicle: Vehicle, masses: Mapping[str, float]) -> np.ndarra
     return np.array(x)
 
 
+def check_design_vehicle(vehicle: Vehicle, *, suspension_damping: bool = True,
+                         absorbers: Mapping[str, Absorber] | None = None) -> None:
+    """Refuse a vehicle whose model is not strictly stable: every design objective would be infinite.
+
+    Raises
+    ------
+    ParameterError
+        Naming the vehicle and its least damped pole (e.g. every damping zero).
+    """
+    from busctrl.covariance import check_stable
+    from busctrl.model import build_bus
+
+    try:
+        check_stable(build_bus(vehicle, absorbers, suspension_damping=suspension_damping))
+    except ParameterError as exc:
+        model = "" if suspension_damping else " (undamped model)"
+        reason = str(exc).split(": ", 1)[0].replace("system 'bus' ", "")
+        raise ParameterError(f"vehicle {vehicle.name!r}{model} {reason.removeprefix('system ')}: its stationary "
+                             "seat responses (RMS, peaks) are infinite, so there is no optimum and no sensitivity; "
+                             "give the suspension, tyres or seats some damping") from None
+
+
+def check_n_starts(n_starts: Any, seed: Any = 0) -> int:
+    """``n_starts`` (a whole number >= 0) and ``seed`` (a whole number >= 0) checked; returns ``n_starts``."""
+    for name, value in (("n_starts", n_starts), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ParameterError(f"{name} = {value!r}: must be a whole number >= 0")
+    return int(n_starts)
+
+
 def latin_starts(bounds: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
     """``n`` seeded Latin-hypercube points inside ``bounds`` (n_vars, 2)."""
-    if n <= 0:
+    n = check_n_starts(n, seed)
+    if n == 0:
         return []
     sample = scipy.stats.qmc.LatinHypercube(d=bounds.shape[0], seed=seed).random(n)
     return list(scipy.stats.qmc.scale(sample, bounds[:, 0], bounds[:, 1]))
@@ -451,6 +494,7 @@ def h2_absorbers(
     True
     """
     objective = check_quantity(objective)
+    check_n_starts(n_starts, seed)
     v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
     weights = seat_weights(seats, v)
     masses = absorber_masses(masses, list(weights), v)

@@ -39,6 +39,8 @@ from busctrl.design.h2 import (
     _absorber_from,
     _classical_start,
     absorber_masses,
+    check_design_vehicle,
+    check_n_starts,
     latin_starts,
     multistart,
     seat_weights,
@@ -199,7 +201,16 @@ def hinf_absorbers(
         raise ParameterError(f"band_rad_s = {band_rad_s!r} rad/s: need 0 < low < high")
     if not (step_rad_s > 0 and (hi - lo) / step_rad_s <= 2e5):
         raise ParameterError(f"step_rad_s = {step_rad_s!r} rad/s: must be positive and give at most 2e5 points")
+    if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float, np.floating, np.integer))
+                                           and np.isfinite(amplitude) and amplitude > 0):
+        raise ParameterError(f"amplitude = {amplitude!r} m: the road amplitude must be a positive finite number")
+    if speed is not None:
+        from busctrl.road_input import check_speed
+
+        check_speed(speed)
+    check_n_starts(n_starts, seed)
     v = as_vehicle(vehicle)
+    check_design_vehicle(v, suspension_damping=suspension_damping)
     weights = seat_weights(seats, v)
     masses = absorber_masses(masses, list(weights), v)
     ports = v.check_seats([*weights, *masses])

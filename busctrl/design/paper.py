@@ -242,6 +242,16 @@ def _peaks_unlimited(resp: _SeatResponse, band: tuple[float, float], coarse_step
     return best_amp, best_w
 
 
+def _check_harmonic_road(speed: Any, amplitude: Any) -> None:
+    """The harmonic road's speed [m/s] (> 0) and amplitude [m] (> 0), or a ParameterError."""
+    from busctrl.road_input import check_speed
+
+    check_speed(speed)
+    if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float, np.floating, np.integer))
+                                           and np.isfinite(amplitude) and amplitude > 0):
+        raise ParameterError(f"amplitude = {amplitude!r} m: the road amplitude must be a positive finite number")
+
+
 def _check_band(band: Sequence[float]) -> tuple[float, float]:
     lo, hi = (float(b) for b in band)
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
@@ -298,11 +308,24 @@ def peak_seat_amplitude(
     >>> round(peaks["p1"].omega_rad_s, 2)
     7.88
     """
+    from busctrl.design.h2 import check_design_vehicle
+    from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
+
     v = paper_vehicle(vehicle)
     lo_hi = _check_band(band)
-    if not coarse_step > 0:
-        raise ParameterError(f"coarse_step = {coarse_step!r} rad/s: must be > 0")
-    resp = _SeatResponse(v, v.check_absorbers(absorbers), suspension_damping, speed, amplitude)
+    if isinstance(coarse_step, bool) or not (isinstance(coarse_step, (int, float, np.floating))
+                                             and np.isfinite(coarse_step) and coarse_step > 0):
+        raise ParameterError(f"coarse_step = {coarse_step!r} rad/s: must be a positive finite number")
+    check_memory(f"coarse_step = {coarse_step!r} rad/s over band {lo_hi} rad/s", (lo_hi[1] - lo_hi[0]) / coarse_step,
+                 BYTES_PER_FREQUENCY, hint="a step of 0.05 rad/s (the default) suffices: every resonance gets its "
+                 "own points")
+    if (isinstance(pole_points, bool) or not isinstance(pole_points, (int, np.integer))
+            or not 1 <= pole_points <= 10_000):
+        raise ParameterError(f"pole_points = {pole_points!r}: must be a whole number from 1 to 10000")
+    _check_harmonic_road(speed, amplitude)
+    absorbers = v.check_absorbers(absorbers)
+    check_design_vehicle(v, suspension_damping=suspension_damping, absorbers=absorbers)
+    resp = _SeatResponse(v, absorbers, suspension_damping, speed, amplitude)
     amp, w = _peaks(resp, lo_hi, coarse_step, pole_points)
     return {s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(PAPER_SEATS)}
 
@@ -441,10 +464,14 @@ def paper_optimization(
     >>> r.optimum_mass["p1"]
     10.0
     """
+    from busctrl.design.h2 import check_design_vehicle
+
     p = paper_vehicle(vehicle)
     k_grid = _grid(stiffness_grid, "stiffness_grid", "N/m")
     m_grid = _grid(mass_grid, "mass_grid", "kg")
     lo_hi = _check_band(band)
+    _check_harmonic_road(speed, amplitude)
+    check_design_vehicle(p, suspension_damping=False)  # the paper's undamped model must still settle
     if protocol not in ("simultaneous", "in_turn"):
         raise ParameterError(f"protocol = {protocol!r}: expected 'simultaneous' or 'in_turn'")
     Absorber(initial_mass, 1.0, damping)  # validates mass [kg] and damping [N·s/m]

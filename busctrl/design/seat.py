@@ -26,6 +26,7 @@ from busctrl.design.h2 import (
     _absorber_from,
     _classical_start,
     absorber_masses,
+    check_n_starts,
     check_quantity,
     design_evaluator,
     h2_absorbers,
@@ -105,6 +106,7 @@ def seat_design(
         vehicle as given without absorbers.
     """
     objective = check_quantity(objective)
+    check_n_starts(n_starts, seed)
     v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
     weights = seat_weights(seats, v)
     key = QUANTITIES[objective]

@@ -251,6 +251,11 @@ def weighted_acceleration_sensitivity(
     -------
     SensitivityResult
     """
+    from busctrl.design.h2 import check_design_vehicle
+    from busctrl.shaping import check_road
+
+    if evaluator is None and road is not None:
+        check_road(road)
     ev = evaluator or SpectralEvaluator(vehicle, road=road, suspension_damping=suspension_damping, n_freq=n_freq,
                                         ports=())
     v = ev.vehicle
@@ -258,6 +263,8 @@ def weighted_acceleration_sensitivity(
     if not seats:
         raise ParameterError(f"seats: {v.name!r} has no seats to differentiate")
     absorbers = v.check_absorbers(absorbers)
+    # a marginal mode makes a_w infinite and its logarithmic derivative meaningless
+    check_design_vehicle(v, suspension_damping=ev.suspension_damping, absorbers=absorbers)
     names = sensitivity_parameters(v, parameters)
     omega, dyn, r, force = _prepare(ev, v, absorbers)
     n_dof, n_s = dyn.shape[1], len(seats)

@@ -101,6 +101,9 @@ def mass_trade_study(
     masses = np.arange(1.0, 31.0) if masses_kg is None else np.asarray(masses_kg, dtype=float)
     if masses.ndim != 1 or masses.size == 0 or not np.all(np.isfinite(masses) & (masses > 0)):
         raise ParameterError(f"masses_kg = {masses_kg!r} kg: need a non-empty list of positive masses")
+    from busctrl.limits import MAX_DESIGNS, check_count
+
+    check_count("masses_kg", masses.size, MAX_DESIGNS, unit="masses (one H2 design each)")
     unknown = sorted(set(evaluator_kwargs) - {"road", "suspension_damping", "n_freq"})
     if unknown:
         raise ParameterError(f"mass_trade_study: unknown keyword(s) {unknown}; the evaluator takes road, "
