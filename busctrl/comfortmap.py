@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import Absorber
 from busctrl.vehicle import Vehicle
 
@@ -36,7 +37,7 @@ __all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]
 ISO2631_COMFORT_BOUNDS_M_S2: tuple[float, ...] = (0.315, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5)
 
 _BODY_DOFS = ("z_body", "roll_body", "pitch_body")
-_STATISTICS = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "displacement_rms_m", "travel_rms_m")
+_STATISTICS = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS)
 
 
 @dataclass(frozen=True)
@@ -76,15 +77,15 @@ class ComfortMap:
 
     def worst_seats(self, n: int = 5) -> list[tuple[str, float]]:
         """The ``n`` seats with the highest ``a_w``, worst first: ``[(seat, a_w [m/s²]), ...]``."""
-        ranked = sorted(self.seats.items(), key=lambda kv: -kv[1]["weighted_acceleration_rms_m_s2"])
-        return [(s, v["weighted_acceleration_rms_m_s2"]) for s, v in ranked[: max(0, int(n))]]
+        ranked = sorted(self.seats.items(), key=lambda kv: -kv[1][WEIGHTED_ACCELERATION_RMS])
+        return [(s, v[WEIGHTED_ACCELERATION_RMS]) for s, v in ranked[: max(0, int(n))]]
 
     def as_json(self) -> dict[str, Any]:
         """What ``busctrl map --json`` prints."""
         return {
             "seats": {s: dict(v) for s, v in self.seats.items()},
             "floor": {"x_m": self.x_m.tolist(), "y_m": self.y_m.tolist(),
-                      "weighted_acceleration_rms_m_s2": self.floor_weighted_acceleration_rms_m_s2.tolist()},
+                      WEIGHTED_ACCELERATION_RMS: self.floor_weighted_acceleration_rms_m_s2.tolist()},
         }
 
     def plot(self, ax: Any = None, *, labels: bool = True) -> Any:
@@ -107,7 +108,7 @@ class ComfortMap:
             width = float(np.ptp(self.y_m)) or 1.0
             _, ax = plt.subplots(figsize=(min(16.0, 3.0 + 0.9 * length), 2.2 + 1.1 * width), constrained_layout=True)
         floor = self.floor_weighted_acceleration_rms_m_s2
-        seat_aw = np.array([v["weighted_acceleration_rms_m_s2"] for v in self.seats.values()])
+        seat_aw = np.array([v[WEIGHTED_ACCELERATION_RMS] for v in self.seats.values()])
         values = np.concatenate([floor.ravel(), seat_aw])
         norm = Normalize(vmin=0.0, vmax=float(values.max()) * 1.05 if values.size else 1.0)
         mesh = ax.pcolormesh(self.x_m, self.y_m, floor, shading="gouraud", cmap="viridis", norm=norm)

@@ -55,8 +55,18 @@ import scipy.signal
 import threadpoolctl
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import (
+    ACCELERATION_PEAK,
+    ACCELERATION_RMS,
+    DISPLACEMENT_PEAK,
+    DISPLACEMENT_RMS,
+    MTVV,
+    TRAVEL_RMS,
+    VDV,
+    WEIGHTED_ACCELERATION_RMS,
+)
 from busctrl.road import RoadProfile, _uniform_step
-from busctrl.signals import signal_indices
+from busctrl.signals import describe_system, signal_indices
 
 __all__ = ["modal_foh_response", "seat_statistics", "simulate"]
 
@@ -383,7 +393,7 @@ def simulate(
     (2, 2000)
     """
     if not isinstance(sys, ct.StateSpace) or not sys.isctime(strict=True):
-        raise ParameterError(f"sys = {sys!r}: expected a continuous-time control.StateSpace")
+        raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
     if not isinstance(profile, RoadProfile):
         raise ParameterError(f"profile = {profile!r}: expected a busctrl.road.RoadProfile")
     labels = list(sys.output_labels)
@@ -464,17 +474,17 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
         z, a = z[keep], a[keep]
         a_w = float(np.sqrt(np.mean(aw**2)))
         entry: dict[str, float | str | None] = {
-            "displacement_rms_m": float(np.sqrt(np.mean(z**2))),
-            "displacement_peak_m": float(np.max(np.abs(z))),
-            "acceleration_rms_m_s2": float(np.sqrt(np.mean(a**2))),
-            "acceleration_peak_m_s2": float(np.max(np.abs(a))),
-            "weighted_acceleration_rms_m_s2": a_w,
-            "vdv_m_s1_75": float(vdv(aw, fs, None)),
-            "mtvv_m_s2": float(mtvv(aw, fs, None)) if aw.size >= round(fs) else None,
+            DISPLACEMENT_RMS: float(np.sqrt(np.mean(z**2))),
+            DISPLACEMENT_PEAK: float(np.max(np.abs(z))),
+            ACCELERATION_RMS: float(np.sqrt(np.mean(a**2))),
+            ACCELERATION_PEAK: float(np.max(np.abs(a))),
+            WEIGHTED_ACCELERATION_RMS: a_w,
+            VDV: float(vdv(aw, fs, None)),
+            MTVV: float(mtvv(aw, fs, None)) if aw.size >= round(fs) else None,
             "crest_factor": float(crest_factor(aw, fs, None)) if a_w > 0 else None,
             "comfort_reaction": comfort_reaction(a_w),
         }
         if f"travel_{seat}" in labels:
-            entry["travel_rms_m"] = float(np.sqrt(np.mean(signal(f"travel_{seat}")[keep] ** 2)))
+            entry[TRAVEL_RMS] = float(np.sqrt(np.mean(signal(f"travel_{seat}")[keep] ** 2)))
         stats[seat] = entry
     return stats

@@ -62,6 +62,7 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import Absorber
 from busctrl.vehicle import Vehicle, as_vehicle
 
@@ -81,10 +82,10 @@ __all__ = [
 
 #: The four seat statistics of every row, in column order (the keys of :func:`busctrl.seat_rms`).
 STATISTICS: tuple[str, ...] = (
-    "weighted_acceleration_rms_m_s2",
-    "acceleration_rms_m_s2",
-    "displacement_rms_m",
-    "travel_rms_m",
+    WEIGHTED_ACCELERATION_RMS,
+    ACCELERATION_RMS,
+    DISPLACEMENT_RMS,
+    TRAVEL_RMS,
 )
 #: Road names: the paper's road and the ISO 8608 classes.
 ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
@@ -540,7 +541,7 @@ class SweepResult:
         """Write :attr:`rows` to ``FILE.parquet`` or ``FILE.csv``, atomically (see :func:`write_table`)."""
         write_table(self.rows, path)
 
-    def parameter_correlations(self, statistic: str = "weighted_acceleration_rms_m_s2") -> Any:
+    def parameter_correlations(self, statistic: str = WEIGHTED_ACCELERATION_RMS) -> Any:
         """Correlation of each varied parameter with each seat's ``statistic``, strongest first.
 
         Pearson correlation over the samples 1..N within each (speed, road, load), averaged
@@ -578,7 +579,7 @@ class SweepResult:
         order = out.abs().mean(axis=1).sort_values(ascending=False).index
         return out.loc[order]
 
-    def plot(self, *, statistic: str = "weighted_acceleration_rms_m_s2", seats: Sequence[str] | None = None,
+    def plot(self, *, statistic: str = WEIGHTED_ACCELERATION_RMS, seats: Sequence[str] | None = None,
              max_seats: int = 6, fig: Any = None) -> Any:
         """Comfort against speed per seat, one panel per road.
 
@@ -620,9 +621,9 @@ class SweepResult:
         colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
         styles = {"full": "-", "empty": "--"}
         unit = "m" if statistic.endswith("_m") else "m/s²"
-        label = {"weighted_acceleration_rms_m_s2": "a_w, Wk-weighted RMS acceleration",
-                 "acceleration_rms_m_s2": "RMS acceleration", "displacement_rms_m": "RMS displacement",
-                 "travel_rms_m": "RMS seat travel"}[statistic]
+        label = {WEIGHTED_ACCELERATION_RMS: "a_w, Wk-weighted RMS acceleration",
+                 ACCELERATION_RMS: "RMS acceleration", DISPLACEMENT_RMS: "RMS displacement",
+                 TRAVEL_RMS: "RMS seat travel"}[statistic]
         top = 0.0
         for ax, road in zip(axes, roads):
             on_road = df[df["road"] == road]
@@ -645,7 +646,7 @@ class SweepResult:
             ax.set_xlabel("speed [km/h]")
             ax.grid(True, alpha=0.3)
         axes[0].set_ylabel(f"{label} [{unit}]")
-        if statistic == "weighted_acceleration_rms_m_s2" and top > 0:
+        if statistic == WEIGHTED_ACCELERATION_RMS and top > 0:
             ylim = 1.1 * top
             for ax in axes:
                 ax.set_ylim(0.0, ylim)

@@ -48,7 +48,8 @@ def test_lyapunov_matches_closed_form_for_oscillator():
     assert X[0, 0] == pytest.approx(S0 / (4 * ZETA * OMEGA_N**3), rel=1e-10)
     assert X[1, 1] == pytest.approx(S0 / (4 * ZETA * OMEGA_N), rel=1e-10)
     assert X[0, 1] == pytest.approx(0.0, abs=1e-12 * X[0, 0])  # stationary: E[x v] = d/dt E[x²]/2 = 0
-    assert h2_norm(sdof, outputs=["x"]) == pytest.approx(math.sqrt(S0 / (4 * ZETA * OMEGA_N**3)), rel=1e-10)
+    assert h2_norm(sdof, inputs=["noise"], outputs=["x"]) == pytest.approx(math.sqrt(S0 / (4 * ZETA * OMEGA_N**3)),
+                                                                           rel=1e-10)
 
 
 def test_band_limited_covariance_matches_quadrature():
@@ -130,7 +131,7 @@ def test_h2_norm_cross_checks_control_system_norm(road_bus):
     # two Lyapunov solvers on the same 92-state system: agreement to ~1e-8
     assert ours == pytest.approx(theirs, rel=1e-6)
     # H2² is the sum of the output variances under unit-intensity noise
-    rms = output_rms(road_bus, ["aw_driver", "z_p1"])
+    rms = output_rms(road_bus, ["aw_driver", "z_p1"], band_hz=None)  # the full spectrum, as the norm
     assert ours**2 == pytest.approx(rms["aw_driver"] ** 2 + rms["z_p1"] ** 2, rel=1e-12)
 
 
@@ -144,13 +145,13 @@ def test_covariance_is_symmetric_positive_semidefinite(road_bus):
 def test_marginal_unstable_and_feedthrough_systems_are_rejected():
     integrator = ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], name="integrator")
     with pytest.raises(ParameterError, match="marginally stable"):
-        h2_norm(integrator)
+        h2_norm(integrator, inputs=["u[0]"])
     unstable = ct.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], name="unstable")
     with pytest.raises(ParameterError, match="unstable"):
         stationary_covariance(unstable)
     feedthrough = ct.ss([[-1.0]], [[1.0]], [[1.0]], [[1.0]], name="direct")
     with pytest.raises(ParameterError, match="direct feedthrough"):
-        h2_norm(feedthrough)
+        h2_norm(feedthrough, inputs=["u[0]"])
     # python-control only warns and returns inf here; we raise instead
     with pytest.warns(UserWarning):
         assert ct.system_norm(feedthrough, p=2) == np.inf

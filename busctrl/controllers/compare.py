@@ -5,16 +5,17 @@ from __future__ import annotations
 from typing import Any
 
 from busctrl.controllers.strategies import Comparison
+from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 
 __all__ = ["format_table", "plot_comparison", "verdicts", "stability_line"]
 
 _COLUMNS = (
-    ("a_w [m/s²]", "weighted_acceleration_rms_m_s2", 1.0, "{:.3f}"),
-    ("a [m/s²]", "acceleration_rms_m_s2", 1.0, "{:.3f}"),
-    ("travel [mm]", "travel_rms_m", 1e3, "{:.2f}"),
-    ("force [N]", "force_rms_N", 1.0, "{:.1f}"),
-    ("power [W]", "mean_power_W", 1.0, "{:+.2f}"),
-    ("VDV [m/s^1.75]", "vdv_m_s1_75", 1.0, "{:.3f}"),
+    ("a_w [m/s²]", WEIGHTED_ACCELERATION_RMS, 1.0, "{:.3f}"),
+    ("a [m/s²]", ACCELERATION_RMS, 1.0, "{:.3f}"),
+    ("travel [mm]", TRAVEL_RMS, 1e3, "{:.2f}"),
+    ("force [N]", FORCE_RMS, 1.0, "{:.1f}"),
+    ("power [W]", MEAN_POWER, 1.0, "{:+.2f}"),
+    ("VDV [m/s^1.75]", VDV, 1.0, "{:.3f}"),
 )
 
 
@@ -70,7 +71,7 @@ def verdicts(comp: Comparison) -> list[str]:
     if ref is None:
         return []
     out = []
-    key = "weighted_acceleration_rms_m_s2"
+    key = WEIGHTED_ACCELERATION_RMS
     for name, seats in comp.relative_to_reference(key).items():
         for seat, pct in seats.items():
             word = "better" if pct >= 0 else "worse"

@@ -56,6 +56,8 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.matrices import assemble
+from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
+from busctrl.metrics import unit as metric_unit
 from busctrl.parameters import Absorber
 from busctrl.road_input import track_phasors
 from busctrl.vehicle import Vehicle, as_vehicle
@@ -74,12 +76,12 @@ __all__ = [
 
 #: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
 QUANTITIES: dict[str, str] = {
-    "weighted_acceleration": "weighted_acceleration_rms_m_s2",
-    "acceleration": "acceleration_rms_m_s2",
-    "displacement": "displacement_rms_m",
+    "weighted_acceleration": WEIGHTED_ACCELERATION_RMS,
+    "acceleration": ACCELERATION_RMS,
+    "displacement": DISPLACEMENT_RMS,
 }
 #: Units of each objective quantity's RMS.
-QUANTITY_UNITS: dict[str, str] = {"weighted_acceleration": "m/s²", "acceleration": "m/s²", "displacement": "m"}
+QUANTITY_UNITS: dict[str, str] = {q: metric_unit(k) for q, k in QUANTITIES.items()}
 
 
 @dataclass(frozen=True)
@@ -421,14 +423,14 @@ class SpectralEvaluator:
 
     def rms_of(self, r: PortResponse, quantities: tuple[str, ...] | None = None) -> dict[str, dict[str, float]]:
         """RMS values of an already computed :class:`PortResponse` (see :meth:`rms`)."""
-        wanted = quantities or ("displacement_rms_m", "acceleration_rms_m_s2", "weighted_acceleration_rms_m_s2",
-                                "travel_rms_m", "stroke_rms_m")
+        wanted = quantities or (DISPLACEMENT_RMS, ACCELERATION_RMS, WEIGHTED_ACCELERATION_RMS,
+                                TRAVEL_RMS, STROKE_RMS)
         signal = {
-            "displacement_rms_m": lambda: r.seat,
-            "acceleration_rms_m_s2": lambda: r.seat * self._acc,
-            "weighted_acceleration_rms_m_s2": lambda: r.seat * self._wk,
-            "travel_rms_m": lambda: r.seat - r.base,
-            "stroke_rms_m": lambda: r.absorber - r.seat,
+            DISPLACEMENT_RMS: lambda: r.seat,
+            ACCELERATION_RMS: lambda: r.seat * self._acc,
+            WEIGHTED_ACCELERATION_RMS: lambda: r.seat * self._wk,
+            TRAVEL_RMS: lambda: r.seat - r.base,
+            STROKE_RMS: lambda: r.absorber - r.seat,
         }
         unknown = [q for q in wanted if q not in signal]
         if unknown:

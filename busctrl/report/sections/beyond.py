@@ -23,6 +23,7 @@ from busctrl.design.h2 import h2_absorbers
 from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
+from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
 from busctrl.report.plots import add_hz_axis
 from busctrl.spectral import seat_rms
@@ -31,8 +32,8 @@ from busctrl.vehicle import as_vehicle
 ORDER = 55
 TITLE = "Beyond the paper"
 
-_ACC = "acceleration_rms_m_s2"
-_AW = "weighted_acceleration_rms_m_s2"
+_ACC = ACCELERATION_RMS
+_AW = WEIGHTED_ACCELERATION_RMS
 #: Fractions of the paper's suspension damping for the damping sweep (0: the paper's undamped model).
 DAMPING_FRACTIONS = (0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 
@@ -147,12 +148,12 @@ def _damping_section(ctx, h2_design) -> str:
 def _designs_table(ctx, ev, designs: dict[str, dict]) -> str:
     rows = []
     for label, absorbers in designs.items():
-        strokes = ev.rms(absorbers, quantities=("stroke_rms_m",))
+        strokes = ev.rms(absorbers, quantities=(STROKE_RMS,))
         for s in SEAT_NAMES:
             a = absorbers[s]
             f_a = np.sqrt(a.stiffness / a.mass) / (2 * np.pi)
             zeta = a.damping / (2 * np.sqrt(a.stiffness * a.mass))
-            rows.append([label, s, a.mass, a.stiffness, a.damping, f_a, zeta, 1e3 * strokes[s]["stroke_rms_m"]])
+            rows.append([label, s, a.mass, a.stiffness, a.damping, f_a, zeta, 1e3 * strokes[s][STROKE_RMS]])
     return ctx.table(["design", "seat", "m [kg]", "k [N/m]", "c [N·s/m]", "f_a [Hz]", "ζ_a [-]",
                       "stroke RMS [mm]"], rows,
                      formats=[None, None, ".1f", ".0f", ".1f", ".3f", ".3f", ".1f"])

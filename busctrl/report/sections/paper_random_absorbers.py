@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
 from busctrl.report.plots import seat_figure
 from busctrl.report.sections.paper_design import paper_design
@@ -14,9 +15,9 @@ GROUP = "paper"
 
 #: Statistic key of busctrl.spectral.seat_rms -> (table title, unit, scale, shown unit).
 METRICS = {
-    "displacement_rms_m": ("RMS seat displacement", "mm", 1e3),
-    "acceleration_rms_m_s2": ("RMS seat acceleration", "m/s²", 1.0),
-    "weighted_acceleration_rms_m_s2": ("ISO 2631-1 Wk-weighted RMS seat acceleration a_w", "m/s²", 1.0),
+    DISPLACEMENT_RMS: ("RMS seat displacement", "mm", 1e3),
+    ACCELERATION_RMS: ("RMS seat acceleration", "m/s²", 1.0),
+    WEIGHTED_ACCELERATION_RMS: ("ISO 2631-1 Wk-weighted RMS seat acceleration a_w", "m/s²", 1.0),
 }
 MODELS = (("undamped", False), ("damped", True))
 
@@ -74,9 +75,9 @@ def build(ctx) -> str:
     cov = seat_rms(ctx.params, dict(PAPER_ABSORBERS), suspension_damping=True, method="covariance")
     check_rows = []
     for seat in SEAT_NAMES:
-        a = stats[("damped", "eq24")][seat]["weighted_acceleration_rms_m_s2"]
+        a = stats[("damped", "eq24")][seat][WEIGHTED_ACCELERATION_RMS]
         b = ctx.record(f"random.rms.damped.eq24.{seat}.weighted_acceleration_rms_m_s2_covariance",
-                       cov[seat]["weighted_acceleration_rms_m_s2"])
+                       cov[seat][WEIGHTED_ACCELERATION_RMS])
         check_rows.append([seat, a, b, 100.0 * (b - a) / a])
     drop = {seat: -ctx.records[f"random.rms.damped.eq24.{seat}.acceleration_rms_m_s2_change_percent"]
             for seat in SEAT_NAMES}

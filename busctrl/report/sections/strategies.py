@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from busctrl.metrics import FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV
+
 ORDER = 60
 TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats"
 
@@ -34,10 +36,10 @@ def build(ctx: Any) -> str:
                 rows.append([name, "unstable", "-", "-", "-", "-", "-", "-"])
                 continue
             m = r.metrics[seat]
-            for key in (*METRICS, "vdv_m_s1_75"):
+            for key in (*METRICS, VDV):
                 ctx.record(f"strategies.{name}.{seat}.{key}", m[key])
             rows.append([name, "covariance" if r.linear else "simulation", m[METRICS[0]], m[METRICS[1]],
-                         1e3 * m["travel_rms_m"], m["force_rms_N"], m["mean_power_W"], m["vdv_m_s1_75"]])
+                         1e3 * m[TRAVEL_RMS], m[FORCE_RMS], m[MEAN_POWER], m[VDV]])
         parts.append(f"### Seat {seat}\n\n" + ctx.table(headers, rows))
     if "best_passive_seat" in comp.results:
         d = comp.results["best_passive_seat"].details["damping_N_s_m"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from busctrl.metrics import ACCELERATION_RMS
 from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
 from busctrl.report.sections.paper_design import paper_design
@@ -24,8 +25,8 @@ def build(ctx) -> str:
         a, p = ours[seat], PAPER_ABSORBERS[seat]
         cut = {}
         for damped in (False, True):
-            none = rms_statistics(ctx, "none", None, damped)[seat]["acceleration_rms_m_s2"]
-            eq24 = rms_statistics(ctx, "eq24", dict(PAPER_ABSORBERS), damped)[seat]["acceleration_rms_m_s2"]
+            none = rms_statistics(ctx, "none", None, damped)[seat][ACCELERATION_RMS]
+            eq24 = rms_statistics(ctx, "eq24", dict(PAPER_ABSORBERS), damped)[seat][ACCELERATION_RMS]
             cut[damped] = ctx.record(f"summary.eq24_acceleration_rms_change_percent.{seat}."
                                      f"{'damped' if damped else 'undamped'}", 100.0 * (eq24 - none) / none)
         rows.append([seat, f"{p.mass:g} kg, {p.stiffness:g} N/m", f"{a.mass:g} kg, {a.stiffness:g} N/m",
