@@ -29,7 +29,7 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
-from busctrl.signals import describe_system, signal_indices
+from busctrl.signals import describe_system, signal_indices, signal_unit
 from busctrl.vehicle import Vehicle
 
 __all__ = [
@@ -38,6 +38,7 @@ __all__ = [
     "HARMONIC_ROAD_INPUT",
     "HarmonicRoadResponse",
     "ModalResponse",
+    "ResponsePSD",
     "frequency_response",
     "harmonic_road_input",
     "harmonic_road_phasors",
@@ -397,3 +398,107 @@ def seat_displacement_amplitude(
     seats = bus.vehicle.seat_names
     z = harmonic_road_phasors(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
     return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}
+
+
+class ResponsePSD:
+    """One-sided power spectral densities of named outputs, with their frequencies and units.
+
+    Returned by :func:`busctrl.spectral.response_psd`. It also behaves like its array of
+    values where busctrl's earlier bare array was used: ``np.asarray(psd)``, ``psd[0]``
+    (a row), iteration over rows, ``np.trapezoid(psd, psd.f_hz, axis=1)``; ``psd["a_p1"]``
+    is the row of that output.
+
+    Parameters
+    ----------
+    f_hz : array_like, shape (n_f,)
+        Frequencies [Hz].
+    names : sequence of str
+        Output names, one per row.
+    values : array_like, shape (n_out, n_f)
+        One-sided PSDs [output unit²/Hz]: the variance is ``∫ values df`` over f in Hz.
+
+    Attributes
+    ----------
+    f_hz, names, values
+    units : tuple of str
+        Each output's PSD unit, e.g. ``"(m/s²)²/Hz"`` (``"unit²/Hz"`` when unknown).
+    """
+
+    def __init__(self, f_hz: Sequence[float] | np.ndarray, names: Sequence[str], values: np.ndarray) -> None:
+        self.f_hz = np.asarray(f_hz, dtype=float)
+        self.names: tuple[str, ...] = (names,) if isinstance(names, str) else tuple(names)
+        self.values = np.asarray(values, dtype=float)
+        if self.values.shape != (len(self.names), self.f_hz.size):
+            raise ParameterError(f"values: expected shape (n_names, n_f) = {(len(self.names), self.f_hz.size)}, "
+                                 f"got {self.values.shape}")
+        self.units: tuple[str, ...] = tuple(_psd_unit(signal_unit(n)) for n in self.names)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Shape of :attr:`values`, ``(n_out, n_f)``."""
+        return self.values.shape
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return self.values if dtype is None else self.values.astype(dtype)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __iter__(self):
+        return iter(self.values)
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            if key not in self.names:
+                raise ParameterError(f"output {key!r} not in this PSD; available: {list(self.names)}")
+            return self.values[self.names.index(key)]
+        return self.values[key]
+
+    def __repr__(self) -> str:
+        return (f"ResponsePSD({list(self.names)}, {self.f_hz.size} frequencies "
+                f"{self.f_hz.min():g}-{self.f_hz.max():g} Hz)")
+
+    def variance(self) -> dict[str, float]:
+        """``∫ PSD df`` of each output by the trapezoidal rule on :attr:`f_hz` [output unit²]."""
+        order = np.argsort(self.f_hz)
+        v = np.trapezoid(self.values[:, order], self.f_hz[order], axis=1)
+        return {n: float(x) for n, x in zip(self.names, v)}
+
+    def plot(self, ax=None, *, label_prefix: str = "", **line_kw: object):
+        """Log-log plot of every PSD against frequency: rad/s at the bottom, Hz on top, densities per Hz.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure by default.
+        label_prefix : str
+            Prepended to each curve's label (the output name).
+        **line_kw
+            Passed to :meth:`matplotlib.axes.Axes.loglog`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from busctrl.bode import add_hz_axis
+
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(7, 4.5))
+        order = np.argsort(self.f_hz)
+        for name, row in zip(self.names, self.values):
+            ax.loglog(2 * np.pi * self.f_hz[order], row[order], label=f"{label_prefix}{name}", **line_kw)
+        units = sorted(set(self.units))
+        ax.set_xlabel("frequency ω [rad/s]")
+        ax.set_ylabel(f"one-sided PSD [{', '.join(units)}] (per Hz)")
+        add_hz_axis(ax)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+        return ax
+
+
+def _psd_unit(unit: str) -> str:
+    if not unit or " " in unit:
+        return "unit²/Hz"
+    return f"{unit}²/Hz" if unit.isalpha() else f"({unit})²/Hz"

@@ -7,9 +7,33 @@ from typing import Any
 
 from busctrl.errors import ParameterError
 
-__all__ = ["describe_system", "signal_indices"]
+__all__ = ["describe_system", "signal_indices", "signal_unit"]
 
 _MAX_NAME = 60
+
+# Units of busctrl's signal names by prefix (longest match first): build_bus's outputs and
+# inputs, road_driven_system's aw_<seat> and noises.
+_UNITS_BY_PREFIX: tuple[tuple[str, str], ...] = (
+    ("travel_rate_", "m/s"), ("stroke_rate_", "m/s"), ("road_rate_", "m/s"), ("deflection_", "m"),
+    ("z_base_", "m"), ("v_base_", "m/s"), ("a_base_", "m/s²"), ("z_absorber_", "m"), ("v_absorber_", "m/s"),
+    ("travel_", "m"), ("stroke_", "m"), ("roll_", "rad"), ("pitch_", "rad"), ("force_", "N"), ("road_", "m"),
+    ("noise_", "√Hz⁻¹ (unit-intensity white noise)"), ("aw_", "m/s²"), ("z_", "m"), ("v_", "m/s"), ("a_", "m/s²"),
+)
+
+
+def signal_unit(name: str) -> str:
+    """SI unit of a busctrl signal from its name (``"a_p1"`` -> ``"m/s²"``); ``""`` if unknown.
+
+    Examples
+    --------
+    >>> from busctrl.signals import signal_unit
+    >>> signal_unit("aw_driver"), signal_unit("pitch_body"), signal_unit("road_rate_front_left")
+    ('m/s²', 'rad', 'm/s')
+    """
+    for prefix, unit in _UNITS_BY_PREFIX:
+        if name.startswith(prefix):
+            return unit
+    return ""
 
 
 def describe_system(sys: Any) -> str:

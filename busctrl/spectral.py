@@ -42,7 +42,7 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.frequency import ModalResponse
+from busctrl.frequency import ModalResponse, ResponsePSD
 from busctrl.parameters import Absorber
 from busctrl.road_input import road_inputs, track_phasors, vehicle_of
 from busctrl.road_input import track_transfer as _combine_tracks
@@ -56,6 +56,7 @@ __all__ = [
     "MethodComparison",
     "track_transfer",
     "response_psd",
+    "psd_values",
     "frequency_grid",
     "spectral_statistics",
     "integrate_psd",
@@ -146,8 +147,31 @@ def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outpu
 
 
 def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
-                 vehicle: Vehicle | None = None) -> np.ndarray:
-    """One-sided PSD of ``outputs`` under the random road, both tracks summed.
+                 vehicle: Vehicle | None = None) -> ResponsePSD:
+    """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a named result.
+
+    Parameters as for :func:`psd_values`. Returns a :class:`busctrl.frequency.ResponsePSD`
+    (``.f_hz``, ``.names``, ``.values`` of shape (n_out, n_f) [output unit²/Hz], ``.units``,
+    ``.plot()``); it also indexes and converts like the array of values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from busctrl import build_bus
+    >>> from busctrl.road import paper_road
+    >>> from busctrl.spectral import response_psd
+    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
+    >>> S.names, S.units, S.values.shape
+    (('a_p1', 'aw_p1'), ('(m/s²)²/Hz', '(m/s²)²/Hz'), (2, 2))
+    """
+    f = _check_f(f_hz)
+    names = [outputs] if isinstance(outputs, str) else list(outputs)
+    return ResponsePSD(f, names, psd_values(sys, f, names, road, vehicle=vehicle))
+
+
+def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
+               vehicle: Vehicle | None = None) -> np.ndarray:
+    """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a bare array.
 
     Parameters
     ----------
@@ -172,9 +196,8 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
     >>> import numpy as np
     >>> from busctrl import build_bus
     >>> from busctrl.road import paper_road
-    >>> from busctrl.spectral import response_psd
-    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
-    >>> S.shape
+    >>> from busctrl.spectral import psd_values
+    >>> psd_values(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road()).shape
     (2, 2)
     """
     from busctrl.comfort import wk_weighting
@@ -314,7 +337,7 @@ def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object
     if not outputs:
         raise ParameterError("outputs = []: name at least one output of the system, e.g. 'a_p1'")
     band = check_road(road)
-    variance, n_points, change = integrate_psd(lambda f: response_psd(sys, f, outputs, road, vehicle=vehicle),
+    variance, n_points, change = integrate_psd(lambda f: psd_values(sys, f, outputs, road, vehicle=vehicle),
                                                sys, band, rtol=rtol, max_refinements=max_refinements)
     rms = {name: float(math.sqrt(max(v, 0.0))) for name, v in zip(outputs, variance, strict=True)}
     return SpectralStatistics(rms=rms, n_points=n_points, relative_change=change)

@@ -163,3 +163,29 @@ def test_a_reused_engine_must_cover_the_road_inputs():
         harmonic_road_phasors(engine, [1.0], vehicle=paper_bus())
     with pytest.raises(ParameterError, match="vehicle"):
         harmonic_road_phasors(engine, [1.0])
+
+
+def test_response_psd_is_a_named_labelled_result():
+    from busctrl.road import paper_road
+    from busctrl.spectral import psd_values, response_psd, track_transfer
+
+    bus, road = build_bus(), paper_road()
+    f = np.array([0.7, 2.0, 5.0, 11.0])
+    psd = response_psd(bus, f, ["z_p1", "aw_p1", "pitch_body"], road)
+    assert psd.names == ("z_p1", "aw_p1", "pitch_body")
+    assert psd.units == ("m²/Hz", "(m/s²)²/Hz", "rad²/Hz")
+    np.testing.assert_array_equal(psd.f_hz, f)
+    np.testing.assert_array_equal(psd.values, psd_values(bus, f, ["z_p1", "aw_p1", "pitch_body"], road))
+    # independent: both tracks' |H|² times the road PSD
+    H = track_transfer(bus, f, ["z_p1"], speed=road.speed)[0]
+    np.testing.assert_allclose(psd["z_p1"], (np.abs(H[0]) ** 2 + np.abs(H[1]) ** 2) * road.psd(f), rtol=1e-12)
+    # the array-like behaviour of the earlier bare result
+    np.testing.assert_array_equal(np.asarray(psd), psd.values)
+    np.testing.assert_array_equal(psd[1], psd.values[1])
+    assert [row.shape for row in psd] == [(4,)] * 3 and len(psd) == 3 and psd.shape == (3, 4)
+    assert psd.variance()["z_p1"] == pytest.approx(np.trapezoid(psd.values[0], f), rel=1e-12)
+    ax = psd.plot()
+    assert [line.get_label() for line in ax.get_lines()] == list(psd.names)
+    np.testing.assert_allclose(ax.get_lines()[0].get_xdata(), 2 * np.pi * f)  # rad/s at the bottom
+    with pytest.raises(ParameterError, match="'a_p9' not in this PSD"):
+        psd["a_p9"]

@@ -75,7 +75,7 @@ def test_response_psd_sums_tracks_and_applies_wk():
     np.testing.assert_allclose(S[0], expected, rtol=1e-12)
     np.testing.assert_allclose(S[1], np.abs(wk_weighting(f)) ** 2 * expected, rtol=1e-12)
     # outside the band the road PSD, hence the response PSD, is zero
-    assert np.all(response_psd(bus, [0.2, 60.0], ["z_p1"], ROAD) == 0)
+    assert np.all(response_psd(bus, [0.2, 60.0], ["z_p1"], ROAD).values == 0)
 
 
 @pytest.mark.parametrize("suspension_damping", [True, False], ids=["damped", "undamped"])
