@@ -45,6 +45,7 @@ import scipy.signal
 from busctrl.controllers.devices import SeatDevice, device_force_name
 from busctrl.controllers.stepping import DiscretePlant, discretize, run_closed_loop_batch
 from busctrl.errors import ParameterError
+from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 
 __all__ = ["SaturatedSkyhook", "device_runner", "simulate_device_batch", "sampled_covariance_metrics", "check_rate"]
 
@@ -428,16 +429,16 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     force_of = {s: j for j, s in enumerate(devices)}
     for s in seats:
         res = {}
-        for key, sig in (("weighted_acceleration_rms_m_s2", f"aw_{s}"), ("acceleration_rms_m_s2", f"a_{s}"),
-                         ("travel_rms_m", f"travel_{s}")):
+        for key, sig in ((WEIGHTED_ACCELERATION_RMS, f"aw_{s}"), (ACCELERATION_RMS, f"a_{s}"),
+                         (TRAVEL_RMS, f"travel_{s}")):
             res[key] = float(np.sqrt(max(var(sig, sig), 0.0)))
         if s in force_of:
             f = n_r + force_of[s]
             rate = ("travel_rate_" if devices[s].port == "seat" else "stroke_rate_") + s
-            res["force_rms_N"] = float(np.sqrt(max(var(f, f), 0.0)))
-            res["mean_power_W"] = -var(f, rate)
+            res[FORCE_RMS] = float(np.sqrt(max(var(f, f), 0.0)))
+            res[MEAN_POWER] = -var(f, rate)
         else:
-            res["force_rms_N"] = res["mean_power_W"] = 0.0
+            res[FORCE_RMS] = res[MEAN_POWER] = 0.0
         out[s] = res
     return out, poles
 
