@@ -28,6 +28,7 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import psd_unit
 from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.signals import describe_system, signal_indices, signal_unit
 from busctrl.vehicle import Vehicle
@@ -431,7 +432,7 @@ class ResponsePSD:
         if self.values.shape != (len(self.names), self.f_hz.size):
             raise ParameterError(f"values: expected shape (n_names, n_f) = {(len(self.names), self.f_hz.size)}, "
                                  f"got {self.values.shape}")
-        self.units: tuple[str, ...] = tuple(_psd_unit(signal_unit(n)) for n in self.names)
+        self.units: tuple[str, ...] = tuple(psd_unit(signal_unit(n)) for n in self.names)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -496,9 +497,3 @@ class ResponsePSD:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
         return ax
-
-
-def _psd_unit(unit: str) -> str:
-    if not unit or " " in unit:
-        return "unit²/Hz"
-    return f"{unit}²/Hz" if unit.isalpha() else f"({unit})²/Hz"

@@ -56,6 +56,7 @@ __all__ = [
     "key_for",
     "output_prefix",
     "band_description",
+    "psd_unit",
     "StationaryRMS",
 ]
 
@@ -179,6 +180,16 @@ def output_prefix(key: str) -> str:
     if m.output is None:
         raise ParameterError(f"metric = {key!r}: not computed from one bus output")
     return m.output
+
+
+def psd_unit(unit: str) -> str:
+    """Unit of a one-sided PSD per Hz of a signal in ``unit``: ``"m"`` -> ``"m²/Hz"``, ``"m/s²"`` -> ``"(m/s²)²/Hz"``.
+
+    ``"unit²/Hz"`` for an unknown (empty) unit.
+    """
+    if not unit or " " in unit:
+        return "unit²/Hz"
+    return f"{unit}²/Hz" if unit.isalpha() else f"({unit})²/Hz"
 
 
 def band_description(band_hz: Sequence[float] | None, *, road: Any = None) -> str:

@@ -16,6 +16,8 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import key_for, output_prefix, psd_unit
+from busctrl.metrics import unit as metric_unit
 from busctrl.parameters import Absorber
 from busctrl.shaping import check_road
 from busctrl.spectral import response_psd
@@ -25,10 +27,8 @@ __all__ = ["plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
 
 #: Seat quantities of :func:`plot_seat_psd`: output prefix and PSD unit.
 SEAT_QUANTITIES: dict[str, tuple[str, str]] = {
-    "displacement": ("z", "m²/Hz"),
-    "acceleration": ("a", "(m/s²)²/Hz"),
-    "weighted_acceleration": ("aw", "(m/s²)²/Hz"),
-    "travel": ("travel", "m²/Hz"),
+    q: (output_prefix(key_for(q)), psd_unit(metric_unit(key_for(q))))
+    for q in ("displacement", "acceleration", "weighted_acceleration", "travel")
 }
 
 
