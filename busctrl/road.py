@@ -11,7 +11,8 @@ speed ``V`` is
 and zero outside the band ``band_hz = (Ω_l, Ω_u)``. It is the spatial PSD
 ``Φ_s(n) = Φ0·(n/ν0)^(−w)`` [m³] seen at ``Ω = V·n``: ``Φ(Ω) = Φ_s(Ω/V)/V``.
 
-- :class:`JohannessonRoad` is the paper's road (eq. 23; its units are discussed under *Reproducing the paper* in the documentation):
+- :class:`JohannessonRoad` is the paper's road (eq. 23; its units are discussed under *Reproducing
+  the paper* in the documentation):
   ``w = 2.2``, ``ν0 = 1 cycle/m``, ``Φ0 = 1.3e-6 m³``, 0.5-50 Hz.
 - :func:`iso8608_road` gives the ISO 8608 classes A-H (waviness 2, the classes'
   geometric-mean ``Φ0`` at ``n0 = 0.1 cycle/m``) at any speed.

@@ -206,8 +206,8 @@ def test_cli_simulate_json_matches_the_library(capsys, tmp_path):
     from busctrl.simulation import seat_statistics
 
     png = tmp_path / "sim.png"
-    args = ["simulate", "--json", "--absorbers", "paper", "--duration", "4", "--seed", "2", "--compare",
-            "--plot", str(png)]
+    args = ["simulate", "--json", "--absorbers", "paper", "--duration", "4", "--seed", "2", "--settle", "0",
+            "--compare", "--plot", str(png)]
     assert main(args) == 0
     out = json.loads(capsys.readouterr().out)
     assert png.stat().st_size > 0
