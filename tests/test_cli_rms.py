@@ -19,7 +19,7 @@ def _run_json(capsys, argv):
 
 def test_json_spectral_matches_library(capsys):
     out = _run_json(capsys, [])
-    assert out == {"method": "spectral", "seats": seat_rms()}
+    assert out == {"method": "spectral", "band_hz": [0.5, 50.0], "seats": seat_rms()}  # the paper road's band
     assert set(out["seats"]["p1"]) == set(SEAT_STATISTICS)
 
 
