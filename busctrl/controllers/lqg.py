@@ -9,10 +9,11 @@ Estimation is discrete-time, as on a real controller: the plant (bus, road shapi
 filters, Padé delays, Wk filters) is discretised at ``dt`` (zero-order hold on the force,
 the road noise as sampled continuous white noise, covariance by Van Loan's method), the
 steady-state Kalman gain comes from the discrete filter Riccati equation (solved and
-checked by :func:`busctrl.controllers.riccati.kalman_gain`) and the filter that runs in
-simulation is :class:`filterpy.kalman.KalmanFilter` (``predict``/``update`` cycle; in
-long records its ``*_steadystate`` variants with the converged gain, which the tests
-show equals the Riccati gain).
+checked by :func:`busctrl.controllers.riccati.kalman_gain`). :func:`kalman_filter` builds
+the :class:`filterpy.kalman.KalmanFilter` of the design (``predict``/``update`` cycle, or its
+``*_steadystate`` variants with the converged gain, which the tests show equals the Riccati
+gain); the comparison's simulation runs the same steady-state equations
+(``x̂ = F x̂ + G_u u``, ``x̂ += K (z − H x̂)``) for all its roads at once.
 
 Gains: the Riccati solution gives (as :func:`control.dlqe` does) the *predictor* gain
 ``L`` (``x̂[k+1|k] = A x̂[k|k−1] + B u + L (y − C x̂[k|k−1] − D u)``) and the prior

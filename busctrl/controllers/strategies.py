@@ -1020,7 +1020,7 @@ def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.S
 def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, profiles: list[np.ndarray],
                   t: np.ndarray, seats: Sequence[str], fs: float, n0: int, seeds: Sequence[int], *,
                   settle_s: float | None = None) -> StrategyResult:
-    description = ("LQR gain on a discrete Kalman estimate (filterpy) from the noisy sensors "
+    description = ("LQR gain on a discrete steady-state Kalman estimate from the noisy sensors "
                    + ", ".join(design.sensors))
     res = StrategyResult("lqg", description, True,
                          details={"sensors": list(design.sensors), "noise_std": design.noise_std.tolist(),
