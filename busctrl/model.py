@@ -52,6 +52,7 @@ import control as ct
 
 from busctrl.blocks import Attachment, rigid_body, spring_damper
 from busctrl.layout import ROAD, Layout, bus_layout
+from busctrl.matrices import assemble
 from busctrl.parameters import Absorber
 from busctrl.road_input import road_inputs
 from busctrl.vehicle import Vehicle, as_vehicle
@@ -168,6 +169,8 @@ def build_bus(
     """
     v = as_vehicle(vehicle)
     checked = tuple(v.check_absorbers(absorbers).items())
+    # the direct M, C, K assembly is cheap and refuses vehicles whose conditioning makes answers meaningless
+    assemble(v, dict(checked), suspension_damping=bool(suspension_damping))
     return copy.deepcopy(_build(v, checked, bool(suspension_damping), str(name)))
 
 

@@ -270,3 +270,11 @@ def test_static_deflection_under_a_uniform_load_equals_the_closed_form():
 def test_dataclass_parts_are_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         paper_bus().body.mass = 1.0  # type: ignore[misc]
+
+
+def test_build_bus_refuses_a_seat_placed_absurdly_far():
+    # A seat 1e200 m from the centre of gravity overflows the stiffness matrix; python-control would
+    # report an "algebraic loop" instead. build_bus refuses it by name, before interconnecting.
+    far = paper_bus().with_values({"seats.p1.x": 1e200})
+    with pytest.raises(ParameterError, match="not finite"):
+        build_bus(far)

@@ -17,6 +17,7 @@ from busctrl.cli._common import (
     seed_type,
 )
 from busctrl.errors import ParameterError
+from busctrl.metrics import VDV, band_description
 from busctrl.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
 
 __all__ = ["register", "run", "make_road"]
@@ -116,10 +117,10 @@ def run(args: argparse.Namespace) -> int:
     result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
                       **kwargs)
     if args.json:
-        print_json({"method": args.method, "seats": result})
+        print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result})
         return 0
-    keys = list(SEAT_STATISTICS) + (["vdv_m_s1_75"] if args.method == "simulation" else [])
-    print(f"method: {args.method}")
+    keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
+    print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")
     print(f"{'seat':<8}" + "".join(f"{k:>33}" for k in keys))
     for seat in result:
         print(f"{seat:<8}" + "".join(f"{result[seat][k]:>33.5g}" for k in keys))
