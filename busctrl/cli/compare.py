@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import math
 
-from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from busctrl.cli._common import add_json_argument, add_params_argument, add_plot_argument, load_params, print_json
 from busctrl.errors import ParameterError
 from busctrl.vehicle import as_vehicle
 
@@ -32,30 +33,46 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="seats that get the devices/actuators and are reported (default: every seat of the vehicle)")
     p.add_argument("--seeds", type=int, default=3, metavar="N", help="number of road realisations (default 3)")
     p.add_argument("--duration", type=float, default=16.0, metavar="S", help="record length [s] (default 16)")
+    p.add_argument("--sample-rate-hz", type=float, default=1000.0, metavar="HZ",
+                   help="simulation (and Kalman filter) rate [Hz] (default 1000; must exceed 100 Hz, twice the "
+                        "road's upper band edge)")
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated subset of the strategies (default: all but semi_active_absorber)")
-    p.add_argument("--plot", metavar="FILE.png", default=None, help="save PSDs and time histories")
+    add_plot_argument(p, help="save the seat PSDs and time histories to FILE.png")
     add_json_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from busctrl.controllers.compare import format_table, plot_comparison
-    from busctrl.controllers.strategies import compare_strategies
+    from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
+    from busctrl.limits import check_memory
+    from busctrl.road import paper_road
 
     vehicle = as_vehicle(load_params(args))
     seats = _seats(args.seats, vehicle)
     if args.seeds < 1:
         raise ParameterError(f"--seeds {args.seeds}: need at least 1")
-    if not args.duration > 4.0:
-        raise ParameterError(f"--duration {args.duration} s: must exceed 4 s (2 s settling are dropped)")
+    if not (math.isfinite(args.duration) and args.duration > 4.0):
+        raise ParameterError(f"--duration {args.duration:g} s: must be a finite number above 4 s "
+                             "(2 s settling are dropped)")
+    nyquist = 2 * paper_road().band_hz[1]
+    if not (math.isfinite(args.sample_rate_hz) and args.sample_rate_hz > nyquist):
+        raise ParameterError(f"--sample-rate-hz {args.sample_rate_hz:g} Hz: must be finite and exceed twice the "
+                             f"road's upper band edge ({nyquist:g} Hz), or the road and the seat response are aliased")
+    check_memory(f"--duration {args.duration:g} s at --sample-rate-hz {args.sample_rate_hz:g} Hz for --seeds "
+                 f"{args.seeds}", round(args.duration * args.sample_rate_hz) * args.seeds,
+                 BYTES_PER_COMPARISON_SAMPLE, hint="shorten the record, lower the sampling rate or use fewer seeds")
     if args.plot is not None and not args.plot.endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
     strategies = None
     if args.strategies is not None:
         strategies = tuple(s.strip() for s in args.strategies.split(",") if s.strip())
+        if not strategies:
+            raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
+                                 f"list of {', '.join(REGISTRY)}")
     comp = compare_strategies(seats, vehicle=vehicle, strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
-                              duration_s=args.duration, progress=True)
+                              duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, progress=True)
     if args.plot is not None:
         fig = plot_comparison(comp)
         fig.savefig(args.plot, dpi=110)

@@ -218,8 +218,15 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
     ------
     ParameterError
         If a seat has no force input in ``plant``, or if no Riccati solver reaches a relative residual of
-        :data:`~busctrl.controllers.riccati.RESIDUAL_TOL`.
+        :data:`~busctrl.controllers.riccati.RESIDUAL_TOL`, or if ``plant`` is not a
+        ``control.StateSpace``.
     """
+    if not isinstance(plant, ct.StateSpace):
+        from busctrl.signals import describe_system
+
+        what = describe_system(plant) if hasattr(plant, "nstates") else f"{plant!r:.60} ({type(plant).__name__})"
+        raise ParameterError(f"plant = {what}: expected a control.StateSpace with force_<seat> "
+                             "inputs [N] (e.g. busctrl.covariance.road_driven_system of build_bus)")
     seats = _seats(seats, plant)
     weights = LQRWeights() if weights is None else weights
     Q, R, N, iu = lqr_weights(plant, seats, weights)

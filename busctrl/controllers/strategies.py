@@ -62,6 +62,7 @@ it injects energy).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -93,6 +94,7 @@ from busctrl.controllers.semi_active import (
 from busctrl.controllers.stepping import discretize, run_closed_loop_batch
 from busctrl.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
 from busctrl.errors import ParameterError
+from busctrl.limits import check_memory
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.road import RoadProfile, paper_road, synthesize
@@ -113,6 +115,10 @@ METRICS: tuple[str, ...] = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, TRAVEL_
 SEMI_ACTIVE_WEIGHTS = LQRWeights(force=0.3)
 #: Frequencies of the model PSDs drawn by :func:`busctrl.controllers.compare.plot_comparison` [Hz].
 MODEL_PSD_F_HZ = np.geomspace(0.5, 50.0, 100)
+#: Working memory of a comparison per time sample and road (seed) [B]: the synthesized road,
+#: the batched simulations of every strategy and the kept traces (measured: about 2.1 kB for the
+#: paper's bus and all default strategies; rounded up about twofold).
+BYTES_PER_COMPARISON_SAMPLE: int = 4 * 1024
 # Seat-local signals of seat_port_bus (output "<signal>_<seat>").
 _SEAT_OUTPUTS = ("z", "v", "a", "travel", "travel_rate", "z_base", "v_base", "a_base", "z_absorber", "stroke",
                  "v_absorber", "stroke_rate")
@@ -859,7 +865,8 @@ def compare_strategies(
     duration_s, settle_s : float
         Record length and start-up time cut from the statistics [s].
     sample_rate_hz : float
-        Simulation (and Kalman filter) rate [Hz].
+        Simulation (and Kalman filter) rate [Hz]; above twice the road's upper band edge
+        (100 Hz for the paper's road).
     lqr_weights, sensor_noise : optional
         LQR/LQG settings.
     semi_active_law, semi_active_on_off :
@@ -885,10 +892,16 @@ def compare_strategies(
     items = _strategy_items(strategies)
     if not seeds:
         raise ParameterError("seeds: need at least one seed")
-    if not (duration_s > settle_s >= 0):
-        raise ParameterError(f"duration_s = {duration_s!r} s must exceed settle_s = {settle_s!r} s")
+    if not (math.isfinite(duration_s) and math.isfinite(settle_s) and duration_s > settle_s >= 0):
+        raise ParameterError(f"duration_s = {duration_s!r} s must be finite and exceed settle_s = {settle_s!r} s")
     road = paper_road()
     fs = float(sample_rate_hz)
+    if not (math.isfinite(fs) and fs > 2 * road.band_hz[1]):
+        raise ParameterError(f"sample_rate_hz = {sample_rate_hz!r} Hz: must be finite and exceed twice the road's "
+                             f"upper band edge ({2 * road.band_hz[1]:g} Hz), or the road and the response are aliased")
+    check_memory(f"duration_s = {duration_s:g} s at sample_rate_hz = {fs:g} Hz for {len(seeds)} seed(s)",
+                 round(duration_s * fs) * len(seeds), BYTES_PER_COMPARISON_SAMPLE,
+                 hint="shorten the record, lower the sampling rate or use fewer seeds")
     t = np.arange(round(duration_s * fs)) / fs
     noise = SensorNoise(sample_rate_hz=fs) if sensor_noise is None else sensor_noise
     if abs(noise.sample_rate_hz - fs) > 1e-9 * fs:
