@@ -4,10 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from busctrl.controllers.strategies import Comparison
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 
-__all__ = ["format_table", "plot_comparison", "verdicts", "stability_line"]
+__all__ = ["format_table", "plot_comparison", "verdicts", "stability_line", "shown_strategies", "family_of",
+           "comparison_caption", "band_average", "FAMILIES"]
 
 _COLUMNS = (
     ("a_w [m/s²]", WEIGHTED_ACCELERATION_RMS, 1.0, "{:.3f}"),
@@ -81,45 +84,164 @@ def verdicts(comp: Comparison) -> list[str]:
     return out
 
 
-#: Strategies drawn in the time-history panels (all are drawn in the PSD panels).
-HISTORY_STRATEGIES: tuple[str, ...] = ("passive", "best_passive_seat", "semi_active", "lqr")
+#: Strategy families of the figure: each panel shows the passive reference and the best
+#: (lowest Wk-weighted RMS seat acceleration) stable strategy of each family.
+FAMILIES: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("passive device", ("paper_absorber", "optimal_absorber", "best_passive_seat")),
+    ("semi-active", ("semi_active_skyhook", "semi_active", "semi_active_absorber")),
+    ("active", ("lqr", "lqg")),
+)
+#: The reference drawn in every panel (the vehicle as built).
+REFERENCE = "passive"
+_OTHER = "other device"
+_COLORS = {REFERENCE: "0.35", "passive device": "C0", "semi-active": "C2", "active": "C3", _OTHER: "C4"}
+#: Frequency range of the PSD panels [Hz] (the road's band) and the decades shown below the peak.
+PSD_BAND_HZ: tuple[float, float] = (0.5, 50.0)
+PSD_DECADES: float = 6.0
+#: Bands per octave in which the Welch estimates are averaged for the figure.
+PSD_BANDS_PER_OCTAVE: int = 6
+
+
+def band_average(f_hz: np.ndarray, psd: np.ndarray, band_hz: tuple[float, float] = PSD_BAND_HZ,
+                 per_octave: int = PSD_BANDS_PER_OCTAVE) -> tuple[np.ndarray, np.ndarray]:
+    """Average a PSD in fractional-octave bands (a smoother estimate for plotting).
+
+    Parameters
+    ----------
+    f_hz, psd : ndarray, shape (n,)
+        Frequencies [Hz] and one-sided PSD (any unit per Hz).
+    band_hz : (float, float)
+        Frequency range kept [Hz].
+    per_octave : int
+        Bands per octave; a band holding no frequency of ``f_hz`` is left out.
+
+    Returns
+    -------
+    f_mean, psd_mean : ndarray, shape (m,)
+        Mean frequency [Hz] and mean PSD of the frequencies in each band (the band's
+        share of the variance is kept: mean density times the same bandwidth).
+    """
+    f_hz, psd = np.asarray(f_hz, float), np.asarray(psd, float)
+    lo, hi = band_hz
+    n_bands = max(1, int(np.ceil(per_octave * np.log2(hi / lo))))
+    edges = np.geomspace(lo, hi, n_bands + 1)
+    keep = (f_hz >= lo) & (f_hz <= hi)
+    idx = np.clip(np.searchsorted(edges, f_hz[keep], side="right") - 1, 0, n_bands - 1)
+    count = np.bincount(idx, minlength=n_bands)
+    used = count > 0
+    f_mean = np.bincount(idx, f_hz[keep], n_bands)[used] / count[used]
+    p_mean = np.bincount(idx, psd[keep], n_bands)[used] / count[used]
+    return f_mean, p_mean
+
+
+def family_of(name: str) -> str:
+    """The family of a strategy name (:data:`FAMILIES`); ``"passive"`` is the reference."""
+    if name == REFERENCE:
+        return REFERENCE
+    for family, names in FAMILIES:
+        if name in names:
+            return family
+    return _OTHER
+
+
+def shown_strategies(comp: Comparison, seat: str) -> list[str]:
+    """The strategies :func:`plot_comparison` draws for ``seat``, reference first.
+
+    The passive reference (if it was run), then for each family (:data:`FAMILIES`, then
+    any other device) the stable strategy with the lowest Wk-weighted RMS acceleration of
+    ``seat``.
+    """
+    best: dict[str, tuple[float, str]] = {}
+    for name, r in comp.results.items():
+        if not r.stable or seat not in r.metrics:
+            continue
+        fam = family_of(name)
+        value = r.metrics[seat][WEIGHTED_ACCELERATION_RMS]
+        if fam not in best or value < best[fam][0]:
+            best[fam] = (value, name)
+    order = [REFERENCE, *(f for f, _ in FAMILIES), _OTHER]
+    return [best[f][1] for f in order if f in best]
+
+
+def comparison_caption(comp: Comparison) -> str:
+    """A caption for :func:`plot_comparison`'s figure of ``comp`` (what is drawn, per seat)."""
+    shown = "; ".join(f"{seat}: {', '.join(shown_strategies(comp, seat))}" for seat in comp.seats)
+    return ("Wk-weighted seat acceleration on the same road, for the passive bus and the best strategy of each "
+            "family (lowest Wk-weighted RMS; " + shown + "). Left: PSDs, solid the Welch estimate from the "
+            f"simulation (seed {comp.seeds[0]}, 1/{PSD_BANDS_PER_OCTAVE}-octave band averages), dashed the model "
+            "PSD of the linear strategies; frequency in rad/s, Hz on top. Right: the last 4 s of the same record.")
 
 
 def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = None) -> Any:
     """Wk-weighted acceleration PSDs (left) and time histories (right), one row per seat.
 
-    PSDs: thin lines are Welch estimates from the simulation (first road), dashed lines
-    the closed-loop frequency-response PSD of the linear strategies.
+    Each row draws the passive reference and the best strategy of each family
+    (:func:`shown_strategies`), one colour per family. PSDs: solid lines are Welch
+    estimates from the simulation (first road; :func:`band_average`), dashed lines the closed-loop model PSD of
+    the linear strategies; frequency in rad/s with Hz on top, density per Hz, the
+    :data:`PSD_DECADES` decades below the highest curve.
+
+    Parameters
+    ----------
+    comp : Comparison
+        From :func:`~busctrl.controllers.strategies.compare_strategies`.
+    window_s : (float, float), optional
+        Time window of the histories [s]; the last 4 s by default.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    from busctrl.bode import add_hz_axis
 
     n = len(comp.seats)
-    fig, axes = plt.subplots(n, 2, figsize=(13, 3.2 * n), squeeze=False)
-    t0, t1 = window_s if window_s is not None else (comp.duration_s - 4.0, comp.duration_s)
+    fig, axes = plt.subplots(n, 2, figsize=(15, 3.4 * n + 0.6), squeeze=False,
+                             gridspec_kw={"width_ratios": (1.1, 1.0)})
+    t0, t1 = window_s if window_s is not None else (max(comp.duration_s - 4.0, 0.0), comp.duration_s)
+    lo, hi = PSD_BAND_HZ
     for i, seat in enumerate(comp.seats):
         ax_p, ax_t = axes[i]
-        for k, (name, r) in enumerate(comp.results.items()):
-            if seat not in r.psd:
-                continue
-            color = f"C{k}"
-            f, p = r.psd[seat]
-            keep = (f >= 0.3) & (f <= 50)
-            ax_p.loglog(f[keep], p[keep], label=name, lw=0.8, color=color, alpha=0.6)
+        peak = 0.0
+        for name in shown_strategies(comp, seat):
+            r = comp.results[name]
+            fam = family_of(name)
+            color = _COLORS[fam]
+            ref = name == REFERENCE
+            label = (f"{name} ({'reference' if ref else fam}): a_w "
+                     f"{r.metrics[seat][WEIGHTED_ACCELERATION_RMS]:.3g} m/s²")
+            lw, z = (2.0, 1) if ref else (1.3, 2)
+            if seat in r.psd:
+                f, p = band_average(*r.psd[seat])
+                ax_p.loglog(2 * np.pi * f, p, color=color, lw=lw, zorder=z, label=label)
+                peak = max(peak, float(np.max(p, initial=0.0)))
             if seat in r.model_psd:
-                ax_p.loglog(*r.model_psd[seat], lw=1.6, ls="--", color=color)
-            if name in HISTORY_STRATEGIES:
+                f, p = r.model_psd[seat]
+                ax_p.loglog(2 * np.pi * f, p, color=color, lw=lw, ls="--", zorder=z + 1,
+                            label=None if seat in r.psd else label)
+                peak = max(peak, float(np.max(p, initial=0.0)))
+            if seat in r.history:
                 t, aw = r.history[seat]
                 sel = (t >= t0) & (t <= t1)
-                ax_t.plot(t[sel], aw[sel], label=name, lw=0.9, color=color)
-        ax_p.set(xlabel="frequency [Hz]", ylabel="PSD of a_w [(m/s²)²/Hz]", title=f"{seat}: Wk-weighted acceleration")
-        ax_t.set(xlabel="time [s]", ylabel="a_w [m/s²]", title=f"{seat}: time history (seed {comp.seeds[0]})")
+                ax_t.plot(t[sel], aw[sel], color=color, lw=lw if ref else 1.0, zorder=z, alpha=0.9)
+        ax_p.set_xlim(2 * np.pi * lo, 2 * np.pi * hi)
+        if peak > 0:
+            ax_p.set_ylim(peak * 10 ** -PSD_DECADES, peak * 2)
+        ax_p.set(xlabel="frequency ω [rad/s]", ylabel="PSD of a_w [(m/s²)²/Hz]")
+        ax_p.set_title(f"seat {seat}: Wk-weighted acceleration PSD", fontsize=10)
+        add_hz_axis(ax_p)
         ax_p.grid(True, which="both", alpha=0.3)
+        handles, labels = ax_p.get_legend_handles_labels()
+        ax_t.legend(handles, labels, fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
+        ax_t.set(xlabel="time [s]", ylabel="a_w [m/s²]")
+        ax_t.set_title(f"seat {seat}: the same strategies in time (seed {comp.seeds[0]})", fontsize=10)
         ax_t.grid(True, alpha=0.3)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    styles = [Line2D([], [], color="0.2", lw=1.3, label=f"solid: Welch estimate from the simulation "
+                                                        f"(seed {comp.seeds[0]}; 1/{PSD_BANDS_PER_OCTAVE}-octave "
+                                                        "band averages)"),
+              Line2D([], [], color="0.2", lw=1.3, ls="--", label="dashed: model PSD (linear strategies)")]
+    fig.legend(handles=styles, loc="upper center", ncol=2, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.45 / fig.get_figheight()))
     return fig

@@ -11,7 +11,7 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 
 def build(ctx: Any) -> str:
-    from busctrl.controllers.compare import HISTORY_STRATEGIES, plot_comparison, stability_line, verdicts
+    from busctrl.controllers.compare import comparison_caption, plot_comparison, stability_line, verdicts
     from busctrl.controllers.strategies import METRICS, compare_strategies
 
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
@@ -58,9 +58,5 @@ def build(ctx: Any) -> str:
                      "How much lower (better) or higher (worse) each strategy's Wk-weighted RMS seat acceleration "
                      f"is than `{ref}`'s:\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
     fig = plot_comparison(comp)
-    shown = [n for n in HISTORY_STRATEGIES if n in comp.results]
-    parts.append(ctx.save_figure(fig, "strategies_comparison.png",
-                                 "Wk-weighted seat acceleration of every strategy on the same road: PSDs (left) and "
-                                 "the last 4 s of the first road (right; for legibility only "
-                                 + ", ".join(shown) + ")."))
+    parts.append(ctx.save_figure(fig, "strategies_comparison.png", comparison_caption(comp)))
     return "\n".join(parts)
