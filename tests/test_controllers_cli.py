@@ -67,3 +67,10 @@ def test_compare_bad_arguments(argv, msg, capsys):
     assert main(["compare", *argv]) == 2
     err = capsys.readouterr().err
     assert msg in err and "Traceback" not in err
+
+
+def test_compare_sample_rate_reaches_the_simulation(capsys):
+    assert main(["compare", "--seats", "p1", "--seeds", "1", "--duration", "5", "--sample-rate-hz", "400",
+                 "--strategies", "passive", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["sample_rate_hz"] == 400.0
