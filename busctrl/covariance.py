@@ -52,6 +52,14 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.errors import ParameterError
+from busctrl.metrics import (
+    ACCELERATION_RMS,
+    DISPLACEMENT_RMS,
+    ROAD_BAND,
+    TRAVEL_RMS,
+    WEIGHTED_ACCELERATION_RMS,
+    StationaryRMS,
+)
 from busctrl.road_input import road_inputs, vehicle_of
 from busctrl.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,
@@ -63,7 +71,7 @@ from busctrl.shaping import (
     road_shaping_filter,
     wheelbase_delay,
 )
-from busctrl.signals import signal_indices
+from busctrl.signals import describe_system, signal_indices
 from busctrl.vehicle import Vehicle
 
 __all__ = [
@@ -212,7 +220,7 @@ def check_stable(sys: ct.StateSpace) -> None:
     :func:`control.system_norm` would return ``inf`` with only a warning.
     """
     if not isinstance(sys, ct.StateSpace) or not sys.isctime():
-        raise ParameterError(f"sys = {sys!r}: expected a continuous-time control.StateSpace")
+        raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
     if sys.nstates == 0:
         return
     lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float))
@@ -320,29 +328,81 @@ def stationary_covariance(
     return X * d[:, None] * d[None, :]
 
 
+def _white_noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None, what: str) -> list[str]:
+    """The unit-intensity white-noise inputs of ``sys``: ``inputs``, or by default its :data:`NOISE_INPUTS`.
+
+    A system without the noise inputs of :func:`road_driven_system` has none that busctrl
+    knows to be white noise (the bare bus's inputs are road displacements [m], rates
+    [m/s] and forces [N]), so it needs ``inputs=``.
+    """
+    if not isinstance(sys, ct.StateSpace) or not sys.isctime():
+        raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
+    if inputs is None:
+        found = [u for u in NOISE_INPUTS if u in sys.input_labels]
+        if not found:
+            shown = list(sys.input_labels[:4]) + (["..."] if sys.ninputs > 4 else [])
+            raise ParameterError(
+                f"inputs: {what} of system {sys.name!r} needs its white-noise inputs, and it has none of "
+                f"{list(NOISE_INPUTS)} (those of road_driven_system); its inputs {shown} are physical signals, "
+                "not unit-intensity white noise. Drive the bus with busctrl.covariance.road_driven_system, or name "
+                "the inputs that are unit-intensity white noise with inputs=[...]")
+        return found
+    if isinstance(inputs, str):
+        inputs = [inputs]
+    idx = signal_indices(sys.input_labels, inputs, "input", sys.name)
+    return [sys.input_labels[i] for i in idx]
+
+
+def _default_band(sys: ct.StateSpace, band_hz: Sequence[float] | str | None) -> tuple[float, float] | None:
+    """``band_hz`` resolved: :data:`~busctrl.metrics.ROAD_BAND` is the band ``sys`` carries (else None)."""
+    if isinstance(band_hz, str):
+        if band_hz != ROAD_BAND:
+            raise ParameterError(f"band_hz = {band_hz!r}: expected (f_min, f_max) in Hz, None (full spectrum) "
+                                 f"or {ROAD_BAND!r} (the road's band, the default)")
+        band = getattr(sys, "band_hz", None)
+        return None if band is None else _check_band(band)
+    return None if band_hz is None else _check_band(band_hz)
+
+
 def output_covariance(
     sys: ct.StateSpace,
     outputs: Sequence[str] | None = None,
     *,
     inputs: Sequence[str] | None = None,
-    band_hz: Sequence[float] | None = None,
+    band_hz: Sequence[float] | str | None = ROAD_BAND,
 ) -> np.ndarray:
     """Covariance of ``outputs`` under unit-intensity white noise on ``inputs``, shape (n_out, n_out).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Strictly stable, continuous time.
+    outputs : sequence of str, optional
+        All outputs by default.
+    inputs : sequence of str, optional
+        The unit-intensity white-noise inputs; by default :data:`NOISE_INPUTS` (those of
+        :func:`road_driven_system`). A system without them needs ``inputs=``.
+    band_hz : (float, float), None or "road"
+        Band of the noise [Hz]. The default, ``"road"``, is the road's band when ``sys``
+        carries it (``road_driven_system`` sets ``sys.band_hz``; 0.5-50 Hz for the paper's
+        road), else the full spectrum; ``None`` is the full spectrum.
 
     Raises
     ------
     ParameterError
-        If an output has direct feedthrough from a noise input (infinite variance), or as
-        :func:`stationary_covariance`.
+        For a system without white-noise inputs and no ``inputs=``, an output with direct
+        feedthrough from a noise input (infinite variance), or as :func:`stationary_covariance`.
     """
+    noise = _white_noise_inputs(sys, inputs, "the covariance")
+    band = _default_band(sys, band_hz)
     i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
-    i_in = _noise_inputs(sys, inputs)
+    i_in = signal_indices(sys.input_labels, noise, "input", sys.name)
     D = np.asarray(sys.D, dtype=float)[np.ix_(i_out, i_in)]
     if np.any(D != 0):
         bad = [sys.output_labels[i_out[r]] for r in np.nonzero(np.any(D != 0, axis=1))[0]]
         raise ParameterError(f"output(s) {bad} of {sys.name!r} have direct feedthrough from white noise: "
                              "infinite variance (filter the noise first)")
-    X = stationary_covariance(sys, inputs=[sys.input_labels[i] for i in i_in], band_hz=band_hz)
+    X = stationary_covariance(sys, inputs=noise, band_hz=band)
     C = np.asarray(sys.C, dtype=float)[i_out]
     Y = C @ X @ C.T
     return (Y + Y.T) / 2
@@ -353,16 +413,36 @@ def output_rms(
     outputs: Sequence[str],
     *,
     inputs: Sequence[str] | None = None,
-    band_hz: Sequence[float] | None = None,
-) -> dict[str, float]:
+    band_hz: Sequence[float] | str | None = ROAD_BAND,
+) -> StationaryRMS:
     """RMS of each output [its unit] under unit-intensity white noise: ``sqrt(diag(C X Cᵀ))``.
 
-    See :func:`output_covariance` for the parameters.
+    By default over the road's band when ``sys`` carries it (as ``seat_rms`` with every
+    method), from the white-noise inputs :data:`NOISE_INPUTS` only; see
+    :func:`output_covariance` for the parameters.
+
+    Returns
+    -------
+    StationaryRMS
+        A dict ``{output: RMS}`` that also states ``.band_hz`` (None: full spectrum),
+        ``.band`` (in words) and ``.inputs`` (the noises counted).
+
+    Examples
+    --------
+    >>> from busctrl import build_bus
+    >>> from busctrl.road import paper_road
+    >>> from busctrl.covariance import road_driven_system, output_rms
+    >>> rms = output_rms(road_driven_system(build_bus(), paper_road()), ["aw_driver"])
+    >>> rms.band, rms.inputs
+    ('0.5-50 Hz', ('noise_left', 'noise_right'))
     """
     if isinstance(outputs, str):
         outputs = [outputs]
-    Y = output_covariance(sys, outputs, inputs=inputs, band_hz=band_hz)
-    return {name: float(math.sqrt(max(Y[k, k], 0.0))) for k, name in enumerate(outputs)}
+    noise = _white_noise_inputs(sys, inputs, "the RMS")
+    band = _default_band(sys, band_hz)
+    Y = output_covariance(sys, outputs, inputs=noise, band_hz=band)
+    return StationaryRMS({name: float(math.sqrt(max(Y[k, k], 0.0))) for k, name in enumerate(outputs)},
+                         band_hz=band, inputs=tuple(noise))
 
 
 def h2_norm(
@@ -373,12 +453,19 @@ def h2_norm(
 ) -> float:
     """H2 norm ``sqrt(trace(C X Cᵀ))`` from the controllability Gramian ``X`` (:func:`control.lyap`).
 
+    Over the full spectrum (a norm is not band-limited; for the road's band use
+    :func:`output_rms`).
+
     Parameters
     ----------
     sys : control.StateSpace
         Strictly stable, continuous time.
-    inputs, outputs : sequence of str, optional
-        Sub-system; all inputs and outputs by default (not only the noises).
+    inputs : sequence of str, optional
+        The unit-intensity white-noise inputs; by default :data:`NOISE_INPUTS` (those of
+        :func:`road_driven_system`: never its force inputs). A system without them needs
+        ``inputs=``.
+    outputs : sequence of str, optional
+        All outputs by default.
 
     Returns
     -------
@@ -389,12 +476,13 @@ def h2_norm(
     Raises
     ------
     ParameterError
-        For an unstable or marginally stable system or a direct feedthrough (the H2 norm is
-        infinite; :func:`control.system_norm` would return ``inf`` with a warning).
+        For a system without white-noise inputs and no ``inputs=``, an unstable or
+        marginally stable system or a direct feedthrough (the H2 norm is infinite;
+        :func:`control.system_norm` would return ``inf`` with a warning).
     """
-    i_in = signal_indices(sys.input_labels, inputs, "input", sys.name)
+    noise = _white_noise_inputs(sys, inputs, "the H2 norm")
     i_out = signal_indices(sys.output_labels, outputs, "output", sys.name)
-    Y = output_covariance(sys, [sys.output_labels[i] for i in i_out], inputs=[sys.input_labels[i] for i in i_in])
+    Y = output_covariance(sys, [sys.output_labels[i] for i in i_out], inputs=noise, band_hz=None)
     return float(math.sqrt(max(np.trace(Y), 0.0)))
 
 
@@ -434,8 +522,8 @@ def covariance_seat_rms(
     names = [f"{q}_{s}" for s in seats for q in ("z", "a", "aw", "travel")]
     band = sys.band_hz if band_limited else None
     rms = output_rms(sys, names, band_hz=band)
-    return {s: {"displacement_rms_m": rms[f"z_{s}"], "acceleration_rms_m_s2": rms[f"a_{s}"],
-                "weighted_acceleration_rms_m_s2": rms[f"aw_{s}"], "travel_rms_m": rms[f"travel_{s}"]}
+    return {s: {DISPLACEMENT_RMS: rms[f"z_{s}"], ACCELERATION_RMS: rms[f"a_{s}"],
+                WEIGHTED_ACCELERATION_RMS: rms[f"aw_{s}"], TRAVEL_RMS: rms[f"travel_{s}"]}
             for s in seats}
 
 

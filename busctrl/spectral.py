@@ -43,6 +43,14 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.frequency import ModalResponse, ResponsePSD
+from busctrl.metrics import (
+    ACCELERATION_RMS,
+    DISPLACEMENT_RMS,
+    TRAVEL_RMS,
+    VDV,
+    WEIGHTED_ACCELERATION_RMS,
+    output_prefix,
+)
 from busctrl.parameters import Absorber
 from busctrl.road_input import road_inputs, track_phasors, vehicle_of
 from busctrl.road_input import track_transfer as _combine_tracks
@@ -72,10 +80,7 @@ __all__ = [
 METHODS: tuple[str, ...] = ("spectral", "covariance", "simulation")
 #: Keys of each seat's statistics and the bus output each comes from (``aw`` = Wk-weighted).
 SEAT_STATISTICS: dict[str, str] = {
-    "displacement_rms_m": "z",
-    "acceleration_rms_m_s2": "a",
-    "weighted_acceleration_rms_m_s2": "aw",
-    "travel_rms_m": "travel",
+    key: output_prefix(key) for key in (DISPLACEMENT_RMS, ACCELERATION_RMS, WEIGHTED_ACCELERATION_RMS, TRAVEL_RMS)
 }
 
 _BASE_POINTS_PER_DECADE = 200
@@ -440,11 +445,11 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
         aw = weight_signal(y[f"a_{s}"], fs, "k")[n_settle:]
         keep = {q: y[f"{q}_{s}"][n_settle:] for q in ("z", "a", "travel")}
         out[s] = {
-            "displacement_rms_m": float(np.sqrt(np.mean(keep["z"] ** 2))),
-            "acceleration_rms_m_s2": float(np.sqrt(np.mean(keep["a"] ** 2))),
-            "weighted_acceleration_rms_m_s2": float(np.sqrt(np.mean(aw**2))),
-            "travel_rms_m": float(np.sqrt(np.mean(keep["travel"] ** 2))),
-            "vdv_m_s1_75": float(vdv(aw, fs, weighting=None)),
+            DISPLACEMENT_RMS: float(np.sqrt(np.mean(keep["z"] ** 2))),
+            ACCELERATION_RMS: float(np.sqrt(np.mean(keep["a"] ** 2))),
+            WEIGHTED_ACCELERATION_RMS: float(np.sqrt(np.mean(aw**2))),
+            TRAVEL_RMS: float(np.sqrt(np.mean(keep["travel"] ** 2))),
+            VDV: float(vdv(aw, fs, weighting=None)),
         }
     return out
 

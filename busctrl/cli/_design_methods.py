@@ -17,6 +17,7 @@ from typing import Any
 
 from busctrl.cli._common import seed_type
 from busctrl.errors import ParameterError
+from busctrl.metrics import STROKE_RMS
 from busctrl.vehicle import Vehicle
 
 __all__ = ["beyond_methods"]
@@ -160,7 +161,7 @@ def _table(doc: dict[str, Any]) -> str:
     if doc["absorbers"]:
         lines.append(f"{'seat':<7} {'m [kg]':>8} {'k [N/m]':>10} {'c [N·s/m]':>10} {'stroke RMS [mm]':>16}")
         for s, a in doc["absorbers"].items():
-            stroke = doc.get("stroke_rms_m", {}).get(s)
+            stroke = doc.get(STROKE_RMS, {}).get(s)
             text = f"{1e3 * stroke:>16.2f}" if stroke is not None else f"{'-':>16}"
             lines.append(f"{s:<7} {a['mass_kg']:>8.2f} {a['stiffness_N_m']:>10.1f} {a['damping_N_s_m']:>10.2f} {text}")
     if "seats" in doc:

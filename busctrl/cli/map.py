@@ -15,6 +15,7 @@ from busctrl.cli._common import (
     load_params,
     print_json,
 )
+from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{vehicle.name}: {len(result.seats)} seats, road {args.road} at {args.speed_kmh:g} km/h"
           + (", with absorbers" if absorbers else ""))
     print(f"{'seat':>8} {'a_w [m/s²]':>11} {'a RMS [m/s²]':>13} {'z RMS [mm]':>11} {'travel RMS [mm]':>16}  comfort")
-    ranked = sorted(result.seats.items(), key=lambda kv: -kv[1]["weighted_acceleration_rms_m_s2"])
+    ranked = sorted(result.seats.items(), key=lambda kv: -kv[1][WEIGHTED_ACCELERATION_RMS])
     for seat, s in ranked:
         print(f"{seat:>8} {s['weighted_acceleration_rms_m_s2']:>11.3f} {s['acceleration_rms_m_s2']:>13.3f} "
               f"{1e3 * s['displacement_rms_m']:>11.2f} {1e3 * s['travel_rms_m']:>16.2f}  "

@@ -19,6 +19,7 @@ from busctrl.cli._common import (
     seed_type,
 )
 from busctrl.errors import ParameterError
+from busctrl.metrics import MTVV
 
 __all__ = ["register", "run", "simulate_seats"]
 
@@ -138,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'seat':>7} {'z RMS [mm]':>11} {'z peak [mm]':>12} {'a RMS':>8} {'a peak':>8} {'a_w RMS':>8} "
               f"{'VDV':>7} {'MTVV':>7}  comfort (ISO 2631-1)")
         for seat, s in st.items():
-            mt = "-" if s['mtvv_m_s2'] is None else f"{s['mtvv_m_s2']:.3f}"
+            mt = "-" if s[MTVV] is None else f"{s['mtvv_m_s2']:.3f}"
             print(f"{seat:>7} {1e3 * s['displacement_rms_m']:>11.3f} {1e3 * s['displacement_peak_m']:>12.3f} "
                   f"{s['acceleration_rms_m_s2']:>8.3f} {s['acceleration_peak_m_s2']:>8.3f} "
                   f"{s['weighted_acceleration_rms_m_s2']:>8.3f} {s['vdv_m_s1_75']:>7.3f} {mt:>7}  "

@@ -38,6 +38,7 @@ import scipy.stats
 from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SeatElements, SpectralEvaluator, seat_elements
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
+from busctrl.metrics import STROKE_RMS
 from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.vehicle import Vehicle, as_vehicle
 
@@ -126,7 +127,7 @@ class DesignResult:
                           "starts": len(self.starts), "evaluations": self.evaluations},
         }
         if self.stroke_rms_m:
-            out["stroke_rms_m"] = dict(self.stroke_rms_m)
+            out[STROKE_RMS] = dict(self.stroke_rms_m)
         if self.method == "seat":
             out["seats"] = {s: {"stiffness_N_m": self.vehicle.seat(s).stiffness,
                                 "damping_N_s_m": self.vehicle.seat(s).damping} for s in self.before}
@@ -422,7 +423,7 @@ def weighted_rms_problem(
 
     def constraints(x: np.ndarray) -> np.ndarray:
         v = values(x)
-        return np.array([1.0 - v[s]["stroke_rms_m"] / max_stroke_rms_m for s in stroke_seats])
+        return np.array([1.0 - v[s][STROKE_RMS] / max_stroke_rms_m for s in stroke_seats])
 
     return total, fun, constraints
 
@@ -512,7 +513,7 @@ def h2_absorbers(
 
     def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
         chains = {s: SeatElements(c.mass, c.stiffness, c.damping, design(x).get(s)) for s, c in base_chains.items()}
-        return ev.rms(seats=chains, quantities=(key, "stroke_rms_m"))
+        return ev.rms(seats=chains, quantities=(key, STROKE_RMS))
 
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, order)
 
@@ -527,12 +528,12 @@ def h2_absorbers(
     n0 = ev.evaluations
     best, outcomes = multistart(fun, bounds, starts, constraints=constraints, progress=progress)
     before = ev.rms(None, quantities=(key,))
-    after_all = ev.rms(design(best.x), quantities=(key, "stroke_rms_m"))
+    after_all = ev.rms(design(best.x), quantities=(key, STROKE_RMS))
     return DesignResult(
         method="h2", objective=objective, unit=QUANTITY_UNITS[objective], weights=weights,
         absorbers=design(best.x), vehicle=v,
         before={s: before[s][key] for s in ports}, after={s: after_all[s][key] for s in ports},
         objective_before=total(before), objective_after=total(after_all),
-        stroke_rms_m={s: after_all[s]["stroke_rms_m"] for s in order},
+        stroke_rms_m={s: after_all[s][STROKE_RMS] for s in order},
         optimizer_result=best, starts=outcomes, evaluations=ev.evaluations - n0,
     )

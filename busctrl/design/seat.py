@@ -36,6 +36,7 @@ from busctrl.design.h2 import (
     weighted_rms_problem,
 )
 from busctrl.errors import ParameterError
+from busctrl.metrics import STROKE_RMS
 from busctrl.parameters import BusParameters
 from busctrl.vehicle import Vehicle, as_vehicle
 
@@ -132,7 +133,7 @@ def seat_design(
         return out
 
     def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
-        return ev.rms(seats=chains(x), quantities=(key, "stroke_rms_m"))
+        return ev.rms(seats=chains(x), quantities=(key, STROKE_RMS))
 
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, list(masses_))
 
@@ -148,13 +149,13 @@ def seat_design(
     designed = v.with_values({f"seats.{s}.{attr}": getattr(final[s], attr)
                               for s in design_seats for attr in ("stiffness", "damping")})
     before = ev.rms(None, quantities=(key,))
-    after = ev.rms(seats=final, quantities=(key, "stroke_rms_m"))
+    after = ev.rms(seats=final, quantities=(key, STROKE_RMS))
     return DesignResult(
         method="seat", objective=objective, unit=QUANTITY_UNITS[objective], weights=weights,
         absorbers={s: final[s].absorber for s in masses_}, vehicle=designed,
         before={s: before[s][key] for s in ports}, after={s: after[s][key] for s in ports},
         objective_before=total(before), objective_after=total(after),
-        stroke_rms_m={s: after[s]["stroke_rms_m"] for s in masses_},
+        stroke_rms_m={s: after[s][STROKE_RMS] for s in masses_},
         optimizer_result=best, starts=outcomes, evaluations=ev.evaluations - n0,
     )
 
