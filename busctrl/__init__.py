@@ -22,7 +22,6 @@ Subpackages and modules, one job each:
 ``busctrl.modes``              natural frequencies, mode shapes, damped poles
 ``busctrl.road_input``         wheels, tracks, axle delays, harmonic road inputs
 ``busctrl.frequency``          fast frequency response, the harmonic road
-``busctrl.bode``               Bode and seat-amplitude plots
 ``busctrl.road``               random roads (the paper's eq. 23, ISO 8608), synthesis
 ``busctrl.spectral``           response PSDs and RMS by the frequency-domain integral
 ``busctrl.shaping``            road shaping filter, Padé wheelbase delay
@@ -30,6 +29,7 @@ Subpackages and modules, one job each:
 ``busctrl.simulation``         fast exact time simulation on synthesized roads
 ``busctrl.comfort``            ISO 2631-1 weightings and comfort metrics
 ``busctrl.comfortmap``         comfort at every seat and over the floor
+``busctrl.plots``              every figure: Bode, seat amplitudes, PSDs, roads, seat panels
 ``busctrl.sweep``              comfort over speeds, roads, loads and uncertain parameters
 ``busctrl.design``             the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
                                sensitivities, mass trade studies

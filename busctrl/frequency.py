@@ -481,7 +481,7 @@ class ResponsePSD:
         -------
         matplotlib.axes.Axes
         """
-        from busctrl.bode import add_hz_axis
+        from busctrl.plots.frequency import add_hz_axis
 
         if ax is None:
             import matplotlib.pyplot as plt

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
-from busctrl.bode import bode, physical_response, plot_seat_amplitude
 from busctrl.frequency import (
     HARMONIC_ROAD_INPUT,
     ModalResponse,
@@ -16,6 +15,7 @@ from busctrl.frequency import (
     harmonic_road_phasors,
     harmonic_road_response,
 )
+from busctrl.plots.frequency import bode, physical_response, plot_seat_amplitude
 from busctrl.vehicle import paper_bus
 
 

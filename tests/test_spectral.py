@@ -12,7 +12,7 @@ from busctrl.comfort import wk_weighting
 from busctrl.frequency import harmonic_road_phasors
 from busctrl.model import road_inputs
 from busctrl.parameters import SEAT_NAMES
-from busctrl.psdplot import plot_seat_psd
+from busctrl.plots.psd import plot_seat_psd
 from busctrl.road import paper_road, synthesize
 from busctrl.simulation import simulate
 from busctrl.spectral import (

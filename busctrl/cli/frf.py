@@ -51,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
     amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
     if args.plot:
-        from busctrl.bode import plot_seat_amplitude
         from busctrl.modes import modal_analysis
+        from busctrl.plots.frequency import plot_seat_amplitude
 
         label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
         fig = plot_seat_amplitude(omega, {label: amp}, hz=args.hz,

@@ -70,7 +70,7 @@ def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from busctrl.psdplot import plot_seat_psd
+    from busctrl.plots.psd import plot_seat_psd
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for ax, quantity in zip(axes, ("weighted_acceleration", "displacement"), strict=True):

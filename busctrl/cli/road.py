@@ -67,7 +67,7 @@ def _road_name(road) -> str:
 
 def road_summary(profile) -> dict:
     """Summary numbers of a :class:`~busctrl.road.RoadProfile` (what ``busctrl road --json`` prints)."""
-    from busctrl.plots_road import profile_psd
+    from busctrl.plots.road import profile_psd
 
     road = profile.road
     f, p = profile_psd(profile)
@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from busctrl.plots_road import plot_road_profile
+        from busctrl.plots.road import plot_road_profile
 
         fig = plot_road_profile(profile)
         fig.savefig(args.plot, dpi=120)

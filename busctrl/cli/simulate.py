@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from busctrl.plots_road import plot_seat_time_histories
+        from busctrl.plots.road import plot_seat_time_histories
 
         fig = plot_seat_time_histories({label: _after(r, settle) for label, r in reversed(list(runs.items()))})
         model = "undamped" if args.undamped else "damped"

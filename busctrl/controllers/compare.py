@@ -195,7 +195,7 @@ def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = 
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    from busctrl.bode import add_hz_axis
+    from busctrl.plots.frequency import add_hz_axis
 
     n = len(comp.seats)
     fig, axes = plt.subplots(n, 2, figsize=(15, 3.4 * n + 0.6), squeeze=False,

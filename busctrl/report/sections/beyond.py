@@ -25,7 +25,7 @@ from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.report.plots import add_hz_axis
+from busctrl.plots.seats import add_hz_axis
 from busctrl.spectral import seat_rms
 from busctrl.vehicle import as_vehicle
 

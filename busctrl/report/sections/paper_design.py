@@ -6,7 +6,7 @@ import numpy as np
 
 from busctrl.design.paper import DEFAULT_MASS_GRID, DEFAULT_STIFFNESS_GRID, paper_optimization
 from busctrl.parameters import SEAT_NAMES
-from busctrl.report.plots import seat_figure
+from busctrl.plots.seats import seat_figure
 
 ORDER = 30
 TITLE = "The paper's absorber optimisation (Figs 8 and 9, eq. 24)"

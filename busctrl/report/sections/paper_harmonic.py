@@ -8,7 +8,7 @@ from busctrl.design.paper import peak_seat_amplitude, resonance_grid
 from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
 from busctrl.modes import modal_analysis
 from busctrl.parameters import SEAT_NAMES
-from busctrl.report.plots import add_hz_axis, mark_frequencies, seat_figure
+from busctrl.plots.seats import add_hz_axis, mark_frequencies, seat_figure
 
 ORDER = 20
 TITLE = "Harmonic road, 10-DOF bus (Figs 6 and 7)"

@@ -7,7 +7,7 @@ import numpy as np
 from busctrl.frequency import PAPER_SPEED
 from busctrl.model import build_bus
 from busctrl.parameters import SEAT_NAMES
-from busctrl.report.plots import seat_figure
+from busctrl.plots.seats import seat_figure
 
 ORDER = 15
 TITLE = "Random road, 10-DOF bus (Figs 4 and 5)"

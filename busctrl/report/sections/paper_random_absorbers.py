@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.report.plots import seat_figure
+from busctrl.plots.seats import seat_figure
 from busctrl.report.sections.paper_design import paper_design
 from busctrl.report.sections.paper_random import road_profile, seat_time_response
 

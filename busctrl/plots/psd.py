@@ -81,7 +81,7 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
         ax.loglog(2 * np.pi * f, row, label=f"{label_prefix}{name}", **line_kw)
     ax.set_xlabel("frequency ω [rad/s]")
     ax.set_ylabel(f"one-sided PSD [{unit}] (per Hz)")
-    from busctrl.bode import add_hz_axis
+    from busctrl.plots.frequency import add_hz_axis
 
     add_hz_axis(ax)
     ax.grid(True, which="both", alpha=0.3)
@@ -115,7 +115,7 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
     Examples
     --------
     >>> from busctrl import PAPER_ABSORBERS
-    >>> from busctrl.psdplot import plot_seat_psd
+    >>> from busctrl.plots.psd import plot_seat_psd
     >>> ax = plot_seat_psd(label_prefix="no absorbers: ")
     >>> ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
     """

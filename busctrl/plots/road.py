@@ -95,7 +95,7 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
     ax.loglog(2 * np.pi * fm, profile.road.psd(fm), "k--", lw=1.5, label="eq. 23 / model PSD")
     ax.set_xlabel("frequency ω [rad/s]")
     ax.set_ylabel("PSD [m²/Hz] (per Hz)")
-    from busctrl.bode import add_hz_axis
+    from busctrl.plots.frequency import add_hz_axis
 
     add_hz_axis(ax)
     ax.grid(True, which="both", alpha=0.3)

@@ -1,13 +1,12 @@
-"""Plot helpers shared by the report sections: three seat panels, rad/s with Hz on top."""
+"""The paper's three-panel seat figures (driver, p1, p2), as the report draws them."""
 
 from __future__ import annotations
 
 import textwrap
 from collections.abc import Iterable
 
-import numpy as np
-
 from busctrl.parameters import SEAT_NAMES
+from busctrl.plots.frequency import add_hz_axis
 
 __all__ = ["SEAT_LABELS", "add_hz_axis", "mark_frequencies", "seat_figure"]
 
@@ -37,13 +36,6 @@ def seat_figure(title: str, *, height: float = 8.0, sharex: bool = True):
         ax.set_title(SEAT_LABELS[seat], fontsize=9, loc="left")
         ax.grid(True, which="both", alpha=0.3)
     return fig, axes
-
-
-def add_hz_axis(ax) -> None:
-    """A secondary x axis on top of ``ax`` in Hz, for a primary axis in rad/s."""
-    sec = ax.secondary_xaxis("top", functions=(lambda w: w / (2 * np.pi), lambda f: f * 2 * np.pi))
-    sec.set_xlabel("frequency [Hz]", fontsize=8)
-    sec.tick_params(labelsize=8)
 
 
 def mark_frequencies(ax, omega: Iterable[float], *, label: str, **style) -> None:
