@@ -81,6 +81,7 @@ from busctrl.controllers.devices import (
     equip,
     seat_port_bus,
 )
+from busctrl.controllers.hinf import run_strategy as _run_hinf
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design
 from busctrl.controllers.riccati import kalman_gain
@@ -771,6 +772,7 @@ REGISTRY: dict[str, Strategy] = {s.name: s for s in (
     Strategy("semi_active", "clipped-optimal semi-active seat damper", _run_clipped_optimal),
     Strategy("lqr", "full-state LQR seat actuator(s)", _run_lqr),
     Strategy("lqg", "LQR gain on a Kalman estimate from noisy seat sensors", _run_lqg),
+    Strategy("hinf", "H-infinity seat actuator(s) from seat acceleration and travel", _run_hinf, default=False),
     Strategy("semi_active_absorber", "H2 absorbers with a skyhook-controlled damper", _run_semi_active_absorber,
              default=False),
 )}
