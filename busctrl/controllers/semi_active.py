@@ -73,10 +73,17 @@ def damping_command(law: str, v_up: np.ndarray, v_low: np.ndarray, v_rel: np.nda
         raise ParameterError(f"law = {law!r}: expected one of {LAWS}")
     v_up, v_low, v_rel = (np.asarray(a, float) for a in (v_up, v_low, v_rel))
     safe = np.where(v_rel == 0.0, 1.0, v_rel)
-    sky = np.where(v_up * v_rel > 0.0, c_sky * v_up / safe, 0.0)
-    ground = np.where(v_low * v_rel < 0.0, -c_ground * v_low / safe, 0.0)
     weight_sky = {"skyhook": 1.0, "groundhook": 0.0, "hybrid": alpha}[law]
-    c = weight_sky * sky + (1.0 - weight_sky) * ground
+    c = np.zeros(np.broadcast(v_up, v_low, v_rel).shape)
+    # A tiny relative velocity makes the ideal coefficient overflow; any term of at least c_max/weight
+    # already saturates the damper, so each term is capped there (same result, no inf or NaN).
+    with np.errstate(over="ignore", divide="ignore"):
+        if weight_sky > 0.0:
+            sky = np.where(v_up * v_rel > 0.0, c_sky * v_up / safe, 0.0)
+            c = c + weight_sky * np.minimum(sky, c_max / weight_sky)
+        if weight_sky < 1.0:
+            ground = np.where(v_low * v_rel < 0.0, -c_ground * v_low / safe, 0.0)
+            c = c + (1.0 - weight_sky) * np.minimum(ground, c_max / (1.0 - weight_sky))
     if on_off:
         c = np.where(c > 0.0, c_max, c_min)
     return np.clip(c, c_min, c_max)
