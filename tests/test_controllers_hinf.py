@@ -17,6 +17,7 @@ from busctrl.controllers.hinf import (
     hinf_closed_loop,
     hinf_design,
     hinf_norm,
+    reduce_plant,
     seat_device,
 )
 from busctrl.controllers.lqg import SensorNoise
@@ -71,6 +72,17 @@ def test_generalized_plant_partition_and_D22(bus):
     assert np.all(D[3:, :2] == 0)
 
 
+def test_reduced_plant_keeps_signal_names(bus):
+    P = generalized_plant(road_driven_system(bus, paper_road(), pade_order=2), SEAT)
+    R, err = reduce_plant(P, 20)
+    assert R.nstates == 20 and R.input_labels == P.input_labels and R.output_labels == P.output_labels
+    np.testing.assert_array_equal(R.D22, P.D22)  # truncation keeps D
+    assert (R.nmeas, R.ncon, R.nexo, R.nperf) == (P.nmeas, P.ncon, P.nexo, P.nperf)
+    assert np.isfinite(err) and err > 0
+    with pytest.raises(ParameterError, match="order"):
+        reduce_plant(P, P.nstates)
+
+
 def test_generalized_plant_refuses_bad_input(bus):
     plant = road_driven_system(bus, paper_road(), pade_order=2)
     with pytest.raises(ParameterError, match="measurements"):
@@ -116,6 +128,8 @@ def test_hinf_norm_against_closed_form():
 def test_design_stable_on_full_plant_and_gamma_achieved(design, full_plant):
     assert design.stable and design.max_pole_real_rad_s < 0
     assert design.reduced_order == 30 and design.full_order == full_plant.nstates
+    # balanced truncation keeps the Padé-6 model to well under γ in every scaled channel
+    assert 0 < design.truncation_error < 0.2 * design.gamma
     # the reduced design's γ and the H∞ norm of the loop on the full plant (Padé 18, no reduction)
     assert design.achieved_norm == pytest.approx(design.gamma, rel=0.05)
     # the sweep against SLICOT's ab13dd on the same loop

@@ -1,4 +1,4 @@
-"""An H∞ seat controller: generalized plant, reduced design model, ``control.hinfsyn`` and its check.
+"""An H∞ seat controller: generalized plant, reduced design model, synthesis and its check.
 
 Generalized plant
 -----------------
@@ -24,22 +24,37 @@ that :func:`control.hinfsyn` and :func:`control.h2syn` take::
 ``nmeas = len(y)`` and ``ncon = 1``. ``D22`` is *not* zero when the seat acceleration is
 measured: the force acts on the seat mass directly, ``a_<seat> = … + force_<seat>/m_seat``,
 so ``D22 = 1/m_seat`` [m/s² per N] in the acceleration row (zero in the travel and
-travel-rate rows). :func:`control.h2syn` (SLICOT ``sb10hd``) assumes ``D22 = 0``; SLICOT's
-``sb10ad`` behind :func:`control.hinfsyn` accepts ``D22``, but this module does not rely on
-it: the design removes ``D22`` by the exact loop shift ``y0 = y − D22 u`` (design ``K0`` on
-``y0``, then ``K = K0 (I + D22 K0)⁻¹``), and checks the loop on the full plant with
-``D22`` in place.
+travel-rate rows). :func:`control.h2syn` (SLICOT ``sb10hd``) assumes ``D22 = 0``. SLICOT's
+``sb10ad`` behind :func:`control.hinfsyn` handles ``D22``: on the default design model its
+controller for the plant with ``D22`` equals, to 1e-11 in the achieved norms, its controller
+for the plant without ``D22`` put through the exact loop shift ``y0 = y − D22 u`` (design
+``K0`` on ``y0``, then ``K = K0 (I + D22 K0)⁻¹``). This module's own synthesis
+(:func:`central_controller`) needs ``D22 = 0`` and uses that loop shift; every loop is
+checked on the full plant with ``D22`` in place (:func:`hinf_closed_loop`).
+
+Synthesis
+---------
+:func:`hinf_design` does not take γ from :func:`control.hinfsyn`: SLICOT's ``sb10ad`` lowers
+γ by bisection until the closed loop *loses stability*, not until the Riccati conditions
+fail, and on this plant returns a γ its own controller does not achieve (paper's bus, seat
+p1, default 30-state design model: γ = 0.058 returned, 0.118 achieved on that very model,
+0.167 on the full plant, 9 s). Instead the optimal γ of the design model is found by
+bisection on the exact conditions of Doyle, Glover, Khargonekar and Francis (1989)
+(:func:`central_controller`: Hamiltonians without imaginary-axis eigenvalues, ``X, Y ≥ 0``,
+``ρ(XY) < γ²``), and the central controller is built at 2 % above it (0.1 s per γ).
+``hinf_design(..., slicot_check=True)`` reports ``hinfsyn``'s figures alongside.
 
 Reduced design model
 --------------------
 The full plant has ~80 states (Padé order 18 for the axle delay): ``hinfsyn`` on it takes
-minutes and returns a γ that the loop does not achieve. The design model uses a low Padé
-order (default 6) and balanced truncation (:func:`control.balred`) of the scaled plant to
-``order`` states (default 30); its reduction error is reported as the H∞ norm of the
-difference to the full plant (in the scaled channels, where the measurements are in units
-of their sensor noise intensity, so that this figure is large even when the loop is
-unaffected), by a frequency sweep. What matters is the loop: on the paper's bus the
-default design's γ and the norm achieved on the full plant agree within 2 % at every
+minutes. The design model uses a low Padé order (default 6) and balanced truncation
+(:func:`control.balred`) of the scaled plant to ``order`` states (default 30). Two
+reduction errors are reported, as H∞ norms (frequency sweep) of differences in the scaled
+channels (measurements in units of their sensor-noise intensity): the balanced truncation
+alone (design model minus reduced model; 0.0098 at p1, against γ ≈ 0.106) and the whole
+reduction (full plant minus reduced model; ≈ 41 at p1, so nearly all of it from the
+Padé-6 delay, amplified by the noise scaling of the measurements). What matters is the
+loop: on the paper's bus the default design's γ and the norm achieved on the full plant agree within 2 % at every
 seat, while Padé order 4 with 24 states gives +26 % at p1 (the peak moves to 8 Hz, where
 a 4th-order Padé delay is wrong) and Padé 6 with 24 states −32 %.
 
@@ -311,7 +326,7 @@ class HinfDesign:
     pade_order : int
         Padé order of the design model's axle delays.
     reduction_error : float
-        H∞ norm of (full − reduced) generalized plant in scaled channels.
+        H∞ norm of (full − reduced) generalized plant in scaled channels (Padé order and truncation).
     stable : bool
         The full closed loop (plant and controller) is strictly stable.
     max_pole_real_rad_s : float
@@ -321,6 +336,8 @@ class HinfDesign:
     slicot : dict
         With ``slicot_check``: :func:`control.hinfsyn`'s γ on the same design model and the
         H∞ norm its controller achieves on the full plant.
+    truncation_error : float
+        H∞ norm of (design model − reduced model) in scaled channels: the balanced truncation alone.
     weights : HinfWeights
     """
 
@@ -339,6 +356,7 @@ class HinfDesign:
     max_pole_real_rad_s: float
     gamma_optimal: float = float("nan")
     slicot: dict[str, float] = field(default_factory=dict)
+    truncation_error: float = float("nan")
     weights: HinfWeights = field(default_factory=HinfWeights)
 
     def details(self) -> dict[str, Any]:
@@ -348,7 +366,8 @@ class HinfDesign:
                "gamma_vs_achieved_percent": _finite(100.0 * (self.achieved_norm / self.gamma - 1.0)),
                "peak_frequency_hz": _finite(self.peak_frequency_hz), "reduced_order": self.reduced_order,
                "full_order": self.full_order, "design_pade_order": self.pade_order,
-               "reduction_error_hinf": self.reduction_error, "controller_states": self.controller.nstates,
+               "reduction_error_hinf": self.reduction_error,
+               "truncation_error_hinf": _finite(self.truncation_error), "controller_states": self.controller.nstates,
                "max_pole_real_rad_s": self.max_pole_real_rad_s, "gamma_optimal": self.gamma_optimal,
                **self.slicot, "weights": dict(self.weights.__dict__)}
         if np.isfinite(self.achieved_norm_linfnorm):
@@ -489,12 +508,9 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     loop closed around the *full* generalized plant and its H∞ norm computed by
     :func:`hinf_norm` (and, with ``cross_check``, :func:`control.linfnorm`).
 
-    Why not :func:`control.hinfsyn` alone: SLICOT's ``sb10ad`` (behind it) lowers γ by
-    bisection *until the closed loop loses stability*, not until the Riccati conditions
-    fail, and on this plant returns a γ the loop does not achieve (paper bus, seat p1,
-    24-state design model: γ = 0.076 returned, 0.105 achieved on that very model, 0.186
-    on the full plant; asked for a suboptimal controller at a given γ it refuses every
-    γ below 134). With ``slicot_check`` its result is computed and reported alongside.
+    Why not :func:`control.hinfsyn` alone: see the module docstring (its γ on the default
+    design model is 0.058; its controller achieves 0.118 there and 0.167 on the full plant).
+    With ``slicot_check`` its figures are computed and reported alongside.
 
     Parameters
     ----------
@@ -542,7 +558,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     full = road_driven_system(bus, road) if full_plant is None else full_plant
     P_full = generalized_plant(full, seat, **kw)
     P_design = generalized_plant(road_driven_system(bus, road, pade_order=int(design_pade_order)), seat, **kw)
-    P_red, _ = reduce_plant(P_design, order, error=False)
+    P_red, truncation_error = reduce_plant(P_design, order)
     su, sy = _scalings(P_full)
     reduction_error, _ = hinf_norm(_plain_ss(_scaled(P_full, su, sy)) - _plain_ss(_scaled(P_red, su, sy)))
     Ps = _scaled(_without_D22(P_red), su, sy)
@@ -572,7 +588,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
                   "hinfsyn_achieved_hinf_norm": hinf_norm(cl_d)[0] if _is_stable(cl_d) else float("inf")}
     return HinfDesign(K, seat, meas, float(gamma), float(achieved), cross, w_peak / (2 * np.pi),
                       int(P_red.nstates), int(P_full.nstates), int(design_pade_order), float(reduction_error),
-                      stable, float(np.max(poles.real)), float(gamma_opt), slicot,
+                      stable, float(np.max(poles.real)), float(gamma_opt), slicot, float(truncation_error),
                       HinfWeights() if weights is None else weights)
 
 
