@@ -51,7 +51,8 @@ def test_generalized_plant_partition_and_D22(bus):
     noise = SensorNoise()
     w = HinfWeights()
     P = generalized_plant(road_driven_system(bus, paper_road(), pade_order=2), SEAT,
-                          measurements=("a", "travel", "travel_rate"), noise=noise)
+                          measurements=("a", "travel", "travel_rate"), noise=noise,
+                          noise_std={"travel_rate": 0.003})
     assert (P.nmeas, P.ncon, P.nexo, P.nperf) == (3, 1, 5, 3)
     assert P.input_labels == ["noise_left", "noise_right", "sensor_noise_a_p1", "sensor_noise_travel_p1",
                               "sensor_noise_travel_rate_p1", "force_p1"]
@@ -67,8 +68,8 @@ def test_generalized_plant_partition_and_D22(bus):
     # D21: sensor noise intensity std·√dt on the diagonal, no road feedthrough
     dt = noise.dt
     np.testing.assert_allclose(np.diag(D[3:, 2:5]),
-                               np.sqrt(dt) * np.array([noise.seat_accelerometer_m_s2, noise.travel_m,
-                                                       noise.travel_m]), rtol=1e-12)
+                               np.sqrt(dt) * np.array([noise.seat_accelerometer_m_s2, noise.travel_m, 0.003]),
+                               rtol=1e-12)
     assert np.all(D[3:, :2] == 0)
 
 
@@ -87,6 +88,8 @@ def test_generalized_plant_refuses_bad_input(bus):
     plant = road_driven_system(bus, paper_road(), pade_order=2)
     with pytest.raises(ParameterError, match="measurements"):
         generalized_plant(plant, SEAT, measurements=("jerk",))
+    with pytest.raises(ParameterError, match="noise_std"):
+        generalized_plant(plant, SEAT, measurements=("a", "travel_rate"))  # no velocity sensor noise given
     with pytest.raises(ParameterError, match="aw_p2"):
         generalized_plant(plant, "p2", measurements=("a",))  # the plant reports seat p1 only
     with pytest.raises(ParameterError, match=r"HinfWeights\.force"):

@@ -68,7 +68,7 @@ pole-resolving frequency sweep (:func:`hinf_norm`) and cross-checked with
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -85,8 +85,10 @@ __all__ = ["HinfWeights", "HinfDesign", "MEASUREMENTS", "generalized_plant", "re
            "hinf_closed_loop", "hinf_norm", "central_controller", "seat_device",
            "run_strategy"]
 
-#: Seat signals the controller may measure (seat-local names) and their sensor kinds.
-MEASUREMENTS: dict[str, str] = {"a": "a", "travel": "travel", "a_base": "a_base", "travel_rate": "travel"}
+#: Seat signals the controller may measure (seat-local names). ``a``, ``travel`` and ``a_base``
+#: take their noise from :class:`~busctrl.controllers.lqg.SensorNoise`; ``v`` [m/s] and
+#: ``travel_rate`` [m/s] need an explicit ``noise_std`` (SensorNoise has no velocity sensor).
+MEASUREMENTS: tuple[str, ...] = ("a", "travel", "a_base", "v", "travel_rate")
 
 
 @dataclass(frozen=True)
@@ -126,14 +128,25 @@ def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def _noise_intensity(kind: str, noise: SensorNoise) -> float:
-    """Noise intensity ``std·√dt`` of a measured seat signal (travel rate: the travel sensor's, per second)."""
-    return noise.std(MEASUREMENTS[kind]) * np.sqrt(noise.dt)
+def _noise_intensity(kind: str, noise: SensorNoise, noise_std: Mapping[str, float]) -> float:
+    """Noise intensity ``std·√dt`` of a measured seat signal (``noise_std`` first, then ``noise``)."""
+    if kind in noise_std:
+        std = float(noise_std[kind])
+        if not (np.isfinite(std) and std > 0):
+            raise ParameterError(f"noise_std[{kind!r}] = {noise_std[kind]!r}: expected a positive RMS noise "
+                                 "in the signal's unit (m/s² for a, m for travel, m/s for v and travel_rate)")
+    elif kind in ("a", "travel", "a_base"):
+        std = noise.std(kind)
+    else:
+        raise ParameterError(f"measurement {kind!r}: give its sensor noise RMS as noise_std={{{kind!r}: ...}} "
+                             "[m/s] (SensorNoise has no velocity sensor)")
+    return std * np.sqrt(noise.dt)
 
 
 def generalized_plant(plant: ct.StateSpace, seat: str, *, measurements: Sequence[str] = ("a", "travel"),
                       weights: HinfWeights | None = None, noise: SensorNoise | None = None,
-                      noise_inputs: Sequence[str] = NOISE_INPUTS) -> ct.StateSpace:
+                      noise_inputs: Sequence[str] = NOISE_INPUTS,
+                      noise_std: Mapping[str, float] | None = None) -> ct.StateSpace:
     """The partitioned plant ``(w, u) -> (z, y)`` for :func:`control.hinfsyn` (see the module docstring).
 
     Parameters
@@ -146,12 +159,15 @@ def generalized_plant(plant: ct.StateSpace, seat: str, *, measurements: Sequence
     seat : str
         The actuated (and measured) seat.
     measurements : sequence of str
-        Seat-local signals measured at ``seat`` (keys of :data:`MEASUREMENTS`).
+        Seat-local signals measured at ``seat`` (from :data:`MEASUREMENTS`).
     weights : HinfWeights, optional
     noise : SensorNoise, optional
         Sensor noise RMS at its sample rate; the intensity is ``std·√dt``.
     noise_inputs : sequence of str
         The road's unit-intensity white noises.
+    noise_std : mapping, optional
+        RMS sensor noise per measurement at ``noise``'s sample rate, in the signal's unit;
+        overrides ``noise`` and is required for ``v`` and ``travel_rate``.
 
     Returns
     -------
@@ -183,7 +199,7 @@ def generalized_plant(plant: ct.StateSpace, seat: str, *, measurements: Sequence
     i_aw, i_tr = labels_out.index(f"aw_{seat}"), labels_out.index(f"travel_{seat}")
     iy = [labels_out.index(n) for n in y_names]
     ny, nw = len(iy), len(iw)
-    n_noise = np.diag([_noise_intensity(m, noise) for m in measurements])
+    n_noise = np.diag([_noise_intensity(m, noise, noise_std or {}) for m in measurements])
     B1 = np.hstack([B[:, iw], np.zeros((A.shape[0], ny))])
     B2 = B[:, [iu]]
     C1 = np.vstack([weights.weighted_acceleration * C[i_aw], weights.travel * C[i_tr], np.zeros(A.shape[0])])
