@@ -1,4 +1,4 @@
-"""Seat devices and controllers: passive, semi-active, LQR and LQG, and their comparison.
+"""Seat devices and controllers: passive, semi-active, LQR, LQG and H∞, and their comparison.
 
 Not named ``control`` on purpose: that would shadow python-control.
 
@@ -8,8 +8,13 @@ Modules
     The seat-device interface (:class:`SeatDevice`, :func:`equip`) and passive devices.
 :mod:`~busctrl.controllers.semi_active`
     Skyhook, groundhook, hybrid (continuous / on-off) and clipped-optimal dampers.
-:mod:`~busctrl.controllers.lqr`, :mod:`~busctrl.controllers.lqg`
-    Active seat actuators: full-state LQR and LQG with a filterpy Kalman filter.
+:mod:`~busctrl.controllers.lqr`, :mod:`~busctrl.controllers.lqg`, :mod:`~busctrl.controllers.hinf`
+    Active seat actuators: full-state LQR, LQG with a filterpy Kalman filter, and an H∞
+    output-feedback controller on a generalized plant (:func:`generalized_plant`).
+:mod:`~busctrl.controllers.riccati`
+    Riccati solutions checked by their residuals (scipy first, SLICOT as fallback).
+:mod:`~busctrl.controllers.sampled`
+    Sampled (discrete-time) and stepped (nonlinear, stateful) seat devices.
 :mod:`~busctrl.controllers.stepping`
     Fixed-step closed-loop simulation of the bus with per-step controllers.
 :mod:`~busctrl.controllers.strategies`, :mod:`~busctrl.controllers.compare`
@@ -25,6 +30,7 @@ from busctrl.controllers.devices import (
     passive_seat,
     seat_port_bus,
 )
+from busctrl.controllers.hinf import HinfDesign, HinfWeights, generalized_plant, hinf_design
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, UnstableClosedLoop, closed_loop, lqr_design
 from busctrl.controllers.semi_active import semi_active_absorber, semi_active_damper
@@ -36,5 +42,6 @@ __all__ = [
     "semi_active_damper", "semi_active_absorber", "simulate_devices",
     "LQRWeights", "LQRDesign", "lqr_design", "closed_loop", "UnstableClosedLoop",
     "SensorNoise", "LQGDesign", "lqg_design", "lqg_closed_loop",
+    "HinfWeights", "HinfDesign", "generalized_plant", "hinf_design",
     "STRATEGIES", "REGISTRY", "Strategy", "Comparison", "compare_strategies",
 ]
