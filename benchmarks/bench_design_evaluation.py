@@ -19,6 +19,7 @@ import numpy as np
 from _timing import best_time
 
 from busctrl.design.coupling import SpectralEvaluator
+from busctrl.model import _build
 from busctrl.parameters import PAPER_ABSORBERS, Absorber
 
 _ROOT = str(Path(__file__).resolve().parent.parent)  # the repository root holds tests/oracles.py
@@ -49,6 +50,9 @@ def run() -> dict:
         return [evaluator.rms(d, quantities=_KEYS) for d in designs]
 
     def rebuilt():
+        # build_bus caches its interconnections; clear it so that every design is really rebuilt
+        # (repeated timing runs of the same 12 designs would otherwise be served from the cache)
+        _build.cache_clear()
         return [rebuilt_seat_rms(evaluator, d, response="control") for d in designs]
 
     t_fast, r_fast = best_time(fast, repeat=7)
