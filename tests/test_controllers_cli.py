@@ -74,3 +74,23 @@ def test_compare_sample_rate_reaches_the_simulation(capsys):
                  "--strategies", "passive", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["sample_rate_hz"] == 400.0
+
+
+def test_compare_sensors_and_road_options(capsys):
+    from busctrl.cli import main
+
+    argv = ["compare", "--json", "--seats", "p1", "--strategies", "lqg", "--seeds", "1", "--duration", "6"]
+    assert main(argv) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--sensors", "p1,p2"]) == 0
+    both = json.loads(capsys.readouterr().out)
+    assert alone["details"]["lqg"]["sensors"] == ["a_p1", "travel_p1", "a_base_p1"]
+    assert {"a_p2", "travel_p2", "a_base_p2"} <= set(both["details"]["lqg"]["sensors"])
+    # A Kalman filter that reads more sensors cannot estimate worse: the optimal loop's a_w does not grow.
+    aw = [d["strategies"]["lqg"]["p1"]["weighted_acceleration_rms_m_s2"] for d in (alone, both)]
+    assert aw[1] <= aw[0] * (1 + 1e-6)
+    assert main([*argv, "--road", "iso-B", "--speed-kmh", "60"]) == 0
+    iso = json.loads(capsys.readouterr().out)
+    assert iso["strategies"]["lqg"]["p1"]["weighted_acceleration_rms_m_s2"] != aw[0]
+    assert main([*argv, "--sensors", "p9"]) == 2
+    assert "--sensors" in capsys.readouterr().err

@@ -5,21 +5,28 @@ from __future__ import annotations
 import argparse
 import math
 
-from busctrl.cli._common import add_json_argument, add_params_argument, add_plot_argument, load_params, print_json
+from busctrl.cli._common import (
+    add_json_argument,
+    add_params_argument,
+    add_plot_argument,
+    add_road_arguments,
+    load_params,
+    print_json,
+)
 from busctrl.errors import ParameterError
 from busctrl.vehicle import as_vehicle
 
 __all__ = ["register"]
 
 
-def _seats(text: str | None, vehicle) -> tuple[str, ...] | None:
+def _seats(text: str | None, vehicle, option: str = "--seats") -> tuple[str, ...] | None:
     if text is None:
         return None
     seats = tuple(s.strip() for s in text.split(",") if s.strip())
     if not seats:
-        raise ParameterError(f"--seats {text!r}: expected a comma-separated list of seats of "
+        raise ParameterError(f"{option} {text!r}: expected a comma-separated list of seats of "
                              f"{vehicle.name!r}: {', '.join(vehicle.seat_names)}")
-    return vehicle.check_seats(seats, what="--seats")
+    return vehicle.check_seats(seats, what=option)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,6 +38,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_params_argument(p)
     p.add_argument("--seats", default=None, metavar="SEAT,SEAT",
                    help="seats that get the devices/actuators and are reported (default: every seat of the vehicle)")
+    p.add_argument("--sensors", default=None, metavar="SEAT,SEAT",
+                   help="seats whose sensors the LQG reads (default: the equipped seats)")
+    add_road_arguments(p)
     p.add_argument("--seeds", type=int, default=3, metavar="N", help="number of road realisations (default 3)")
     p.add_argument("--duration", type=float, default=16.0, metavar="S", help="record length [s] (default 16)")
     p.add_argument("--sample-rate-hz", type=float, default=1000.0, metavar="HZ",
@@ -71,8 +81,13 @@ def run(args: argparse.Namespace) -> int:
         if not strategies:
             raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
                                  f"list of {', '.join(REGISTRY)}")
-    comp = compare_strategies(seats, vehicle=vehicle, strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
-                              duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, progress=True)
+    from busctrl.cli.rms import make_road
+
+    sensors = None if args.sensors is None else _seats(args.sensors, vehicle, "--sensors")
+    comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
+                              strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
+                              duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,
+                              progress=True)
     if args.plot is not None:
         fig = plot_comparison(comp)
         fig.savefig(args.plot, dpi=110)

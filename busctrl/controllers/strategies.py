@@ -521,6 +521,7 @@ class _Setting:
     semi_active_law: str
     semi_active_on_off: bool
     optimal_absorbers: dict[str, Absorber] | None
+    sensor_seats: tuple[str, ...] = ()
     models: dict[Any, ct.StateSpace] = field(default_factory=dict)
     ranges: dict[str, tuple[float, float]] = field(default_factory=dict)
 
@@ -534,7 +535,8 @@ class _Setting:
 
     def bus(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None) -> ct.StateSpace:
         v = self.vehicle if vehicle is None else vehicle
-        return _reported(seat_port_bus(v, absorbers), self.seats, v)
+        observed = set(self.seats) | set(self.sensor_seats)  # the LQG may read seats it does not equip
+        return _reported(seat_port_bus(v, absorbers), [x for x in v.seat_names if x in observed], v)
 
     def model(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None
               ) -> ct.StateSpace:
@@ -737,7 +739,8 @@ def _run_lqr(st: _Setting, name: str) -> StrategyResult:
 
 def _run_lqg(st: _Setting, name: str) -> StrategyResult:
     model = st.model()
-    gdesign = lqg_design(model, seats=st.seats, weights=st.lqr_weights, noise=st.noise, sensor_seats=st.seats)
+    gdesign = lqg_design(model, seats=st.seats, weights=st.lqr_weights, noise=st.noise,
+                         sensor_seats=st.sensor_seats or st.seats)
     res = _evaluate_lqg(gdesign, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, st.seeds,
                         settle_s=st.settle_s)
     res.name = name
@@ -835,6 +838,7 @@ def compare_strategies(
     seats: str | Sequence[str] | None = None,
     *,
     vehicle: Vehicle | BusParameters | str | None = None,
+    road: Any = None,
     strategies: Sequence[StrategySpec] | Mapping[str, StrategySpec] | StrategySpec | None = None,
     seeds: Sequence[int] = (1, 2, 3),
     duration_s: float = 16.0,
@@ -842,6 +846,7 @@ def compare_strategies(
     sample_rate_hz: float = 1000.0,
     lqr_weights: LQRWeights | None = None,
     sensor_noise: SensorNoise | None = None,
+    sensor_seats: str | Sequence[str] | None = None,
     semi_active_law: str = "skyhook",
     semi_active_on_off: bool = False,
     optimal_absorbers: Mapping[str, Absorber] | None = None,
@@ -856,6 +861,8 @@ def compare_strategies(
         ``vehicle``'s seats); all of them by default.
     vehicle : Vehicle, BusParameters, file or example name, optional
         :func:`busctrl.vehicle.as_vehicle`; the paper's bus by default.
+    road : road object, optional
+        :func:`busctrl.road.paper_road` (80 km/h) by default; any road of :mod:`busctrl.road`.
     strategies : optional
         Built-in names (:data:`REGISTRY`; default :data:`STRATEGIES`), devices, or a
         mapping ``{name: spec}`` with ``spec`` a built-in name, a
@@ -871,6 +878,8 @@ def compare_strategies(
         (100 Hz for the paper's road).
     lqr_weights, sensor_noise : optional
         LQR/LQG settings.
+    sensor_seats : str or sequence of str, optional
+        Seats whose sensors the LQG's Kalman filter reads; the equipped ``seats`` by default.
     semi_active_law, semi_active_on_off :
         The semi-active law (see :mod:`busctrl.controllers.semi_active`).
     optimal_absorbers : mapping, optional
@@ -896,7 +905,13 @@ def compare_strategies(
         raise ParameterError("seeds: need at least one seed")
     if not (math.isfinite(duration_s) and math.isfinite(settle_s) and duration_s > settle_s >= 0):
         raise ParameterError(f"duration_s = {duration_s!r} s must be finite and exceed settle_s = {settle_s!r} s")
-    road = paper_road()
+    from busctrl.shaping import check_road
+
+    road = paper_road() if road is None else road
+    check_road(road)
+    sensors_t = () if sensor_seats is None else v.check_seats(sensor_seats, what="sensor_seats")
+    if sensor_seats is not None and not sensors_t:
+        raise ParameterError("sensor_seats: give at least one seat")
     fs = float(sample_rate_hz)
     if not (math.isfinite(fs) and fs > 2 * road.band_hz[1]):
         raise ParameterError(f"sample_rate_hz = {sample_rate_hz!r} Hz: must be finite and exceed twice the road's "
@@ -911,7 +926,7 @@ def compare_strategies(
     st = _Setting(v, seats_t, road, t, fs, float(settle_s),
                   [synthesize(road, t, vehicle=v, rng=int(seed)) for seed in seeds], tuple(int(s) for s in seeds),
                   noise, LQRWeights() if lqr_weights is None else lqr_weights, semi_active_law, semi_active_on_off,
-                  None if optimal_absorbers is None else v.check_absorbers(optimal_absorbers))
+                  None if optimal_absorbers is None else v.check_absorbers(optimal_absorbers), sensors_t)
     from tqdm.auto import tqdm
 
     results: dict[str, StrategyResult] = {}
@@ -1053,7 +1068,9 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, pro
     res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None),
                                         white_inputs=[u for u in cl.input_labels if u not in NOISE_INPUTS])
     res.model_psd = _model_psds(cl, seats, cl.input_labels)
-    sim_sys = _reported(seat_port_bus(vehicle), seats, vehicle)
+    sensed = {name.rsplit("_", 1)[-1] for name in design.sensors}  # sensors are <signal>_<seat>
+    observed = [x for x in vehicle.seat_names if x in set(seats) | sensed]
+    sim_sys = _reported(seat_port_bus(vehicle), observed, vehicle)
     plant = discretize(sim_sys, design.dt, road_inputs=road_inputs(vehicle), force_inputs=design.lqr.forces)
     i_sens = plant.output_index(design.sensors)
     K = design.lqr.gain
