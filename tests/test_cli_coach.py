@@ -39,3 +39,12 @@ def test_reproduce_refuses_the_coach_in_one_line(capsys, tmp_path):
     assert main(["reproduce", "--params", "coach-3axle", "--out", str(tmp_path / "r"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "paper's layout" in err
+
+
+def test_simulate_plot_on_the_coach_draws_its_own_seats(capsys, tmp_path):
+    png = tmp_path / "seats.png"
+    assert main(["simulate", "--params", "coach-3axle", "--duration", "3", "--settle", "0", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+    from busctrl.plots.road import MAX_DEFAULT_SEATS
+
+    assert "r1a" in capsys.readouterr().out and MAX_DEFAULT_SEATS == 6

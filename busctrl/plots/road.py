@@ -105,8 +105,11 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
     return fig
 
 
-def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats: Sequence[str] = ("driver", "p1",
-                                                                                                     "p2"), *,
+#: Rows drawn at the most when the seats are not named.
+MAX_DEFAULT_SEATS = 6
+
+
+def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats: Sequence[str] | None = None, *,
                              window_s: float | None = None):
     """Figs 5, 12, 13: seat displacement (left) and acceleration (right) against time.
 
@@ -115,8 +118,9 @@ def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats
     responses : mapping of label to control.TimeResponseData
         One or more simulations (e.g. ``{"without absorbers": r0, "with absorbers": r1}``)
         with outputs ``z_<seat>`` and ``a_<seat>``.
-    seats : sequence of str
-        Seats to show, one row each.
+    seats : sequence of str, optional
+        Seats to show, one row each; by default the seats of the first response (every
+        ``z_<seat>`` with its ``a_<seat>``), at most :data:`MAX_DEFAULT_SEATS` of them.
     window_s : float, optional
         Show only the first ``window_s`` seconds.
 
@@ -128,6 +132,13 @@ def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats
 
     if not responses:
         raise ParameterError("responses: need at least one simulation to plot")
+    if seats is None:
+        first = list(next(iter(responses.values())).output_labels)
+        seats = [o[2:] for o in first if o.startswith("z_") and "_" not in o[2:] and f"a_{o[2:]}" in first]
+        seats = seats[:MAX_DEFAULT_SEATS]
+    seats = list(seats)
+    if not seats:
+        raise ParameterError("seats: the responses have no z_<seat> and a_<seat> outputs to plot")
     fig, axes = plt.subplots(len(seats), 2, figsize=(12, 2.8 * len(seats)), squeeze=False)
     styles = ["-", "--", ":", "-."]
     for k, (label, resp) in enumerate(responses.items()):
