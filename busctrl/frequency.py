@@ -481,19 +481,7 @@ class ResponsePSD:
         -------
         matplotlib.axes.Axes
         """
-        from busctrl.plots.frequency import add_hz_axis
+        from busctrl.plots.psd import draw_psds
 
-        if ax is None:
-            import matplotlib.pyplot as plt
-
-            _, ax = plt.subplots(figsize=(7, 4.5))
-        order = np.argsort(self.f_hz)
-        for name, row in zip(self.names, self.values):
-            ax.loglog(2 * np.pi * self.f_hz[order], row[order], label=f"{label_prefix}{name}", **line_kw)
-        units = sorted(set(self.units))
-        ax.set_xlabel("frequency ω [rad/s]")
-        ax.set_ylabel(f"one-sided PSD [{', '.join(units)}] (per Hz)")
-        add_hz_axis(ax)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
-        return ax
+        return draw_psds(self.f_hz, self.names, self.values, unit=", ".join(sorted(set(self.units))), ax=ax,
+                         label_prefix=label_prefix, **line_kw)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import control as ct
 import pytest
+from _cli import assert_refused
 
-from busctrl.cli import main
 from busctrl.controllers.lqr import lqr_design
 from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
 from busctrl.errors import ParameterError
@@ -13,17 +13,7 @@ from busctrl.limits import MEMORY_LIMIT_BYTES
 
 
 def _refused(capsys, argv, *needles):
-    """Exit status 2 and one line on stderr holding every needle (no traceback)."""
-    try:
-        status = main(["compare", "--seats", "p1", "--seeds", "1", *argv])
-    except SystemExit as exc:  # argparse's own errors (bad option values)
-        status = exc.code
-    assert status == 2
-    err = capsys.readouterr().err.strip()
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    for needle in needles:
-        assert needle in err, err
-    return err
+    return assert_refused(capsys, ["compare", "--seats", "p1", "--seeds", "1", *argv], *needles)
 
 
 @pytest.mark.parametrize("argv, needles", [

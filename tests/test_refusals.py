@@ -10,6 +10,7 @@ import stat
 
 import numpy as np
 import pytest
+from _cli import assert_refused
 
 from busctrl import BusParameters, modal_analysis, seat_displacement_amplitude
 from busctrl.cli import main
@@ -31,17 +32,7 @@ def undamped_file(tmp_path):
 
 
 def _refused(capsys, argv, *needles):
-    """Exit status 2 and one line on stderr that holds every needle (no traceback)."""
-    try:
-        status = main(argv)
-    except SystemExit as exc:  # argparse's own errors (bad option values)
-        status = exc.code
-    assert status == 2
-    err = capsys.readouterr().err.strip()
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    for needle in needles:
-        assert needle in err, err
-    return err
+    return assert_refused(capsys, argv, *needles)
 
 
 # ------------------------------------------------------------------ a bus that never settles

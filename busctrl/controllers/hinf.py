@@ -78,6 +78,7 @@ import scipy.linalg
 from threadpoolctl import threadpool_limits
 
 from busctrl.controllers.lqg import SensorNoise
+from busctrl.controllers.lqr import is_stable
 from busctrl.covariance import NOISE_INPUTS, check_stable, road_driven_system
 from busctrl.errors import ParameterError
 
@@ -590,7 +591,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     K = _physical_controller(Kn, P_full, su, sy, seat, meas)
     cl = hinf_closed_loop(P_full, K)
     poles = np.linalg.eigvals(np.asarray(cl.A, float))
-    stable = _is_stable(cl)
+    stable = is_stable(cl)
     achieved, w_peak, cross = float("inf"), float("nan"), float("nan")
     if stable:
         achieved, w_peak = hinf_norm(cl)
@@ -601,7 +602,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
         Kd, _, g_sl, _ = ct.hinfsyn(Ps, P_red.nmeas, P_red.ncon)
         cl_d = hinf_closed_loop(P_full, _physical_controller(Kd, P_full, su, sy, seat, meas))
         slicot = {"hinfsyn_gamma": float(g_sl),
-                  "hinfsyn_achieved_hinf_norm": hinf_norm(cl_d)[0] if _is_stable(cl_d) else float("inf")}
+                  "hinfsyn_achieved_hinf_norm": hinf_norm(cl_d)[0] if is_stable(cl_d) else float("inf")}
     return HinfDesign(K, seat, meas, float(gamma), float(achieved), cross, w_peak / (2 * np.pi),
                       int(P_red.nstates), int(P_full.nstates), int(design_pade_order), float(reduction_error),
                       stable, float(np.max(poles.real)), float(gamma_opt), slicot, float(truncation_error),
@@ -626,14 +627,6 @@ def _physical_controller(Kn: ct.StateSpace, P: ct.StateSpace, su: np.ndarray, sy
 
 def _ssdata(sys: ct.StateSpace) -> tuple[np.ndarray, ...]:
     return tuple(np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-
-
-def _is_stable(sys: ct.StateSpace) -> bool:
-    try:
-        check_stable(sys)
-    except ParameterError:
-        return False
-    return True
 
 
 def seat_device(design: HinfDesign) -> ct.StateSpace:

@@ -83,7 +83,7 @@ from busctrl.controllers.devices import (
 )
 from busctrl.controllers.hinf import run_strategy as _run_hinf
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
-from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, lqr_design
+from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, is_stable, lqr_design
 from busctrl.controllers.riccati import kalman_gain
 from busctrl.controllers.sampled import check_rate, sampled_covariance_metrics, simulate_device_batch
 from busctrl.controllers.semi_active import (
@@ -978,7 +978,7 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | Bu
                          details={"weights": _plain(design.weights.__dict__),
                                   "max_pole_real_rad_s": float(np.max(design.poles.real))})
     cl = closed_loop(model, design.gain, design.forces)
-    res.stable = design.stable and _is_stable(cl)
+    res.stable = design.stable and is_stable(cl)
     if not res.stable:
         res.details["unstable"] = True
         return res
@@ -987,14 +987,6 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | Bu
     _simulate_state_feedback(res, design, model, as_vehicle(vehicle), profiles, t, seats, fs, n0, None,
                              settle_s=settle_s)
     return res
-
-
-def _is_stable(sys: ct.StateSpace) -> bool:
-    try:
-        check_stable(sys)
-    except ParameterError:
-        return False
-    return True
 
 
 def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle,
@@ -1061,7 +1053,7 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, pro
                                   "continuous_filter_riccati_residual": float(design.continuous_filter_residual)})
     settle_s = n0 / fs if settle_s is None else settle_s
     cl = lqg_closed_loop(model, design)
-    res.stable = design.stable and _is_stable(cl)
+    res.stable = design.stable and is_stable(cl)
     if not res.stable:
         res.details["unstable"] = True
         return res

@@ -23,7 +23,7 @@ from busctrl.shaping import check_road
 from busctrl.spectral import response_psd
 from busctrl.vehicle import Vehicle
 
-__all__ = ["plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
+__all__ = ["draw_psds", "plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
 
 #: Seat quantities of :func:`plot_seat_psd`: output prefix and PSD unit.
 SEAT_QUANTITIES: dict[str, tuple[str, str]] = {
@@ -32,11 +32,42 @@ SEAT_QUANTITIES: dict[str, tuple[str, str]] = {
 }
 
 
-def _axes(ax):
+def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, unit: str, ax=None,
+              label_prefix: str = "", **line_kw: object):
+    """Log-log PSD curves against frequency: rad/s at the bottom, Hz on top, densities per Hz.
+
+    Parameters
+    ----------
+    f_hz : ndarray, shape (n_f,)
+        Frequencies [Hz] (any order).
+    names : sequence of str, length n_out
+    values : ndarray, shape (n_out, n_f)
+        One-sided PSDs [unit per Hz].
+    unit : str
+        Shown on the y axis.
+    ax, label_prefix, **line_kw :
+        Axes to draw on (a new figure by default), a prefix of each label, and
+        :meth:`matplotlib.axes.Axes.loglog` options.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from busctrl.plots.frequency import add_hz_axis
+
     if ax is None:
         import matplotlib.pyplot as plt
 
         _, ax = plt.subplots(figsize=(7, 4.5))
+    f = np.asarray(f_hz, dtype=float)
+    order = np.argsort(f)
+    for name, row in zip(names, np.asarray(values), strict=True):
+        ax.loglog(2 * np.pi * f[order], row[order], label=f"{label_prefix}{name}", **line_kw)
+    ax.set_xlabel("frequency ω [rad/s]")
+    ax.set_ylabel(f"one-sided PSD [{unit}] (per Hz)")
+    add_hz_axis(ax)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
     return ax
 
 
@@ -76,17 +107,7 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     lo, hi = check_road(road)
     f = np.geomspace(lo, hi, 2000) if f_hz is None else np.asarray(f_hz, dtype=float)
     S = response_psd(sys, f, outputs, road, vehicle=vehicle)
-    ax = _axes(ax)
-    for name, row in zip(outputs, S, strict=True):
-        ax.loglog(2 * np.pi * f, row, label=f"{label_prefix}{name}", **line_kw)
-    ax.set_xlabel("frequency ω [rad/s]")
-    ax.set_ylabel(f"one-sided PSD [{unit}] (per Hz)")
-    from busctrl.plots.frequency import add_hz_axis
-
-    add_hz_axis(ax)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    return ax
+    return draw_psds(f, list(outputs), S, unit=unit, ax=ax, label_prefix=label_prefix, **line_kw)
 
 
 def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None, *,
