@@ -90,3 +90,23 @@ def test_reproduce_json_summarises_what_was_written(capsys, monkeypatch, tmp_pat
     out = json.loads(capsys.readouterr().out)
     assert out["report_html"] == str(tmp_path / "r" / "report.html")
     assert out["figures"] == ["fig4.png", "fig5.png"] and out["not_computed"] == {"beyond": "why"}
+
+
+def test_frf_summarises_the_true_peaks(capsys, tmp_path):
+    # The table's 0.5 rad/s rows miss the undamped peaks; the summary is taken on a grid through every
+    # resonance and must equal the paper method's zoomed peak search (an independent peak finder).
+    import json
+
+    from busctrl.cli import main
+    from busctrl.design.paper import peak_seat_amplitude
+
+    png = tmp_path / "frf.png"
+    assert main(["frf", "--omega", "0:30:0.5", "--undamped", "--json", "--plot", str(png)]) == 0
+    peaks = json.loads(capsys.readouterr().out)["peaks"]
+    ref = peak_seat_amplitude(suspension_damping=False, band=(0.0, 30.0))
+    for seat, pk in ref.items():
+        assert peaks[seat]["displacement_m"] == pytest.approx(pk.amplitude_m, rel=1e-3)
+        assert peaks[seat]["omega_rad_s"] == pytest.approx(pk.omega_rad_s, rel=1e-3)
+    assert main(["frf", "--omega", "1,2", "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {png}" in out and "peaks between 1 and 2 rad/s" in out

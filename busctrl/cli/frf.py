@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -50,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     check_stable_vehicle(params, absorbers, suspension_damping=not args.undamped)
     amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
+    peaks = _peaks(omega, params, absorbers, suspension_damping=not args.undamped, speed=speed)
     if args.plot:
         from busctrl.modes import modal_analysis
         from busctrl.plots.frequency import plot_seat_amplitude
@@ -60,11 +63,36 @@ def run(args: argparse.Namespace) -> int:
                                   title=f"Seat displacement amplitude, 2 cm harmonic road, {args.speed_kmh:g} km/h")
         fig.savefig(args.plot, dpi=120)
     if args.json:
-        print_json({"omega_rad_s": omega, "seats": {s: {"displacement_m": a} for s, a in amp.items()}})
+        print_json({"omega_rad_s": omega, "seats": {s: {"displacement_m": a} for s, a in amp.items()},
+                    "peaks": peaks})
     else:
         unit = "f [Hz]" if args.hz else "omega [rad/s]"
         print(f"{unit:>14}  " + "  ".join(f"{s + ' [m]':>12}" for s in amp))
         scale = 1 / (2 * 3.141592653589793) if args.hz else 1.0
         for i, w in enumerate(omega):
             print(f"{w * scale:>14.4f}  " + "  ".join(f"{a[i]:>12.5g}" for a in amp.values()))
+        lo, hi = float(omega.min()), float(omega.max())
+        print(f"peaks between {lo:g} and {hi:g} rad/s (on a grid through every resonance, not only the rows above):")
+        for seat, pk in peaks.items():
+            print(f"  {seat}: {pk['displacement_m']:.4g} m at {pk['omega_rad_s']:.3f} rad/s "
+                  f"({pk['omega_rad_s'] / (2 * math.pi):.3f} Hz)")
+        if args.plot:
+            print(f"wrote {args.plot}")
     return 0
+
+
+def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float) -> dict[str, dict[str, float]]:
+    """Each seat's largest amplitude within the range of ``omega`` [rad/s], on a pole-resolving grid."""
+    from busctrl.design.paper import resonance_grid
+    from busctrl.modes import modal_analysis
+
+    lo, hi = float(omega.min()), float(omega.max())
+    poles = modal_analysis(vehicle, absorbers, suspension_damping=suspension_damping).poles
+    fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega
+    amp = seat_displacement_amplitude(fine, vehicle, absorbers, suspension_damping=suspension_damping,
+                                      speed=speed, amplitude=HARMONIC_AMPLITUDE)
+    out = {}
+    for seat, a in amp.items():
+        k = int(np.argmax(a))
+        out[seat] = {"displacement_m": float(a[k]), "omega_rad_s": float(fine[k])}
+    return out
