@@ -49,6 +49,7 @@ from busctrl.metrics import (
     TRAVEL_RMS,
     VDV,
     WEIGHTED_ACCELERATION_RMS,
+    SeatStatistics,
     output_prefix,
 )
 from busctrl.parameters import Absorber
@@ -499,10 +500,12 @@ def seat_rms(
 
     Returns
     -------
-    dict
-        ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
+    SeatStatistics
+        A dict ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
         "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for every seat of the vehicle
-        [m, m/s², m/s², m]; the simulation method adds ``"vdv_m_s1_75"`` [m/s^1.75].
+        [m, m/s², m/s², m]; the simulation method adds ``"vdv_m_s1_75"`` [m/s^1.75]. Its
+        ``method`` and ``band_hz`` (the road's band, which every method integrates) state
+        how it was obtained.
 
     Examples
     --------
@@ -516,17 +519,18 @@ def seat_rms(
 
     _check_method(method)
     road = paper_road() if road is None else road
-    check_road(road)
+    band = check_road(road)
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     seats = list(bus.vehicle.seat_names)
     if method == "spectral":
         rms = spectral_rms(bus, _seat_outputs(seats), road)
-        return _seat_table(rms, seats)
+        return SeatStatistics(_seat_table(rms, seats), method=method, band_hz=band)
     if method == "covariance":
         from busctrl.covariance import covariance_seat_rms
 
-        return covariance_seat_rms(bus, road, pade_order=pade_order)
-    return simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz, seed=seed)
+        return SeatStatistics(covariance_seat_rms(bus, road, pade_order=pade_order), method=method, band_hz=band)
+    return SeatStatistics(simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz,
+                                                     seed=seed), method=method, band_hz=band)
 
 
 @dataclass(frozen=True)

@@ -145,3 +145,21 @@ def test_errors_name_the_system_without_printing_it():
             call()
         assert len(str(err.value)) < 300
         assert "StateSpace" in str(err.value) and "dt = 0.01 s" in str(err.value)
+
+
+def test_every_seat_result_states_its_band(capsys):
+    # seat_rms, compare and simulate say which band their statistics cover: the road's (0.5-50 Hz here).
+    import json
+
+    from busctrl import paper_road, seat_rms
+    from busctrl.cli import main
+
+    band = list(paper_road().band_hz)
+    for method in ("spectral", "covariance"):
+        r = seat_rms(method=method)
+        assert r.method == method and list(r.band_hz) == band and r.band == "0.5-50 Hz"
+    assert main(["simulate", "--json", "--duration", "2", "--settle", "0"]) == 0
+    assert json.loads(capsys.readouterr().out)["band_hz"] == band
+    assert main(["compare", "--json", "--seats", "p1", "--strategies", "passive", "--seeds", "1",
+                 "--duration", "5"]) == 0
+    assert json.loads(capsys.readouterr().out)["band_hz"] == band

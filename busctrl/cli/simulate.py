@@ -127,7 +127,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         out = {"absorbers": args.absorbers, "undamped": bool(args.undamped), "road": args.road,
                "speed_m_s": road.speed, "seed": args.seed, "duration_s": float(t[-1] - settle),
-               "sample_rate_hz": args.sample_rate_hz, "settle_s": settle, "seats": stats[main_label]}
+               "sample_rate_hz": args.sample_rate_hz, "settle_s": settle, "band_hz": list(road.band_hz),
+               "seats": stats[main_label]}
         if len(stats) > 1:
             out["seats_without_absorbers"] = stats["without absorbers"]
         print_json(out)

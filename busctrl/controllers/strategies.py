@@ -178,6 +178,7 @@ class Comparison:
     duration_s: float
     sample_rate_hz: float
     vehicle_name: str = ""
+    band_hz: tuple[float, float] | None = None
 
     @property
     def acceptance(self) -> dict[str, Any]:
@@ -217,6 +218,7 @@ class Comparison:
             "reference": self.reference(),
             "weighted_acceleration_lower_than_reference_percent": self.relative_to_reference(),
             "seeds": list(self.seeds), "duration_s": self.duration_s, "sample_rate_hz": self.sample_rate_hz,
+            "band_hz": None if self.band_hz is None else list(self.band_hz),
         })
 
 
@@ -934,7 +936,7 @@ def compare_strategies(
     for name, spec in bar:
         bar.set_postfix_str(name)
         results[name] = _run_spec(st, name, spec)
-    return Comparison(seats_t, results, st.seeds, float(duration_s), fs, v.name)
+    return Comparison(seats_t, results, st.seeds, float(duration_s), fs, v.name, tuple(road.band_hz))
 
 
 def _front_wheels(vehicle: Vehicle) -> list[str]:
