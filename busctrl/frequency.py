@@ -460,9 +460,15 @@ class ResponsePSD:
                 f"{self.f_hz.min():g}-{self.f_hz.max():g} Hz)")
 
     def variance(self) -> dict[str, float]:
-        """``∫ PSD df`` of each output by the trapezoidal rule on :attr:`f_hz` [output unit²]."""
+        """``∫ PSD df`` of each output by the trapezoidal rule on :attr:`f_hz` [output unit²].
+
+        (:meth:`busctrl.spectral.Quadrature.trapezoid`; for a converged figure use
+        :func:`busctrl.spectral.seat_rms`, which refines its grid.)
+        """
+        from busctrl.spectral import Quadrature
+
         order = np.argsort(self.f_hz)
-        v = np.trapezoid(self.values[:, order], self.f_hz[order], axis=1)
+        v = Quadrature.trapezoid(self.f_hz[order]).integrate(self.values[:, order])
         return {n: float(x) for n, x in zip(self.names, v)}
 
     def plot(self, ax=None, *, label_prefix: str = "", **line_kw: object):

@@ -20,10 +20,16 @@ over the axles' wheels on that track (the delays exact), and the one-sided respo
 Wk-weighted seat accelerations are named ``aw_<seat>``: ``S_aw = |Wk(j2πf)|² S_a``
 (:func:`busctrl.comfort.wk_weighting`).
 
-Integration: trapezoidal on a grid that is log-spaced across the band plus a cluster of
-points across the half-power band of every lightly damped pole of the bus; the grid is
-refined (density doubled) until no variance changes by more than ``rtol`` (default
-0.1 %), so the reported RMS is converged to better than about 0.05 %.
+Integration: every variance busctrl takes of a PSD is one :class:`Quadrature` (nodes and
+weights, ``σ² ≈ Σ_k w_k S(f_k)``). :func:`integrate_psd`, behind :func:`seat_rms` and the
+comfort map, uses the trapezoidal rule on a grid that is log-spaced across the band plus a
+cluster of points across the half-power band of every lightly damped pole of the system
+(:meth:`Quadrature.resolving`), and refines it (density doubled) until no variance changes
+by more than ``rtol`` (default 0.1 %), so the reported RMS is converged to better than
+about 0.05 %. The sweep integrates each sampled vehicle on one such grid at a fixed
+density; the design loops (:class:`busctrl.design.coupling.SpectralEvaluator`) on one
+grid that does not depend on the design (:meth:`Quadrature.log_simpson`), so that an
+optimiser sees a smooth objective.
 
 :func:`seat_rms` computes the four seat statistics of the contracts (displacement,
 absolute acceleration, Wk-weighted acceleration, seat travel) by this spectral integral,
@@ -63,6 +69,7 @@ __all__ = [
     "SEAT_STATISTICS",
     "SpectralStatistics",
     "MethodComparison",
+    "Quadrature",
     "track_transfer",
     "response_psd",
     "psd_values",
@@ -249,6 +256,100 @@ def frequency_grid(sys: ct.StateSpace, band_hz: Sequence[float], *, density: int
     return np.unique(np.concatenate([[lo], f, [hi]]))
 
 
+class Quadrature:
+    """Nodes and weights of a spectral integral: ``∫ S(f) df ≈ Σ_k weights[k]·S(f_hz[k])``.
+
+    busctrl's one spectral integrator: every variance taken of a one-sided PSD is
+    :meth:`integrate` of some quadrature (:func:`integrate_psd` refines
+    :meth:`resolving` grids; the sweep uses one such grid per vehicle; the design loops one
+    :meth:`log_simpson` grid). Build it with one of the class methods.
+
+    Parameters
+    ----------
+    f_hz : array_like, shape (n,)
+        Nodes [Hz], increasing.
+    weights : array_like, shape (n,)
+        Weights [Hz].
+    rule : str
+        How the weights were made (``"trapezoid"`` or ``"log-simpson"``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> q = Quadrature.log_simpson((0.5, 50.0), 201)
+    >>> float(q.integrate(1.0 / q.f_hz))  # ∫ df/f = ln 100, exact for Simpson in ln f
+    4.605170185988...
+    """
+
+    def __init__(self, f_hz: Sequence[float] | np.ndarray, weights: Sequence[float] | np.ndarray,
+                 rule: str) -> None:
+        f = np.array(f_hz, dtype=float)  # copies: the nodes are frozen below
+        w = np.array(weights, dtype=float)
+        if f.ndim != 1 or f.shape != w.shape or f.size < 2:
+            raise ParameterError(f"f_hz, weights: expected two 1-D arrays of the same length >= 2, "
+                                 f"got shapes {f.shape} and {w.shape}")
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(w)) and np.all(np.diff(f) > 0)):
+            raise ParameterError("f_hz: nodes must be finite and strictly increasing [Hz]")
+        f.flags.writeable = w.flags.writeable = False
+        self.f_hz, self.weights, self.rule = f, w, str(rule)
+
+    @classmethod
+    def trapezoid(cls, f_hz: Sequence[float] | np.ndarray) -> Quadrature:
+        """The trapezoidal rule on the nodes ``f_hz`` [Hz] (sorted, unique, any spacing)."""
+        f = np.asarray(f_hz, dtype=float)
+        if f.ndim != 1 or f.size < 2:
+            raise ParameterError(f"f_hz: expected at least 2 frequencies [Hz], got shape {f.shape}")
+        h = np.diff(f)
+        w = np.zeros(f.size)
+        w[:-1] += h / 2
+        w[1:] += h / 2
+        return cls(f, w, "trapezoid")
+
+    @classmethod
+    def log_simpson(cls, band_hz: Sequence[float], n_points: int) -> Quadrature:
+        """Composite Simpson's rule in ``ln f`` on ``n_points`` log-spaced nodes over ``band_hz``.
+
+        ``∫ S df = ∫ f·S d(ln f)``: the Simpson weights of the uniform ``ln f`` grid,
+        ``h/3·[1, 4, 2, 4, ..., 4, 1]``, times ``f``. ``n_points`` is made odd (one more
+        when even). The grid does not depend on the integrand, so a design loop's objective
+        is a smooth function of the design.
+        """
+        lo, hi = (float(b) for b in band_hz)
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise ParameterError(f"band_hz = {tuple(band_hz)!r} Hz: need 0 < f_min < f_max")
+        if int(n_points) < 3:
+            raise ParameterError(f"n_points = {n_points!r}: need at least 3 frequencies")
+        n = int(n_points) + 1 - int(n_points) % 2
+        f = np.geomspace(lo, hi, n)
+        w = np.full(n, 2.0)
+        w[1::2] = 4.0
+        w[0] = w[-1] = 1.0
+        h = math.log(hi / lo) / (n - 1)
+        return cls(f, w * (h / 3.0) * f, "log-simpson")
+
+    @classmethod
+    def resolving(cls, sys: ct.StateSpace, band_hz: Sequence[float], *, density: int = 1) -> Quadrature:
+        """The trapezoidal rule on :func:`frequency_grid` of ``sys`` (its lightly damped poles resolved)."""
+        return cls.trapezoid(frequency_grid(sys, band_hz, density=density))
+
+    @property
+    def n_points(self) -> int:
+        """Number of nodes."""
+        return int(self.f_hz.size)
+
+    def integrate(self, psd: np.ndarray) -> np.ndarray:
+        """``Σ_k weights[k]·psd[..., k]``: the integral over the last axis (``n`` values at :attr:`f_hz`)."""
+        psd = np.asarray(psd, dtype=float)
+        if psd.shape[-1:] != self.f_hz.shape:
+            raise ParameterError(f"psd: last axis must hold the {self.f_hz.size} values at f_hz, "
+                                 f"got shape {psd.shape}")
+        return psd @ self.weights
+
+    def __repr__(self) -> str:
+        return (f"Quadrature({self.rule}, {self.f_hz.size} nodes, "
+                f"{self.f_hz[0]:g}-{self.f_hz[-1]:g} Hz)")
+
+
 @dataclass(frozen=True)
 class SpectralStatistics:
     """Result of :func:`spectral_statistics`.
@@ -272,9 +373,9 @@ def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, b
                   rtol: float = 1e-3, max_refinements: int = 6) -> tuple[np.ndarray, int, float]:
     """Variances ``∫ S(f) df`` over ``band_hz``, refined until converged: busctrl's one spectral integrator.
 
-    The grid (:func:`frequency_grid`, resolving the lightly damped poles of ``sys``) is
-    refined, density 1, 2, 4, ..., until the largest relative change of any variance is
-    below ``rtol``; each grid is integrated by the trapezoidal rule.
+    The grid (:meth:`Quadrature.resolving`: the trapezoidal rule on :func:`frequency_grid`,
+    which resolves the lightly damped poles of ``sys``) is refined, density 1, 2, 4, ...,
+    until the largest relative change of any variance is below ``rtol``.
 
     Parameters
     ----------
@@ -312,13 +413,13 @@ def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, b
     previous = None
     change = math.inf
     for level in range(max_refinements + 1):
-        f = frequency_grid(sys, band_hz, density=2**level)
-        variance = np.trapezoid(psd(f), f, axis=1)
+        q = Quadrature.resolving(sys, band_hz, density=2**level)
+        variance = q.integrate(psd(q.f_hz))
         if previous is not None:
             scale = np.where(previous > 0, previous, 1.0)
             change = float(np.max(np.abs(variance - previous) / scale))
             if change < rtol:
-                return variance, int(f.size), change
+                return variance, q.n_points, change
         previous = variance
     raise ParameterError(f"spectral integral not converged to rtol = {rtol} after {max_refinements} "
                          f"grid refinements (last change {change:.2e}): the response has very sharp resonances "

@@ -23,8 +23,8 @@ values, so ``nominal.with_values(row values).with_load(row load)`` rebuilds its 
 Method (spectral, the road's band). For each vehicle sample and load case the bus's
 M, C, K are assembled directly (:func:`busctrl.matrices.assemble`) and diagonalised once
 (:class:`busctrl.frequency.ModalResponse`, the modal engine) on one frequency grid
-that resolves its lightly damped poles (:func:`busctrl.spectral.frequency_grid` at a fixed
-``density``, default 4, i.e. two doublings finer than the first grid
+that resolves its lightly damped poles (:meth:`busctrl.spectral.Quadrature.resolving` at a
+fixed ``density``, default 4, i.e. two doublings finer than the first grid
 :func:`busctrl.spectral.integrate_psd` tries). That response, from every wheel's road
 input to the body's heave, roll and pitch, serves every speed and road: a speed only
 changes the axles' delays (:func:`busctrl.road_input.track_phasors`), a road only the PSD.
@@ -34,7 +34,7 @@ chain's transmissibility ``T_s`` (:func:`busctrl.design.coupling.seat_chain`; th
 reactions on the body are already in the body's response, as in
 :func:`busctrl.comfort_map`), its acceleration ``−ω² z``, the Wk-weighted acceleration
 ``Wk·(−ω² z)`` and the travel ``z − b``. The one-sided PSD sums the two independent tracks
-and is integrated by the trapezoidal rule; the cost per point grows about linearly with
+and is integrated by that quadrature (the trapezoidal rule); the cost per point grows about linearly with
 the seats reported. The tests check the result
 against :func:`busctrl.seat_rms` (which refines its grid until converged to 0.1 %) and
 against a twice finer grid.
@@ -271,11 +271,12 @@ class _ModalModel:
         from busctrl.frequency import ModalResponse
         from busctrl.matrices import assemble
         from busctrl.road_input import TRACKS, road_inputs
-        from busctrl.spectral import frequency_grid
+        from busctrl.spectral import Quadrature
 
         self.vehicle = vehicle
         sys = assemble(vehicle, absorbers).state_space()
-        self.f = frequency_grid(sys, band_hz, density=density)
+        self.quadrature = Quadrature.resolving(sys, band_hz, density=density)
+        self.f = self.quadrature.f_hz
         self.w = 2 * np.pi * self.f
         self.seats = tuple(seats)
         n_w = len(vehicle.wheels)
@@ -319,7 +320,7 @@ class _ModalModel:
     def statistics(self, speed: float, road: Any) -> np.ndarray:
         """The four statistics of every seat, shape (n_seats, 4) [m/s², m/s², m, m]."""
         psd = np.asarray(road.psd(self.f), dtype=float)
-        variance = np.trapezoid(self.unit_psd(speed) * psd, self.f, axis=2)  # (4, n_seats)
+        variance = self.quadrature.integrate(self.unit_psd(speed) * psd)  # (4, n_seats)
         return np.sqrt(np.maximum(variance, 0.0)).T
 
 

@@ -76,8 +76,9 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
     for k, s in enumerate(fitted):
         stroke[:, ports.index(s)] = per_track[:, 2 * n_p + k]
     values = {
-        "displacement_rms_m": z, "acceleration_rms_m_s2": z * evaluator._acc,
-        "weighted_acceleration_rms_m_s2": z * evaluator._wk, "travel_rms_m": travel, "stroke_rms_m": stroke,
+        "displacement_rms_m": z, "acceleration_rms_m_s2": z * evaluator.acceleration,
+        "weighted_acceleration_rms_m_s2": z * evaluator.weighted_acceleration, "travel_rms_m": travel,
+        "stroke_rms_m": stroke,
     }
-    rms = {q: np.sqrt(evaluator._ms(x)) for q, x in values.items()}
+    rms = {q: np.sqrt(evaluator.mean_square(x)) for q, x in values.items()}
     return {seat: {q: float(rms[q][i]) for q in rms} for i, seat in enumerate(ports)}

@@ -125,14 +125,11 @@ def test_bad_input():
         SpectralEvaluator(n_freq=11).rms(None, quantities=("jerk",))
 
 
-def test_simpson_weights_equal_scipy(rng):
-    import scipy.integrate
-
-    from busctrl.design.coupling import simpson_weights
-
-    x = np.log(np.geomspace(0.5, 50.0, 101))
-    y = rng.normal(size=101)
-    assert simpson_weights(x) @ y == pytest.approx(scipy.integrate.simpson(y, x=x), rel=1e-12)  # round-off
+def test_evaluator_integrates_the_road_to_its_mean_square():
+    # a unit gain on both tracks: the variance is twice the road's band mean square (closed form)
+    ev = SpectralEvaluator()
+    assert ev.quadrature.rule == "log-simpson" and ev.f_hz.size == 2001
+    assert float(ev.variance(np.full(ev.f_hz.size, 2.0))) == pytest.approx(2 * ev.road.mean_square(), rel=1e-8)
 
 
 def test_undamped_model_default_grid_resolves_body_modes():

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
+import math
+
 import control as ct
 import numpy as np
 import pytest
@@ -17,6 +20,7 @@ from busctrl.road import paper_road, synthesize
 from busctrl.simulation import simulate
 from busctrl.spectral import (
     SEAT_STATISTICS,
+    Quadrature,
     compare_methods,
     frequency_grid,
     harmonics_for,
@@ -90,6 +94,61 @@ def test_integral_is_converged(suspension_damping):
         # trapezoid error falls ~4x per doubling, so the last change (< 0.1 % in variance)
         # bounds the remaining variance error; RMS error is half of it
         assert coarse.rms[name] == pytest.approx(fine.rms[name], rel=5e-4), name
+
+
+def _lorentzian_error(q: Quadrature) -> float:
+    # ∫ df / (1 + f²) = atan(f_max) − atan(f_min)
+    exact = math.atan(q.f_hz[-1]) - math.atan(q.f_hz[0])
+    return abs(float(q.integrate(1.0 / (1.0 + q.f_hz**2))) / exact - 1.0)
+
+
+def test_log_simpson_is_fourth_order_and_equals_scipy(rng):
+    band = (0.5, 50.0)
+    errors = [_lorentzian_error(Quadrature.log_simpson(band, n)) for n in (101, 201, 401)]
+    # composite Simpson: the error falls 16-fold per halving of the step
+    for coarse, fine in itertools.pairwise(errors):
+        assert 14.0 < coarse / fine < 18.0, errors
+    q = Quadrature.log_simpson(band, 100)  # made odd
+    assert q.n_points == 101 and q.rule == "log-simpson"
+    y = rng.normal(size=q.n_points)
+    expected = scipy.integrate.simpson(y * q.f_hz, x=np.log(q.f_hz))  # ∫ y df = ∫ y·f d(ln f)
+    assert float(q.integrate(y)) == pytest.approx(expected, rel=1e-12)  # round-off
+
+
+def test_trapezoid_is_second_order_and_equals_numpy(rng):
+    f = np.sort(rng.uniform(0.5, 50.0, 300))
+    y = rng.normal(size=(2, 3, f.size))
+    np.testing.assert_allclose(Quadrature.trapezoid(f).integrate(y), np.trapezoid(y, f, axis=-1), rtol=1e-12)
+    errors = [_lorentzian_error(Quadrature.trapezoid(np.geomspace(0.5, 50.0, n))) for n in (101, 201, 401)]
+    for coarse, fine in itertools.pairwise(errors):  # the error falls 4-fold per halving of the step
+        assert 3.6 < coarse / fine < 4.4, errors
+
+
+def test_resolving_quadrature_is_the_trapezoid_on_the_pole_grid():
+    bus = build_bus()
+    q = Quadrature.resolving(bus, ROAD.band_hz, density=2)
+    np.testing.assert_array_equal(q.f_hz, frequency_grid(bus, ROAD.band_hz, density=2))
+    assert q.rule == "trapezoid"
+    # the weights sum to the band width exactly (the rule integrates a constant exactly)
+    assert q.weights.sum() == pytest.approx(ROAD.band_hz[1] - ROAD.band_hz[0], rel=1e-13)
+
+
+def test_quadrature_refuses_bad_nodes_and_values():
+    with pytest.raises(ParameterError, match="increasing"):
+        Quadrature([1.0, 0.5, 2.0], [1.0, 1.0, 1.0], "trapezoid")
+    with pytest.raises(ParameterError, match="same length"):
+        Quadrature([1.0, 2.0], [1.0], "trapezoid")
+    with pytest.raises(ParameterError, match="band_hz"):
+        Quadrature.log_simpson((5.0, 1.0), 11)
+    with pytest.raises(ParameterError, match="n_points"):
+        Quadrature.log_simpson((1.0, 5.0), 2)
+    with pytest.raises(ParameterError, match="last axis"):
+        Quadrature.log_simpson((1.0, 5.0), 11).integrate(np.ones(10))
+    nodes = np.array([1.0, 2.0, 4.0])
+    Quadrature.trapezoid(nodes)
+    nodes[0] = 0.0  # the quadrature keeps its own frozen copy
+    q = Quadrature.trapezoid([1.0, 2.0, 4.0])
+    assert q.f_hz[0] == 1.0 and not q.f_hz.flags.writeable
 
 
 def test_grid_resolves_every_lightly_damped_mode():

@@ -42,8 +42,10 @@ bus with :func:`busctrl.build_bus` (``control.interconnect``) and the two agree 
 round-off (the tests ask for 1e-9).
 
 Random-road statistics (:class:`SpectralEvaluator`) integrate the one-sided response
-PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band on a logarithmic grid with Simpson's
-rule in ``ln f`` (odd number of points).
+PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band by busctrl's spectral integrator
+(:class:`busctrl.spectral.Quadrature`), on one logarithmic grid with Simpson's rule in
+``ln f`` (:meth:`~busctrl.spectral.Quadrature.log_simpson`). The grid does not depend on
+the design, so the optimisers see a smooth objective.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAV
 from busctrl.metrics import unit as metric_unit
 from busctrl.parameters import Absorber
 from busctrl.road_input import track_phasors
+from busctrl.spectral import Quadrature
 from busctrl.vehicle import Vehicle, as_vehicle
 
 __all__ = [
@@ -71,7 +74,6 @@ __all__ = [
     "SpectralEvaluator",
     "seat_elements",
     "seat_chain",
-    "simpson_weights",
 ]
 
 #: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
@@ -303,34 +305,6 @@ def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
     return x
 
 
-def simpson_weights(x: np.ndarray) -> np.ndarray:
-    """Weights ``w`` with ``w @ y == scipy.integrate.simpson(y, x=x)`` for a uniform grid of odd length.
-
-    Composite Simpson: ``h/3·[1, 4, 2, 4, ..., 2, 4, 1]``; computing the weights once turns
-    every later integral into one dot product (the tests compare with scipy).
-    """
-    n = x.size
-    if n < 3 or n % 2 == 0:
-        raise ParameterError(f"simpson_weights: need an odd number >= 3 of points, got {n}")
-    h = (x[-1] - x[0]) / (n - 1)
-    if not np.allclose(np.diff(x), h, rtol=1e-9, atol=0.0):
-        raise ParameterError("simpson_weights: the grid must be uniform")
-    w = np.full(n, 2.0)
-    w[1::2] = 4.0
-    w[0] = w[-1] = 1.0
-    return w * h / 3.0
-
-
-def _log_grid(band_hz: tuple[float, float], n_freq: int) -> np.ndarray:
-    f_min, f_max = (float(v) for v in band_hz)
-    if not (0 < f_min < f_max and np.isfinite(f_max)):
-        raise ParameterError(f"band_hz = {band_hz!r} Hz: need 0 < f_min < f_max")
-    if n_freq < 3:
-        raise ParameterError(f"n_freq = {n_freq!r}: need at least 3 frequencies")
-    n = n_freq + 1 - n_freq % 2  # odd, for Simpson's rule
-    return np.geomspace(f_min, f_max, n)
-
-
 class SpectralEvaluator:
     """Random-road seat RMS values of many designs, fast.
 
@@ -353,10 +327,16 @@ class SpectralEvaluator:
 
     Attributes
     ----------
+    quadrature : busctrl.spectral.Quadrature
+        Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.spectral.Quadrature.log_simpson`).
     f_hz : ndarray, shape (n_freq,)
-        The logarithmic grid [Hz].
-    quadrature : ndarray, shape (n_freq,)
-        ``w_k`` with ``∫ S(f) df ≈ Σ_k w_k S(f_k)`` [Hz] (Simpson in ``ln f``, times ``f``).
+        Its logarithmic grid [Hz].
+    psd : ndarray, shape (n_freq,)
+        The road's one-sided PSD per track there [m²/Hz].
+    acceleration : ndarray, shape (n_freq,)
+        Acceleration per unit displacement, ``−ω²`` [1/s²].
+    weighted_acceleration : ndarray of complex, shape (n_freq,)
+        Its Wk-weighted value ``Wk(j2πf)·(−ω²)`` [1/s²].
     model : SeatPortModel
     """
 
@@ -370,22 +350,34 @@ class SpectralEvaluator:
         self.suspension_damping = bool(suspension_damping)
         if n_freq is None:
             n_freq = 2001 if self.suspension_damping else 32001
-        self.f_hz = _log_grid(self.road.band_hz, int(n_freq))
+        self.quadrature = Quadrature.log_simpson(self.road.band_hz, int(n_freq))
+        self.f_hz = self.quadrature.f_hz
         omega = 2 * np.pi * self.f_hz
-        simpson = simpson_weights(np.log(self.f_hz))
-        psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
-        self.quadrature = simpson * self.f_hz
-        self.psd = psd
-        self._weight = self.quadrature * psd  # ∫ |H|² Φ df ≈ Σ weight·|H|²
-        self._acc = -(omega**2)
-        self._wk = np.asarray(wk_weighting(self.f_hz)) * self._acc
+        self.psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
+        self.acceleration = -(omega**2)
+        self.weighted_acceleration = np.asarray(wk_weighting(self.f_hz)) * self.acceleration
         self.model = SeatPortModel(self.vehicle, omega, suspension_damping=self.suspension_damping,
                                    speed=self.road.speed, ports=ports)
         self.evaluations = 0
 
-    def _ms(self, h: np.ndarray) -> np.ndarray:
-        """Mean square per seat of responses ``h`` (2, n_ports, n) per unit track."""
-        return (h.real**2 + h.imag**2).sum(axis=0) @ self._weight
+    def variance(self, gain2: np.ndarray) -> np.ndarray:
+        """``∫ gain2(f)·Φ(f) df`` over the road band, for squared gains per unit track on :attr:`f_hz`.
+
+        Parameters
+        ----------
+        gain2 : ndarray, shape (..., n_freq)
+            Squared magnitude of a response per metre of road, both tracks summed [unit²/m²].
+
+        Returns
+        -------
+        ndarray, shape (...)
+            The variance on the random road [unit²].
+        """
+        return self.quadrature.integrate(np.asarray(gain2) * self.psd)
+
+    def mean_square(self, h: np.ndarray) -> np.ndarray:
+        """Mean square per seat of complex responses ``h`` (2 tracks, n_ports, n_freq) per unit track."""
+        return self.variance((h.real**2 + h.imag**2).sum(axis=0))
 
     def response(self, seats: Mapping[str, SeatElements]) -> PortResponse:
         """The coupled complex responses of design ``seats`` on :attr:`f_hz`."""
@@ -427,13 +419,13 @@ class SpectralEvaluator:
                                 TRAVEL_RMS, STROKE_RMS)
         signal = {
             DISPLACEMENT_RMS: lambda: r.seat,
-            ACCELERATION_RMS: lambda: r.seat * self._acc,
-            WEIGHTED_ACCELERATION_RMS: lambda: r.seat * self._wk,
+            ACCELERATION_RMS: lambda: r.seat * self.acceleration,
+            WEIGHTED_ACCELERATION_RMS: lambda: r.seat * self.weighted_acceleration,
             TRAVEL_RMS: lambda: r.seat - r.base,
             STROKE_RMS: lambda: r.absorber - r.seat,
         }
         unknown = [q for q in wanted if q not in signal]
         if unknown:
             raise ParameterError(f"quantities: unknown {unknown}; valid: {list(signal)}")
-        values = {q: np.sqrt(self._ms(signal[q]())) for q in wanted}
+        values = {q: np.sqrt(self.mean_square(signal[q]())) for q in wanted}
         return {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(self.model.ports)}

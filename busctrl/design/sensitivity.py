@@ -195,8 +195,8 @@ def full_model_weighted_rms(evaluator: SpectralEvaluator, vehicle: Vehicle | Bus
     seats = v.check_seats(seats)
     _, dyn, _, force = _prepare(evaluator, v, v.check_absorbers(absorbers))
     x = np.linalg.solve(dyn, force)[:, _seat_dofs(v, seats), :]  # (n_f, seat, track)
-    h = x * evaluator._wk[:, None, None]
-    ms = (np.abs(h) ** 2).sum(axis=2).T @ evaluator._weight
+    h = x * evaluator.weighted_acceleration[:, None, None]
+    ms = evaluator.variance((np.abs(h) ** 2).sum(axis=2).T)
     return dict(zip(seats, np.sqrt(ms).tolist()))
 
 
@@ -272,9 +272,9 @@ def weighted_acceleration_sensitivity(
     rhs = np.concatenate([np.broadcast_to(np.eye(n_dof)[:, idx], (omega.size, n_dof, n_s)), force], axis=2)
     sol = np.linalg.solve(dyn, rhs)
     y, x = sol[:, :, :n_s], sol[:, :, n_s:]  # adjoint vectors (D symmetric) and the track responses
-    c = ev._wk  # (n_f,) weighted-acceleration factor on seat displacement
+    c = ev.weighted_acceleration  # (n_f,) weighted-acceleration factor on seat displacement
     h = x[:, idx, :] * c[:, None, None]  # (n_f, seat, track)
-    ms = (np.abs(h) ** 2).sum(axis=2).T @ ev._weight  # (n_seats,)
+    ms = ev.variance((np.abs(h) ** 2).sum(axis=2).T)  # (n_seats,)
     jw = 1j * omega[:, None, None]
     k_r0, c_r0 = _system(v, absorbers, ev.suspension_damping)[3:]
     out = np.zeros((len(names), n_s))
@@ -293,7 +293,7 @@ def weighted_acceleration_sensitivity(
             d_force = d_force + np.einsum("dw,twn->ndt", k_r0, dr) + jw * np.einsum("dw,twn->ndt", c_r0, dr)
         residual = d_force - d_dyn @ x  # (n_f, n, 2)
         dx = np.einsum("nds,ndt->nst", y, residual)  # (n_f, seat, track)
-        dms = (2.0 * np.real(np.conj(h) * dx * c[:, None, None])).sum(axis=2).T @ ev._weight
+        dms = ev.variance((2.0 * np.real(np.conj(h) * dx * c[:, None, None])).sum(axis=2).T)
         out[i] = value * dms / (2.0 * ms)
     return SensitivityResult(parameters=names, values={n: v.value(n) for n in names},
                              units={n: v.unit(n) for n in names}, sensitivity=out,
