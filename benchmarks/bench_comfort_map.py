@@ -1,6 +1,6 @@
 """Comfort map of a three-axle coach: busctrl's engine against control.frequency_response of the whole bus.
 
-Both integrate the same PSDs on the same refined grids (busctrl.spectral.integrate_psd); the
+Both integrate the same PSDs on the same refined grids (busctrl.analysis.spectral.integrate_psd); the
 alternative takes every seat's and the body's outputs from ``control.frequency_response`` of
 the interconnected bus. The interconnection itself is built once, outside the timing. The entry
 also reports busctrl's seconds for vehicles with 3, 13, 49 and 100 seats (the coach's seats first,
@@ -20,11 +20,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import best_time
 
 from busctrl import build_bus, comfort_map, example_vehicle
-from busctrl.comfort import wk_weighting
-from busctrl.road import paper_road
-from busctrl.road_input import road_inputs, track_phasors, track_transfer
-from busctrl.spectral import integrate_psd
-from busctrl.vehicle import Seat
+from busctrl.analysis.comfort import wk_weighting
+from busctrl.analysis.spectral import integrate_psd
+from busctrl.model.vehicle import Seat
+from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
+from busctrl.road.profiles import paper_road
 
 NAME = "comfort_map"
 
@@ -43,7 +43,7 @@ def _with_seats(n: int):
 
 def _reference(bus, vehicle, road, nx=20, ny=5):
     """The same map with every seat's outputs from control.frequency_response of the full bus."""
-    from busctrl.comfortmap import floor_grid
+    from busctrl.analysis.comfortmap import floor_grid
 
     x_m, y_m = floor_grid(vehicle, nx, ny)
     fx, fy = np.meshgrid(x_m, y_m)

@@ -22,9 +22,9 @@ from busctrl.controllers import simulate_devices
 from busctrl.controllers.devices import SeatDevice, seat_port_bus
 from busctrl.controllers.sampled import SaturatedSkyhook
 from busctrl.controllers.stepping import discretize
-from busctrl.road import paper_road, synthesize
-from busctrl.road_input import road_inputs
-from busctrl.vehicle import paper_bus
+from busctrl.model.vehicle import paper_bus
+from busctrl.road.inputs import road_inputs
+from busctrl.road.profiles import paper_road, synthesize
 
 NAME = "device_simulation"
 

@@ -1,6 +1,6 @@
 """Fast modal frequency response against control.frequency_response (13-DOF bus, 10 000 frequencies).
 
-busctrl: :func:`busctrl.frequency.frequency_response`, the public form (one modal
+busctrl: :func:`busctrl.analysis.frequency.frequency_response`, the public form (one modal
 decomposition, the result as a named :class:`control.FrequencyResponseData`).
 """
 
@@ -11,7 +11,7 @@ import numpy as np
 from _timing import best_time
 
 from busctrl import PAPER_ABSORBERS, build_bus
-from busctrl.frequency import ModalResponse, frequency_response
+from busctrl.analysis.frequency import ModalResponse, frequency_response
 
 NAME = "frequency_response"
 

@@ -1,9 +1,9 @@
 """Benchmark ``paper_sweep``: a design of the paper's sweep, against the obvious way.
 
 busctrl: :func:`busctrl.design.paper.paper_optimization` on a short grid (each design: M,
-C, K from ``busctrl.matrices.assemble`` in first-order form, diagonalised once by
-:class:`busctrl.frequency.ModalResponse` and evaluated by
-:class:`busctrl.frequency.HarmonicRoadResponse` on a pole-resolved grid and the zoom
+C, K from ``busctrl.model.matrices.assemble`` in first-order form, diagonalised once by
+:class:`busctrl.analysis.frequency.ModalResponse` and evaluated by
+:class:`busctrl.analysis.frequency.HarmonicRoadResponse` on a pole-resolved grid and the zoom
 rounds around the peaks), its time divided by the number of designs it evaluated.
 Baseline, per design: build the 13-DOF bus with ``control.interconnect``
 (``busctrl.build_bus``, its cache cleared: every design of a sweep is a new bus) and
@@ -18,7 +18,8 @@ import control as ct
 import numpy as np
 from _timing import best_time
 
-from busctrl import model
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED
+from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import (
     PAPER_BAND_RAD_S,
     PAPER_SEATS,
@@ -26,11 +27,10 @@ from busctrl.design.paper import (
     peak_seat_amplitude,
     resonance_grid,
 )
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED
-from busctrl.modes import modal_analysis
-from busctrl.parameters import Absorber
-from busctrl.road_input import harmonic_road_input, road_inputs
-from busctrl.vehicle import paper_bus
+from busctrl.model import bus as model
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import paper_bus
+from busctrl.road.inputs import harmonic_road_input, road_inputs
 
 NAME = "paper_sweep"
 

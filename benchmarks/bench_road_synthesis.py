@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from _timing import best_time
 
-from busctrl.road import paper_road, synthesize
+from busctrl.road.profiles import paper_road, synthesize
 
 NAME = "road_synthesis"
 

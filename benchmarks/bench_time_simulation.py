@@ -1,4 +1,4 @@
-"""busctrl.simulation.simulate against control.forced_response: 13-DOF bus, 100 s at 1 kHz.
+"""busctrl.analysis.simulation.simulate against control.forced_response: 13-DOF bus, 100 s at 1 kHz.
 
 Both integrate the same sampled inputs (the paper's random road under all four wheels,
 linear between samples) for every output of ``build_bus(absorbers=PAPER_ABSORBERS)``.
@@ -12,8 +12,8 @@ import numpy as np
 from _timing import best_time
 
 from busctrl import PAPER_ABSORBERS, BusParameters, build_bus
-from busctrl.road import paper_road, synthesize
-from busctrl.simulation import simulate
+from busctrl.analysis.simulation import simulate
+from busctrl.road.profiles import paper_road, synthesize
 
 NAME = "time_simulation"
 

@@ -10,36 +10,36 @@ is the paper's 10-DOF intercity bus (13-DOF with seat absorbers).
 >>> bus.nstates
 26
 
-Subpackages and modules, one job each:
+Subpackages, in layers (each uses only the ones above it), one job per module:
 
-=============================  =====================================================
-``busctrl.vehicle``            :class:`Vehicle` (body, axles, seats), vehicle files, examples
-``busctrl.parameters``         :class:`Absorber`, the paper's flat :class:`BusParameters`
-``busctrl.blocks``             rigid-body and spring-damper blocks
-``busctrl.layout``             where bodies, points and elements sit
-``busctrl.model``              :func:`build_bus` (the interconnection)
-``busctrl.matrices``           M, C, K assembled directly (the independent check)
-``busctrl.modes``              natural frequencies, mode shapes, damped poles
-``busctrl.road_input``         wheels, tracks, axle delays, harmonic road inputs
-``busctrl.frequency``          fast frequency response, the harmonic road
-``busctrl.road``               random roads (the paper's eq. 23, ISO 8608), synthesis
-``busctrl.spectral``           response PSDs and RMS by the frequency-domain integral
-``busctrl.shaping``            road shaping filter, Padé wheelbase delay
-``busctrl.covariance``         road-driven state space, Lyapunov covariance, H2
-``busctrl.simulation``         fast exact time simulation on synthesized roads
-``busctrl.comfort``            ISO 2631-1 weightings and comfort metrics
-``busctrl.comfortmap``         comfort at every seat and over the floor
-``busctrl.plots``              every figure: Bode, seat amplitudes, PSDs, roads, seat panels
-``busctrl.sweep``              comfort over speeds, roads, loads and uncertain parameters
-``busctrl.design``             the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
-                               sensitivities, mass trade studies
-``busctrl.controllers``        seat devices: passive, semi-active, LQR, LQG; comparison
-``busctrl.report``             ``busctrl reproduce``: the paper's tables and figures
-=============================  =====================================================
+=========================  ===========================================================
+``busctrl.model``          the vehicle (:class:`Vehicle`, vehicle files), the blocks,
+                           :func:`build_bus` (the interconnection), M, C, K
+``busctrl.road``           random road profiles, what each wheel sees, shaping filters
+``busctrl.analysis``       modes, frequency response, the spectral integrator and
+                           seat RMS, covariance and H2, simulation, ISO 2631-1
+                           comfort, the comfort map, sweeps
+``busctrl.design``         the paper's absorber sweep, Den Hartog, H2, H∞, seat design,
+                           sensitivities, mass trade studies
+``busctrl.controllers``    seat devices: passive, semi-active, LQR, LQG, H∞; comparison
+``busctrl.plots``          every figure: Bode, seat amplitudes, PSDs, roads, seat panels
+``busctrl.report``         ``busctrl reproduce``: the paper's tables and figures
+``busctrl.cli``            the ``busctrl`` command
+=========================  ===========================================================
+
+Shared by all: :mod:`busctrl.metrics` (the names of every statistic),
+:mod:`busctrl.signals` (signals by name), :mod:`busctrl.limits` (memory limits),
+:mod:`busctrl.errors`.
 """
 
-from busctrl.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting
-from busctrl.comfortmap import ComfortMap, comfort_map
+from busctrl.analysis.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting
+from busctrl.analysis.comfortmap import ComfortMap, comfort_map
+from busctrl.analysis.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
+from busctrl.analysis.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
+from busctrl.analysis.modes import ModalAnalysis, modal_analysis
+from busctrl.analysis.simulation import simulate
+from busctrl.analysis.spectral import compare_methods, response_psd, seat_rms, spectral_rms
+from busctrl.analysis.sweep import SweepInterrupted, SweepResult, comfort_sweep
 from busctrl.controllers import (
     LQRWeights,
     SensorNoise,
@@ -53,7 +53,6 @@ from busctrl.controllers import (
     semi_active_absorber,
     semi_active_damper,
 )
-from busctrl.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
 from busctrl.design.h2 import DesignResult, h2_absorbers
 from busctrl.design.hinf import hinf_absorbers
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
@@ -61,11 +60,9 @@ from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
-from busctrl.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
-from busctrl.matrices import assemble
-from busctrl.model import build_bus
-from busctrl.modes import ModalAnalysis, modal_analysis
-from busctrl.parameters import (
+from busctrl.model.bus import build_bus
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import (
     PAPER_ABSORBERS,
     SEAT_NAMES,
     Absorber,
@@ -73,12 +70,9 @@ from busctrl.parameters import (
     load_absorbers,
     save_absorbers,
 )
-from busctrl.road import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road, paper_road, synthesize
-from busctrl.shaping import road_shaping_filter, wheelbase_delay
-from busctrl.simulation import simulate
-from busctrl.spectral import compare_methods, response_psd, seat_rms, spectral_rms
-from busctrl.sweep import SweepInterrupted, SweepResult, comfort_sweep
-from busctrl.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
+from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
+from busctrl.road.profiles import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road, paper_road, synthesize
+from busctrl.road.shaping import road_shaping_filter, wheelbase_delay
 
 __version__ = "0.1.0"
 

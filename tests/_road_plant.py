@@ -14,10 +14,10 @@ import control as ct
 import numpy as np
 
 from busctrl import BusParameters
+from busctrl.analysis.covariance import road_driven_system
 from busctrl.controllers.devices import seat_port_bus
 from busctrl.controllers.stepping import discretize, run_closed_loop
-from busctrl.covariance import road_driven_system
-from busctrl.road import paper_road
+from busctrl.road.profiles import paper_road
 
 
 def road_plant(bus: ct.StateSpace | None = None, params: BusParameters | None = None) -> ct.StateSpace:

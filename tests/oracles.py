@@ -13,9 +13,9 @@ import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.errors import ParameterError
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.road_input import road_inputs, track_phasors
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import road_inputs, track_phasors
 
 __all__ = ["rebuilt_seat_rms"]
 
@@ -28,7 +28,7 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
     Builds the whole vehicle with :func:`busctrl.build_bus` (``control.interconnect``),
     takes its frequency response from every road input on the evaluator's grid, forms the
     two track responses (every wheel with its exact delay,
-    :func:`busctrl.road_input.track_phasors`) and integrates with the same quadrature.
+    :func:`busctrl.road.inputs.track_phasors`) and integrates with the same quadrature.
 
     Parameters
     ----------
@@ -41,7 +41,7 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
         A different vehicle (e.g. other seat parameters) on the same grid; it must have
         the evaluator's ported seats.
     response : {"busctrl", "control"}
-        Frequency response by :class:`busctrl.frequency.ModalResponse` (modal) or by
+        Frequency response by :class:`busctrl.analysis.frequency.ModalResponse` (modal) or by
         :func:`control.frequency_response`.
 
     Returns
@@ -49,8 +49,8 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
     dict
         ``{seat: {quantity_key: value}}`` for the evaluator's ported seats, SI units.
     """
-    from busctrl.frequency import ModalResponse
-    from busctrl.model import build_bus
+    from busctrl.analysis.frequency import ModalResponse
+    from busctrl.model.bus import build_bus
 
     v = evaluator.vehicle if vehicle is None else as_vehicle(vehicle)
     ports = v.check_seats(evaluator.model.ports, what="ports")

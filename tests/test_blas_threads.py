@@ -11,8 +11,8 @@ import pytest
 import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, which the limit must reach too)
 from threadpoolctl import threadpool_info
 
-import busctrl.simulation as simulation
-from busctrl.simulation import _single_threaded_blas, modal_foh_response
+import busctrl.analysis.simulation as simulation
+from busctrl.analysis.simulation import _single_threaded_blas, modal_foh_response
 
 
 def _blas_threads() -> list[int]:

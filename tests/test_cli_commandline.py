@@ -60,9 +60,9 @@ def test_frf_speed_sets_the_delay(capsys):
 
 
 def test_simulate_drops_a_settling_time_by_default(capsys):
-    from busctrl.model import build_bus
-    from busctrl.road import paper_road, synthesize
-    from busctrl.simulation import seat_statistics, simulate
+    from busctrl.analysis.simulation import seat_statistics, simulate
+    from busctrl.model.bus import build_bus
+    from busctrl.road.profiles import paper_road, synthesize
 
     assert main(["simulate", "--duration", "3", "--sample-rate-hz", "400", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

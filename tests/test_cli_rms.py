@@ -7,9 +7,9 @@ import json
 import pytest
 
 from busctrl import PAPER_ABSORBERS, BusParameters, save_absorbers
+from busctrl.analysis.spectral import METHODS, SEAT_STATISTICS, seat_rms
 from busctrl.cli import main
-from busctrl.road import iso8608_road, paper_road
-from busctrl.spectral import METHODS, SEAT_STATISTICS, seat_rms
+from busctrl.road.profiles import iso8608_road, paper_road
 
 
 def _run_json(capsys, argv):

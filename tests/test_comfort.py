@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from busctrl import ParameterError
-from busctrl.comfort import (
+from busctrl.analysis.comfort import (
     comfort_reaction,
     comfort_reactions,
     crest_factor,
@@ -202,7 +202,7 @@ def test_metrics_take_a_time_response_and_an_output_name():
 
 def test_metrics_of_a_simulated_bus_equal_the_array_form():
     from busctrl import build_bus, simulate, synthesize
-    from busctrl.road import paper_road
+    from busctrl.road.profiles import paper_road
 
     t = np.arange(3001) / 1000.0
     resp = simulate(build_bus(), synthesize(paper_road(), t, rng=4))

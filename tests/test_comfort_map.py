@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from busctrl import PAPER_ABSORBERS, seat_rms
-from busctrl.comfort import wk_weighting
-from busctrl.comfortmap import comfort_map
-from busctrl.road import iso8608_road, paper_road
-from busctrl.road_input import road_inputs, track_phasors, track_transfer
-from busctrl.spectral import frequency_grid
-from busctrl.vehicle import example_vehicle
+from busctrl.analysis.comfort import wk_weighting
+from busctrl.analysis.comfortmap import comfort_map
+from busctrl.analysis.spectral import frequency_grid
+from busctrl.model.vehicle import example_vehicle
+from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
+from busctrl.road.profiles import iso8608_road, paper_road
 
 
 def test_seats_equal_seat_rms_of_the_full_model():

@@ -18,7 +18,7 @@ from busctrl.controllers.semi_active import (
 )
 from busctrl.controllers.stepping import simulate_devices
 from busctrl.errors import ParameterError
-from busctrl.road import paper_road, synthesize
+from busctrl.road.profiles import paper_road, synthesize
 
 OMEGA = np.array([3.0, 20.0, 60.0])  # rad/s: below, near and above the seat resonances
 
@@ -213,9 +213,9 @@ def test_coach_passenger_seat():
 def test_simulated_statistics_weight_the_whole_record_then_cut():
     # One rule for every simulated figure: Wk over the whole record (from rest), then the
     # settling time cut. The other order differs (the Wk filter restarts from rest at the cut).
-    from busctrl.comfort import weight_signal
+    from busctrl.analysis.comfort import weight_signal
+    from busctrl.analysis.simulation import seat_statistics, simulate
     from busctrl.controllers import compare_strategies
-    from busctrl.simulation import seat_statistics, simulate
 
     p = BusParameters()
     fs, duration, settle = 1000.0, 5.0, 2.0

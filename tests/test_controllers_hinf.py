@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
+from busctrl.analysis.covariance import check_stable, road_driven_system
 from busctrl.controllers import compare_strategies
 from busctrl.controllers.devices import SeatDevice, equip, seat_port_bus
 from busctrl.controllers.hinf import (
@@ -22,10 +23,9 @@ from busctrl.controllers.hinf import (
 )
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.strategies import REGISTRY, _reported
-from busctrl.covariance import check_stable, road_driven_system
 from busctrl.errors import ParameterError
-from busctrl.road import paper_road
-from busctrl.vehicle import as_vehicle
+from busctrl.model.vehicle import as_vehicle
+from busctrl.road.profiles import paper_road
 
 SEAT = "p1"
 

@@ -11,9 +11,9 @@ from busctrl.controllers.devices import SeatDevice, seat_port_bus
 from busctrl.controllers.sampled import SaturatedSkyhook
 from busctrl.controllers.stepping import discretize
 from busctrl.errors import ParameterError
-from busctrl.road import paper_road, synthesize
-from busctrl.road_input import road_inputs
-from busctrl.vehicle import paper_bus
+from busctrl.model.vehicle import paper_bus
+from busctrl.road.inputs import road_inputs
+from busctrl.road.profiles import paper_road, synthesize
 
 KEYS = ("weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2", "travel_rms_m", "force_rms_N")
 
@@ -129,9 +129,9 @@ def test_discretize_matches_sample_system():
 def test_band_limited_sampled_covariance_tends_to_dlyap():
     # The frequency integral over a band wide enough to hold all the noise's effect equals the
     # discrete Lyapunov solution (full spectrum): two independent routes to the same loop.
+    from busctrl.analysis.covariance import road_driven_system
     from busctrl.controllers.sampled import sampled_covariance_metrics
     from busctrl.controllers.strategies import _reported
-    from busctrl.covariance import road_driven_system
 
     v = paper_bus()
     model = road_driven_system(_reported(seat_port_bus(v), ("p1",), v), paper_road())

@@ -10,7 +10,7 @@ import pytest
 import scipy.integrate
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
-from busctrl.covariance import (
+from busctrl.analysis.covariance import (
     NOISE_INPUTS,
     check_stable,
     covariance_seat_rms,
@@ -20,9 +20,9 @@ from busctrl.covariance import (
     road_driven_system,
     stationary_covariance,
 )
-from busctrl.parameters import SEAT_NAMES
-from busctrl.road import paper_road
-from busctrl.spectral import SEAT_STATISTICS, compare_methods
+from busctrl.analysis.spectral import SEAT_STATISTICS, compare_methods
+from busctrl.model.parameters import SEAT_NAMES
+from busctrl.road.profiles import paper_road
 
 WHEELBASE = BusParameters().wheelbase
 

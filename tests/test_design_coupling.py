@@ -6,16 +6,11 @@ import numpy as np
 import pytest
 from oracles import rebuilt_seat_rms
 
-from busctrl.design.coupling import (
-    SeatElements,
-    SeatPortModel,
-    SpectralEvaluator,
-    _solve3,
-    seat_elements,
-)
+from busctrl.design.coupling import SeatPortModel, SpectralEvaluator, _solve3
 from busctrl.design.sensitivity import full_model_weighted_rms
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters
+from busctrl.model.seat_chain import SeatElements, seat_elements
 
 
 @pytest.fixture(scope="module")
@@ -70,14 +65,14 @@ def test_fast_equals_full_mck_model(evaluator, rng):
 
 @pytest.mark.parametrize("absorbers", [None, PAPER_ABSORBERS])
 def test_fast_equals_spectral_seat_rms(absorbers):
-    from busctrl.spectral import seat_rms
+    from busctrl.analysis.spectral import seat_rms
 
     ev = SpectralEvaluator()  # the default 2001-point grid
     fast = ev.rms(absorbers)
     reference = seat_rms(absorbers=absorbers)
     for s in SEAT_NAMES:
         for q, v in reference[s].items():
-            # busctrl.spectral states its integral converged to 0.1 %; ours to ~1e-9 (grid study)
+            # busctrl.analysis.spectral states its integral converged to 0.1 %; ours to ~1e-9 (grid study)
             assert fast[s][q] == pytest.approx(v, rel=1e-3)
 
 
@@ -133,10 +128,10 @@ def test_evaluator_integrates_the_road_to_its_mean_square():
 
 
 def test_undamped_model_default_grid_resolves_body_modes():
-    from busctrl.spectral import seat_rms
+    from busctrl.analysis.spectral import seat_rms
 
     # the undamped model's body modes have damping ratios ~5e-4: the default grid is 32001
-    # points there, and agrees with busctrl.spectral (converged to 0.1 %) to that tolerance
+    # points there, and agrees with busctrl.analysis.spectral (converged to 0.1 %) to that tolerance
     ev = SpectralEvaluator(suspension_damping=False)
     assert ev.f_hz.size == 32001
     fast = ev.rms(PAPER_ABSORBERS)

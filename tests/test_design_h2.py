@@ -15,8 +15,8 @@ from busctrl.design.h2 import (
 )
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.vehicle import example_vehicle
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.vehicle import example_vehicle
 
 
 @pytest.fixture(scope="module")

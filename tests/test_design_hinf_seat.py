@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from busctrl.design.coupling import SeatPortModel, SpectralEvaluator, seat_elements
+from busctrl.design.coupling import SeatPortModel, SpectralEvaluator
 from busctrl.design.hinf import design_poles, hinf_absorbers, seat_peaks
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, BusParameters
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, BusParameters
+from busctrl.model.seat_chain import seat_elements
 
 
 @pytest.mark.parametrize("damped", [True, False])

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
-from busctrl.frequency import (
+from busctrl.analysis.frequency import (
     HARMONIC_ROAD_INPUT,
     ModalResponse,
     frequency_response,
@@ -15,8 +15,8 @@ from busctrl.frequency import (
     harmonic_road_phasors,
     harmonic_road_response,
 )
+from busctrl.model.vehicle import paper_bus
 from busctrl.plots.frequency import bode, physical_response, plot_seat_amplitude
-from busctrl.vehicle import paper_bus
 
 
 @pytest.mark.parametrize("damped", [True, False])
@@ -166,8 +166,8 @@ def test_a_reused_engine_must_cover_the_road_inputs():
 
 
 def test_response_psd_is_a_named_labelled_result():
-    from busctrl.road import paper_road
-    from busctrl.spectral import psd_values, response_psd, track_transfer
+    from busctrl.analysis.spectral import psd_values, response_psd, track_transfer
+    from busctrl.road.profiles import paper_road
 
     bus, road = build_bus(), paper_road()
     f = np.array([0.7, 2.0, 5.0, 11.0])

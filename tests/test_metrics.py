@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from busctrl import ParameterError, build_bus
-from busctrl.covariance import NOISE_INPUTS, h2_norm, output_covariance, output_rms, road_driven_system
+from busctrl.analysis.covariance import NOISE_INPUTS, h2_norm, output_covariance, output_rms, road_driven_system
 from busctrl.metrics import (
     METRICS,
     QUANTITIES,
@@ -24,7 +24,7 @@ from busctrl.metrics import (
     output_prefix,
     unit,
 )
-from busctrl.road import paper_road
+from busctrl.road.profiles import paper_road
 
 # the unit each key spells out at its end, written independently of busctrl.metrics
 _SUFFIX_UNITS = {"_m_s2": "m/s²", "_m": "m", "_N": "N", "_W": "W", "_m_s1_75": "m/s^1.75"}
@@ -56,11 +56,11 @@ def test_every_key_names_its_unit():
 
 
 def test_the_libraries_results_use_the_vocabulary():
+    from busctrl.analysis.simulation import seat_statistics
+    from busctrl.analysis.spectral import SEAT_STATISTICS
+    from busctrl.analysis.sweep import STATISTICS
     from busctrl.controllers.strategies import METRICS as STRATEGY_METRICS
     from busctrl.design.coupling import QUANTITIES as DESIGN_QUANTITIES
-    from busctrl.simulation import seat_statistics
-    from busctrl.spectral import SEAT_STATISTICS
-    from busctrl.sweep import STATISTICS
 
     assert set(SEAT_STATISTICS) == set(SEAT_RMS_STATISTICS)
     assert tuple(STATISTICS) == SEAT_RMS_STATISTICS
@@ -86,7 +86,7 @@ def test_output_rms_default_is_the_road_band_and_says_so(road_bus):
     explicit = output_rms(road_bus, ["z_p1", "aw_p1"], band_hz=(0.5, 50.0))
     assert dict(rms) == dict(explicit)
     # the same band as seat_rms(method="covariance"): the same number
-    from busctrl.spectral import seat_rms
+    from busctrl.analysis.spectral import seat_rms
 
     assert rms["z_p1"] == pytest.approx(seat_rms(method="covariance")["p1"]["displacement_rms_m"], rel=1e-12)
     full = output_rms(road_bus, ["z_p1"], band_hz=None)
@@ -135,9 +135,9 @@ def test_errors_name_the_system_without_printing_it():
     bus = build_bus()
     sampled = ct.c2d(ct.ss(bus.A, bus.B, bus.C, bus.D, name="sampled_bus"), 0.01)
     assert len(repr(sampled)) > 10_000  # what an error must not embed
-    from busctrl.covariance import check_stable
-    from busctrl.frequency import frequency_response
-    from busctrl.simulation import simulate
+    from busctrl.analysis.covariance import check_stable
+    from busctrl.analysis.frequency import frequency_response
+    from busctrl.analysis.simulation import simulate
 
     for call in (lambda: frequency_response(sampled, [1.0]), lambda: output_rms(sampled, ["z_p1"], inputs=["u"]),
                  lambda: check_stable(sampled), lambda: simulate(sampled, None)):

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, assemble, build_bus
-from busctrl.blocks import Attachment, rigid_body, spring_damper
-from busctrl.frequency import ModalResponse
+from busctrl.analysis.frequency import ModalResponse
+from busctrl.model.blocks import Attachment, rigid_body, spring_damper
 
 CONFIGS = [
     pytest.param({}, True, id="10dof-damped"),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from busctrl import PAPER_ABSORBERS, build_bus, modal_analysis
-from busctrl.modes import PAPER_TABLE4_RAD_S
+from busctrl.analysis.modes import PAPER_TABLE4_RAD_S
 
 
 def test_table4_to_the_printed_digit_in_rad_s():

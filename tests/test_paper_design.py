@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, harmonic_road_input, seat_displacement_amplitude
+from busctrl.analysis.modes import modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import (
     DEFAULT_MASS_GRID,
@@ -16,10 +18,8 @@ from busctrl.design.paper import (
     resonance_grid,
 )
 from busctrl.errors import ParameterError
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, harmonic_road_input, seat_displacement_amplitude
-from busctrl.matrices import assemble
-from busctrl.modes import modal_analysis
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, load_absorbers
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, load_absorbers
 
 
 @pytest.fixture(scope="module")
@@ -162,7 +162,7 @@ def test_bad_input_rejected(kwargs, match):
 
 
 def test_paper_method_refuses_a_vehicle_without_its_three_seats():
-    from busctrl.vehicle import example_vehicle
+    from busctrl.model.vehicle import example_vehicle
 
     coach = example_vehicle("coach-3axle")  # a driver, but no seats p1, p2
     with pytest.raises(ParameterError, match="driver, p1 and p2"):
@@ -172,7 +172,7 @@ def test_paper_method_refuses_a_vehicle_without_its_three_seats():
 
 
 def test_paper_method_runs_on_the_paper_bus_as_a_vehicle_file_gives_it():
-    from busctrl.vehicle import paper_bus
+    from busctrl.model.vehicle import paper_bus
 
     # the same bus as the legacy flat parameters: the same peaks to round-off
     a = peak_seat_amplitude(paper_bus(), PAPER_ABSORBERS)

@@ -8,7 +8,7 @@ import os
 import pytest
 
 from busctrl import PAPER_ABSORBERS, Absorber, BusParameters, ParameterError, build_bus, load_absorbers, save_absorbers
-from busctrl.parameters import check_absorbers
+from busctrl.model.parameters import check_absorbers
 
 
 def test_defaults_are_the_papers_tables():

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from busctrl import Absorber, seat_rms
 from busctrl.controllers.semi_active import semi_active_absorber, semi_active_damper
-from busctrl.vehicle import Axle, Body, Seat, Vehicle
+from busctrl.model.vehicle import Axle, Body, Seat, Vehicle
 
 speeds = st.floats(-2.0, 2.0, allow_nan=False)
 

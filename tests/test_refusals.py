@@ -15,10 +15,10 @@ from _cli import assert_refused
 from busctrl import BusParameters, modal_analysis, seat_displacement_amplitude
 from busctrl.cli import main
 from busctrl.errors import ParameterError
-from busctrl.model import build_bus
-from busctrl.parameters import PAPER_ABSORBERS, iter_fields, load_absorbers, save_absorbers
-from busctrl.road import paper_road
-from busctrl.vehicle import paper_bus
+from busctrl.model.bus import build_bus
+from busctrl.model.parameters import PAPER_ABSORBERS, iter_fields, load_absorbers, save_absorbers
+from busctrl.model.vehicle import paper_bus
+from busctrl.road.profiles import paper_road
 
 DAMPING_FIELDS = [f.name for f in iter_fields() if f.name.endswith("_damping")]
 
@@ -48,9 +48,9 @@ def test_every_command_refuses_a_bus_without_damping(capsys, undamped_file, argv
 
 
 def test_api_refuses_a_bus_without_damping(undamped_file):
+    from busctrl.analysis.spectral import seat_rms
     from busctrl.design.h2 import h2_absorbers
     from busctrl.design.sensitivity import weighted_acceleration_sensitivity
-    from busctrl.spectral import seat_rms
 
     v = BusParameters.from_toml(undamped_file).to_vehicle()
     for method in ("spectral", "covariance", "simulation"):
@@ -87,7 +87,7 @@ def test_design_arguments_are_checked():
 
 
 def test_spectral_rms_needs_an_output():
-    from busctrl.spectral import spectral_rms
+    from busctrl.analysis.spectral import spectral_rms
 
     with pytest.raises(ParameterError, match="outputs"):
         spectral_rms(build_bus(), [], paper_road())
@@ -105,8 +105,8 @@ def test_peak_search_step_and_road_are_checked():
 
 
 def test_shaping_order_is_bounded():
-    from busctrl.covariance import road_driven_system
-    from busctrl.shaping import MAX_SHAPING_ORDER, fit_road_psd
+    from busctrl.analysis.covariance import road_driven_system
+    from busctrl.road.shaping import MAX_SHAPING_ORDER, fit_road_psd
 
     with pytest.raises(ParameterError, match="at most"):
         road_driven_system(build_bus(), paper_road(), shaping_order=50)  # once: minutes of fitting

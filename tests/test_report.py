@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import busctrl.report.sections as sections_pkg
+from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
-from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
 from busctrl.report.build import MARKER, REPORT_FILES, ReportSectionError, build_report, is_report_folder
 from busctrl.report.context import ReportContext
 from busctrl.report.markdown import markdown_to_html
@@ -119,7 +119,7 @@ def test_fig10_and_fig11_draw_every_peak_at_its_height(report):
 
 
 def test_rms_tables_equal_the_library(report):
-    from busctrl.spectral import seat_rms
+    from busctrl.analysis.spectral import seat_rms
 
     for label, damped in (("undamped", False), ("damped", True)):
         lib = seat_rms(absorbers=dict(PAPER_ABSORBERS), suspension_damping=damped)

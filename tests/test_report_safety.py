@@ -17,7 +17,7 @@ import pytest
 import busctrl.report.sections as sections_pkg
 from busctrl.cli import main
 from busctrl.errors import ParameterError
-from busctrl.parameters import BusParameters
+from busctrl.model.parameters import BusParameters
 from busctrl.report.build import MARKER, OWNER, ReportSectionError, _recover, build_report, is_report_folder
 
 

@@ -9,9 +9,9 @@ import pytest
 from scipy.integrate import quad
 
 from busctrl import BusParameters, ParameterError
-from busctrl.frequency import PAPER_SPEED
-from busctrl.model import road_inputs
-from busctrl.road import (
+from busctrl.analysis.frequency import PAPER_SPEED
+from busctrl.model.bus import road_inputs
+from busctrl.road.profiles import (
     ISO8608_CLASSES,
     JohannessonRoad,
     PowerLawRoad,
@@ -245,7 +245,7 @@ def test_bad_synthesis_inputs_are_rejected():
 
 def test_long_records_are_synthesized_in_blocks(monkeypatch):
     # blocks restart the chirp-z at their own t0: identical to one transform (1e-11 of the peak)
-    import busctrl.road as road_module
+    import busctrl.road.profiles as road_module
 
     t = 2.0 + np.arange(9000) * 1e-3
     whole = synthesize(paper_road(), t, rng=12).as_inputs()

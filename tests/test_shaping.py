@@ -8,8 +8,9 @@ import pytest
 import scipy.integrate
 
 from busctrl import BusParameters, ParameterError, build_bus
-from busctrl.road import iso8608_road, paper_road
-from busctrl.shaping import (
+from busctrl.analysis.spectral import SEAT_STATISTICS, spectral_rms
+from busctrl.road.profiles import iso8608_road, paper_road
+from busctrl.road.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,
     MAX_PADE_SECTION_ORDER,
     check_road,
@@ -19,7 +20,6 @@ from busctrl.shaping import (
     road_shaping_filter,
     wheelbase_delay,
 )
-from busctrl.spectral import SEAT_STATISTICS, spectral_rms
 
 DELAY_S = BusParameters().wheelbase / paper_road().speed  # 0.254 s at 80 km/h
 

@@ -6,12 +6,12 @@ import control as ct
 import numpy as np
 import pytest
 
-import busctrl.simulation as simulation
+import busctrl.analysis.simulation as simulation
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
-from busctrl.frequency import ModalResponse
-from busctrl.model import road_inputs
-from busctrl.road import JohannessonRoad, paper_road, synthesize
-from busctrl.simulation import simulate
+from busctrl.analysis.frequency import ModalResponse
+from busctrl.analysis.simulation import simulate
+from busctrl.model.bus import road_inputs
+from busctrl.road.profiles import JohannessonRoad, paper_road, synthesize
 
 PARAMS = BusParameters()
 L = PARAMS.wheelbase
@@ -69,7 +69,7 @@ def test_bus_with_absorbers_matches_forced_response_with_forces_and_states(monke
 def test_single_harmonic_reaches_the_exact_steady_state():
     # One harmonic per track (N = 1 at 2.5 Hz): after the transient (60 s; slowest bus mode decays
     # faster than e^{-0.5 t}) every seat output equals Re(Σ_j H_j(jω) c_j e^{jωt}) with the
-    # frequency response of busctrl.frequency. The simulation's only error is the linear
+    # frequency response of busctrl.analysis.frequency. The simulation's only error is the linear
     # interpolation of the input between samples, ~(ωh)²/12 = 2e-6 at h = 2e-4 s: allow 2e-5.
     road = JohannessonRoad(band_hz=(2.0, 3.0))
     h = 2e-4
@@ -186,8 +186,8 @@ def test_seat_statistics_closed_forms():
     z = 0.01 * np.sin(2 * np.pi * 2 * t)
     a = 3.0 * np.sin(2 * np.pi * 5 * t)
     resp = ct.TimeResponseData(t, np.vstack([z, a]), output_labels=["z_driver", "a_driver"], issiso=False)
-    from busctrl.comfort import wk_weighting
-    from busctrl.simulation import seat_statistics
+    from busctrl.analysis.comfort import wk_weighting
+    from busctrl.analysis.simulation import seat_statistics
 
     s = seat_statistics(resp, ["driver"], settle_s=5.0)["driver"]
     assert s["displacement_rms_m"] == pytest.approx(0.01 / np.sqrt(2), rel=1e-12)
@@ -202,8 +202,8 @@ def test_seat_statistics_closed_forms():
 def test_cli_simulate_json_matches_the_library(capsys, tmp_path):
     import json
 
+    from busctrl.analysis.simulation import seat_statistics
     from busctrl.cli import main
-    from busctrl.simulation import seat_statistics
 
     png = tmp_path / "sim.png"
     args = ["simulate", "--json", "--absorbers", "paper", "--duration", "4", "--seed", "2", "--settle", "0",

@@ -11,14 +11,10 @@ import pytest
 import scipy.integrate
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
-from busctrl.comfort import wk_weighting
-from busctrl.frequency import harmonic_road_phasors
-from busctrl.model import road_inputs
-from busctrl.parameters import SEAT_NAMES
-from busctrl.plots.psd import plot_seat_psd
-from busctrl.road import paper_road, synthesize
-from busctrl.simulation import simulate
-from busctrl.spectral import (
+from busctrl.analysis.comfort import wk_weighting
+from busctrl.analysis.frequency import harmonic_road_phasors
+from busctrl.analysis.simulation import simulate
+from busctrl.analysis.spectral import (
     SEAT_STATISTICS,
     Quadrature,
     compare_methods,
@@ -30,7 +26,11 @@ from busctrl.spectral import (
     spectral_statistics,
     track_transfer,
 )
-from busctrl.vehicle import paper_bus
+from busctrl.model.bus import road_inputs
+from busctrl.model.parameters import SEAT_NAMES
+from busctrl.model.vehicle import paper_bus
+from busctrl.plots.psd import plot_seat_psd
+from busctrl.road.profiles import paper_road, synthesize
 
 WHEELBASE = BusParameters().wheelbase
 ROAD = paper_road()
@@ -47,7 +47,7 @@ def _road_passthrough() -> ct.StateSpace:
 
 
 def test_track_transfer_reproduces_the_harmonic_road():
-    # Left and right in phase with unit amplitude is the harmonic road of busctrl.frequency:
+    # Left and right in phase with unit amplitude is the harmonic road of busctrl.analysis.frequency:
     # its response must be H_left + H_right (same delay, same jω rate convention).
     bus = build_bus(absorbers=PAPER_ABSORBERS)
     f = np.geomspace(0.5, 50, 40)

@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 
 from busctrl import PAPER_ABSORBERS, paper_bus, seat_rms
+from busctrl.analysis.sweep import STATISTICS, SweepInterrupted, comfort_sweep, sweep_samples
 from busctrl.cli import main
 from busctrl.errors import ParameterError
-from busctrl.road import iso8608_road, paper_road
-from busctrl.sweep import STATISTICS, SweepInterrupted, comfort_sweep, sweep_samples
+from busctrl.road.profiles import iso8608_road, paper_road
 
 HAVE_DASK = importlib.util.find_spec("distributed") is not None
 
@@ -286,7 +286,7 @@ def test_cli_json_out_and_plot(tmp_path, capsys):
 
 
 def test_cli_interrupt_writes_the_finished_rows(tmp_path, capsys, monkeypatch, sampled):
-    import busctrl.sweep as sweep_module
+    import busctrl.analysis.sweep as sweep_module
 
     partial = dataclasses.replace(sampled, rows=sampled.rows.iloc[:12], n_points_done=4)
 

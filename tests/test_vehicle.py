@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from busctrl import BusParameters, ParameterError, assemble, build_bus
-from busctrl.matrices import PAPER_DOFS
-from busctrl.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
+from busctrl.model.matrices import PAPER_DOFS
+from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
 
 AXLE = dict(mass=700.0, roll_inertia=300.0, suspension_half_track=0.7, suspension_stiffness=2.0e5,
             suspension_damping=3.0e4, tyre_half_track=1.0, tyre_stiffness=1.0e6, tyre_damping=150.0)

@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
-from busctrl.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
+from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
+from busctrl.model.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
@@ -50,9 +50,9 @@ def load_params(args: argparse.Namespace) -> Vehicle:
     """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus.
 
     A file whose values give non-finite or badly conditioned matrices
-    (:func:`busctrl.matrices.check_conditioning`) is refused here, naming the file.
+    (:func:`busctrl.model.matrices.check_conditioning`) is refused here, naming the file.
     """
-    from busctrl.matrices import assemble
+    from busctrl.model.matrices import assemble
 
     value = getattr(args, "params", None)
     if value is None:
@@ -123,8 +123,8 @@ def check_stable_vehicle(vehicle: Vehicle, absorbers=None, *, suspension_damping
     ParameterError
         Naming the vehicle and the least damped pole (e.g. every damping zero).
     """
-    from busctrl.covariance import check_stable
-    from busctrl.model import build_bus
+    from busctrl.analysis.covariance import check_stable
+    from busctrl.model.bus import build_bus
 
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     try:

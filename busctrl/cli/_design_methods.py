@@ -18,7 +18,7 @@ from typing import Any
 from busctrl.cli._common import seed_type
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
-from busctrl.vehicle import Vehicle
+from busctrl.model.vehicle import Vehicle
 
 __all__ = ["beyond_methods"]
 

@@ -14,7 +14,7 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.errors import ParameterError
-from busctrl.vehicle import as_vehicle
+from busctrl.model.vehicle import as_vehicle
 
 __all__ = ["register"]
 
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from busctrl.controllers.compare import format_table, plot_comparison
     from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
     from busctrl.limits import check_memory
-    from busctrl.road import paper_road
+    from busctrl.road.profiles import paper_road
 
     vehicle = as_vehicle(load_params(args))
     seats = _seats(args.seats, vehicle)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -20,7 +21,6 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.errors import ParameterError
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
     peaks = _peaks(omega, params, absorbers, suspension_damping=not args.undamped, speed=speed)
     if args.plot:
-        from busctrl.modes import modal_analysis
+        from busctrl.analysis.modes import modal_analysis
         from busctrl.plots.frequency import plot_seat_amplitude
 
         label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
@@ -83,8 +83,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float) -> dict[str, dict[str, float]]:
     """Each seat's largest amplitude within the range of ``omega`` [rad/s], on a pole-resolving grid."""
+    from busctrl.analysis.modes import modal_analysis
     from busctrl.design.paper import resonance_grid
-    from busctrl.modes import modal_analysis
 
     lo, hi = float(omega.min()), float(omega.max())
     poles = modal_analysis(vehicle, absorbers, suspension_damping=suspension_damping).poles

@@ -36,9 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from busctrl.analysis.comfort import comfort_reaction
+    from busctrl.analysis.comfortmap import comfort_map
     from busctrl.cli.rms import make_road
-    from busctrl.comfort import comfort_reaction
-    from busctrl.comfortmap import comfort_map
 
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)

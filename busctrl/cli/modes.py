@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from busctrl.analysis.modes import modal_analysis
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -12,7 +13,6 @@ from busctrl.cli._common import (
     load_params,
     print_json,
 )
-from busctrl.modes import modal_analysis
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -7,7 +7,7 @@ Methods are entries of :data:`METHODS`: a name maps to a :class:`Method` with
 * ``add_arguments(parser)``: adds the method's own options (may be ``None``); options
   shared by several methods should be added once, in :func:`register`, guarded by a
   check that they are not already there;
-* ``run(args, vehicle) -> dict``: runs the design on the :class:`~busctrl.vehicle.Vehicle`
+* ``run(args, vehicle) -> dict``: runs the design on the :class:`~busctrl.model.vehicle.Vehicle`
   of ``--params`` (the paper's bus by default) and returns the JSON document, which
   must contain ``"absorbers"`` keyed by seat (``mass_kg``, ``stiffness_N_m``,
   ``damping_N_s_m``, see :func:`absorbers_json`) and may add keys (the beyond-the-paper
@@ -29,8 +29,8 @@ from typing import Any
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
-from busctrl.vehicle import Vehicle
+from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
+from busctrl.model.vehicle import Vehicle
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
 

@@ -9,7 +9,7 @@ import traceback
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
-from busctrl.parameters import BusParameters
+from busctrl.model.parameters import BusParameters
 
 __all__ = ["register", "run"]
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from busctrl.analysis.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -18,7 +19,6 @@ from busctrl.cli._common import (
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import VDV, band_description
-from busctrl.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
 
 __all__ = ["register", "run", "make_road"]
 
@@ -27,7 +27,7 @@ _ROADS = ["johannesson"] + [f"iso-{c}" for c in "ABCDEFGH"]
 
 def make_road(name: str, speed_kmh: float):
     """The road of ``--road`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed_kmh`` [km/h]."""
-    from busctrl.road import iso8608_road, paper_road
+    from busctrl.road.profiles import iso8608_road, paper_road
 
     speed = float(speed_kmh) / 3.6
     if not speed > 0:
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         _plot(args.plot, params, absorbers, args.undamped, road)
     if args.compare:
-        from busctrl.covariance import covariance_model_summary
+        from busctrl.analysis.covariance import covariance_model_summary
 
         cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
                               methods=METHODS, **sim)

@@ -58,7 +58,7 @@ def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0
 
 
 def _road_name(road) -> str:
-    from busctrl.road import ISO8608Road, JohannessonRoad
+    from busctrl.road.profiles import ISO8608Road, JohannessonRoad
 
     if isinstance(road, ISO8608Road):
         return f"iso-{road.road_class}"
@@ -66,7 +66,7 @@ def _road_name(road) -> str:
 
 
 def road_summary(profile) -> dict:
-    """Summary numbers of a :class:`~busctrl.road.RoadProfile` (what ``busctrl road --json`` prints)."""
+    """Summary numbers of a :class:`~busctrl.road.profiles.RoadProfile` (what ``busctrl road --json`` prints)."""
     from busctrl.plots.road import profile_psd
 
     road = profile.road
@@ -98,7 +98,7 @@ def road_summary(profile) -> dict:
 def run(args: argparse.Namespace) -> int:
     from busctrl.cli.rms import make_road
     from busctrl.limits import BYTES_PER_HARMONIC, check_memory
-    from busctrl.road import synthesize
+    from busctrl.road.profiles import synthesize
 
     road = make_road(args.road, args.speed_kmh)
     params = load_params(args)

@@ -59,9 +59,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed: int, progress: bool = False):
     """Simulate the seat outputs of one configuration; returns ``(profile, TimeResponseData)``."""
-    from busctrl.model import build_bus
-    from busctrl.road import synthesize
-    from busctrl.simulation import simulate
+    from busctrl.analysis.simulation import simulate
+    from busctrl.model.bus import build_bus
+    from busctrl.road.profiles import synthesize
 
     profile = synthesize(road, t, vehicle=params, rng=seed)
     bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
@@ -81,9 +81,9 @@ def _after(resp, settle_s: float):
 
 
 def run(args: argparse.Namespace) -> int:
+    from busctrl.analysis.simulation import seat_statistics
     from busctrl.cli.rms import make_road
     from busctrl.cli.road import time_grid
-    from busctrl.simulation import seat_statistics
 
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)

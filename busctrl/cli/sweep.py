@@ -26,7 +26,7 @@ _CLI_NAMES = {"speeds_kmh": "--speeds-kmh", "roads": "--roads", "loads": "--load
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from busctrl.sweep import LOADS, ROADS
+    from busctrl.analysis.sweep import LOADS, ROADS
 
     parser = subparsers.add_parser(
         "sweep", help="comfort across speeds, roads, load cases and parameter uncertainty",
@@ -90,7 +90,7 @@ def _speeds(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.sweep import STATISTICS, SweepInterrupted, check_table_path, comfort_sweep
+    from busctrl.analysis.sweep import STATISTICS, SweepInterrupted, check_table_path, comfort_sweep
 
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)

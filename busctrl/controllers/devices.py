@@ -46,10 +46,10 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.model import build_bus
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.road_input import road_inputs
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.bus import build_bus
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import road_inputs
 
 __all__ = [
     "SEAT_SIGNALS",
@@ -177,7 +177,7 @@ def seat_port_bus(
     Parameters
     ----------
     vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.vehicle.as_vehicle`; the paper's bus by default).
+        Any vehicle (:func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Checked against the vehicle's seats.
     suspension_damping : bool
@@ -262,7 +262,7 @@ def equip(
     devices : mapping of seat name to SeatDevice
         At most one device per seat; seats without a device keep their passive seat.
     vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.vehicle.as_vehicle`; the paper's bus by default).
+        Any vehicle (:func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Passive absorbers of the bus; a device's own absorber replaces the one at its seat.
     suspension_damping : bool

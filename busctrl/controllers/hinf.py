@@ -3,7 +3,7 @@
 Generalized plant
 -----------------
 :func:`generalized_plant` builds, from the road-driven bus
-(:func:`busctrl.covariance.road_driven_system` of the seat-port bus), the partitioned plant
+(:func:`busctrl.analysis.covariance.road_driven_system` of the seat-port bus), the partitioned plant
 that :func:`control.hinfsyn` and :func:`control.h2syn` take::
 
     [z]   [P11 P12] [w]        w = [noise_left, noise_right, sensor_noise_<y1>, ...]
@@ -77,9 +77,9 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import threadpool_limits
 
+from busctrl.analysis.covariance import NOISE_INPUTS, check_stable, road_driven_system
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import is_stable
-from busctrl.covariance import NOISE_INPUTS, check_stable, road_driven_system
 from busctrl.errors import ParameterError
 
 __all__ = ["HinfWeights", "HinfDesign", "MEASUREMENTS", "generalized_plant", "reduce_plant", "hinf_design",
@@ -153,7 +153,7 @@ def generalized_plant(plant: ct.StateSpace, seat: str, *, measurements: Sequence
     Parameters
     ----------
     plant : control.StateSpace
-        Road-driven bus (:func:`busctrl.covariance.road_driven_system` of
+        Road-driven bus (:func:`busctrl.analysis.covariance.road_driven_system` of
         :func:`~busctrl.controllers.devices.seat_port_bus`): inputs ``noise_left``,
         ``noise_right``, ``force_<seat>``; outputs ``aw_<seat>``, ``travel_<seat>`` and the
         measured seat signals.
@@ -534,7 +534,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     bus : control.StateSpace
         The bus with its road inputs (:func:`~busctrl.controllers.devices.seat_port_bus`,
         outputs possibly restricted to the reported seats); the road-driven plants are
-        built from it by :func:`busctrl.covariance.road_driven_system`.
+        built from it by :func:`busctrl.analysis.covariance.road_driven_system`.
     seat : str
         Actuated and measured seat.
     measurements, weights, noise
@@ -546,7 +546,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     margin : float
         Relative γ margin above the optimum of the design model (>= 0).
     road : road object, optional
-        The paper's road by default (:func:`busctrl.road.paper_road`).
+        The paper's road by default (:func:`busctrl.road.profiles.paper_road`).
     full_plant : control.StateSpace, optional
         The full road-driven plant (default Padé orders), if already built.
     cross_check : bool
@@ -565,7 +565,7 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     ParameterError
         For a bad ``margin`` / ``order`` or if no stabilising controller exists.
     """
-    from busctrl.road import paper_road
+    from busctrl.road.profiles import paper_road
 
     if not (np.isfinite(margin) and margin >= 0):
         raise ParameterError(f"margin = {margin!r}: expected a finite relative gamma margin >= 0")

@@ -269,7 +269,7 @@ def lqg_closed_loop(plant: ct.StateSpace, design: LQGDesign, *,
 
     States ``[x, x̂]``; inputs the road noises and one unit-intensity noise per sensor
     (``sensor_noise_<sensor>``, scaled by the sensor's noise intensity ``std²·dt``), so
-    that :func:`busctrl.covariance.output_covariance` with all of them as
+    that :func:`busctrl.analysis.covariance.output_covariance` with all of them as
     ``noise_inputs`` gives the stationary statistics. Outputs: the plant outputs and the
     forces ``force_<seat>``.
     """

@@ -4,7 +4,7 @@ The plant is any linear system with the seat force inputs ``force_<seat>`` [N] a
 performance outputs ``aw_<seat>`` (ISO 2631-1 Wk-weighted seat acceleration [m/s²]),
 ``a_<seat>`` (seat acceleration [m/s²]) and ``travel_<seat>`` [m]: the bus with its
 road shaping filters, wheelbase delays and Wk filters
-(:func:`busctrl.covariance.road_driven_system`), or a small test problem.
+(:func:`busctrl.analysis.covariance.road_driven_system`), or a small test problem.
 
 Cost
 ----
@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
+from busctrl.analysis.covariance import check_stable
 from busctrl.controllers.riccati import solve_riccati
-from busctrl.covariance import check_stable
 from busctrl.errors import ParameterError
 
 __all__ = ["LQRWeights", "LQRDesign", "lqr_weights", "lqr_design", "closed_loop", "is_stable",
@@ -226,7 +226,7 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
 
         what = describe_system(plant) if hasattr(plant, "nstates") else f"{plant!r:.60} ({type(plant).__name__})"
         raise ParameterError(f"plant = {what}: expected a control.StateSpace with force_<seat> "
-                             "inputs [N] (e.g. busctrl.covariance.road_driven_system of build_bus)")
+                             "inputs [N] (e.g. busctrl.analysis.covariance.road_driven_system of build_bus)")
     seats = _seats(seats, plant)
     weights = LQRWeights() if weights is None else weights
     Q, R, N, iu = lqr_weights(plant, seats, weights)
@@ -237,7 +237,7 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
 
 
 def is_stable(sys: ct.StateSpace) -> bool:
-    """True if the continuous-time ``sys`` is strictly stable (:func:`busctrl.covariance.check_stable`)."""
+    """True if the continuous-time ``sys`` is strictly stable (:func:`busctrl.analysis.covariance.check_stable`)."""
     try:
         check_stable(sys)
     except ParameterError:
@@ -271,7 +271,7 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
     """Stationary seat statistics of a closed loop driven by unit-intensity white noise (full spectrum).
 
     :func:`busctrl.controllers.strategies.covariance_metrics` (that is,
-    :func:`busctrl.covariance.output_covariance`) with every ``noise_inputs`` white over all
+    :func:`busctrl.analysis.covariance.output_covariance`) with every ``noise_inputs`` white over all
     frequencies.
 
     Parameters

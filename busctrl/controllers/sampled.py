@@ -254,11 +254,11 @@ def _road_split_loop(bus: ct.StateSpace, plant: DiscretePlant, roads: np.ndarray
     """The step loop on the force-driven part only; the road-driven part by modal recurrences.
 
     The plant is linear, so its response is the road's (with zero force: computed for the
-    whole record at once by :func:`busctrl.simulation.modal_foh_response`, exact for the
+    whole record at once by :func:`busctrl.analysis.simulation.modal_foh_response`, exact for the
     road linear between samples) plus the forces' (zero-order hold, stepped here with the
     exact discretisation ``plant``). ``None`` if the bus is not safely diagonalisable.
     """
-    from busctrl.simulation import modal_foh_response
+    from busctrl.analysis.simulation import modal_foh_response
 
     names = list(plant.outputs) if outputs is None else list(outputs)
     io = [plant.outputs.index(o) for o in names]
@@ -318,7 +318,7 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     Parameters
     ----------
     model : control.StateSpace
-        Continuous road-driven plant (:func:`busctrl.covariance.road_driven_system`) with the
+        Continuous road-driven plant (:func:`busctrl.analysis.covariance.road_driven_system`) with the
         unit-intensity ``noise_inputs``, the devices' force inputs and the outputs they read,
         plus ``aw_<s>``, ``a_<s>``, ``travel_<s>``, ``travel_rate_<s>`` of the ``seats``.
     devices : mapping of seat name to SeatDevice

@@ -41,8 +41,8 @@ import numpy as np
 
 from busctrl.controllers.devices import SeatDevice
 from busctrl.errors import ParameterError
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["LAWS", "damping_command", "clipped_damping", "semi_active_damper", "semi_active_absorber",
            "damping_range"]

@@ -19,9 +19,9 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.controllers.devices import SeatDevice
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.road_input import road_inputs
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import road_inputs
 
 __all__ = ["DiscretePlant", "discretize", "run_closed_loop", "simulate_devices"]
 
@@ -232,7 +232,7 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
         :mod:`busctrl.controllers.sampled`); linear continuous devices with states are
         better joined to the bus (:func:`~busctrl.controllers.devices.equip`).
     road : ndarray, shape (2·n_wheels, n_t) or (n_records, 2·n_wheels, n_t)
-        Road inputs in :func:`busctrl.road_input.road_inputs` order (``RoadProfile.as_inputs()``);
+        Road inputs in :func:`busctrl.road.inputs.road_inputs` order (``RoadProfile.as_inputs()``);
         several records are stepped together.
     t : ndarray, shape (n_t,)
         Uniform sample times [s] starting at 0: the simulation's time step is ``t[1] − t[0]``.

@@ -42,14 +42,14 @@ with it and simulated as part of that plant; a static nonlinear device is simula
 Two evaluations
 ---------------
 *Covariance* (linear strategies): exact stationary statistics of the road-driven model
-(:func:`busctrl.covariance.road_driven_system`: shaping filter, Padé delays) by
-:func:`busctrl.covariance.output_covariance`, with the road restricted to its band (as the
+(:func:`busctrl.analysis.covariance.road_driven_system`: shaping filter, Padé delays) by
+:func:`busctrl.analysis.covariance.output_covariance`, with the road restricted to its band (as the
 synthesized roads are; frequency-limited Gramian) and an estimator's sensor noise white
 over all frequencies; after an exact diagonal balancing of the state, which keeps slow
 road states and fast estimator states accurate together.
 
-*Simulation* (every strategy): the same synthesized roads (:func:`busctrl.road.synthesize`,
-one road per seed) drive every strategy. Statistics by :func:`busctrl.simulation.seat_statistics`
+*Simulation* (every strategy): the same synthesized roads (:func:`busctrl.road.profiles.synthesize`,
+one road per seed) drive every strategy. Statistics by :func:`busctrl.analysis.simulation.seat_statistics`
 (the Wk weighting applied to the whole record from rest, then the first ``settle_s`` seconds
 cut), as every other simulated figure of busctrl; plus force RMS and mean power per seed,
 reported as mean and spread (standard deviation over seeds). The full-state LQR in
@@ -72,7 +72,10 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from busctrl.comfort import weight_signal
+from busctrl.analysis.comfort import weight_signal
+from busctrl.analysis.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
+from busctrl.analysis.simulation import seat_statistics, simulate
+from busctrl.analysis.spectral import response_psd
 from busctrl.controllers.devices import (
     SeatDevice,
     _bus_with_devices,
@@ -93,16 +96,13 @@ from busctrl.controllers.semi_active import (
     semi_active_damper,
 )
 from busctrl.controllers.stepping import discretize, run_closed_loop_batch
-from busctrl.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
-from busctrl.road import RoadProfile, paper_road, synthesize
-from busctrl.road_input import road_inputs, vehicle_of
-from busctrl.simulation import seat_statistics, simulate
-from busctrl.spectral import response_psd
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import road_inputs, vehicle_of
+from busctrl.road.profiles import RoadProfile, paper_road, synthesize
 
 __all__ = ["STRATEGIES", "ALL_STRATEGIES", "REGISTRY", "Strategy", "METRICS", "StrategyResult", "Comparison",
            "compare_strategies", "best_passive_damping", "road_input_plant", "model_psd", "covariance_metrics",
@@ -245,11 +245,11 @@ def road_input_plant(bus: ct.StateSpace, *, vehicle: Vehicle | BusParameters | N
     """``bus`` with Wk filters on its seat accelerations, driven by the road inputs.
 
     States: the bus's then ``wk_<seat>_*``, named exactly as in
-    :func:`busctrl.covariance.road_driven_system` (so gains designed there can be mapped
+    :func:`busctrl.analysis.covariance.road_driven_system` (so gains designed there can be mapped
     by state name). Outputs: the bus's plus ``aw_<seat>`` for every seat with an ``a_<seat>``
     output. ``vehicle``: by default ``bus.vehicle``.
     """
-    from busctrl.comfort import wk_filter
+    from busctrl.analysis.comfort import wk_filter
 
     v = vehicle_of(bus, None if vehicle is None else as_vehicle(vehicle))
     seats = _seats_of(bus, v)
@@ -302,7 +302,7 @@ def _reported(sys: ct.StateSpace, seats: Sequence[str], vehicle: Vehicle, name: 
 def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs: Sequence[str] = NOISE_INPUTS,
                        band_hz: Sequence[float] | None = None, white_inputs: Sequence[str] = (),
                        ports: Mapping[str, tuple[str, str]] | None = None) -> dict[str, dict[str, float]]:
-    """Stationary seat statistics of a (closed-loop) road-driven system, by :mod:`busctrl.covariance`.
+    """Stationary seat statistics of a (closed-loop) road-driven system, by :mod:`busctrl.analysis.covariance`.
 
     Parameters
     ----------
@@ -331,7 +331,7 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs
     Raises
     ------
     ParameterError
-        If ``sys`` is not strictly stable (:func:`busctrl.covariance.check_stable`) or an output
+        If ``sys`` is not strictly stable (:func:`busctrl.analysis.covariance.check_stable`) or an output
         has white-noise feedthrough.
     """
     labels = list(sys.output_labels)
@@ -367,10 +367,10 @@ def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: n
     """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a loop driven by unit-intensity white noises.
 
     For the LQR and LQG loops, whose controllers act on the road-model states and so have
-    no road-input form for :func:`busctrl.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
+    no road-input form for :func:`busctrl.analysis.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
     noise inputs; ``∫ psd df`` over all frequencies is the covariance's variance.
     """
-    from busctrl.frequency import ModalResponse
+    from busctrl.analysis.frequency import ModalResponse
 
     H = ModalResponse(cl, inputs=list(noise_inputs),
                       outputs=[f"aw_{seat}"])(2 * np.pi * np.asarray(f_hz, float))
@@ -390,7 +390,7 @@ def _model_psds(cl: ct.StateSpace, seats: Sequence[str], noise_inputs: Sequence[
 def record_statistics(t: np.ndarray, outputs: Mapping[str, np.ndarray], seats: Sequence[str], settle_s: float,
                       ports: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None
                       ) -> dict[str, dict[str, float]]:
-    """Seat statistics of one simulated record, by :func:`busctrl.simulation.seat_statistics`.
+    """Seat statistics of one simulated record, by :func:`busctrl.analysis.simulation.seat_statistics`.
 
     Parameters
     ----------
@@ -572,8 +572,8 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
             details: dict[str, Any], ports: Mapping[str, tuple[str, str]] | None = None) -> StrategyResult:
     """A linear time-invariant strategy: ``system`` has the road inputs (the vehicle, with any linear devices).
 
-    Covariance of its road-driven model, simulation by :func:`busctrl.simulation.simulate`
-    (exact for a linear system), model PSD by :func:`busctrl.spectral.response_psd`.
+    Covariance of its road-driven model, simulation by :func:`busctrl.analysis.simulation.simulate`
+    (exact for a linear system), model PSD by :func:`busctrl.analysis.spectral.response_psd`.
     """
     ports = {} if ports is None else dict(ports)
     res = StrategyResult(name, description, True, details=details)
@@ -862,9 +862,9 @@ def compare_strategies(
         Seats that get the devices / actuators and whose metrics are reported (names of
         ``vehicle``'s seats); all of them by default.
     vehicle : Vehicle, BusParameters, file or example name, optional
-        :func:`busctrl.vehicle.as_vehicle`; the paper's bus by default.
+        :func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default.
     road : road object, optional
-        :func:`busctrl.road.paper_road` (80 km/h) by default; any road of :mod:`busctrl.road`.
+        :func:`busctrl.road.profiles.paper_road` (80 km/h) by default; any road of :mod:`busctrl.road.profiles`.
     strategies : optional
         Built-in names (:data:`REGISTRY`; default :data:`STRATEGIES`), devices, or a
         mapping ``{name: spec}`` with ``spec`` a built-in name, a
@@ -907,7 +907,7 @@ def compare_strategies(
         raise ParameterError("seeds: need at least one seed")
     if not (math.isfinite(duration_s) and math.isfinite(settle_s) and duration_s > settle_s >= 0):
         raise ParameterError(f"duration_s = {duration_s!r} s must be finite and exceed settle_s = {settle_s!r} s")
-    from busctrl.shaping import check_road
+    from busctrl.road.shaping import check_road
 
     road = paper_road() if road is None else road
     check_road(road)

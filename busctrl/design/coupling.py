@@ -11,7 +11,7 @@ damping ``c_s``), its occupant mass ``m_s`` and an optional absorber (``m_a``, `
 
   - ``x0_t(ω)`` (n_p,): the ported seat-base (body point) displacements per unit
     displacement of road track ``t`` (every axle's wheel on the track with its exact delay,
-    :func:`busctrl.road_input.track_phasors`; the tyre dampers see the road velocity
+    :func:`busctrl.road.inputs.track_phasors`; the tyre dampers see the road velocity
     ``jω r``), and
   - ``G(ω)`` (n_p, n_p): the receptance between the seat-base points (displacement of
     point ``i`` per newton pushed up at point ``j``);
@@ -19,17 +19,8 @@ damping ``c_s``), its occupant mass ``m_s`` and an optional absorber (``m_a``, `
 * one **seat chain** per ported seat that acts on its base point through a
   driving-point dynamic stiffness ``Z_i(ω)``.
 
-Derivation. An absorber on seat mass ``x_s`` obeys ``−ω² m_a x_a = −κ_a (x_a − x_s)``
-with ``κ_a = k_a + jω c_a``, so ``x_a = T_a x_s``, ``T_a = κ_a / (κ_a − ω² m_a)``, and the
-force it puts on the seat is ``f = κ_a (x_a − x_s) = −Z_a x_s`` with
-
-.. math::
-
-    Z_a(ω) = \\frac{(k_a + jωc_a)(−ω² m_a)}{−ω² m_a + jωc_a + k_a}.
-
-The seat mass obeys ``−ω² m_s x_s = −κ_s (x_s − x_b) − Z_a x_s`` (``κ_s = k_s + jω c_s``),
-so ``x_s = T_s x_b`` with ``T_s = κ_s / (κ_s − ω² m_s + Z_a)``, and the cushion pushes
-the body point up with ``κ_s (x_s − x_b) = −Z_s x_b``, ``Z_s = κ_s (1 − T_s)``. With
+Each chain's transmissibility ``T_s`` and driving-point dynamic stiffness
+``Z_s = κ_s (1 − T_s)`` come from :func:`busctrl.model.seat_chain.seat_chain`. With
 ``Z = diag(Z_s)`` the base-point displacements satisfy ``x_b = x0 − G Z x_b``, i.e.
 
 .. math::
@@ -43,8 +34,8 @@ round-off (the tests ask for 1e-9).
 
 Random-road statistics (:class:`SpectralEvaluator`) integrate the one-sided response
 PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band by busctrl's spectral integrator
-(:class:`busctrl.spectral.Quadrature`), on one logarithmic grid with Simpson's rule in
-``ln f`` (:meth:`~busctrl.spectral.Quadrature.log_simpson`). The grid does not depend on
+(:class:`busctrl.analysis.spectral.Quadrature`), on one logarithmic grid with Simpson's rule in
+``ln f`` (:meth:`~busctrl.analysis.spectral.Quadrature.log_simpson`). The grid does not depend on
 the design, so the optimisers see a smooth objective.
 """
 
@@ -56,24 +47,22 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.spectral import Quadrature
 from busctrl.errors import ParameterError
-from busctrl.matrices import assemble
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
-from busctrl.parameters import Absorber
-from busctrl.road_input import track_phasors
-from busctrl.spectral import Quadrature
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber
+from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import track_phasors
 
 __all__ = [
     "QUANTITIES",
     "QUANTITY_UNITS",
-    "SeatElements",
     "SeatPortModel",
     "PortResponse",
     "SpectralEvaluator",
-    "seat_elements",
-    "seat_chain",
 ]
 
 #: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
@@ -84,34 +73,6 @@ QUANTITIES: dict[str, str] = {
 }
 #: Units of each objective quantity's RMS.
 QUANTITY_UNITS: dict[str, str] = {q: metric_unit(k) for q, k in QUANTITIES.items()}
-
-
-@dataclass(frozen=True)
-class SeatElements:
-    """What hangs on one seat-base point: occupant-seat mass, cushion and an optional absorber.
-
-    Attributes
-    ----------
-    mass : float
-        Seat plus occupant mass ``m_s`` [kg].
-    stiffness, damping : float
-        Cushion ``k_s`` [N/m] and ``c_s`` [N·s/m].
-    absorber : Absorber or None
-        Absorber hung under the seat mass.
-    """
-
-    mass: float
-    stiffness: float
-    damping: float
-    absorber: Absorber | None = None
-
-
-def seat_elements(vehicle: Vehicle | None = None,
-                  absorbers: Mapping[str, Absorber] | None = None) -> dict[str, SeatElements]:
-    """The :class:`SeatElements` of every seat of ``vehicle`` with ``absorbers`` (by seat name)."""
-    v = as_vehicle(vehicle)
-    absorbers = v.check_absorbers(absorbers)
-    return {s.name: SeatElements(s.mass, s.stiffness, s.damping, absorbers.get(s.name)) for s in v.seats}
 
 
 @dataclass(frozen=True)
@@ -163,7 +124,7 @@ class SeatPortModel:
     def __init__(self, vehicle: Vehicle | None = None, omega: Any = None, *,
                  suspension_damping: bool = True, speed: float | None = None,
                  ports: Any = None) -> None:
-        from busctrl.frequency import PAPER_SPEED
+        from busctrl.analysis.frequency import PAPER_SPEED
 
         self.vehicle = as_vehicle(vehicle)
         self.ports = self.vehicle.check_seats(ports, what="ports")
@@ -234,40 +195,6 @@ class SeatPortModel:
         return PortResponse(seat=seat, base=base, absorber=t_a * seat)
 
 
-def seat_chain(omega: np.ndarray, chains: list[SeatElements]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Transmissibilities of seat chains on a moving base point (see the module notes).
-
-    Parameters
-    ----------
-    omega : ndarray, shape (n,)
-        Frequencies [rad/s].
-    chains : list of SeatElements, length n_s
-
-    Returns
-    -------
-    t_s : ndarray of complex, shape (n_s, n)
-        Seat-mass displacement per unit base displacement, ``κ_s / (κ_s − ω² m_s + Z_a)``.
-    t_a : ndarray of complex, shape (n_s, n)
-        Absorber-mass displacement per unit seat-mass displacement (1 without an absorber).
-    z_s : ndarray of complex, shape (n_s, n)
-        The chain's driving-point dynamic stiffness on the base, ``κ_s (1 − T_s)`` [N/m].
-    """
-    jw, w2 = 1j * omega, omega**2
-    col = np.array([[c.mass, c.stiffness, c.damping] for c in chains]).reshape(-1, 3)[:, :, None]
-    kappa_s = col[:, 1] + jw * col[:, 2]  # (n_s, n)
-    t_a = np.ones((len(chains), jw.size), dtype=complex)
-    z_a = np.zeros((len(chains), jw.size), dtype=complex)
-    fitted = [i for i, c in enumerate(chains) if c.absorber is not None]
-    if fitted:
-        ab = np.array([[chains[i].absorber.mass, chains[i].absorber.stiffness,  # type: ignore[union-attr]
-                        chains[i].absorber.damping] for i in fitted])[:, :, None]  # type: ignore[union-attr]
-        kappa_a = ab[:, 1] + jw * ab[:, 2]
-        t_a[fitted] = kappa_a / (kappa_a - w2 * ab[:, 0])
-        z_a[fitted] = -w2 * ab[:, 0] * t_a[fitted]  # = κ_a (−ω² m_a) / (κ_a − ω² m_a)
-    t_s = kappa_s / (kappa_s - w2 * col[:, 0] + z_a)
-    return t_s, t_a, kappa_s * (1.0 - t_s)
-
-
 def _solve_ports(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
     """Solve ``(I + G·diag(z)) x = x0`` at every frequency.
 
@@ -314,7 +241,7 @@ class SpectralEvaluator:
         The vehicle (the paper's bus by default).
     road : object, optional
         A road with ``.psd(f_hz)`` [m²/Hz, one-sided, per track], ``.band_hz`` and
-        ``.speed`` [m/s] (:mod:`busctrl.road`); ``busctrl.road.paper_road()`` by default.
+        ``.speed`` [m/s] (:mod:`busctrl.road.profiles`); ``busctrl.road.profiles.paper_road()`` by default.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
     ports : sequence of str, optional
@@ -327,8 +254,8 @@ class SpectralEvaluator:
 
     Attributes
     ----------
-    quadrature : busctrl.spectral.Quadrature
-        Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.spectral.Quadrature.log_simpson`).
+    quadrature : busctrl.analysis.spectral.Quadrature
+        Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.analysis.spectral.Quadrature.log_simpson`).
     f_hz : ndarray, shape (n_freq,)
         Its logarithmic grid [Hz].
     psd : ndarray, shape (n_freq,)
@@ -342,8 +269,8 @@ class SpectralEvaluator:
 
     def __init__(self, vehicle: Vehicle | None = None, *, road: Any = None,
                  suspension_damping: bool = True, n_freq: int | None = None, ports: Any = None) -> None:
-        from busctrl.comfort import wk_weighting
-        from busctrl.road import paper_road
+        from busctrl.analysis.comfort import wk_weighting
+        from busctrl.road.profiles import paper_road
 
         self.vehicle = as_vehicle(vehicle)
         self.road = paper_road() if road is None else road

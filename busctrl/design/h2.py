@@ -10,7 +10,7 @@ random-road objective
 
 with ``q`` the Wk-weighted seat acceleration (default), the seat acceleration or the seat
 displacement, optionally subject to ``RMS(stroke_s) <= max_stroke_rms_m`` for every
-absorber. The RMS values are the quantity ``busctrl.spectral.seat_rms`` computes (the
+absorber. The RMS values are the quantity ``busctrl.analysis.spectral.seat_rms`` computes (the
 same one-sided response PSD of two independent tracks with the exact wheelbase delay,
 integrated over the road band; the two integrations agree to about 1e-5, within the
 0.1 % that ``seat_rms`` states), evaluated fast by seat-port coupling
@@ -35,12 +35,13 @@ import numpy as np
 import scipy.optimize
 import scipy.stats
 
-from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SeatElements, SpectralEvaluator, seat_elements
+from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluator
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.model.seat_chain import SeatElements, seat_elements
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
            "design_evaluator", "check_design_vehicle", "check_n_starts",
@@ -248,7 +249,7 @@ def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: Spectra
         If ``evaluator`` does not couple a needed seat.
     """
     if evaluator is None:
-        from busctrl.shaping import check_road
+        from busctrl.road.shaping import check_road
 
         v = as_vehicle(vehicle)
         if kwargs.get("road") is not None:
@@ -344,8 +345,8 @@ def check_design_vehicle(vehicle: Vehicle, *, suspension_damping: bool = True,
     ParameterError
         Naming the vehicle and its least damped pole (e.g. every damping zero).
     """
-    from busctrl.covariance import check_stable
-    from busctrl.model import build_bus
+    from busctrl.analysis.covariance import check_stable
+    from busctrl.model.bus import build_bus
 
     try:
         check_stable(build_bus(vehicle, absorbers, suspension_damping=suspension_damping))
@@ -449,7 +450,7 @@ def h2_absorbers(
     Parameters
     ----------
     vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default; anything :func:`busctrl.vehicle.as_vehicle`
+        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle.as_vehicle`
         accepts).
     masses : float, sequence of floats or mapping seat -> float, optional
         Absorber masses [kg] (:func:`absorber_masses`): by default the paper's (15 kg
@@ -465,7 +466,7 @@ def h2_absorbers(
     max_stroke_rms_m : float, optional
         Upper bound on every absorber's stroke RMS [m].
     road : road object, optional
-        :mod:`busctrl.road` road (``paper_road()`` by default, the paper's speed).
+        :mod:`busctrl.road.profiles` road (``paper_road()`` by default, the paper's speed).
     suspension_damping : bool
         ``False`` for the undamped model.
     n_starts : int

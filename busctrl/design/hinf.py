@@ -16,7 +16,7 @@ a time; here stiffness and damping of all absorbers are optimised jointly.
 Peak resolution. The undamped model's body modes are very lightly damped (damping
 ratios near 5e-4), so a uniform grid alone underestimates peaks. :func:`seat_peaks`
 samples a uniform grid (``step``) plus 17 points across every pole of the design (one
-eigenvalue problem of the first-order form of :func:`busctrl.matrices.assemble`), then
+eigenvalue problem of the first-order form of :func:`busctrl.model.matrices.assemble`), then
 zooms on every sampled local maximum within a factor ``zoom_fraction`` of the largest:
 ``zoom_rounds`` rounds of 21 points on the bracket between the neighbouring samples,
 each shrinking it tenfold. All evaluations couple the absorbers to the seat-port model
@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.design.coupling import SeatElements, SeatPortModel, seat_elements
+from busctrl.design.coupling import SeatPortModel
 from busctrl.design.h2 import (
     DAMPING_RATIO_BOUNDS,
     TUNING_BOUNDS_HZ,
@@ -46,9 +46,10 @@ from busctrl.design.h2 import (
     seat_weights,
 )
 from busctrl.errors import ParameterError
-from busctrl.matrices import assemble
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.seat_chain import SeatElements, seat_elements
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
 
@@ -205,7 +206,7 @@ def hinf_absorbers(
                                            and np.isfinite(amplitude) and amplitude > 0):
         raise ParameterError(f"amplitude = {amplitude!r} m: the road amplitude must be a positive finite number")
     if speed is not None:
-        from busctrl.road_input import check_speed
+        from busctrl.road.inputs import check_speed
 
         check_speed(speed)
     check_n_starts(n_starts, seed)

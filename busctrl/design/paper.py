@@ -53,10 +53,10 @@ so a uniform grid misses the peak height. :func:`peak_seat_amplitude` therefore
   error of order 1e-9 relative for a resonance sampled at half its half-width).
 
 The responses are busctrl's one frequency-response engine: the first-order form of the
-assembled M, C, K (:meth:`busctrl.matrices.SecondOrderModel.state_space`) evaluated by
-:class:`busctrl.frequency.HarmonicRoadResponse` (modal superposition, diagonalised once per
+assembled M, C, K (:meth:`busctrl.model.matrices.SecondOrderModel.state_space`) evaluated by
+:class:`busctrl.analysis.frequency.HarmonicRoadResponse` (modal superposition, diagonalised once per
 design and evaluated on every grid, every wheel with its exact delay from
-:mod:`busctrl.road_input`), with single-threaded BLAS (the products
+:mod:`busctrl.road.inputs`), with single-threaded BLAS (the products
 are small), so a design costs a few milliseconds (``benchmarks/bench_paper_sweep.py``
 compares it with ``control.interconnect`` + ``control.frequency_response`` on the same
 frequencies).
@@ -77,11 +77,11 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, HarmonicRoadResponse
 from busctrl.errors import ParameterError
-from busctrl.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, HarmonicRoadResponse
-from busctrl.matrices import assemble
-from busctrl.parameters import PAPER_ABSORBERS, Absorber, BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "PAPER_BAND_RAD_S",
@@ -126,7 +126,7 @@ class SeatPeak:
 
 
 def paper_vehicle(vehicle: Vehicle | BusParameters | None = None) -> Vehicle:
-    """``vehicle`` as a :class:`~busctrl.vehicle.Vehicle`, if it has the paper's seats driver, p1 and p2.
+    """``vehicle`` as a :class:`~busctrl.model.vehicle.Vehicle`, if it has the paper's seats driver, p1 and p2.
 
     Raises
     ------
@@ -244,7 +244,7 @@ def _peaks_unlimited(resp: _SeatResponse, band: tuple[float, float], coarse_step
 
 def _check_harmonic_road(speed: Any, amplitude: Any) -> None:
     """The harmonic road's speed [m/s] (> 0) and amplitude [m] (> 0), or a ParameterError."""
-    from busctrl.road_input import check_speed
+    from busctrl.road.inputs import check_speed
 
     check_speed(speed)
     if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float, np.floating, np.integer))

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SeatElements, SpectralEvaluator, seat_elements
+from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluator
 from busctrl.design.h2 import (
     DAMPING_RATIO_BOUNDS,
     TUNING_BOUNDS_HZ,
@@ -37,8 +37,9 @@ from busctrl.design.h2 import (
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
-from busctrl.parameters import BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import BusParameters
+from busctrl.model.seat_chain import SeatElements, seat_elements
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["seat_design", "seat_versus_absorber", "STIFFNESS_FACTORS", "DAMPING_FACTORS"]
 

@@ -2,7 +2,7 @@
 
 For seat ``s`` and parameter ``p`` (named by its path in the vehicle file:
 ``body.mass``, ``axles.rear.suspension_damping``, ``seats.p1.damping``; see
-:meth:`busctrl.vehicle.Vehicle.parameter_paths`),
+:meth:`busctrl.model.vehicle.Vehicle.parameter_paths`),
 
 .. math::
 
@@ -15,16 +15,16 @@ on the grid and quadrature of :class:`~busctrl.design.coupling.SpectralEvaluator
 
 Derivatives are analytic (adjoint). With ``D(ω) = K − ω² M + jω C`` and the track forces
 ``F_t = (K_r + jω C_r) r_t`` (``r_t``: every wheel on track ``t`` with its exact delay,
-:func:`busctrl.road_input.track_phasors`), ``X_t = D⁻¹ F_t``; because M, C and K are
+:func:`busctrl.road.inputs.track_phasors`), ``X_t = D⁻¹ F_t``; because M, C and K are
 symmetric, ``∂X_{s,t} = y_sᵀ (∂F_t − ∂D X_t)`` with ``y_s = D⁻¹ e_s``, so one batched
 solve with one right-hand side per seat and per track serves all parameters. ``∂M``,
-``∂C``, ``∂K``, ``∂K_r``, ``∂C_r`` come from :func:`busctrl.matrices.assemble` of
-:meth:`~busctrl.vehicle.Vehicle.with_values` copies by central differences, which are
+``∂C``, ``∂K``, ``∂K_r``, ``∂C_r`` come from :func:`busctrl.model.matrices.assemble` of
+:meth:`~busctrl.model.vehicle.Vehicle.with_values` copies by central differences, which are
 exact here (to round-off) because every matrix entry is at most quadratic in any single
 parameter (stiffness and damping linearly, lever arms squared). An axle's position also
 moves its wheels' road delay ``τ = (x_front − x)/V``; that is differentiated analytically
 (the front-most axle's position delays every other axle). Seat ``empty_mass`` values do
-not enter the model (only :meth:`~busctrl.vehicle.Vehicle.with_load` uses them) and are
+not enter the model (only :meth:`~busctrl.model.vehicle.Vehicle.with_load` uses them) and are
 left out by default. :func:`finite_difference_sensitivity` is the independent check used
 by the tests.
 """
@@ -39,10 +39,10 @@ import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.errors import ParameterError
-from busctrl.matrices import assemble
-from busctrl.parameters import Absorber, BusParameters
-from busctrl.road_input import track_phasors
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.inputs import track_phasors
 
 __all__ = ["SensitivityResult", "weighted_acceleration_sensitivity", "finite_difference_sensitivity",
            "full_model_weighted_rms", "sensitivity_parameters"]
@@ -136,7 +136,7 @@ def sensitivity_parameters(vehicle: Vehicle | BusParameters | None = None,
     vehicle : Vehicle or BusParameters, optional
         The paper's bus by default.
     parameters : str or sequence of str, optional
-        Paths or patterns (``"seats.*.damping"``, :meth:`~busctrl.vehicle.Vehicle.expand_path`);
+        Paths or patterns (``"seats.*.damping"``, :meth:`~busctrl.model.vehicle.Vehicle.expand_path`);
         default every path except the seats' ``empty_mass`` (not part of the model).
 
     Raises
@@ -171,7 +171,7 @@ def _prepare(evaluator: SpectralEvaluator, vehicle: Vehicle, absorbers: Mapping[
 
 
 def _seat_dofs(vehicle: Vehicle, seats: Sequence[str]) -> list[int]:
-    """Positions of the seats' coordinates ``z_<seat>`` in :func:`busctrl.matrices.assemble`'s ``dofs``."""
+    """Positions of the seats' coordinates ``z_<seat>`` in :func:`busctrl.model.matrices.assemble`'s ``dofs``."""
     dofs = assemble(vehicle, None).dofs
     return [dofs.index(f"z_{s}") for s in seats]
 
@@ -238,7 +238,7 @@ def weighted_acceleration_sensitivity(
     suspension_damping : bool
         ``False`` for the undamped model (the suspension dampers' sensitivities are then 0).
     road : road object, optional
-        ``busctrl.road.paper_road()`` by default.
+        ``busctrl.road.profiles.paper_road()`` by default.
     n_freq : int, optional
         Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
     parameters : str or sequence of str, optional
@@ -252,7 +252,7 @@ def weighted_acceleration_sensitivity(
     SensitivityResult
     """
     from busctrl.design.h2 import check_design_vehicle
-    from busctrl.shaping import check_road
+    from busctrl.road.shaping import check_road
 
     if evaluator is None and road is not None:
         check_road(road)

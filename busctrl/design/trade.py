@@ -21,8 +21,8 @@ import numpy as np
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.h2 import DesignResult, design_evaluator, h2_absorbers, seat_weights
 from busctrl.errors import ParameterError
-from busctrl.parameters import BusParameters
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["MassTradeStudy", "mass_trade_study"]
 

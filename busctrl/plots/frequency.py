@@ -15,9 +15,9 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from busctrl.frequency import PAPER_SPEED, ModalResponse, check_omega
-from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
-from busctrl.vehicle import Vehicle
+from busctrl.analysis.frequency import PAPER_SPEED, ModalResponse, check_omega
+from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 
 __all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis", "signal_unit"]
 

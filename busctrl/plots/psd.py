@@ -15,13 +15,13 @@ from typing import Any
 import control as ct
 import numpy as np
 
+from busctrl.analysis.spectral import response_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import key_for, output_prefix, psd_unit
 from busctrl.metrics import unit as metric_unit
-from busctrl.parameters import Absorber
-from busctrl.shaping import check_road
-from busctrl.spectral import response_psd
-from busctrl.vehicle import Vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.road.shaping import check_road
 
 __all__ = ["draw_psds", "plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
 
@@ -74,7 +74,7 @@ def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, uni
 def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Any = None,
                       f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "",
                       unit: str = "unit²/Hz", **line_kw: object):
-    """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.spectral.response_psd`).
+    """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.analysis.spectral.response_psd`).
 
     Like every busctrl figure, the frequency axis is rad/s with Hz on top; the density
     stays per Hz (its integral over f in Hz is the variance).
@@ -86,7 +86,7 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     outputs : sequence of str
         Output names (``aw_<seat>`` for Wk-weighted seat accelerations).
     road : road object
-        See :mod:`busctrl.road`.
+        See :mod:`busctrl.road.profiles`.
     vehicle : Vehicle, optional
         Where the axles are; by default the vehicle ``sys`` was built from.
     f_hz : ndarray, optional
@@ -121,7 +121,7 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
     vehicle, absorbers, suspension_damping :
         As :func:`busctrl.build_bus`.
     road : road object, optional
-        :func:`busctrl.road.paper_road` by default.
+        :func:`busctrl.road.profiles.paper_road` by default.
     quantity : {"displacement", "acceleration", "weighted_acceleration", "travel"}
         Which seat signal.
     seats : sequence of str
@@ -140,8 +140,8 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
     >>> ax = plot_seat_psd(label_prefix="no absorbers: ")
     >>> ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
     """
-    from busctrl.model import build_bus
-    from busctrl.road import paper_road
+    from busctrl.model.bus import build_bus
+    from busctrl.road.profiles import paper_road
 
     if quantity not in SEAT_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: expected one of {list(SEAT_QUANTITIES)}")

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.signal
 
 from busctrl.errors import ParameterError
-from busctrl.road import RoadProfile
+from busctrl.road.profiles import RoadProfile
 
 __all__ = ["plot_road_profile", "plot_seat_time_histories", "profile_psd"]
 

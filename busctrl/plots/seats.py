@@ -5,7 +5,7 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Iterable
 
-from busctrl.parameters import SEAT_NAMES
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.frequency import add_hz_axis
 
 __all__ = ["SEAT_LABELS", "add_hz_axis", "mark_frequencies", "seat_figure"]

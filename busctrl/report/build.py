@@ -49,7 +49,7 @@ from pathlib import Path
 from typing import Any
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import BusParameters
+from busctrl.model.parameters import BusParameters
 from busctrl.report.context import FigureRecord, ReportContext
 from busctrl.report.markdown import html_document
 

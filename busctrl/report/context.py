@@ -64,7 +64,7 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.parameters import BusParameters
+from busctrl.model.parameters import BusParameters
 
 __all__ = ["SHARED_KEYS", "FigureRecord", "ReportContext"]
 
@@ -73,7 +73,7 @@ __all__ = ["SHARED_KEYS", "FigureRecord", "ReportContext"]
 #: :class:`busctrl.design.paper.PaperDesignResult` of the default protocol, whose
 #: ``.absorbers`` is the reproduced optimum (``dict`` seat -> ``Absorber``);
 #: ``"paper_design_simultaneous"`` the same by the simultaneous protocol; ``"paper_road_profile"``
-#: the report's :class:`busctrl.road.RoadProfile` (seed ``ctx.seed``).
+#: the report's :class:`busctrl.road.profiles.RoadProfile` (seed ``ctx.seed``).
 SHARED_KEYS: tuple[str, ...] = ("paper_design", "paper_design_simultaneous", "paper_road_profile")
 
 _FILENAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*\.png$")

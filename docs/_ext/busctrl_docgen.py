@@ -6,7 +6,7 @@ Nothing generated is committed. On ``builder-inited`` this writes into
 ``dof.png``
     The degrees of freedom: side and rear views drawn from :class:`busctrl.BusParameters`.
 ``block_diagram.png``
-    The interconnection of python-control blocks, drawn from :func:`busctrl.layout.bus_layout`.
+    The interconnection of python-control blocks, drawn from :func:`busctrl.model.layout.bus_layout`.
 ``elements.md``, ``blocks.md``, ``table4.md``, ``parameters.md``, ``paper_design.md``, ``rms_paper.md``,
     ``covariance_model.md``, ``wk_table.md``, ``cli.md``,
     ``api_toplevel.rst``
@@ -180,7 +180,7 @@ def _body_x(body, params) -> tuple[float, float]:
 def block_diagram(path: Path) -> None:
     """Draw the blocks of build_bus(absorbers=PAPER_ABSORBERS) and how they are connected."""
     import busctrl
-    from busctrl.layout import ROAD, bus_layout
+    from busctrl.model.layout import ROAD, bus_layout
 
     p = busctrl.BusParameters()
     layout = bus_layout(p, busctrl.PAPER_ABSORBERS)
@@ -245,9 +245,9 @@ def _md_table(header: list[str], rows: list[list[str]]) -> str:
 
 def tables(out: Path) -> None:
     import busctrl
-    from busctrl.layout import bus_layout
-    from busctrl.model import bus_blocks
-    from busctrl.modes import PAPER_TABLE4_RAD_S
+    from busctrl.analysis.modes import PAPER_TABLE4_RAD_S
+    from busctrl.model.bus import bus_blocks
+    from busctrl.model.layout import bus_layout
 
     p = busctrl.BusParameters()
     layout = bus_layout(p, busctrl.PAPER_ABSORBERS)
@@ -289,8 +289,8 @@ def tables(out: Path) -> None:
 def reproduction_tables(out: Path) -> None:
     """The paper's absorber sweep against eq. 24, and RMS with and without the eq. 24 absorbers."""
     import busctrl
+    from busctrl.analysis.spectral import seat_rms
     from busctrl.design.paper import paper_optimization
-    from busctrl.spectral import seat_rms
 
     result = paper_optimization()
     rows = []
@@ -321,9 +321,9 @@ def reproduction_tables(out: Path) -> None:
 
 def theory_tables(out: Path) -> None:
     """The covariance method's approximations at three speeds, and |Wk| at the standard's frequencies."""
-    from busctrl.comfort import wk_weighting
-    from busctrl.covariance import covariance_model_summary
-    from busctrl.road import paper_road
+    from busctrl.analysis.comfort import wk_weighting
+    from busctrl.analysis.covariance import covariance_model_summary
+    from busctrl.road.profiles import paper_road
 
     rows = []
     for speed_kmh in (50.0, 80.0, 110.0):

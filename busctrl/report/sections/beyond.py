@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.design.coupling import SpectralEvaluator, seat_elements
+from busctrl.analysis.spectral import seat_rms
+from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.den_hartog import (
     den_hartog_harmonic,
     h2_white_noise_force,
@@ -24,10 +25,10 @@ from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.seat_chain import seat_elements
+from busctrl.model.vehicle import as_vehicle
 from busctrl.plots.seats import add_hz_axis
-from busctrl.spectral import seat_rms
-from busctrl.vehicle import as_vehicle
 
 ORDER = 55
 TITLE = "Beyond the paper"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from busctrl.design.paper import DEFAULT_MASS_GRID, DEFAULT_STIFFNESS_GRID, paper_optimization
-from busctrl.parameters import SEAT_NAMES
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 
 ORDER = 30

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.frequency import PAPER_SPEED
-from busctrl.model import build_bus
-from busctrl.parameters import SEAT_NAMES
+from busctrl.analysis.frequency import PAPER_SPEED
+from busctrl.model.bus import build_bus
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 
 ORDER = 15
@@ -20,7 +20,7 @@ RECORD_S, FAST_RECORD_S, SAMPLE_RATE_HZ = 20.0, 5.0, 1000.0
 
 def road_profile(ctx):
     """The report's one road realisation (seed ``ctx.seed``), shared by Figs 4, 5, 12 and 13."""
-    from busctrl.road import paper_road, synthesize
+    from busctrl.road.profiles import paper_road, synthesize
 
     def make():
         t = np.arange(0.0, FAST_RECORD_S if ctx.fast else RECORD_S, 1.0 / SAMPLE_RATE_HZ)
@@ -31,7 +31,7 @@ def road_profile(ctx):
 
 def seat_time_response(ctx, absorbers, *, suspension_damping: bool):
     """Seat displacement and acceleration on the report's road, ``{signal: (n_t,)}``, cached."""
-    from busctrl.simulation import simulate
+    from busctrl.analysis.simulation import simulate
 
     key = f"paper_random_response.{suspension_damping}.{sorted((absorbers or {}).items())}"
 
@@ -84,7 +84,7 @@ def build(ctx) -> str:
     return (
         "The road is the paper's eq. 23 PSD, Φ(Ω) = V^(w−1)·Φ0·(ν0/Ω)^w over 0.5-50 Hz with w = 2.2, ν0 = 1 "
         "cycle/m, Φ0 = 1.3e-6 m³ (the paper prints \"1.3\" with no unit) at V = 80 km/h, synthesised by eqs 19-22 "
-        "(`busctrl.road.synthesize`, 2000 harmonics, random phases from seed "
+        "(`busctrl.road.profiles.synthesize`, 2000 harmonics, random phases from seed "
         f"{ctx.seed}); left and right tracks independent, each rear wheel seeing its front wheel's profile "
         f"exactly l/V = {1e3 * prof.delays['rear_left']:.0f} ms later. This realisation has an RMS of "
         f"{rms_cm:.2f} cm and a "

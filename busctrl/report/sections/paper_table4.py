@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
-from busctrl.parameters import PAPER_ABSORBERS
+from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
+from busctrl.model.parameters import PAPER_ABSORBERS
 
 ORDER = 10
 TITLE = "Natural frequencies (Table 4)"
@@ -27,7 +27,7 @@ def build(ctx) -> str:
     ctx.record("table4.omega_13dof_eq24_rad_s", with_abs.omega_rad_s)
     return (
         "Undamped natural frequencies of the 10-DOF bus, `sqrt(eig(K, M))` of the matrices assembled from the "
-        "geometry (`busctrl.modes.modal_analysis`), beside the values the paper prints in Table 4. "
+        "geometry (`busctrl.analysis.modes.modal_analysis`), beside the values the paper prints in Table 4. "
         "**The paper labels them Hz; they are rad/s** "
         + ("(they agree with ours to the printed digit in rad/s, whereas in Hz the bus's body modes would sit at "
            "6-10 Hz, far above a coach's ~1 Hz). " if worst < 1.0 else

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.metrics import ACCELERATION_RMS
-from busctrl.modes import PAPER_TABLE4_RAD_S, modal_analysis
-from busctrl.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
 from busctrl.report.sections.paper_design import paper_design
 from busctrl.report.sections.paper_random_absorbers import rms_statistics
 

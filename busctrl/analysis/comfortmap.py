@@ -4,11 +4,11 @@
 are worst, and where on the floor. It returns the four seat statistics of every seat
 (displacement, absolute and Wk-weighted acceleration, travel) and the Wk-weighted RMS
 vertical acceleration ``a_w`` of the floor on a grid of body points, by the spectral
-method (the response PSD integrated over the road's band, :func:`busctrl.spectral.integrate_psd`).
+method (the response PSD integrated over the road's band, :func:`busctrl.analysis.spectral.integrate_psd`).
 
 Method. One modal frequency response of the whole interconnected vehicle
-(:class:`busctrl.frequency.ModalResponse`) gives the body's heave, roll and pitch per
-unit profile of each road track, every axle's delay exact (:mod:`busctrl.road_input`).
+(:class:`busctrl.analysis.frequency.ModalResponse`) gives the body's heave, roll and pitch per
+unit profile of each road track, every axle's delay exact (:mod:`busctrl.road.inputs`).
 Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
 a seat (and its absorber) sees only its body point, so its displacement is its chain's
 transmissibility times the base displacement (:func:`busctrl.design.coupling.seat_chain`),
@@ -28,8 +28,8 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.parameters import Absorber
-from busctrl.vehicle import Vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle
 
 __all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]
 
@@ -101,7 +101,7 @@ class ComfortMap:
         import matplotlib.pyplot as plt
         from matplotlib.colors import Normalize
 
-        from busctrl.comfort import COMFORT_REACTIONS
+        from busctrl.analysis.comfort import COMFORT_REACTIONS
 
         if ax is None:
             length = float(np.ptp(self.x_m)) or 1.0
@@ -173,13 +173,13 @@ def comfort_map(
         The paper's bus by default (any vehicle; a :class:`~busctrl.BusParameters` is converted).
     absorbers : mapping of seat name to Absorber, optional
     road : road object, optional
-        :func:`busctrl.road.paper_road` (80 km/h) by default.
+        :func:`busctrl.road.profiles.paper_road` (80 km/h) by default.
     suspension_damping : bool
         ``False`` for the paper's undamped model.
     nx, ny : int
         Floor grid points along x and y (over the box holding the seats and axles).
     rtol : float
-        Convergence of every variance (:func:`busctrl.spectral.integrate_psd`).
+        Convergence of every variance (:func:`busctrl.analysis.spectral.integrate_psd`).
 
     Returns
     -------
@@ -194,14 +194,14 @@ def comfort_map(
     >>> m.floor_weighted_acceleration_rms_m_s2.shape
     (5, 20)
     """
-    from busctrl.comfort import wk_weighting
-    from busctrl.design.coupling import SeatElements, seat_chain
-    from busctrl.frequency import ModalResponse
-    from busctrl.model import build_bus
-    from busctrl.road import paper_road
-    from busctrl.road_input import road_inputs, track_phasors, track_transfer
-    from busctrl.shaping import check_road
-    from busctrl.spectral import integrate_psd
+    from busctrl.analysis.comfort import wk_weighting
+    from busctrl.analysis.frequency import ModalResponse
+    from busctrl.analysis.spectral import integrate_psd
+    from busctrl.model.bus import build_bus
+    from busctrl.model.seat_chain import SeatElements, seat_chain
+    from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
+    from busctrl.road.profiles import paper_road
+    from busctrl.road.shaping import check_road
 
     road = paper_road() if road is None else road
     band = check_road(road)

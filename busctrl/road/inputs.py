@@ -23,13 +23,13 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.bus import road_inputs
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "TRACKS",
     "check_speed",
     "harmonic_road_input",
-    "road_inputs",
     "track_phasors",
     "track_transfer",
     "vehicle_of",
@@ -37,12 +37,6 @@ __all__ = [
 
 #: The two road tracks, in the order of every per-track array.
 TRACKS: tuple[str, ...] = ("left", "right")
-
-
-def road_inputs(vehicle: Vehicle | None = None) -> list[str]:
-    """Names of the road inputs: ``road_<wheel>`` for every wheel, then ``road_rate_<wheel>``."""
-    wheels = as_vehicle(vehicle).wheel_names
-    return [f"road_{w}" for w in wheels] + [f"road_rate_{w}" for w in wheels]
 
 
 def check_speed(speed: Any) -> float:

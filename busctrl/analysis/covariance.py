@@ -10,10 +10,10 @@ white noise, and ISO 2631-1 Wk filters behind its seat accelerations::
     force_<seat> ──────────────────────────────────────────►     a_s ─► Wk(s) ─► aw_s
 
 (each road signal with its rate ``road_rate_<wheel>``). ``G`` is
-:func:`busctrl.shaping.road_shaping_filter` (left and right tracks independent, each its
+:func:`busctrl.road.shaping.road_shaping_filter` (left and right tracks independent, each its
 own copy), each axle behind the front-most one gets its own Padé approximation of its
-delay ``τ_a = (x_front − x_a)/V`` (:func:`busctrl.shaping.wheelbase_delay`), and ``Wk``
-:func:`busctrl.comfort.wk_filter`. The noises are **unit-intensity** white noise
+delay ``τ_a = (x_front − x_a)/V`` (:func:`busctrl.road.shaping.wheelbase_delay`), and ``Wk``
+:func:`busctrl.analysis.comfort.wk_filter`. The noises are **unit-intensity** white noise
 (``E[w(t)w(t+τ)ᵀ] = I δ(τ)``), so the stationary state covariance solves
 
 .. math::
@@ -26,7 +26,7 @@ and an output ``y = C x`` has variance ``C X Cᵀ``: the two-sided integral
 Band limiting
 -------------
 The road PSD is defined on its band only (0.5–50 Hz for the paper) and the spectral
-method (:mod:`busctrl.spectral`) integrates over that band. :func:`stationary_covariance`
+method (:mod:`busctrl.analysis.spectral`) integrates over that band. :func:`stationary_covariance`
 with ``band_hz`` returns the covariance of the same process restricted to the band, from
 the frequency-limited Gramian (Gawronski, *Advanced Structural Dynamics and Active
 Control of Structures*, 2004, §2.8):
@@ -60,8 +60,9 @@ from busctrl.metrics import (
     WEIGHTED_ACCELERATION_RMS,
     StationaryRMS,
 )
-from busctrl.road_input import road_inputs, vehicle_of
-from busctrl.shaping import (
+from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import road_inputs, vehicle_of
+from busctrl.road.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,
     DEFAULT_SHAPING_ORDER,
     check_road,
@@ -72,7 +73,6 @@ from busctrl.shaping import (
     wheelbase_delay,
 )
 from busctrl.signals import describe_system, signal_indices
-from busctrl.vehicle import Vehicle
 
 __all__ = [
     "NOISE_INPUTS",
@@ -132,13 +132,13 @@ def road_driven_system(
         From :func:`busctrl.build_bus` (inputs ``road_<wheel>``, ``road_rate_<wheel>``,
         ``force_<seat>``; outputs including ``a_<seat>``).
     road : road object
-        ``.psd``, ``.band_hz``, ``.speed`` (:mod:`busctrl.road`), e.g.
-        :func:`busctrl.road.paper_road`.
+        ``.psd``, ``.band_hz``, ``.speed`` (:mod:`busctrl.road.profiles`), e.g.
+        :func:`busctrl.road.profiles.paper_road`.
     vehicle : Vehicle, optional
         Where the axles are; by default the vehicle ``bus`` was built from.
     pade_order : int, optional
         Order of every Padé delay; by default each axle's own
-        :func:`busctrl.shaping.pade_order_for` (phase error below 1° up to 15 Hz: order
+        :func:`busctrl.road.shaping.pade_order_for` (phase error below 1° up to 15 Hz: order
         18 for the paper's 5.65 m at 80 km/h).
     shaping_order : int
         Poles of each road shaping filter.
@@ -154,20 +154,20 @@ def road_driven_system(
         ``road_<wheel>`` [m] and ``road_rate_<wheel>`` [m/s]. States: the bus's, then
         ``road_left_x*``, ``road_right_x*``, ``delay_<axle>_left_x*``,
         ``delay_<axle>_right_x*``, ``wk_<seat>_x*``. Attributes (lost if the system is
-        transformed): ``vehicle``, ``shaping_fit`` (:class:`busctrl.shaping.ShapingFit`),
+        transformed): ``vehicle``, ``shaping_fit`` (:class:`busctrl.road.shaping.ShapingFit`),
         ``pade_order`` (per delayed axle), ``band_hz``.
 
     Examples
     --------
     >>> from busctrl import build_bus
-    >>> from busctrl.road import paper_road
-    >>> from busctrl.covariance import road_driven_system, output_rms
+    >>> from busctrl.road.profiles import paper_road
+    >>> from busctrl.analysis.covariance import road_driven_system, output_rms
     >>> sys = road_driven_system(build_bus(), paper_road())
     >>> sys.input_labels[:2]
     ['noise_left', 'noise_right']
     >>> rms = output_rms(sys, ["aw_driver"], band_hz=(0.5, 50.0))
     """
-    from busctrl.comfort import wk_filter
+    from busctrl.analysis.comfort import wk_filter
 
     if not isinstance(bus, ct.StateSpace) or not bus.isctime():
         raise ParameterError("bus: expected a continuous-time control.StateSpace from build_bus, "
@@ -344,8 +344,8 @@ def _white_noise_inputs(sys: ct.StateSpace, inputs: Sequence[str] | None, what: 
             raise ParameterError(
                 f"inputs: {what} of system {sys.name!r} needs its white-noise inputs, and it has none of "
                 f"{list(NOISE_INPUTS)} (those of road_driven_system); its inputs {shown} are physical signals, "
-                "not unit-intensity white noise. Drive the bus with busctrl.covariance.road_driven_system, or name "
-                "the inputs that are unit-intensity white noise with inputs=[...]")
+                "not unit-intensity white noise. Drive the bus with busctrl.analysis.covariance.road_driven_system, "
+                "or name the inputs that are unit-intensity white noise with inputs=[...]")
         return found
     if isinstance(inputs, str):
         inputs = [inputs]
@@ -430,8 +430,8 @@ def output_rms(
     Examples
     --------
     >>> from busctrl import build_bus
-    >>> from busctrl.road import paper_road
-    >>> from busctrl.covariance import road_driven_system, output_rms
+    >>> from busctrl.road.profiles import paper_road
+    >>> from busctrl.analysis.covariance import road_driven_system, output_rms
     >>> rms = output_rms(road_driven_system(build_bus(), paper_road()), ["aw_driver"])
     >>> rms.band, rms.inputs
     ('0.5-50 Hz', ('noise_left', 'noise_right'))
@@ -541,7 +541,7 @@ def covariance_model_summary(road: object, *, vehicle: Vehicle | None = None, pa
         which 99.9 % of every seat statistic's variance lies) and ``pade_phase_error_deg``
         (the largest phase error of any axle's delay there [deg]).
     """
-    from busctrl.vehicle import as_vehicle
+    from busctrl.model.vehicle import as_vehicle
 
     lo, hi = check_road(road)
     fit = fit_road_psd(road, order=shaping_order)

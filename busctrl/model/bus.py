@@ -1,9 +1,9 @@
 """Build the bus as interconnected python-control blocks.
 
-:func:`build_bus` makes one :func:`~busctrl.blocks.rigid_body` per body, one
-:func:`~busctrl.blocks.spring_damper` per suspension, tyre, seat cushion and absorber
+:func:`build_bus` makes one :func:`~busctrl.model.blocks.rigid_body` per body, one
+:func:`~busctrl.model.blocks.spring_damper` per suspension, tyre, seat cushion and absorber
 spring, and joins them with :func:`control.interconnect` following
-:func:`~busctrl.layout.bus_layout`. The result is an ordinary
+:func:`~busctrl.model.layout.bus_layout`. The result is an ordinary
 :class:`control.StateSpace` (a ``LinearICSystem``) with named signals.
 
 Inputs
@@ -16,7 +16,7 @@ Inputs
     Road vertical velocity under that wheel. The tyre damper sees
     ``v_axle − road_rate``, so a road is fully described by its displacement and its
     velocity. In the frequency domain ``road_rate = jω·road``: the helpers in
-    :mod:`busctrl.road_input` combine the two for you.
+    :mod:`busctrl.road.inputs` combine the two for you.
 ``force_<seat>`` [N]
     Actuator force between seat mass and its body point, pushing the seat up and the
     body down. Zero for a passive seat; controllers plug in here.
@@ -34,7 +34,7 @@ Elements: ``deflection_susp_<wheel>`` (body point minus axle point [m]) and
 ``deflection_tyre_<wheel>`` (axle point minus road [m]).
 
 States are the generalised coordinates and their rates, named after the degrees of
-freedom of :mod:`busctrl.layout` (``z_body``, ``z_body_rate``, ...).
+freedom of :mod:`busctrl.model.layout` (``z_body``, ``z_body_rate``, ...).
 
 The returned system carries the vehicle it was built from as the attribute ``vehicle``
 (and its absorbers as ``absorbers``), so that road functions know every axle's position;
@@ -50,14 +50,19 @@ from collections.abc import Mapping
 
 import control as ct
 
-from busctrl.blocks import Attachment, rigid_body, spring_damper
-from busctrl.layout import ROAD, Layout, bus_layout
-from busctrl.matrices import assemble
-from busctrl.parameters import Absorber
-from busctrl.road_input import road_inputs
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.blocks import Attachment, rigid_body, spring_damper
+from busctrl.model.layout import ROAD, Layout, bus_layout
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["build_bus", "bus_blocks", "road_inputs", "force_inputs"]
+
+
+def road_inputs(vehicle: Vehicle | None = None) -> list[str]:
+    """Names of the road inputs: ``road_<wheel>`` for every wheel, then ``road_rate_<wheel>``."""
+    wheels = as_vehicle(vehicle).wheel_names
+    return [f"road_{w}" for w in wheels] + [f"road_rate_{w}" for w in wheels]
 
 
 def force_inputs(vehicle: Vehicle | None = None) -> list[str]:
@@ -153,7 +158,7 @@ def build_bus(
     Returns
     -------
     control.StateSpace
-        ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model`; the
+        ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model.bus`; the
         attributes ``vehicle`` (as built, undamped if so) and ``absorbers``.
 
     Examples

@@ -130,7 +130,7 @@ def wk_weighting(f_hz: Sequence[float] | np.ndarray | float) -> np.ndarray:
 
     Examples
     --------
-    >>> from busctrl.comfort import wk_weighting
+    >>> from busctrl.analysis.comfort import wk_weighting
     >>> round(float(abs(wk_weighting(6.3))), 3)
     1.054
     """
@@ -182,7 +182,7 @@ def wk_filter(*, inputs: str = "a", outputs: str = "a_w", name: str = "Wk") -> c
     Examples
     --------
     >>> import numpy as np
-    >>> from busctrl.comfort import wk_filter
+    >>> from busctrl.analysis.comfort import wk_filter
     >>> W = wk_filter()
     >>> round(float(abs(W(2j * np.pi * 1.0))), 3)
     0.482
@@ -422,7 +422,7 @@ def comfort_reaction(a_w: float) -> str:
 
     Examples
     --------
-    >>> from busctrl.comfort import comfort_reaction
+    >>> from busctrl.analysis.comfort import comfort_reaction
     >>> comfort_reaction(0.2)
     'not uncomfortable'
     >>> comfort_reaction(0.9)

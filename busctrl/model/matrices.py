@@ -24,8 +24,8 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.parameters import Absorber
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["SecondOrderModel", "assemble", "check_conditioning", "PAPER_DOFS"]
 
@@ -103,7 +103,7 @@ def assemble(
     Examples
     --------
     >>> import numpy as np, scipy.linalg
-    >>> from busctrl.matrices import assemble
+    >>> from busctrl.model.matrices import assemble
     >>> m = assemble()
     >>> omega = np.sqrt(scipy.linalg.eigh(m.stiffness, m.mass, eigvals_only=True))
     >>> np.round(omega, 1)  # the paper's Table 4, in rad/s

@@ -53,9 +53,9 @@ import numpy as np
 import scipy.fft
 
 from busctrl.errors import ParameterError
-from busctrl.frequency import PAPER_SPEED
 
 __all__ = [
+    "PAPER_SPEED",
     "ISO8608_CLASSES",
     "ISO8608_N0",
     "PAPER_BAND_HZ",
@@ -70,6 +70,8 @@ __all__ = [
     "synthesize",
 ]
 
+#: The paper's speed, 80 km/h [m/s].
+PAPER_SPEED: float = 80.0 / 3.6
 #: The paper's frequency band of the random road, 0.5-50 Hz [Hz].
 PAPER_BAND_HZ: tuple[float, float] = (0.5, 50.0)
 #: ISO 8608 reference spatial frequency [cycle/m].
@@ -207,7 +209,7 @@ class JohannessonRoad(PowerLawRoad):
 
     Examples
     --------
-    >>> from busctrl.road import JohannessonRoad
+    >>> from busctrl.road.profiles import JohannessonRoad
     >>> road = JohannessonRoad()
     >>> round(road.rms() * 100, 2)  # cm
     1.01
@@ -511,14 +513,14 @@ def synthesize(
     Examples
     --------
     >>> import numpy as np
-    >>> from busctrl.road import paper_road, synthesize
+    >>> from busctrl.road.profiles import paper_road, synthesize
     >>> t = np.arange(0, 10, 1e-3)
     >>> prof = synthesize(paper_road(), t, rng=1)
     >>> prof.displacement.shape, prof.wheels[:2]
     ((4, 10000), ('front_left', 'front_right'))
     """
-    from busctrl.road_input import TRACKS
-    from busctrl.vehicle import as_vehicle
+    from busctrl.model.vehicle import as_vehicle
+    from busctrl.road.inputs import TRACKS
 
     if not isinstance(road, PowerLawRoad):
         raise ParameterError(f"road = {road!r}: expected a PowerLawRoad (JohannessonRoad, iso8608_road(...))")

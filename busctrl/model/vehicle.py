@@ -327,13 +327,13 @@ class Vehicle:
 
     def __post_init__(self) -> None:
         if not isinstance(self.body, Body):
-            raise ParameterError(f"body = {self.body!r}: expected a busctrl.vehicle.Body")
+            raise ParameterError(f"body = {self.body!r}: expected a busctrl.model.vehicle.Body")
         object.__setattr__(self, "axles", tuple(self.axles))
         object.__setattr__(self, "seats", tuple(self.seats))
         for kind, parts, cls in (("axles", self.axles, Axle), ("seats", self.seats, Seat)):
             for i, part in enumerate(parts):
                 if not isinstance(part, cls):
-                    raise ParameterError(f"{kind}[{i}] = {part!r}: expected a busctrl.vehicle.{cls.__name__}")
+                    raise ParameterError(f"{kind}[{i}] = {part!r}: expected a busctrl.model.vehicle.{cls.__name__}")
         if len(self.axles) < 2:
             raise ParameterError(f"axles: {len(self.axles)} given; a vehicle needs two or more axles "
                                  "(pitch and heave are otherwise not held)")
@@ -434,7 +434,7 @@ class Vehicle:
 
     def check_absorbers(self, absorbers: Mapping[str, Any] | None) -> dict[str, Any]:
         """Validate absorbers (seat name to :class:`~busctrl.Absorber`), in seat order; ``None``: none."""
-        from busctrl.parameters import Absorber
+        from busctrl.model.parameters import Absorber
 
         if absorbers is None:
             return {}
@@ -558,7 +558,7 @@ class Vehicle:
 
     def to_toml(self, path: str | os.PathLike[str]) -> None:
         """Write the vehicle as TOML (the format of :func:`load_vehicle`), atomically."""
-        from busctrl.parameters import _write_atomic
+        from busctrl.model.parameters import _write_atomic
 
         def fmt(v: Any) -> str:
             return f'"{_escape(v)}"' if isinstance(v, str) else repr(float(v))
@@ -627,7 +627,7 @@ class Vehicle:
     @classmethod
     def from_bus_parameters(cls, params: Any) -> Vehicle:
         """The vehicle described by a :class:`~busctrl.BusParameters` (two axles, seats driver, p1, p2)."""
-        from busctrl.parameters import BusParameters
+        from busctrl.model.parameters import BusParameters
 
         if not isinstance(params, BusParameters):
             raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
@@ -688,7 +688,7 @@ def _make_part(cls: type, entry: Any, where: str) -> Any:
 
 
 def _read_toml_file(path: str | os.PathLike[str]) -> dict[str, Any]:
-    from busctrl.parameters import _read_toml
+    from busctrl.model.parameters import _read_toml
 
     try:
         size = os.stat(path).st_size
@@ -705,7 +705,7 @@ def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
     """Read a vehicle from a TOML file.
 
     The file holds ``[body]``, two or more ``[[axles]]`` and any number of ``[[seats]]``
-    (see :mod:`busctrl.vehicle`); a flat parameter file of :class:`~busctrl.BusParameters`
+    (see :mod:`busctrl.model.vehicle`); a flat parameter file of :class:`~busctrl.BusParameters`
     (a ``[bus]`` table, or its keys at top level) is converted.
 
     Raises
@@ -714,7 +714,7 @@ def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
         If the file is missing, empty, not TOML, or holds an unknown key, a missing key,
         a wrong type or an invalid value: the message names the file, table, entry and key.
     """
-    from busctrl.parameters import BusParameters
+    from busctrl.model.parameters import BusParameters
 
     data = _read_toml_file(path)
     if not data:
@@ -765,7 +765,7 @@ def as_vehicle(vehicle: Any = None, *, name: str = "vehicle") -> Vehicle:
     ParameterError
         For anything else.
     """
-    from busctrl.parameters import BusParameters
+    from busctrl.model.parameters import BusParameters
 
     if vehicle is None:
         return paper_bus()

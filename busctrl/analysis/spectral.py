@@ -1,9 +1,9 @@
 """Random-road statistics in the frequency domain, and seat RMS by three methods.
 
 Road model: the left and right tracks are independent, each with the one-sided temporal
-PSD ``Φ(f)`` of the road (:mod:`busctrl.road`, [m²/Hz]); each axle's wheel on a track sees
+PSD ``Φ(f)`` of the road (:mod:`busctrl.road.profiles`, [m²/Hz]); each axle's wheel on a track sees
 the front axle's profile ``τ_a = (x_front − x_a)/V`` later, and the tyre damper sees the
-road velocity, ``road_rate = jω·road`` (:mod:`busctrl.road_input`). For an output ``y`` of
+road velocity, ``road_rate = jω·road`` (:mod:`busctrl.road.inputs`). For an output ``y`` of
 the bus the transfer from a track's profile is
 
 .. math::
@@ -18,7 +18,7 @@ over the axles' wheels on that track (the delays exact), and the one-sided respo
     \\sigma_y^2 = \\int_{f_{min}}^{f_{max}} S_y(f)\\, df .
 
 Wk-weighted seat accelerations are named ``aw_<seat>``: ``S_aw = |Wk(j2πf)|² S_a``
-(:func:`busctrl.comfort.wk_weighting`).
+(:func:`busctrl.analysis.comfort.wk_weighting`).
 
 Integration: every variance busctrl takes of a PSD is one :class:`Quadrature` (nodes and
 weights, ``σ² ≈ Σ_k w_k S(f_k)``). :func:`integrate_psd`, behind :func:`seat_rms` and the
@@ -33,8 +33,8 @@ optimiser sees a smooth objective.
 
 :func:`seat_rms` computes the four seat statistics of the contracts (displacement,
 absolute acceleration, Wk-weighted acceleration, seat travel) by this spectral integral,
-by the stationary covariance of :mod:`busctrl.covariance`, or from a long time
-simulation of a synthesized road (:mod:`busctrl.road`, :mod:`busctrl.simulation`).
+by the stationary covariance of :mod:`busctrl.analysis.covariance`, or from a long time
+simulation of a synthesized road (:mod:`busctrl.road.profiles`, :mod:`busctrl.analysis.simulation`).
 :func:`compare_methods` tabulates their agreement.
 """
 
@@ -47,8 +47,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from busctrl.analysis.frequency import ModalResponse, ResponsePSD
 from busctrl.errors import ParameterError
-from busctrl.frequency import ModalResponse, ResponsePSD
 from busctrl.metrics import (
     ACCELERATION_RMS,
     DISPLACEMENT_RMS,
@@ -58,11 +58,11 @@ from busctrl.metrics import (
     SeatStatistics,
     output_prefix,
 )
-from busctrl.parameters import Absorber
-from busctrl.road_input import road_inputs, track_phasors, vehicle_of
-from busctrl.road_input import track_transfer as _combine_tracks
-from busctrl.shaping import check_road
-from busctrl.vehicle import Vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import road_inputs, track_phasors, vehicle_of
+from busctrl.road.inputs import track_transfer as _combine_tracks
+from busctrl.road.shaping import check_road
 
 __all__ = [
     "METHODS",
@@ -163,7 +163,7 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
                  vehicle: Vehicle | None = None) -> ResponsePSD:
     """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a named result.
 
-    Parameters as for :func:`psd_values`. Returns a :class:`busctrl.frequency.ResponsePSD`
+    Parameters as for :func:`psd_values`. Returns a :class:`busctrl.analysis.frequency.ResponsePSD`
     (``.f_hz``, ``.names``, ``.values`` of shape (n_out, n_f) [output unit²/Hz], ``.units``,
     ``.plot()``); it also indexes and converts like the array of values.
 
@@ -171,8 +171,8 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
     --------
     >>> import numpy as np
     >>> from busctrl import build_bus
-    >>> from busctrl.road import paper_road
-    >>> from busctrl.spectral import response_psd
+    >>> from busctrl.road.profiles import paper_road
+    >>> from busctrl.analysis.spectral import response_psd
     >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
     >>> S.names, S.units, S.values.shape
     (('a_p1', 'aw_p1'), ('(m/s²)²/Hz', '(m/s²)²/Hz'), (2, 2))
@@ -195,7 +195,7 @@ def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: 
     outputs : sequence of str
         Output names of ``sys``; ``aw_<seat>`` gives the Wk-weighted ``a_<seat>``.
     road : road object
-        ``.psd(f_hz)`` [m²/Hz], ``.band_hz``, ``.speed`` [m/s] (:mod:`busctrl.road`).
+        ``.psd(f_hz)`` [m²/Hz], ``.band_hz``, ``.speed`` [m/s] (:mod:`busctrl.road.profiles`).
     vehicle : Vehicle, optional
         Where the axles are; by default the vehicle ``sys`` was built from.
 
@@ -208,12 +208,12 @@ def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: 
     --------
     >>> import numpy as np
     >>> from busctrl import build_bus
-    >>> from busctrl.road import paper_road
-    >>> from busctrl.spectral import psd_values
+    >>> from busctrl.road.profiles import paper_road
+    >>> from busctrl.analysis.spectral import psd_values
     >>> psd_values(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road()).shape
     (2, 2)
     """
-    from busctrl.comfort import wk_weighting
+    from busctrl.analysis.comfort import wk_weighting
 
     check_road(road)
     f = _check_f(f_hz)
@@ -405,7 +405,7 @@ def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, b
         If ``sys`` is not strictly stable, or the integral has not converged after
         ``max_refinements`` doublings.
     """
-    from busctrl.covariance import check_stable
+    from busctrl.analysis.covariance import check_stable
 
     if not (math.isfinite(rtol) and rtol > 0):
         raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
@@ -487,11 +487,11 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
                                progress: bool = False) -> dict[str, dict[str, float]]:
     """Seat statistics from a time simulation on a synthesized road.
 
-    The road (:func:`busctrl.road.synthesize`, seeded random phases) drives the bus from
-    rest (:func:`busctrl.simulation.simulate`) for ``20 s + duration_s``; the first 20 s
+    The road (:func:`busctrl.road.profiles.synthesize`, seeded random phases) drives the bus from
+    rest (:func:`busctrl.analysis.simulation.simulate`) for ``20 s + duration_s``; the first 20 s
     (start-up transient: the slowest mode of the damped bus, with or without the paper's
     absorbers, decays by more than ``e^-10`` within it) are discarded. The Wk weighting
-    is applied to the whole record (:func:`busctrl.comfort.weight_signal`) before the cut.
+    is applied to the whole record (:func:`busctrl.analysis.comfort.weight_signal`) before the cut.
 
     Parameters
     ----------
@@ -513,9 +513,9 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
         As :func:`seat_rms`, plus ``"vdv_m_s1_75"`` (VDV of the analysed record
         [m/s^1.75]) per seat.
     """
-    from busctrl.comfort import vdv, weight_signal
-    from busctrl.road import synthesize
-    from busctrl.simulation import simulate
+    from busctrl.analysis.comfort import vdv, weight_signal
+    from busctrl.analysis.simulation import simulate
+    from busctrl.road.profiles import synthesize
 
     band = check_road(road)
     if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
@@ -524,7 +524,7 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
             and sample_rate_hz > 2 * band[1]):
         raise ParameterError(f"sample_rate_hz = {sample_rate_hz!r} Hz: must exceed twice the road's upper "
                              f"band edge ({2 * band[1]} Hz)")
-    from busctrl.covariance import check_stable
+    from busctrl.analysis.covariance import check_stable
     from busctrl.limits import BYTES_PER_SAMPLE, check_memory
 
     check_stable(bus)  # no stationary statistics of a response that never settles
@@ -585,11 +585,11 @@ def seat_rms(
     suspension_damping : bool
         ``False`` for the paper's "undamped model".
     road : road object, optional
-        :func:`busctrl.road.paper_road` (80 km/h) by default.
+        :func:`busctrl.road.profiles.paper_road` (80 km/h) by default.
     method : {"spectral", "covariance", "simulation"}
         ``"spectral"``: integral of the response PSD over the road band, exact delay
         (:func:`spectral_statistics`, converged to 0.1 %). ``"covariance"``: Lyapunov
-        covariance of :func:`busctrl.covariance.road_driven_system` restricted to the road
+        covariance of :func:`busctrl.analysis.covariance.road_driven_system` restricted to the road
         band (fitted shaping filter, Padé delay). ``"simulation"``: a synthesized road and
         a time simulation (:func:`simulation_seat_statistics`), which adds VDV.
     duration_s, sample_rate_hz, seed :
@@ -597,7 +597,7 @@ def seat_rms(
         synthesized road, see :func:`harmonics_for`), sampling rate [Hz], random-phase seed.
     pade_order : int, optional
         Covariance only: Padé order of the wheelbase delay (default
-        :func:`busctrl.shaping.pade_order_for`).
+        :func:`busctrl.road.shaping.pade_order_for`).
 
     Returns
     -------
@@ -610,13 +610,13 @@ def seat_rms(
 
     Examples
     --------
-    >>> from busctrl.spectral import seat_rms
+    >>> from busctrl.analysis.spectral import seat_rms
     >>> r = seat_rms()
     >>> sorted(r["driver"])
     ['acceleration_rms_m_s2', 'displacement_rms_m', 'travel_rms_m', 'weighted_acceleration_rms_m_s2']
     """
-    from busctrl.model import build_bus
-    from busctrl.road import paper_road
+    from busctrl.model.bus import build_bus
+    from busctrl.road.profiles import paper_road
 
     _check_method(method)
     road = paper_road() if road is None else road
@@ -627,7 +627,7 @@ def seat_rms(
         rms = spectral_rms(bus, _seat_outputs(seats), road)
         return SeatStatistics(_seat_table(rms, seats), method=method, band_hz=band)
     if method == "covariance":
-        from busctrl.covariance import covariance_seat_rms
+        from busctrl.analysis.covariance import covariance_seat_rms
 
         return SeatStatistics(covariance_seat_rms(bus, road, pade_order=pade_order), method=method, band_hz=band)
     return SeatStatistics(simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz,
@@ -702,7 +702,7 @@ def compare_methods(
 
     Examples
     --------
-    >>> from busctrl.spectral import compare_methods
+    >>> from busctrl.analysis.spectral import compare_methods
     >>> cmp = compare_methods()
     >>> cmp.max_relative_difference("covariance") < 0.02
     True

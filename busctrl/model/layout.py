@@ -1,8 +1,8 @@
 """Where everything sits: the vehicle's bodies, attachment points and spring-dampers.
 
 This is the one place that turns a :class:`~busctrl.Vehicle` into the topology of the
-model. :mod:`busctrl.model` turns it into python-control blocks and interconnects them;
-:mod:`busctrl.matrices` builds M, C, K from the same vehicle independently, as a check.
+model. :mod:`busctrl.model.bus` turns it into python-control blocks and interconnects them;
+:mod:`busctrl.model.matrices` builds M, C, K from the same vehicle independently, as a check.
 
 Degrees of freedom (names used throughout busctrl)
 --------------------------------------------------
@@ -29,8 +29,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from busctrl.parameters import Absorber
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = ["Body", "Element", "Layout", "bus_layout", "dof_label", "ROAD"]
 

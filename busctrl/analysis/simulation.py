@@ -2,7 +2,7 @@
 
 :func:`simulate` drives any continuous-time :class:`control.StateSpace` whose inputs
 include the road inputs of :func:`busctrl.build_bus` (``road_<wheel>`` [m],
-``road_rate_<wheel>`` [m/s]) with a :class:`~busctrl.road.RoadProfile`, plus optional
+``road_rate_<wheel>`` [m/s]) with a :class:`~busctrl.road.profiles.RoadProfile`, plus optional
 named inputs such as seat forces, and returns a :class:`control.TimeResponseData`.
 
 Method: the input is taken as linear between samples (first-order hold, the same
@@ -65,7 +65,7 @@ from busctrl.metrics import (
     VDV,
     WEIGHTED_ACCELERATION_RMS,
 )
-from busctrl.road import RoadProfile, _uniform_step
+from busctrl.road.profiles import RoadProfile, _uniform_step
 from busctrl.signals import describe_system, signal_indices
 
 __all__ = ["modal_foh_response", "seat_statistics", "simulate"]
@@ -355,7 +355,7 @@ def simulate(
         Continuous-time system with (some of) the inputs ``road_<wheel>`` [m] and
         ``road_rate_<wheel>`` [m/s], e.g. :func:`busctrl.build_bus`. Inputs not given are 0.
     profile : RoadProfile
-        From :func:`busctrl.road.synthesize`; its ``t`` is the time grid.
+        From :func:`busctrl.road.profiles.synthesize`; its ``t`` is the time grid.
     outputs : sequence of str, optional
         Output names to return; all by default.
     forces : mapping of str to array_like, optional
@@ -385,8 +385,8 @@ def simulate(
     --------
     >>> import numpy as np
     >>> from busctrl import build_bus
-    >>> from busctrl.road import paper_road, synthesize
-    >>> from busctrl.simulation import simulate
+    >>> from busctrl.road.profiles import paper_road, synthesize
+    >>> from busctrl.analysis.simulation import simulate
     >>> prof = synthesize(paper_road(), np.arange(0, 2, 1e-3), rng=0)
     >>> resp = simulate(build_bus(), prof, outputs=["z_driver", "a_driver"])
     >>> resp.outputs.shape
@@ -395,7 +395,7 @@ def simulate(
     if not isinstance(sys, ct.StateSpace) or not sys.isctime(strict=True):
         raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
     if not isinstance(profile, RoadProfile):
-        raise ParameterError(f"profile = {profile!r}: expected a busctrl.road.RoadProfile")
+        raise ParameterError(f"profile = {profile!r}: expected a busctrl.road.profiles.RoadProfile")
     labels = list(sys.output_labels)
     out_idx = signal_indices(labels, outputs, "output", sys.name)
     u = _input_matrix(sys, profile, forces)
@@ -446,7 +446,7 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
         factor None for a zero signal. The Wk weighting is applied to the whole record (from rest)
         before the settling time is cut off.
     """
-    from busctrl.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
+    from busctrl.analysis.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
 
     labels = list(response.output_labels)
     if seats is None:  # every seat with z_<seat> and a_<seat> outputs (seat names have no "_")

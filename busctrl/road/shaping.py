@@ -18,7 +18,7 @@ The road PSD (eq. 23) is defined on the band only (0.5–50 Hz for the paper). A
 filter cannot stop at the band edges, so the fit only constrains the band; the corners are
 kept within ``[f_min/2, 4 f_max]``, so below the band the filter flattens out (its lowest
 corners sit at ``f_min/2``) and above it ``|G|`` falls at 40 dB/decade. The spectral and
-covariance statistics of :mod:`busctrl.spectral` and :mod:`busctrl.covariance` both
+covariance statistics of :mod:`busctrl.analysis.spectral` and :mod:`busctrl.analysis.covariance` both
 integrate over the road band only (the covariance method by a frequency-limited Gramian),
 so they compute the same quantity and differ only by the fit error reported here and by
 the Padé phase error. The filter's full spectrum, out-of-band tails included, is what an
@@ -72,7 +72,7 @@ _CHECK_POINTS = 4000  # log-spaced frequencies for the reported error
 def check_road(road: object) -> tuple[float, float]:
     """Check that ``road`` follows the road protocol; return its band [Hz].
 
-    The protocol (:mod:`busctrl.road`): ``.psd(f_hz)`` one-sided temporal PSD [m²/Hz],
+    The protocol (:mod:`busctrl.road.profiles`): ``.psd(f_hz)`` one-sided temporal PSD [m²/Hz],
     ``.band_hz`` ``(f_min, f_max)`` [Hz], ``.speed`` [m/s].
 
     Raises
@@ -83,7 +83,7 @@ def check_road(road: object) -> tuple[float, float]:
     """
     for attr in ("psd", "band_hz", "speed"):
         if not hasattr(road, attr):
-            raise ParameterError(f"road = {road!r}: missing .{attr}; expected a road from busctrl.road")
+            raise ParameterError(f"road = {road!r}: missing .{attr}; expected a road from busctrl.road.profiles")
     try:
         f_min, f_max = (float(x) for x in road.band_hz)  # type: ignore[attr-defined]
     except (TypeError, ValueError):
@@ -244,7 +244,7 @@ def road_shaping_filter(road: object, *, order: int = DEFAULT_SHAPING_ORDER,
     Parameters
     ----------
     road : road object
-        ``.psd(f_hz)`` [m²/Hz], ``.band_hz`` [Hz], ``.speed`` [m/s] (:mod:`busctrl.road`).
+        ``.psd(f_hz)`` [m²/Hz], ``.band_hz`` [Hz], ``.speed`` [m/s] (:mod:`busctrl.road.profiles`).
     order : int
         Number of poles of the filter (see :func:`fit_road_psd`).
     name : str
@@ -260,8 +260,8 @@ def road_shaping_filter(road: object, *, order: int = DEFAULT_SHAPING_ORDER,
 
     Examples
     --------
-    >>> from busctrl.road import paper_road
-    >>> from busctrl.shaping import road_shaping_filter
+    >>> from busctrl.road.profiles import paper_road
+    >>> from busctrl.road.shaping import road_shaping_filter
     >>> G = road_shaping_filter(paper_road())
     >>> G.output_labels
     ['road', 'road_rate']

@@ -21,13 +21,13 @@ values, so ``nominal.with_values(row values).with_load(row load)`` rebuilds its 
 ``(seed, samples, vary)`` and the sample index determine the values too.
 
 Method (spectral, the road's band). For each vehicle sample and load case the bus's
-M, C, K are assembled directly (:func:`busctrl.matrices.assemble`) and diagonalised once
-(:class:`busctrl.frequency.ModalResponse`, the modal engine) on one frequency grid
-that resolves its lightly damped poles (:meth:`busctrl.spectral.Quadrature.resolving` at a
+M, C, K are assembled directly (:func:`busctrl.model.matrices.assemble`) and diagonalised once
+(:class:`busctrl.analysis.frequency.ModalResponse`, the modal engine) on one frequency grid
+that resolves its lightly damped poles (:meth:`busctrl.analysis.spectral.Quadrature.resolving` at a
 fixed ``density``, default 4, i.e. two doublings finer than the first grid
-:func:`busctrl.spectral.integrate_psd` tries). That response, from every wheel's road
+:func:`busctrl.analysis.spectral.integrate_psd` tries). That response, from every wheel's road
 input to the body's heave, roll and pitch, serves every speed and road: a speed only
-changes the axles' delays (:func:`busctrl.road_input.track_phasors`), a road only the PSD.
+changes the axles' delays (:func:`busctrl.road.inputs.track_phasors`), a road only the PSD.
 Per unit profile of a track, a seat's base point moves ``b = z_b + y·φ − x·θ``; the seat
 (and its absorber) sees only that point, so its displacement is ``z = T_s·b`` with the
 chain's transmissibility ``T_s`` (:func:`busctrl.design.coupling.seat_chain`; the seats'
@@ -63,8 +63,8 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.parameters import Absorber
-from busctrl.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = [
     "STATISTICS",
@@ -91,7 +91,7 @@ STATISTICS: tuple[str, ...] = (
 ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
 #: Load cases (:meth:`busctrl.Vehicle.with_load`).
 LOADS: tuple[str, ...] = ("full", "empty")
-#: Grid density of :func:`busctrl.spectral.frequency_grid` used for every vehicle sample.
+#: Grid density of :func:`busctrl.analysis.spectral.frequency_grid` used for every vehicle sample.
 DEFAULT_DENSITY: int = 4
 
 _KEY_COLUMNS = ("speed_kmh", "road", "load", "sample", "seat")
@@ -101,7 +101,7 @@ _BODY_DOFS = ("z_body", "roll_body", "pitch_body")
 # --- input checking -----------------------------------------------------------------------
 def make_sweep_road(name: str, speed: float, *, what: str = "roads") -> Any:
     """The road called ``name`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed`` [m/s]."""
-    from busctrl.road import iso8608_road, paper_road
+    from busctrl.road.profiles import iso8608_road, paper_road
 
     if name == "johannesson":
         return paper_road(speed)
@@ -266,12 +266,12 @@ class _ModalModel:
 
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], seats: Sequence[str],
                  band_hz: tuple[float, float], density: int) -> None:
-        from busctrl.comfort import wk_weighting
-        from busctrl.design.coupling import SeatElements, seat_chain
-        from busctrl.frequency import ModalResponse
-        from busctrl.matrices import assemble
-        from busctrl.road_input import TRACKS, road_inputs
-        from busctrl.spectral import Quadrature
+        from busctrl.analysis.comfort import wk_weighting
+        from busctrl.analysis.frequency import ModalResponse
+        from busctrl.analysis.spectral import Quadrature
+        from busctrl.model.matrices import assemble
+        from busctrl.model.seat_chain import SeatElements, seat_chain
+        from busctrl.road.inputs import TRACKS, road_inputs
 
         self.vehicle = vehicle
         sys = assemble(vehicle, absorbers).state_space()
@@ -299,7 +299,7 @@ class _ModalModel:
     def unit_psd(self, speed: float) -> np.ndarray:
         """PSDs per unit road PSD, shape (4, n_seats, n_f), in the order of :data:`STATISTICS`."""
         if speed not in self._unit:
-            from busctrl.road_input import track_phasors
+            from busctrl.road.inputs import track_phasors
 
             n_w = len(self.vehicle.wheels)
             phasors = track_phasors(self.w, self.vehicle, speed)[:, :n_w]  # e^{-jωτ} on each track's wheels
@@ -602,7 +602,7 @@ class SweepResult:
         """
         import matplotlib.pyplot as plt
 
-        from busctrl.comfort import COMFORT_REACTIONS
+        from busctrl.analysis.comfort import COMFORT_REACTIONS
 
         if statistic not in STATISTICS:
             raise ParameterError(f"statistic = {statistic!r}: expected one of {list(STATISTICS)}")
@@ -725,7 +725,7 @@ def comfort_sweep(
     ----------
     vehicle : Vehicle, optional
         The nominal vehicle (the paper's bus by default; anything
-        :func:`busctrl.vehicle.as_vehicle` accepts).
+        :func:`busctrl.model.vehicle.as_vehicle` accepts).
     absorbers : mapping of seat name to Absorber, optional
         Seat absorbers, the same for every point.
     seats : iterable of str, optional
@@ -750,7 +750,7 @@ def comfort_sweep(
     batch_size : int, optional
         Points per task (default: about four tasks per worker, at most 500 points each).
     density : int
-        Grid density (:func:`busctrl.spectral.frequency_grid`), the same for every point.
+        Grid density (:func:`busctrl.analysis.spectral.frequency_grid`), the same for every point.
     progress : bool or None
         A tqdm progress bar on the points done (``None``: only on a terminal).
     callback : callable, optional
@@ -771,7 +771,7 @@ def comfort_sweep(
 
     Examples
     --------
-    >>> from busctrl.sweep import comfort_sweep
+    >>> from busctrl.analysis.sweep import comfort_sweep
     >>> r = comfort_sweep(speeds_kmh=[60, 90], roads=["iso-B"], executor="serial")
     >>> r.rows[["speed_kmh", "seat"]].shape
     (6, 2)

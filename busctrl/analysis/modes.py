@@ -1,7 +1,7 @@
 """Natural frequencies, mode shapes and damped poles of the bus.
 
 Undamped modes solve the symmetric generalised eigenproblem ``K φ = ω² M φ`` of
-:func:`busctrl.matrices.assemble` (mass-normalised, ``φᵀ M φ = 1``). Each mode is named
+:func:`busctrl.model.matrices.assemble` (mass-normalised, ``φᵀ M φ = 1``). Each mode is named
 after its *dominant degree of freedom*, the coordinate holding the largest share of
 the mode's kinetic energy ``m_i φ_i²``: unlike the largest displacement, that compares
 heave (m) and rotation (rad) fairly.
@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from busctrl.layout import dof_label
-from busctrl.matrices import assemble
-from busctrl.parameters import Absorber
-from busctrl.vehicle import Vehicle
+from busctrl.model.layout import dof_label
+from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber
+from busctrl.model.vehicle import Vehicle
 
 __all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]
 
@@ -39,7 +39,7 @@ class ModalAnalysis:
     Attributes
     ----------
     dofs : tuple of str, length n
-        Coordinate names (the order of :func:`busctrl.matrices.assemble`).
+        Coordinate names (the order of :func:`busctrl.model.matrices.assemble`).
     omega_rad_s : ndarray, shape (n,)
         Undamped natural frequencies, ascending [rad/s].
     shapes : ndarray, shape (n, n)

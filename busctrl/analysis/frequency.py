@@ -17,7 +17,7 @@ conditioned, it falls back to batched LU solves. Both agree with
 The harmonic road has the same amplitude at every wheel, left and right in phase, each
 axle delayed by exactly its distance behind the front axle over the speed. Its input
 vector, with the road-rate inputs ``jω·r``, is
-:func:`busctrl.road_input.harmonic_road_input`.
+:func:`busctrl.road.inputs.harmonic_road_input`.
 """
 
 from __future__ import annotations
@@ -29,12 +29,12 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import psd_unit
-from busctrl.road_input import harmonic_road_input, road_inputs, vehicle_of
+from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
+from busctrl.road.profiles import PAPER_SPEED
 from busctrl.signals import describe_system, signal_indices, signal_unit
-from busctrl.vehicle import Vehicle
 
 __all__ = [
-    "PAPER_SPEED",
     "HARMONIC_AMPLITUDE",
     "HARMONIC_ROAD_INPUT",
     "HarmonicRoadResponse",
@@ -48,8 +48,6 @@ __all__ = [
     "check_omega",
 ]
 
-#: The paper's speed, 80 km/h [m/s].
-PAPER_SPEED: float = 80.0 / 3.6
 #: The paper's harmonic road amplitude, 2 cm [m].
 HARMONIC_AMPLITUDE: float = 0.02
 #: Name of the one input of :func:`harmonic_road_response`'s result.
@@ -92,7 +90,7 @@ class ModalResponse:
     Examples
     --------
     >>> from busctrl import build_bus
-    >>> from busctrl.frequency import ModalResponse
+    >>> from busctrl.analysis.frequency import ModalResponse
     >>> resp = ModalResponse(build_bus(), inputs=["road_front_left"], outputs=["z_driver", "z_p1"])
     >>> resp([1.0, 10.0]).shape
     (2, 1, 2)
@@ -217,7 +215,7 @@ def frequency_response(
     --------
     >>> import numpy as np, control as ct
     >>> from busctrl import build_bus
-    >>> from busctrl.frequency import frequency_response
+    >>> from busctrl.analysis.frequency import frequency_response
     >>> bus = build_bus()
     >>> H = frequency_response(bus, [1.0, 10.0], inputs=["road_front_left"], outputs=["z_driver"])
     >>> H.frdata.shape, H.output_labels
@@ -359,7 +357,7 @@ def harmonic_road_response(
     Examples
     --------
     >>> from busctrl import build_bus
-    >>> from busctrl.frequency import harmonic_road_response
+    >>> from busctrl.analysis.frequency import harmonic_road_response
     >>> r = harmonic_road_response(build_bus(), [1.0, 8.0], ["z_driver", "z_p1"])
     >>> r.frdata.shape, r.input_labels
     ((2, 1, 2), ['harmonic_road'])
@@ -391,8 +389,8 @@ def seat_displacement_amplitude(
     dict of str to ndarray, shape (n_freq,)
         ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
     """
-    from busctrl.matrices import assemble
-    from busctrl.model import build_bus
+    from busctrl.model.bus import build_bus
+    from busctrl.model.matrices import assemble
 
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     assemble(bus.vehicle, bus.absorbers, suspension_damping=suspension_damping)  # refuses a hopeless conditioning
@@ -404,7 +402,7 @@ def seat_displacement_amplitude(
 class ResponsePSD:
     """One-sided power spectral densities of named outputs, with their frequencies and units.
 
-    Returned by :func:`busctrl.spectral.response_psd`. It also behaves like its array of
+    Returned by :func:`busctrl.analysis.spectral.response_psd`. It also behaves like its array of
     values where busctrl's earlier bare array was used: ``np.asarray(psd)``, ``psd[0]``
     (a row), iteration over rows, ``np.trapezoid(psd, psd.f_hz, axis=1)``; ``psd["a_p1"]``
     is the row of that output.
@@ -462,10 +460,10 @@ class ResponsePSD:
     def variance(self) -> dict[str, float]:
         """``∫ PSD df`` of each output by the trapezoidal rule on :attr:`f_hz` [output unit²].
 
-        (:meth:`busctrl.spectral.Quadrature.trapezoid`; for a converged figure use
-        :func:`busctrl.spectral.seat_rms`, which refines its grid.)
+        (:meth:`busctrl.analysis.spectral.Quadrature.trapezoid`; for a converged figure use
+        :func:`busctrl.analysis.spectral.seat_rms`, which refines its grid.)
         """
-        from busctrl.spectral import Quadrature
+        from busctrl.analysis.spectral import Quadrature
 
         order = np.argsort(self.f_hz)
         v = Quadrature.trapezoid(self.f_hz[order]).integrate(self.values[:, order])

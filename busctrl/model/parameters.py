@@ -264,7 +264,7 @@ class BusParameters(_Validated):
             Unless the vehicle has exactly the axles ``front`` (ahead of the centre of gravity)
             and ``rear`` (behind it) and the seats ``driver``, ``p1`` and ``p2``.
         """
-        from busctrl.vehicle import as_vehicle
+        from busctrl.model.vehicle import as_vehicle
 
         v = as_vehicle(vehicle)
         if (set(v.axle_names) != {"front", "rear"} or set(v.seat_names) != set(SEAT_NAMES)
@@ -290,7 +290,7 @@ class BusParameters(_Validated):
 
     def to_vehicle(self) -> Any:
         """The same bus as a :class:`~busctrl.Vehicle` (two axles, seats driver, p1, p2)."""
-        from busctrl.vehicle import Vehicle
+        from busctrl.model.vehicle import Vehicle
 
         return Vehicle.from_bus_parameters(self)
 
@@ -401,7 +401,7 @@ def check_absorbers(absorbers: Mapping[str, Absorber] | None, vehicle: Any = Non
     ``None`` means no absorbers; ``vehicle`` defaults to the paper's bus. Returns the
     absorbers in the vehicle's seat order.
     """
-    from busctrl.vehicle import as_vehicle
+    from busctrl.model.vehicle import as_vehicle
 
     return as_vehicle(vehicle).check_absorbers(absorbers)
 

@@ -1,0 +1,8 @@
+"""The road: random profiles, what each wheel sees, and the road as a filter.
+
+=====================================  ==================================================
+:mod:`busctrl.road.profiles`           random roads (the paper's eq. 23, ISO 8608), synthesis
+:mod:`busctrl.road.inputs`             wheels, tracks, axle delays, harmonic road inputs
+:mod:`busctrl.road.shaping`            road shaping filters, Padé axle delays
+=====================================  ==================================================
+"""
