@@ -8,8 +8,8 @@ Built-in strategies (:data:`REGISTRY`; :data:`STRATEGIES` are run by default):
     The eq. 24 absorbers (:data:`busctrl.PAPER_ABSORBERS`; seats ``driver``, ``p1``, ``p2`` only).
 ``optimal_absorber``
     H2-optimal absorbers (:func:`busctrl.design.h2.h2_absorbers`, Wk-weighted acceleration
-    objective on the damped vehicle) of the eq. 24 masses (other seats: the passengers'
-    absorber-to-seat mass ratio, 1/9).
+    objective on the damped vehicle) of the eq. 24 masses (:func:`busctrl.design.h2.absorber_masses`:
+    15 kg under a seat called ``driver``, 10 kg under any other).
 ``best_passive_seat``
     The best *constant* seat damping within the semi-active range of each seat
     (:func:`busctrl.controllers.semi_active.damping_range`), minimising that seat's
@@ -557,11 +557,9 @@ class _Setting:
     def absorbers(self) -> dict[str, Absorber]:
         """The H2-optimal absorbers of the reported seats (designed once)."""
         if self.optimal_absorbers is None:
-            from busctrl.design.h2 import h2_absorbers
+            from busctrl.design.h2 import absorber_masses, h2_absorbers
 
-            ratio = PAPER_ABSORBERS["p1"].mass / BusParameters().seat("p1").mass
-            masses = {s: PAPER_ABSORBERS[s].mass if s in PAPER_ABSORBERS else ratio * self.vehicle.seat(s).mass
-                      for s in self.seats}
+            masses = absorber_masses(None, list(self.seats), self.vehicle)  # the paper's masses
             design = h2_absorbers(self.vehicle, masses=masses, seats=list(self.seats), n_starts=0)
             self.optimal_absorbers = dict(design.absorbers)
         return self.optimal_absorbers
