@@ -39,6 +39,7 @@ from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluato
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
+from busctrl.model.matrices import assemble
 from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle, as_vehicle
@@ -346,13 +347,15 @@ def check_design_vehicle(vehicle: Vehicle, *, suspension_damping: bool = True,
         Naming the vehicle and its least damped pole (e.g. every damping zero).
     """
     from busctrl.analysis.covariance import check_stable
-    from busctrl.model.bus import build_bus
 
+    # the poles of the directly assembled M, C, K: the interconnected bus has the same ones,
+    # and building it would cost seconds for a coach (python-control linearises numerically)
+    sys = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
     try:
-        check_stable(build_bus(vehicle, absorbers, suspension_damping=suspension_damping))
+        check_stable(sys)
     except ParameterError as exc:
         model = "" if suspension_damping else " (undamped model)"
-        reason = str(exc).split(": ", 1)[0].replace("system 'bus' ", "")
+        reason = str(exc).split(": ", 1)[0].replace(f"system {sys.name!r} ", "")
         raise ParameterError(f"vehicle {vehicle.name!r}{model} {reason.removeprefix('system ')}: its stationary "
                              "seat responses (RMS, peaks) are infinite, so there is no optimum and no sensitivity; "
                              "give the suspension, tyres or seats some damping") from None

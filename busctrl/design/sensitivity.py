@@ -286,13 +286,24 @@ def weighted_acceleration_sensitivity(
         plus = _system(v.with_values({name: value + step}), absorbers, ev.suspension_damping)
         minus = _system(v.with_values({name: value - step}), absorbers, ev.suspension_damping)
         d_mass, d_damp, d_stiff, d_kr, d_cr = ((a - b) / (2 * step) for a, b in zip(plus, minus))
-        d_dyn = d_stiff + jw * d_damp + jw**2 * d_mass
-        d_force = np.einsum("dw,twn->ndt", d_kr, r) + jw * np.einsum("dw,twn->ndt", d_cr, r)
         dr = _delay_derivative(v, name, r, omega, ev.road.speed)
+        # a parameter moves few matrix entries (entries it does not enter difference to exactly 0):
+        # work on the rows of the equations it changes and the coordinates it couples
+        d_q = (d_mass != 0) | (d_damp != 0) | (d_stiff != 0)
+        changed = d_q.any(axis=1) | (d_kr != 0).any(axis=1) | (d_cr != 0).any(axis=1)
         if dr is not None:
-            d_force = d_force + np.einsum("dw,twn->ndt", k_r0, dr) + jw * np.einsum("dw,twn->ndt", c_r0, dr)
-        residual = d_force - d_dyn @ x  # (n_f, n, 2)
-        dx = np.einsum("nds,ndt->nst", y, residual)  # (n_f, seat, track)
+            changed |= (k_r0 != 0).any(axis=1) | (c_r0 != 0).any(axis=1)
+        rows, cols = np.flatnonzero(changed), np.flatnonzero(d_q.any(axis=0))
+        if rows.size == 0:
+            continue
+        d_force = (np.einsum("dw,twn->ndt", d_kr[rows], r) + jw * np.einsum("dw,twn->ndt", d_cr[rows], r))
+        if dr is not None:
+            d_force = d_force + (np.einsum("dw,twn->ndt", k_r0[rows], dr)
+                                 + jw * np.einsum("dw,twn->ndt", c_r0[rows], dr))
+        block = np.ix_(rows, cols)
+        d_dyn = d_stiff[block] + jw * d_damp[block] + jw**2 * d_mass[block]  # (n_f, rows, cols)
+        residual = d_force - d_dyn @ x[:, cols, :]  # (n_f, rows, 2): ∂F − ∂D·X, zero on the other rows
+        dx = np.einsum("nds,ndt->nst", y[:, rows, :], residual)  # (n_f, seat, track)
         dms = ev.variance((2.0 * np.real(np.conj(h) * dx * c[:, None, None])).sum(axis=2).T)
         out[i] = value * dms / (2.0 * ms)
     return SensitivityResult(parameters=names, values={n: v.value(n) for n in names},
