@@ -74,7 +74,7 @@ from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, lo
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road, paper_road, synthesize
 from busctrl.road.shaping import road_shaping_filter, wheelbase_delay
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     # vehicle and model
