@@ -1,8 +1,11 @@
-"""Shared check of the command line's refusals."""
+"""Shared checks of the command line: its refusals, and its JSON against the library's results."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
+
+import pytest
 
 from busctrl.cli import main
 
@@ -19,3 +22,23 @@ def assert_refused(capsys, argv: Sequence[str], *needles: str) -> str:
     for needle in needles:
         assert needle in err, err
     return err
+
+
+def assert_same_json(printed: Any, library: Any, *, rel: float = 1e-12, path: str = "") -> None:
+    """``printed`` (parsed JSON) has the structure, keys and strings of ``library``, its numbers equal to ``rel``.
+
+    The command and the test compute the same result twice in one process; the two can differ
+    by round-off (BLAS kernels need not add in the same order on every call).
+    """
+    if isinstance(library, dict):
+        assert isinstance(printed, dict) and printed.keys() == library.keys(), path
+        for key, value in library.items():
+            assert_same_json(printed[key], value, rel=rel, path=f"{path}.{key}")
+    elif isinstance(library, (list, tuple)):
+        assert isinstance(printed, list) and len(printed) == len(library), path
+        for i, (a, b) in enumerate(zip(printed, library)):
+            assert_same_json(a, b, rel=rel, path=f"{path}[{i}]")
+    elif isinstance(library, float) and not isinstance(printed, bool):
+        assert printed == pytest.approx(library, rel=rel, abs=0.0), path
+    else:
+        assert printed == library, path

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from _cli import assert_same_json
 
 from busctrl import PAPER_ABSORBERS, BusParameters, save_absorbers
 from busctrl.analysis.spectral import METHODS, SEAT_STATISTICS, seat_rms
@@ -19,14 +20,15 @@ def _run_json(capsys, argv):
 
 def test_json_spectral_matches_library(capsys):
     out = _run_json(capsys, [])
-    assert out == {"method": "spectral", "band_hz": [0.5, 50.0], "seats": seat_rms()}  # the paper road's band
+    # the paper road's band
+    assert_same_json(out, {"method": "spectral", "band_hz": [0.5, 50.0], "seats": dict(seat_rms())})
     assert set(out["seats"]["p1"]) == set(SEAT_STATISTICS)
 
 
 def test_json_covariance_with_paper_absorbers_matches_library(capsys):
     out = _run_json(capsys, ["--method", "covariance", "--absorbers", "paper"])
     assert out["method"] == "covariance"
-    assert out["seats"] == seat_rms(absorbers=PAPER_ABSORBERS, method="covariance")
+    assert_same_json(out["seats"], dict(seat_rms(absorbers=PAPER_ABSORBERS, method="covariance")))
 
 
 def test_json_simulation_has_vdv_and_matches_library(capsys):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from _cli import assert_same_json
 
 from busctrl.cli import main
 from busctrl.controllers.strategies import METRICS, STRATEGIES
@@ -40,7 +41,8 @@ def test_compare_json_is_as_json(capsys):
     assert main(argv) == 0
     printed = json.loads(capsys.readouterr().out)
     comp = compare_strategies(["p1"], strategies=["passive", "best_passive_seat"], seeds=[1], duration_s=5.0)
-    assert printed == json.loads(json.dumps(comp.as_json()))
+    # the same structure and keys; numbers to 1e-9 (the best damping is a bounded scalar search)
+    assert_same_json(printed, json.loads(json.dumps(comp.as_json())), rel=1e-9)
 
 
 def test_compare_table_has_plain_comparisons(capsys):
