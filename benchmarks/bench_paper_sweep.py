@@ -18,7 +18,7 @@ import control as ct
 import numpy as np
 from _timing import best_time
 
-from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE
 from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import (
     PAPER_BAND_RAD_S,
@@ -31,6 +31,7 @@ from busctrl.model import bus as model
 from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import paper_bus
 from busctrl.road.inputs import harmonic_road_input, road_inputs
+from busctrl.road.profiles import PAPER_SPEED
 
 NAME = "paper_sweep"
 

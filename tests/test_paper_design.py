@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, harmonic_road_input, seat_displacement_amplitude
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, harmonic_road_input, seat_displacement_amplitude
 from busctrl.analysis.modes import modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import (
@@ -20,6 +20,7 @@ from busctrl.design.paper import (
 from busctrl.errors import ParameterError
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, load_absorbers
+from busctrl.road.profiles import PAPER_SPEED
 
 
 @pytest.fixture(scope="module")

@@ -9,10 +9,10 @@ import pytest
 from scipy.integrate import quad
 
 from busctrl import BusParameters, ParameterError
-from busctrl.analysis.frequency import PAPER_SPEED
 from busctrl.model.bus import road_inputs
 from busctrl.road.profiles import (
     ISO8608_CLASSES,
+    PAPER_SPEED,
     JohannessonRoad,
     PowerLawRoad,
     harmonic_sum,

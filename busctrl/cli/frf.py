@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, seat_displacement_amplitude
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -21,6 +21,7 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.errors import ParameterError
+from busctrl.road.profiles import PAPER_SPEED
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

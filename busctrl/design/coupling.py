@@ -124,7 +124,7 @@ class SeatPortModel:
     def __init__(self, vehicle: Vehicle | None = None, omega: Any = None, *,
                  suspension_damping: bool = True, speed: float | None = None,
                  ports: Any = None) -> None:
-        from busctrl.analysis.frequency import PAPER_SPEED
+        from busctrl.road.profiles import PAPER_SPEED
 
         self.vehicle = as_vehicle(vehicle)
         self.ports = self.vehicle.check_seats(ports, what="ports")

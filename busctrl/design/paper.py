@@ -77,11 +77,12 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, HarmonicRoadResponse
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, HarmonicRoadResponse
 from busctrl.errors import ParameterError
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
 from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.road.profiles import PAPER_SPEED
 
 __all__ = [
     "PAPER_BAND_RAD_S",

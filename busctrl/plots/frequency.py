@@ -15,9 +15,10 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from busctrl.analysis.frequency import PAPER_SPEED, ModalResponse, check_omega
+from busctrl.analysis.frequency import ModalResponse, check_omega
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
+from busctrl.road.profiles import PAPER_SPEED
 
 __all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis", "signal_unit"]
 

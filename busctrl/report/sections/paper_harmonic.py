@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, PAPER_SPEED, seat_displacement_amplitude
+from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, seat_displacement_amplitude
 from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import peak_seat_amplitude, resonance_grid
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import add_hz_axis, mark_frequencies, seat_figure
+from busctrl.road.profiles import PAPER_SPEED
 
 ORDER = 20
 TITLE = "Harmonic road, 10-DOF bus (Figs 6 and 7)"

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.analysis.frequency import PAPER_SPEED
 from busctrl.model.bus import build_bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
+from busctrl.road.profiles import PAPER_SPEED
 
 ORDER = 15
 TITLE = "Random road, 10-DOF bus (Figs 4 and 5)"
