@@ -11,7 +11,7 @@ Method. One modal frequency response of the whole interconnected vehicle
 unit profile of each road track, every axle's delay exact (:mod:`busctrl.road.inputs`).
 Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
 a seat (and its absorber) sees only its body point, so its displacement is its chain's
-transmissibility times the base displacement (:func:`busctrl.design.coupling.seat_chain`),
+transmissibility times the base displacement (:func:`busctrl.model.seat_chain.seat_chain`),
 the seats' reaction on the body being already in the body's response. The cost is one
 small response (3 outputs) plus a few operations per seat and floor point, so it grows
 about linearly with the seats; the tests check it against the seat outputs of

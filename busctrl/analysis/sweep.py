@@ -30,7 +30,7 @@ input to the body's heave, roll and pitch, serves every speed and road: a speed 
 changes the axles' delays (:func:`busctrl.road.inputs.track_phasors`), a road only the PSD.
 Per unit profile of a track, a seat's base point moves ``b = z_b + y·φ − x·θ``; the seat
 (and its absorber) sees only that point, so its displacement is ``z = T_s·b`` with the
-chain's transmissibility ``T_s`` (:func:`busctrl.design.coupling.seat_chain`; the seats'
+chain's transmissibility ``T_s`` (:func:`busctrl.model.seat_chain.seat_chain`; the seats'
 reactions on the body are already in the body's response, as in
 :func:`busctrl.comfort_map`), its acceleration ``−ω² z``, the Wk-weighted acceleration
 ``Wk·(−ω² z)`` and the travel ``z − b``. The one-sided PSD sums the two independent tracks
