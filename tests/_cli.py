@@ -1,4 +1,4 @@
-"""Shared checks of the command line: its refusals, and its JSON against the library's results."""
+"""Shared checks: the command line's refusals, and its JSON (or any dict of numbers) against the library's results."""
 
 from __future__ import annotations
 
@@ -28,7 +28,10 @@ def assert_same_json(printed: Any, library: Any, *, rel: float = 1e-12, path: st
     """``printed`` (parsed JSON) has the structure, keys and strings of ``library``, its numbers equal to ``rel``.
 
     The command and the test compute the same result twice in one process; the two can differ
-    by round-off (BLAS kernels need not add in the same order on every call).
+    by round-off (BLAS kernels need not add in the same order on every call). The same holds for
+    any two nested dicts/lists of numbers computed by two routes (e.g. a default argument and the
+    same value given explicitly): pass them as ``printed`` and ``library``. Integers, strings and
+    booleans are compared exactly; a float 0.0 in ``library`` must be exactly 0.0 (``abs=0``).
     """
     if isinstance(library, dict):
         assert isinstance(printed, dict) and printed.keys() == library.keys(), path

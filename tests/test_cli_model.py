@@ -21,8 +21,9 @@ def _json(capsys, argv):
 def test_modes_json_matches_library(capsys):
     data = _json(capsys, ["modes", "--json", "--absorbers", "paper"])
     modes = modal_analysis(absorbers=PAPER_ABSORBERS)
-    np.testing.assert_array_equal(data["omega_rad_s"], modes.omega_rad_s)
-    np.testing.assert_array_equal(data["f_hz"], modes.f_hz)
+    # the command's eigen-decomposition (its own vehicle and absorbers) and the library's, again: round-off, 1e-12
+    np.testing.assert_allclose(data["omega_rad_s"], modes.omega_rad_s, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(data["f_hz"], modes.f_hz, rtol=1e-12, atol=0)
     assert [m["dominant_dof"] for m in data["modes"]] == modes.dominant_dof
     assert data["omega_rad_s"] == sorted(data["omega_rad_s"])
 
@@ -41,7 +42,8 @@ def test_frf_json_matches_library(capsys, tmp_path):
     np.testing.assert_allclose(data["omega_rad_s"], omega, rtol=1e-15)
     amp = seat_displacement_amplitude(omega, absorbers=PAPER_ABSORBERS, suspension_damping=False)
     for seat in ("driver", "p1", "p2"):
-        np.testing.assert_array_equal(data["seats"][seat]["displacement_m"], amp[seat])
+        # the command's modal response (its own vehicle, absorbers and speed) and the library's: round-off, 1e-12
+        np.testing.assert_allclose(data["seats"][seat]["displacement_m"], amp[seat], rtol=1e-12, atol=0)
     assert plot.stat().st_size > 1000
 
 
@@ -53,7 +55,8 @@ def test_frf_hz_and_params_file(capsys, tmp_path):
     omega = 2 * np.pi * np.array([0.5, 1.0])
     np.testing.assert_allclose(data["omega_rad_s"], omega, rtol=1e-15)
     amp = seat_displacement_amplitude(omega, p)
-    np.testing.assert_array_equal(data["seats"]["driver"]["displacement_m"], amp["driver"])
+    # the bus read back from the file by the command, the test's from BusParameters: round-off, 1e-12
+    np.testing.assert_allclose(data["seats"]["driver"]["displacement_m"], amp["driver"], rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize(

@@ -34,7 +34,9 @@ def test_json_covariance_with_paper_absorbers_matches_library(capsys):
 def test_json_simulation_has_vdv_and_matches_library(capsys):
     out = _run_json(capsys, ["--method", "simulation", "--duration", "30", "--seed", "3"])
     expected = seat_rms(method="simulation", duration_s=30.0, seed=3)
-    assert out["seats"] == expected
+    # the command's simulation and the library's, run again: round-off (another split of the modes over
+    # the pool's threads moves them by < 1e-13), 1e-12
+    assert_same_json(out["seats"], dict(expected), rel=1e-12)
     assert set(out["seats"]["driver"]) == {*SEAT_STATISTICS, "vdv_m_s1_75"}
 
 
@@ -47,7 +49,8 @@ def test_undamped_iso_road_speed_and_files(capsys, tmp_path):
                              "--absorbers", str(absorbers_file)])
     expected = seat_rms(BusParameters.from_toml(params_file), PAPER_ABSORBERS, suspension_damping=False,
                         road=iso8608_road("C", 60 / 3.6))
-    assert out["seats"] == expected
+    # the vehicle and absorbers read from files by the command, the test's built directly: round-off, 1e-12
+    assert_same_json(out["seats"], dict(expected), rel=1e-12)
 
 
 def test_compare_prints_all_methods(capsys):

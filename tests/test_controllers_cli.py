@@ -24,7 +24,7 @@ def test_compare_json(capsys, tmp_path):
     for name in ("semi_active", "semi_active_skyhook"):
         assert data["strategies"][name]["p1"]["mean_power_W"] > 0  # dissipative: absorbs power on average
         assert data["simulation"][name]["p1"]["min_absorbed_power_W"] >= 0.0  # ... and at every step
-    assert data["strategies"]["passive"]["p1"]["force_rms_N"] == 0.0
+    assert data["strategies"]["passive"]["p1"]["force_rms_N"] == 0.0  # exact: a passive seat has no force, set 0.0
     # Plain relative differences, no verdicts: (1 − lqr/best)·100 from the printed numbers.
     assert data["reference"] == "best_passive_seat"
     pct = data["weighted_acceleration_lower_than_reference_percent"]["lqr"]["p1"]

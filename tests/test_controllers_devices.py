@@ -81,7 +81,7 @@ def test_damping_command_bounded(law, on_off, rng):
                         on_off=on_off)
     assert np.all((c >= 50.0) & (c <= 900.0))
     if on_off:
-        assert set(np.unique(c)) <= {50.0, 900.0}
+        assert set(np.unique(c)) <= {50.0, 900.0}  # exact: on/off picks c_min or c_max itself
 
 
 def test_clipped_damping_realises_dissipative_part(rng):

@@ -61,7 +61,7 @@ def test_generalized_plant_partition_and_D22(bus):
     D = np.asarray(P.D)
     # the force acts on the seat mass: a = ... + f/m_seat; travel and its rate have no feedthrough
     np.testing.assert_allclose(P.D22[:, 0], [1.0 / v.seat(SEAT).mass, 0.0, 0.0], rtol=1e-12, atol=1e-15)
-    np.testing.assert_array_equal(D[3:, 5:], P.D22)
+    np.testing.assert_array_equal(D[3:, 5:], P.D22)  # exact: the same block, stored twice
     # D12: only the force weight; D11 = 0 (shaping and Wk filters strictly proper)
     np.testing.assert_allclose(D[:3, 5], [0.0, 0.0, w.force], rtol=1e-12, atol=0)
     assert np.all(D[:3, :5] == 0)
@@ -77,7 +77,9 @@ def test_reduced_plant_keeps_signal_names(bus):
     P = generalized_plant(road_driven_system(bus, paper_road(), pade_order=2), SEAT)
     R, err = reduce_plant(P, 20)
     assert R.nstates == 20 and R.input_labels == P.input_labels and R.output_labels == P.output_labels
-    np.testing.assert_array_equal(R.D22, P.D22)  # truncation keeps D
+    # truncation keeps D, but D goes into the dimensionless channels and back (x·su/sy/su·sy: four
+    # correctly rounded operations per entry, a few ulps): 1e-15; the zero rows stay exactly zero
+    np.testing.assert_allclose(R.D22, P.D22, rtol=1e-15, atol=0)
     assert (R.nmeas, R.ncon, R.nexo, R.nperf) == (P.nmeas, P.ncon, P.nexo, P.nperf)
     assert np.isfinite(err) and err > 0
     with pytest.raises(ParameterError, match="order"):

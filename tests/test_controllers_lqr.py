@@ -101,13 +101,16 @@ def test_passive_and_skyhook_closed_forms_on_white_base_velocity():
 
 
 def test_q_symmetrisation_regression():
-    # python-control #1174: lqr refuses Q = Cᵀ W C asymmetric by rounding. Find such a case
-    # (seeded), check control.lqr does refuse it, and that lqr_weights symmetrises.
+    # python-control #1174: lqr refuses Q = Cᵀ W C asymmetric by rounding (by eps or more). Whether the
+    # product comes out asymmetric depends on the BLAS kernel's summation order (here by 4e-16, on another
+    # kernel perhaps not at all), so one entry is put one ulp off its mirror image (|Q[1, 0]| = 5.8: one ulp
+    # is 8.9e-16 > eps): check control.lqr refuses it, and that lqr_weights symmetrises.
     rng = np.random.default_rng(3)
     C = rng.standard_normal((3, 4))
     W = np.diag([1.0, 2.5, 0.3])
     Q_raw = C.T @ W @ C
-    assert np.any(Q_raw != Q_raw.T)
+    Q_raw[0, 1] = np.nextafter(Q_raw[1, 0], np.inf)
+    assert Q_raw[0, 1] != Q_raw[1, 0]
     with pytest.raises(Exception, match="symmetric"):
         ct.lqr(-np.eye(4), np.ones((4, 1)), Q_raw, np.eye(1))
     B = np.hstack([np.ones((4, 1)), rng.standard_normal((4, 1))])
@@ -115,7 +118,7 @@ def test_q_symmetrisation_regression():
                   inputs=["noise_left", "force_p1"], outputs=["aw_p1", "a_p1", "travel_p1"])
     Q, *_ = lqr_weights(plant, ["p1"], LQRWeights(weighted_acceleration=1.0, acceleration=2.5, travel=0.3,
                                                         travel_ref_m=1.0))
-    assert np.array_equal(Q, Q.T)
+    assert np.array_equal(Q, Q.T)  # exact: (Q + Qᵀ)/2, and a + b = b + a
     lqr_design(plant, seats="p1", weights=LQRWeights(weighted_acceleration=1.0, acceleration=2.5, travel=0.3,
                                                       travel_ref_m=1.0))
 

@@ -137,7 +137,7 @@ def test_h2_norm_cross_checks_control_system_norm(road_bus):
 
 def test_covariance_is_symmetric_positive_semidefinite(road_bus):
     X = stationary_covariance(road_bus, band_hz=(0.5, 50.0))
-    np.testing.assert_array_equal(X, X.T)
+    np.testing.assert_array_equal(X, X.T)  # exact: symmetrised, then scaled by powers of two
     eig = np.linalg.eigvalsh(X)
     assert eig.min() > -1e-9 * eig.max()
 

@@ -36,7 +36,7 @@ def test_fast_equals_rebuilt(evaluator, rng, case):
     # exact algebra on both sides (3x3 coupling vs 26-state interconnect + modal FRF): round-off only
     assert _max_rel(fast, slow) < 1e-9
     if absorbers is None or case == "one_seat":
-        assert fast["driver"]["stroke_rms_m"] == 0.0
+        assert fast["driver"]["stroke_rms_m"] == 0.0  # exact: no absorber, its response is the seat's (x − x)
 
 
 def test_fast_equals_rebuilt_with_control_frequency_response(evaluator):

@@ -41,7 +41,7 @@ def test_beyond_speaks_plainly(built):
 def test_damping_sweep_ends_agree_with_independent_evaluations(built):
     ctx, _ = built
     fractions = ctx.records["beyond.damping_sweep.fractions"]
-    assert fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0  # exact: the section's own constants
     # at the paper's damping: the seat-port coupling evaluator (another integrator) gives the same cut
     ev = SpectralEvaluator(n_freq=2001)
     none, eq24 = ev.rms(None), ev.rms(PAPER_ABSORBERS)

@@ -175,6 +175,7 @@ def test_response_psd_is_a_named_labelled_result():
     assert psd.names == ("z_p1", "aw_p1", "pitch_body")
     assert psd.units == ("m²/Hz", "(m/s²)²/Hz", "rad²/Hz")
     np.testing.assert_array_equal(psd.f_hz, f)
+    # exact: response_psd wraps this same call of psd_values (same system, grid, outputs and road)
     np.testing.assert_array_equal(psd.values, psd_values(bus, f, ["z_p1", "aw_p1", "pitch_body"], road))
     # independent: both tracks' |H|² times the road PSD
     H = track_transfer(bus, f, ["z_p1"], speed=road.speed)[0]

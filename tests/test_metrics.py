@@ -8,6 +8,7 @@ import re
 import control as ct
 import numpy as np
 import pytest
+from _cli import assert_same_json
 
 from busctrl import ParameterError, build_bus
 from busctrl.analysis.covariance import NOISE_INPUTS, h2_norm, output_covariance, output_rms, road_driven_system
@@ -84,7 +85,8 @@ def test_output_rms_default_is_the_road_band_and_says_so(road_bus):
     assert rms.inputs == NOISE_INPUTS
     assert "0.5-50 Hz" in repr(rms)
     explicit = output_rms(road_bus, ["z_p1", "aw_p1"], band_hz=(0.5, 50.0))
-    assert dict(rms) == dict(explicit)
+    # two calls of lyap + logm on 92 states: BLAS threading changes the last bits (1 vs 2-8 threads: 5e-15), 1e-12
+    assert_same_json(dict(rms), dict(explicit), rel=1e-12)
     # the same band as seat_rms(method="covariance"): the same number
     from busctrl.analysis.spectral import seat_rms
 

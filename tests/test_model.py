@@ -32,7 +32,7 @@ def _second_order_from_state_space(sys: ct.StateSpace, dofs: tuple[str, ...]) ->
 def test_matrices_are_symmetric_and_definite(absorbers, damped):
     m = assemble(absorbers=absorbers, suspension_damping=damped)
     for name, mat in (("M", m.mass), ("C", m.damping), ("K", m.stiffness)):
-        np.testing.assert_array_equal(mat, mat.T, err_msg=name)
+        np.testing.assert_array_equal(mat, mat.T, err_msg=name)  # exact: sums of k·r rᵀ, and r_i r_j = r_j r_i
     # Eigenvalues relative to the largest: M > 0; C, K >= 0 (round-off ~1e-16 · max).
     assert np.linalg.eigvalsh(m.mass).min() > 0
     for mat in (m.damping, m.stiffness):

@@ -192,7 +192,7 @@ def test_cli_json_matches_library(result, capsys, tmp_path):
         assert set(doc[part]) == set(SEAT_NAMES)
         for seat in SEAT_NAMES:
             assert set(doc[part][seat]) == {"mass_kg", "stiffness_N_m", "damping_N_s_m"}
-    for seat in SEAT_NAMES:
+    for seat in SEAT_NAMES:  # exact: grid points and the fixed damping are picked, not computed
         a, b = result.absorbers[seat], PAPER_ABSORBERS[seat]
         assert doc["absorbers"][seat] == {"mass_kg": a.mass, "stiffness_N_m": a.stiffness, "damping_N_s_m": a.damping}
         assert doc["paper"][seat] == {"mass_kg": b.mass, "stiffness_N_m": b.stiffness, "damping_N_s_m": b.damping}

@@ -145,7 +145,7 @@ def test_seeds_are_reproducible():
     a = synthesize(paper_road(), t, rng=42)
     b = synthesize(paper_road(), t, rng=np.random.default_rng(42))
     c = synthesize(paper_road(), t, rng=43)
-    np.testing.assert_array_equal(a.displacement, b.displacement)
+    np.testing.assert_array_equal(a.displacement, b.displacement)  # exact: the same draws through the same FFTs
     assert not np.allclose(a.displacement, c.displacement)
 
 
@@ -270,7 +270,7 @@ def test_cli_road_json_matches_the_library(capsys, tmp_path):
         assert out["wheels"][w]["peak_m"] == pytest.approx(np.max(np.abs(prof.displacement[i])), rel=1e-12)
     assert out["model_rms_m"] == pytest.approx(paper_road().rms(), rel=1e-14)
     assert out["delays_s"]["rear_left"] == pytest.approx(L / PAPER_SPEED, rel=1e-14)
-    assert out["delays_s"]["front_right"] == 0.0
+    assert out["delays_s"]["front_right"] == 0.0  # exact: (x_front − x_front)/V
     assert out["road"] == "johannesson" and out["seed"] == 3
     # the Welch estimate scatters around eq. 23; averaged over ~2000 bins its ratio is within 10 % of 1
     assert 0.9 < out["psd_ratio_mean"]["left"] < 1.1

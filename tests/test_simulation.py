@@ -63,7 +63,7 @@ def test_bus_with_absorbers_matches_forced_response_with_forces_and_states(monke
     ref = ct.forced_response(bus, t, u, return_x=True)
     assert np.all(rel_to_peak(resp.outputs, ref.outputs) < 1e-9)
     np.testing.assert_allclose(resp.states, ref.states, rtol=0, atol=1e-9 * np.abs(ref.states).max())
-    np.testing.assert_array_equal(resp.inputs, u)
+    np.testing.assert_array_equal(resp.inputs, u)  # exact: the inputs as given, stored
 
 
 def test_single_harmonic_reaches_the_exact_steady_state():

@@ -9,6 +9,7 @@ import control as ct
 import numpy as np
 import pytest
 import scipy.integrate
+from _cli import assert_same_json
 
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
 from busctrl.analysis.comfort import wk_weighting
@@ -127,6 +128,7 @@ def test_trapezoid_is_second_order_and_equals_numpy(rng):
 def test_resolving_quadrature_is_the_trapezoid_on_the_pole_grid():
     bus = build_bus()
     q = Quadrature.resolving(bus, ROAD.band_hz, density=2)
+    # exact: resolving() makes its nodes by this same call (eigenvalues of the same A: the same operations)
     np.testing.assert_array_equal(q.f_hz, frequency_grid(bus, ROAD.band_hz, density=2))
     assert q.rule == "trapezoid"
     # the weights sum to the band width exactly (the rule integrates a constant exactly)
@@ -204,9 +206,11 @@ def test_seat_rms_is_the_spectral_integral():
     direct = spectral_rms(bus, ["z_p2", "a_p2", "aw_p2", "travel_p2"], ROAD)
     table = seat_rms(absorbers=PAPER_ABSORBERS)
     assert set(table) == set(SEAT_NAMES)
-    assert table["p2"] == {
+    # the same integral, the table's over every seat's outputs, this one over p2's only (other matrix
+    # shapes for the BLAS products): round-off, 1e-12
+    assert_same_json(dict(table["p2"]), {
         "displacement_rms_m": direct["z_p2"], "acceleration_rms_m_s2": direct["a_p2"],
-        "weighted_acceleration_rms_m_s2": direct["aw_p2"], "travel_rms_m": direct["travel_p2"]}
+        "weighted_acceleration_rms_m_s2": direct["aw_p2"], "travel_rms_m": direct["travel_p2"]}, rel=1e-12)
 
 
 def test_paper_absorbers_change_damped_bus_only_a_little():

@@ -98,6 +98,7 @@ def test_empty_load_changes_only_with_empty_masses(sampled):
     assert np.max(np.abs(full / empty - 1)) > 0.01  # 90 kg -> 20 kg on p1 and p2
     plain = comfort_sweep(speeds_kmh=[80], loads=["full", "empty"], executor="serial")  # no empty_mass in the file
     s = _stats(plain)
+    # exact: both loads are the same vehicle, evaluated by the same code on one BLAS thread, serially
     np.testing.assert_array_equal(s[plain.rows["load"] == "full"], s[plain.rows["load"] == "empty"])
 
 
@@ -108,14 +109,14 @@ def test_latin_hypercube_samples():
     n = 20
     values = sweep_samples(bus, vary, n, seed=3)
     nominal = np.array([bus.value(p) for p in vary])
-    np.testing.assert_array_equal(values[0], nominal)
+    np.testing.assert_array_equal(values[0], nominal)  # exact: sample 0 is the nominal values, stored
     u = (values[1:] / nominal - 1.0) / np.array(list(vary.values()))  # in [-1, 1)
     assert np.all(np.abs(u) <= 1.0)
     # one sample in each of the n equal-probability strata of every parameter
     for j in range(len(vary)):
         strata = np.floor((u[:, j] + 1.0) / 2.0 * n).astype(int)
         assert sorted(strata) == list(range(n))
-    np.testing.assert_array_equal(values, sweep_samples(bus, vary, n, seed=3))
+    np.testing.assert_array_equal(values, sweep_samples(bus, vary, n, seed=3))  # same seed, same arithmetic: exact
     assert not np.allclose(values, sweep_samples(bus, vary, n, seed=4))
 
 
@@ -127,6 +128,7 @@ def test_rows_record_the_varied_values(sampled):
     expected = sweep_samples(sampled.vehicle, sampled.vary, 4, seed=7)
     for i in range(5):
         got = rows[rows["sample"] == i][paths].to_numpy()
+        # exact: the rows store the values of this same seed
         np.testing.assert_array_equal(got, np.broadcast_to(expected[i], got.shape))
     assert len(rows) == 5 * 2 * 2 * 2 * 3
 
@@ -174,6 +176,8 @@ def test_interrupt_keeps_finished_points():
     partial = info.value.result
     assert not partial.complete and partial.n_points == 6 and partial.n_points_done == 4
     full = comfort_sweep(speeds_kmh=[40, 80, 120], roads=["johannesson", "iso-B"], executor="serial")
+    # exact: the same points, each evaluated by the same code on one BLAS thread (threadpool_limits in
+    # _run_batch), only cut into other batches, serially in this process
     np.testing.assert_array_equal(_stats(partial), _stats(full)[: 4 * 3])
 
 
@@ -265,7 +269,7 @@ def test_summary_matches_the_rows(sampled):
         assert s["mean"] == pytest.approx(np.mean(x), rel=1e-12)
         assert s["std"] == pytest.approx(np.std(x, ddof=1), rel=1e-12)
         assert s["p95"] == pytest.approx(np.quantile(x, 0.95), rel=1e-12)
-        assert s["worst"]["value"] == np.max(x) and s["n"] == x.size
+        assert s["worst"]["value"] == np.max(x) and s["n"] == x.size  # exact: the largest value, picked
         worst = rows[(rows["seat"] == seat) & (rows[STATISTICS[0]] == np.max(x))].iloc[0]
         assert (s["worst"]["road"], s["worst"]["sample"]) == (worst["road"], worst["sample"])
 

@@ -64,7 +64,7 @@ damping = 750.0
 
 
 def test_paper_bus_file_equals_the_paper_parameters():
-    assert paper_bus() == Vehicle.from_bus_parameters(BusParameters())
+    assert paper_bus() == Vehicle.from_bus_parameters(BusParameters())  # exact: the same decimals, passed through
     assert paper_bus().wheelbase == pytest.approx(5.65, abs=1e-12)
 
 
@@ -203,7 +203,7 @@ def test_interconnection_equals_independent_mck(v):
     bus = build_bus(v)
     m = assemble(v)
     for mat in (m.mass, m.damping, m.stiffness):  # symmetric positive semi-definite
-        np.testing.assert_allclose(mat, mat.T, rtol=0, atol=0)
+        np.testing.assert_allclose(mat, mat.T, rtol=0, atol=0)  # exact: sums of k·r rᵀ, and r_i r_j = r_j r_i
         assert np.linalg.eigvalsh(mat).min() >= -1e-9 * np.abs(mat).max()
     ref = m.state_space()
     # The same dynamics: both realisations have the same states (q, q̇) up to ordering.
