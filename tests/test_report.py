@@ -13,9 +13,9 @@ from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
 from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.report.build import MARKER, REPORT_FILES, ReportSectionError, build_report, is_report_folder
+from busctrl.report.build import MARKER, REPORT_FILES, build_report, is_report_folder
 from busctrl.report.context import ReportContext
-from busctrl.report.markdown import markdown_to_html
+from busctrl.report.markdown import escape_inline, markdown_to_html
 from busctrl.report.sections import paper_design, paper_table4
 
 PAPER_FIGURES = range(4, 14)
@@ -68,6 +68,14 @@ def test_report_has_every_required_part(report):
 
 def test_numbers_json_holds_every_record(report):
     assert json.loads((report.path / "numbers.json").read_text()) == report.records
+
+
+def test_a_complete_report_says_so(report):
+    assert report.not_computed == {}
+    assert report.records["report.sections_not_computed"] == []
+    assert not [k for k in report.records if k.startswith("report.not_computed.")]
+    md = (report.path / "report.md").read_text(encoding="utf-8")
+    assert "could not be computed" not in md and "Incomplete report" not in md
 
 
 # ------------------------------------------------------------------------ numbers = library
@@ -166,21 +174,67 @@ def _section(order, title, body="text\n", error=None):
     return types.SimpleNamespace(ORDER=order, TITLE=title, build=build, __name__=f"fake{order}")
 
 
-def test_failing_section_leaves_no_report(tmp_path):
+def test_a_failing_section_is_written_as_not_computed_and_the_rest_is_kept(tmp_path):
     out = tmp_path / "rep"
-    with pytest.raises(ReportSectionError, match=r"fake2.*boom"):
-        build_report(out, progress=False, sections=[_section(1, "ok"), _section(2, "bad", error=KeyError("boom"))])
-    assert not out.exists()
-    assert list(tmp_path.iterdir()) == []  # the temporary folder is gone too
+    result = build_report(out, progress=False, sections=[_section(1, "ok", body="first text\n"),
+                                                         _section(2, "bad", error=KeyError("boom")),
+                                                         _section(3, "also ok", body="third text\n")])
+    assert result.path == out and is_report_folder(out)
+    assert all((out / f).is_file() for f in REPORT_FILES)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # moved into place, no temporary folder left
+    assert result.not_computed == {"fake2": "KeyError: 'boom'"}
+    md = (out / "report.md").read_text()
+    assert "first text" in md and "third text" in md  # the other sections are all there
+    body = md.split("## bad\n", 1)[1].split("\n## ", 1)[0]
+    assert body.strip() == "**This section could not be computed:** KeyError: 'boom'."
+    head = md.split("## Contents")[0]  # the page says at the top which section failed, and why
+    assert "Incomplete report: 1 of 3 sections could not be computed" in head
+    assert "- [bad](#bad): KeyError: 'boom'." in head
+    assert "- [bad](#bad) (not computed)" in md.split("## Contents")[1]
+    html = (out / "report.html").read_text()
+    assert "<p><strong>This section could not be computed:</strong> KeyError: 'boom'.</p>" in html
+    numbers = json.loads((out / "numbers.json").read_text())
+    assert numbers["fake.1"] == 1 and numbers["fake.3"] == 3 and "fake.2" not in numbers
+    assert numbers["report.sections_not_computed"] == ["fake2"]
+    assert numbers["report.not_computed.fake2"] == "KeyError: 'boom'"
+    assert numbers == result.records
 
 
-def test_failing_section_keeps_the_previous_report(tmp_path):
+def test_the_reason_is_the_type_and_the_first_line_shown_as_text(tmp_path):
+    error = ValueError("matrix A*B* is [singular](x).\nTraceback detail on a second line")
+    result = build_report(tmp_path / "rep", progress=False, sections=[_section(1, "bad", error=error)])
+    assert result.not_computed == {"fake1": "ValueError: matrix A*B* is [singular](x)"}
+    html = (result.path / "report.html").read_text()
+    assert "ValueError: matrix A*B* is [singular](x)." in html  # no italics, no link: the message as it is
+    assert "second line" not in html
+    returns_a_number = types.SimpleNamespace(ORDER=2, TITLE="number", build=lambda ctx: 42, __name__="fake2")
+    result = build_report(tmp_path / "rep", progress=False, sections=[returns_a_number])
+    assert result.not_computed == {"fake2": "TypeError: the section returned int instead of its text"}
+
+
+def test_an_incomplete_report_replaces_the_previous_one(tmp_path):
     out = tmp_path / "rep"
     build_report(out, progress=False, sections=[_section(1, "first", body="first version\n")])
-    before = (out / "report.md").read_text()
-    with pytest.raises(ReportSectionError):
-        build_report(out, progress=False, sections=[_section(1, "x", error=RuntimeError("no"))])
-    assert (out / "report.md").read_text() == before
+    result = build_report(out, progress=False, sections=[_section(1, "x", error=RuntimeError("no")),
+                                                         _section(2, "y", body="second version\n")])
+    assert result.not_computed == {"fake1": "RuntimeError: no"}
+    md = (out / "report.md").read_text()
+    assert "second version" in md and "first version" not in md
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def test_an_interruption_still_aborts_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "rep"
+    build_report(out, progress=False, sections=[_section(1, "first", body="first version\n")])
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    with pytest.raises(KeyboardInterrupt):
+        build_report(out, progress=False, sections=[_section(1, "ok"), _section(2, "x", error=KeyboardInterrupt())])
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the earlier report, untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # and no temporary folder
+    monkeypatch.setattr(sections_pkg, "discover_sections",
+                        lambda: [_section(1, "ok"), _section(2, "x", error=KeyboardInterrupt())])
+    assert main(["reproduce", "--out", str(tmp_path / "other"), "--no-progress"]) == 130
+    assert "interrupted" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
 
 
@@ -236,14 +290,30 @@ def test_cli_reproduce_refuses_non_report_folder(tmp_path, one_section, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["data.csv"]
 
 
-def test_cli_reproduce_fails_loudly_on_a_broken_section(tmp_path, monkeypatch, capsys):
+def test_cli_reproduce_writes_the_other_sections_and_exits_1(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sections_pkg, "discover_sections",
                         lambda: [paper_table4, _section(99, "broken", error=ZeroDivisionError("x"))])
     out = tmp_path / "rep"
     assert main(["reproduce", "--out", str(out), "--no-progress"]) == 1
-    err = capsys.readouterr().err
-    assert "fake99" in err and "ZeroDivisionError" in err and "no report written" in err
-    assert not out.exists()
+    captured = capsys.readouterr()
+    assert captured.err.splitlines() == [f"busctrl reproduce: section 'fake99' could not be computed: "
+                                         f"ZeroDivisionError: x; the other sections were written to {out}"]
+    assert "1 section(s) could not be computed" in captured.out
+    assert is_report_folder(out) and "## Natural frequencies (Table 4)" in (out / "report.md").read_text()
+    assert main(["reproduce", "--out", str(out), "--no-progress", "--json"]) == 1
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["not_computed"] == {"fake99": "ZeroDivisionError: x"}
+    assert "section 'fake99' could not be computed" in captured.err
+
+
+def test_cli_reproduce_help_lists_the_exit_statuses(capsys):
+    with pytest.raises(SystemExit) as exited:
+        main(["reproduce", "--help"])
+    assert exited.value.code == 0
+    text = capsys.readouterr().out.split("exit status:", 1)[1]
+    for code in ("0", "1", "2", "130", "143"):
+        assert f"\n  {code} " in text, code
+    assert "could not be computed" in text
 
 
 # ------------------------------------------------------------------------ plug-in interface
@@ -293,6 +363,11 @@ def test_markdown_converter(tmp_path):
     assert base64.b64encode(png).decode() in html
     with pytest.raises(FileNotFoundError):
         markdown_to_html("![x](missing.png)", base_dir=tmp_path)
+    # backslash escapes: what escape_inline makes of any text is shown as that text
+    text = r"A*x* = `b` [not a link](x) C:\dir x_y **z**"
+    assert escape_inline(text) == r"A\*x\* = \`b\` \[not a link\](x) C:\\dir x_y \*\*z\*\*"
+    assert markdown_to_html(escape_inline(text)) == f"<p>{text}</p>"
+    assert markdown_to_html(r"\*a\* \_b\_ \# \! \| \(c\)") == "<p>*a* _b_ # ! | (c)</p>"
 
 
 # ------------------------------------------------------------------------ worker processes
@@ -315,20 +390,34 @@ def test_worker_processes_give_the_same_report(tmp_path):
         (two.path / "report.md").read_text())
 
 
-def test_failing_section_in_a_worker_fails_loudly(tmp_path, monkeypatch, capsys):
+def test_a_failing_section_in_a_worker_is_written_as_not_computed(tmp_path, monkeypatch, capsys):
     pkg = tmp_path / "modules"
     pkg.mkdir()
     (pkg / "busctrl_test_broken_section.py").write_text(
         "ORDER = 70\nTITLE = 'Broken'\n\ndef build(ctx):\n    raise ArithmeticError('worker boom')\n")
+    # a section in another worker recording a number that paper_table4 records: the later one is not computed
+    (pkg / "busctrl_test_clashing_section.py").write_text(
+        "ORDER = 80\nTITLE = 'Clash'\n\ndef build(ctx):\n    ctx.record('table4.f_hz.1', 0.0)\n"
+        "    return 'clash\\n'\n")
     monkeypatch.syspath_prepend(str(pkg))
     import busctrl_test_broken_section as broken
+    import busctrl_test_clashing_section as clashing
 
     out = tmp_path / "rep"
-    with pytest.raises(ReportSectionError, match=r"busctrl_test_broken_section.*worker boom"):
-        build_report(out, progress=False, sections=[paper_table4, broken], jobs=1)
-    assert not out.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["modules"]
+    result = build_report(out, progress=False, sections=[paper_table4, broken, clashing], jobs=2)
+    assert result.not_computed == {
+        "busctrl_test_broken_section": "ArithmeticError: worker boom",
+        "busctrl_test_clashing_section": "it records 'table4.f_hz.1', which the section 'paper_table4' records too"}
+    assert is_report_folder(out) and sorted(p.name for p in tmp_path.iterdir()) == ["modules", "rep"]
+    md = (out / "report.md").read_text()
+    assert "## Natural frequencies (Table 4)" in md and "| 1 |" in md  # the work that succeeded is there
+    assert "**This section could not be computed:** ArithmeticError: worker boom." in md
+    numbers = json.loads((out / "numbers.json").read_text())
+    assert numbers["table4.f_hz.1"] == result.records["table4.f_hz.1"] > 0
+    assert numbers["report.sections_not_computed"] == ["busctrl_test_broken_section", "busctrl_test_clashing_section"]
     monkeypatch.setattr(sections_pkg, "discover_sections", lambda: [paper_table4, broken])
     assert main(["reproduce", "--out", str(out), "--no-progress", "--jobs", "1"]) == 1
-    assert "worker boom" in capsys.readouterr().err
-    assert not out.exists()
+    err = capsys.readouterr().err
+    assert err == (f"busctrl reproduce: section 'busctrl_test_broken_section' could not be computed: "
+                   f"ArithmeticError: worker boom; the other sections were written to {out}\n")
+    assert is_report_folder(out) and sorted(p.name for p in tmp_path.iterdir()) == ["modules", "rep"]

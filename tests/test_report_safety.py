@@ -1,4 +1,5 @@
-"""``busctrl reproduce`` never deletes what it did not write, recovers from a crash, and leaves no process behind."""
+"""``busctrl reproduce`` never deletes what it did not write, recovers from a crash, leaves no process behind,
+and never loses the sections that succeeded."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import busctrl.report.sections as sections_pkg
 from busctrl.cli import main
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
-from busctrl.report.build import MARKER, OWNER, ReportSectionError, _recover, build_report, is_report_folder
+from busctrl.report.build import MARKER, OWNER, _recover, build_report, is_report_folder
 
 
 def _section(order, title="Fake", body="text\n", error=None, figure=False):
@@ -182,23 +183,27 @@ def test_a_section_the_parameters_break_is_reported_not_fatal(tmp_path):
                           sections=[_section(1, body="fine\n"), broken, _section(3, body="also fine\n")])
     md = (result.path / "report.md").read_text()
     assert "fine" in md and "also fine" in md
-    sentence = ("This section could not be computed with these bus parameters: driver seat damping bounds = "
-                "(0.0, 0.0) N·s/m: need 0 < low <= high.")
+    reason = "ParameterError: driver seat damping bounds = (0.0, 0.0) N·s/m: need 0 < low <= high"
+    sentence = f"**This section could not be computed with these bus parameters:** {reason}."
     assert sentence in md and "Fake 2" in md.split("## Contents")[0]
-    assert result.not_computed == {"fake2": "driver seat damping bounds = (0.0, 0.0) N·s/m: need 0 < low <= high"}
+    assert result.not_computed == {"fake2": reason}
     numbers = json.loads((result.path / "numbers.json").read_text())
-    assert "fake.2" not in numbers and "fake.1" in numbers and "report.not_computed.fake2" in numbers
+    assert "fake.2" not in numbers and "fake.1" in numbers and numbers["report.not_computed.fake2"] == reason
+    assert numbers["report.sections_not_computed"] == ["fake2"]
     assert "fake2.png" not in _names(result.path)  # its half-made figure is gone
 
 
-def test_with_the_papers_bus_every_section_error_is_a_bug(tmp_path):
-    with pytest.raises(ReportSectionError, match="fake2"):
-        build_report(tmp_path / "rep", progress=False,
-                     sections=[_section(1), _section(2, error=ValueError("singular"))])
-    assert _names(tmp_path) == []
-    with pytest.raises(ReportSectionError, match="KeyError"):  # a bug, whatever the parameters
-        build_report(tmp_path / "rep", params=BusParameters().replace(p1_seat_damping=300.0), progress=False,
-                     sections=[_section(2, error=KeyError("x"))])
+def test_only_a_computational_error_with_other_parameters_is_blamed_on_them(tmp_path):
+    # with the paper's bus every error is a bug; with others, only a computational error may be their doing
+    for params, error in ((None, ValueError("singular")),
+                          (BusParameters().replace(p1_seat_damping=300.0), KeyError("x"))):
+        result = build_report(tmp_path / "rep", params=params, progress=False,
+                              sections=[_section(1), _section(2, error=error, figure=True)])
+        md = (result.path / "report.md").read_text()
+        assert f"**This section could not be computed:** {type(error).__name__}: {error}." in md
+        assert "with these bus parameters:**" not in md
+        assert list(result.not_computed) == ["fake2"] and "fake.1" in result.records
+        assert _names(tmp_path) == ["rep"] and "fake2.png" not in _names(result.path)
 
 
 # ------------------------------------------------------------------ processes die with the build
@@ -313,9 +318,82 @@ def test_sigterm_stops_the_build_cleanly(slow_build, tmp_path):
     os.kill(proc.pid, signal.SIGTERM)
     assert proc.wait(15) == 128 + signal.SIGTERM
     err = proc.stderr.read()
-    # (multiprocessing's resource tracker may add a warning about the killed workers' semaphores)
-    assert "busctrl reproduce: stopped by SIGTERM; no report written" in err.splitlines()
-    assert "Traceback" not in err
+    assert err.splitlines() == ["busctrl reproduce: stopped by SIGTERM; no report written"]  # nothing else:
+    assert "leaked semaphore" not in err  # the killed workers left no semaphore to the resource tracker
     assert _wait_gone(children) == set()
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".rep.")]  # no partial folder left
+
+
+BROKEN_SECTIONS = {
+    "busctrl_part_ok": """
+ORDER = 1
+TITLE = "Fine"
+
+def build(ctx):
+    import matplotlib.pyplot as plt
+
+    ctx.record("part.ok", 1.0)
+    return "fine text\\n\\n" + ctx.save_figure(plt.figure(), "part_ok.png", "A figure.")
+""",
+    "busctrl_part_dies": """
+import os, signal
+ORDER = 2
+TITLE = "Dies"
+
+def build(ctx):  # what the kernel's out-of-memory killer does
+    import matplotlib.pyplot as plt
+
+    ctx.save_figure(plt.figure(), "part_dies.png", "Never shown.")
+    os.kill(os.getpid(), signal.SIGKILL)
+""",
+    "busctrl_part_raises": """
+ORDER = 3
+TITLE = "Raises"
+
+def build(ctx):
+    ctx.record("part.raises", 1.0)
+    raise ArithmeticError("a Riccati equation has no stabilising solution\\nsecond line")
+""",
+}
+
+BROKEN_DRIVER = """
+import sys
+
+if __name__ == "__main__":
+    import busctrl.report.sections as sections_pkg
+    import busctrl_part_ok, busctrl_part_dies, busctrl_part_raises
+    from busctrl.cli import main
+
+    sections_pkg.discover_sections = lambda: [busctrl_part_ok, busctrl_part_dies, busctrl_part_raises]
+    sys.exit(main(["reproduce", "--out", sys.argv[1], "--no-progress", "--jobs", "2"]))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_dying_worker_and_a_failing_section_do_not_cost_the_other_sections(tmp_path):
+    code = tmp_path / "code"
+    code.mkdir()
+    for name, text in BROKEN_SECTIONS.items():
+        (code / f"{name}.py").write_text(textwrap.dedent(text))
+    (code / "driver.py").write_text(BROKEN_DRIVER)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(code), os.environ.get("PYTHONPATH", "")]))
+    out = tmp_path / "rep"
+    proc = subprocess.run([sys.executable, str(code / "driver.py"), str(out)], env=env, capture_output=True,
+                          text=True, timeout=180)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "busctrl reproduce: section 'busctrl_part_dies' could not be computed: the worker process computing it "
+        f"stopped unexpectedly (killed by signal SIGKILL); the other sections were written to {out}",
+        "busctrl reproduce: section 'busctrl_part_raises' could not be computed: ArithmeticError: a Riccati "
+        f"equation has no stabilising solution; the other sections were written to {out}",
+    ]  # and so no "leaked semaphore" warning, and no traceback
+    assert is_report_folder(out) and _names(tmp_path) == ["code", "rep"]
+    assert _names(out) == [MARKER, "numbers.json", "part_ok.png", "report.html", "report.md"]  # no half-made figure
+    md = (out / "report.md").read_text()
+    assert "fine text" in md and "![A figure.](part_ok.png)" in md
+    assert "- [Dies](#dies) (not computed)" in md
+    numbers = json.loads((out / "numbers.json").read_text())
+    assert numbers["part.ok"] == 1.0 and "part.raises" not in numbers
+    assert numbers["report.sections_not_computed"] == ["busctrl_part_dies", "busctrl_part_raises"]
+    assert "part_ok.png" in json.loads((out / MARKER).read_text())["files"]

@@ -1,16 +1,25 @@
-"""Write a complete report folder, atomically, and never delete what it did not write.
+"""Write a report folder, atomically, and never delete what it did not write.
 
 :func:`build_report` runs every section of :mod:`busctrl.report.sections` (or the
 ones given) into a fresh temporary folder *next to* the target (``.NAME.partial-*``,
 holding :data:`OWNER`, the building process), writes ``report.md``, the self-contained
 ``report.html``, ``numbers.json`` (every recorded number) and the marker file
 :data:`MARKER` (JSON, with the list of every file the report wrote), and only then
-moves the folder into place. A section that raises aborts the whole report: the
-temporary folder is removed, an existing report at the target is left untouched, and
-:class:`ReportSectionError` names the section. With user-supplied bus parameters, a
-section that raises a computational error (``ValueError`` such as
-:class:`~busctrl.ParameterError`, ``ArithmeticError``, ``RuntimeWarning``) is instead
-written as one sentence saying it could not be computed, and why.
+moves the folder into place.
+
+A section that fails never costs the others their work. A section that raises (any
+:class:`Exception`, in this process or in a worker process), or whose worker process
+dies, is written in its place as one paragraph saying that it could not be computed
+and why (the exception's type and the first line of its message); its numbers and
+figures are dropped, the report's head lists it, ``numbers.json`` names it
+(``report.sections_not_computed``, and ``report.not_computed.SECTION`` with the
+reason), :attr:`ReportResult.not_computed` holds it, and every other section is
+written and moved into place as usual (``busctrl reproduce`` then exits with status 1).
+When a worker process dies, the groups of sections it took down with it are run again,
+each in a worker of its own, so that only the group whose worker dies again is lost.
+Only an interruption aborts a build: ``KeyboardInterrupt`` (Ctrl-C), or ``SIGTERM``
+(:class:`ReportStopped`); then the temporary folder is removed and an existing report
+at the target is left untouched.
 
 An existing target is replaced only if it is an empty folder, or a busctrl report whose
 marker (a regular file, not a symbolic link) lists every file in it; a folder with any
@@ -23,6 +32,10 @@ died: a ``.NAME.old-*`` left by a dead process is moved back to ``NAME`` if ``NA
 missing (else removed), and ``.NAME.partial-*`` folders whose owner is dead are removed.
 Worker processes die with the building process (``PR_SET_PDEATHSIG`` on Linux, and a
 parent check everywhere); ``SIGTERM`` stops a build cleanly (:class:`ReportStopped`).
+A worker process makes no named semaphore (tqdm gets a thread lock, progress goes
+through a pipe), so a killed worker leaves none behind for the resource tracker to
+report as leaked; every worker pool is shut down and joined before :func:`build_report`
+returns or raises.
 """
 
 from __future__ import annotations
@@ -51,7 +64,7 @@ from typing import Any
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
 from busctrl.report.context import FigureRecord, ReportContext
-from busctrl.report.markdown import html_document
+from busctrl.report.markdown import escape_inline, html_document, markdown_to_html
 
 __all__ = ["MARKER", "OWNER", "REPORT_FILES", "ReportResult", "ReportSectionError", "ReportStopped", "build_report",
            "default_jobs", "is_report_folder"]
@@ -68,7 +81,11 @@ PAPER_TITLE = ("Design of optimum vibration absorbers for a bus vehicle to suppr
 
 
 class ReportSectionError(RuntimeError):
-    """A report section raised; the message names the section, the cause is chained."""
+    """Kept for code that catches it: :func:`build_report` no longer raises it.
+
+    A section that fails is written as "could not be computed" and listed in
+    :attr:`ReportResult.not_computed`; the other sections are written as usual.
+    """
 
 
 class ReportStopped(KeyboardInterrupt):
@@ -76,7 +93,8 @@ class ReportStopped(KeyboardInterrupt):
 
 
 #: Errors a section may raise because of user-supplied bus parameters (a singular matrix, an unstable or
-#: undamped system, a range that collapses); with them the section is reported as not computed.
+#: undamped system, a range that collapses); with such parameters the paragraph that replaces the section
+#: says so ("could not be computed with these bus parameters").
 _COMPUTATION_ERRORS: tuple[type[BaseException], ...] = (ValueError, ArithmeticError, RuntimeWarning)
 
 
@@ -97,8 +115,10 @@ class ReportResult:
     section_seconds : dict of str to float
         Time per section [s].
     not_computed : dict of str to str
-        Sections that could not be computed with the given bus parameters, and why (the
-        report says the same in their place).
+        Sections that could not be computed (the section raised, or its worker process
+        died), by module name, in report order, and why (the exception's type and the first
+        line of its message); the report says the same in their place. Empty when the
+        report is complete.
     """
 
     path: Path
@@ -315,14 +335,19 @@ def build_report(
     Returns
     -------
     ReportResult
-        Where the report is, its numbers, figures and timings.
+        Where the report is, its numbers, figures and timings, and the sections that could
+        not be computed (:attr:`ReportResult.not_computed`; empty if the report is complete).
+        A section that raises (or whose worker process dies) does not stop the build: it is
+        written as a paragraph saying it could not be computed and why, and the rest of the
+        report is written as usual.
 
     Raises
     ------
     FileExistsError
         ``out`` exists and is not a busctrl report (nor an empty folder).
-    ReportSectionError
-        A section raised; nothing is written at ``out``.
+    KeyboardInterrupt
+        The build was interrupted (Ctrl-C; :class:`ReportStopped` for ``SIGTERM``); nothing
+        is written at ``out`` and an earlier report there is left untouched.
     """
     from busctrl.report.sections import discover_sections
 
@@ -351,24 +376,18 @@ def build_report(
                 outputs = _run_group(mods, ReportContext(tmp, params=params, seed=seed, fast=fast), progress)
             order = {_name(m): i for i, m in enumerate(mods)}
             outputs.sort(key=lambda o: order[o.name])
+            outputs = [_renderable(o, tmp) for o in outputs]
             ctx = ReportContext(tmp, params=params, seed=seed, fast=fast)
-            for o in outputs:  # merge, refusing a number or a figure claimed by two sections
-                for key, value in o.records.items():
-                    if key in ctx.records:
-                        raise ReportSectionError(f"report section {o.name!r} recorded {key!r}, already recorded")
-                    ctx.records[key] = value
-                for fig in o.figures:
-                    if any(f.filename == fig.filename for f in ctx.figures):
-                        raise ReportSectionError(f"report section {o.name!r} saved {fig.filename!r}, already saved")
-                    ctx.figures.append(fig)
+            outputs = _merge(outputs, ctx)
+            _remove_unclaimed_figures(tmp, ctx.figures, "\n".join(o.body for o in outputs))
             not_computed = {o.name: o.not_computed for o in outputs if o.not_computed is not None}
             for name, reason in not_computed.items():
                 ctx.record(f"report.not_computed.{name}", reason)
+            ctx.record("report.sections_not_computed", list(not_computed))
             timing = {o.name: o.seconds for o in outputs}
             seconds = time.perf_counter() - start
-            titles = {o.name: o.title for o in outputs}
             markdown = _assemble([(o.title, o.body) for o in outputs], ctx, seconds, timing,
-                                 [titles[n] for n in not_computed])
+                                 [(o.title, o.not_computed) for o in outputs if o.not_computed is not None])
             (tmp / "report.md").write_text(markdown, encoding="utf-8")
             (tmp / "report.html").write_text(html_document(markdown, title="busctrl: reproduction of the paper",
                                                            base_dir=tmp), encoding="utf-8")
@@ -438,46 +457,56 @@ def _groups(mods: list[Any]) -> list[list[Any]]:
 
 
 def _reason(exc: BaseException) -> str:
-    """Why a section could not be computed, in one plain clause."""
-    text = " ".join(str(exc).split()).rstrip(".") or type(exc).__name__
-    if isinstance(exc, ParameterError):
-        return text
-    import numpy as np
+    """Why a section could not be computed, in one line: the exception's type and its message's first line."""
+    lines = str(exc).strip().splitlines()
+    text = " ".join(lines[0].split()).rstrip(".") if lines else ""
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
-    if isinstance(exc, np.linalg.LinAlgError):
-        return f"a linear-algebra step failed ({text})"
-    if isinstance(exc, (ArithmeticError, RuntimeWarning)):
-        return f"a numerical step failed ({text})"
-    return f"{text} ({type(exc).__name__})"
+
+def _not_computed_text(reason: str, *, with_params: bool = False) -> str:
+    """The paragraph written in place of a section that could not be computed."""
+    because = " with these bus parameters" if with_params else ""
+    return f"**This section could not be computed{because}:** {escape_inline(reason)}.\n"
+
+
+def _not_computed_output(name: str, title: str, reason: str, seconds: float = 0.0, *,
+                         with_params: bool = False) -> _SectionOutput:
+    """A section that could not be computed: the paragraph saying why, no numbers, no figures."""
+    return _SectionOutput(name, title, _not_computed_text(reason, with_params=with_params), {}, (), seconds, reason)
 
 
 def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool,
                notify: Any = None) -> list[_SectionOutput]:
     """Run ``mods`` in order on ``ctx``; each section's own records and figures are kept apart.
 
-    With bus parameters other than the paper's, a section raising one of :data:`_COMPUTATION_ERRORS`
-    is kept as a sentence saying it could not be computed (its records and figures are dropped);
-    with the paper's bus every error is a bug and raises :class:`ReportSectionError`.
-    ``notify(name)`` (optional) is called after each section, for a progress display elsewhere.
+    A section that raises an :class:`Exception` (or returns something other than a ``str``)
+    is kept as a paragraph saying it could not be computed and why (:func:`_reason`); its
+    records, figures and open matplotlib figures are dropped, and the next section runs.
+    ``KeyboardInterrupt`` (and so :class:`ReportStopped`) propagates. ``notify(name)``
+    (optional) is called after each section, for a progress display elsewhere. Without
+    ``progress`` no tqdm bar is made at all (in a worker process, tqdm's lock would be a
+    named semaphore; see :func:`_init_worker`).
     """
-    from tqdm import tqdm
-
     user_params = ctx.params != BusParameters()
     outputs = []
-    with tqdm(mods, desc="busctrl reproduce", unit="section", disable=not progress) as bar:
-        for mod in bar:
+    with contextlib.ExitStack() as stack:
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = stack.enter_context(tqdm(total=len(mods), desc="busctrl reproduce", unit="section"))
+        for mod in mods:
             name = _name(mod)
-            bar.set_postfix_str(name)
+            if bar is not None:
+                bar.set_postfix_str(name)
             n_records, n_figures = len(ctx.records), len(ctx.figures)
             open_figures = _open_figures()
             t0 = time.perf_counter()
-            not_computed = None
             try:
                 body = mod.build(ctx)
+                if not isinstance(body, str):
+                    raise TypeError(f"the section returned {type(body).__name__} instead of its text")
             except Exception as exc:
-                if not (user_params and isinstance(exc, _COMPUTATION_ERRORS)):
-                    raise ReportSectionError(f"report section {name!r} ({mod.TITLE}) failed: "
-                                             f"{type(exc).__name__}: {exc}") from exc
                 for key in list(ctx.records)[n_records:]:
                     del ctx.records[key]
                 for fig in ctx.figures[n_figures:]:
@@ -485,16 +514,79 @@ def _run_group(mods: Sequence[Any], ctx: ReportContext, progress: bool,
                         os.unlink(ctx.out_dir / fig.filename)
                 del ctx.figures[n_figures:]
                 _close_figures_except(open_figures)
-                not_computed = _reason(exc)
-                body = f"This section could not be computed with these bus parameters: {not_computed}.\n"
-            if not isinstance(body, str):
-                raise ReportSectionError(f"report section {name!r} returned {type(body).__name__}, not str")
-            records = dict(list(ctx.records.items())[n_records:])
-            outputs.append(_SectionOutput(name, mod.TITLE, body, records, tuple(ctx.figures[n_figures:]),
-                                          time.perf_counter() - t0, not_computed))
+                outputs.append(_not_computed_output(
+                    name, mod.TITLE, _reason(exc), time.perf_counter() - t0,
+                    with_params=user_params and isinstance(exc, _COMPUTATION_ERRORS)))
+            else:
+                records = dict(list(ctx.records.items())[n_records:])
+                outputs.append(_SectionOutput(name, mod.TITLE, body, records, tuple(ctx.figures[n_figures:]),
+                                              time.perf_counter() - t0))
+            if bar is not None:
+                bar.update(1)
             if notify is not None:
                 notify(name)
     return outputs
+
+
+def _merge(outputs: list[_SectionOutput], ctx: ReportContext) -> list[_SectionOutput]:
+    """Put the sections' numbers and figures into ``ctx``; return the outputs, conflicting ones as not computed.
+
+    Sections run in different worker processes cannot see each other's numbers and
+    figures. A figure file saved by two sections (one overwrote the other's) makes both
+    not computed; a number recorded by an earlier section, or under the report's own
+    prefix ``report.``, makes the later section not computed.
+    """
+    savers: dict[str, list[str]] = {}
+    for o in outputs:
+        for fig in o.figures:
+            savers.setdefault(fig.filename, []).append(o.name)
+    recorded_by: dict[str, str] = {}
+    merged = []
+    for o in outputs:
+        reason = None
+        shared = next((f.filename for f in o.figures if len(savers[f.filename]) > 1), None)
+        key = next((k for k in o.records if k in recorded_by or k.startswith("report.")), None)
+        if shared is not None:
+            other = next(n for n in savers[shared] if n != o.name)
+            reason = f"it saves the figure {shared}, which the section {other!r} saves too"
+        elif key is not None:
+            reason = (f"it records {key!r}, which the section {recorded_by[key]!r} records too" if key in recorded_by
+                      else f"it records {key!r}; names starting with 'report.' belong to the report itself")
+        if reason is not None:
+            merged.append(_not_computed_output(o.name, o.title, reason, o.seconds))
+            continue
+        for k, value in o.records.items():
+            ctx.records[k] = value
+            recorded_by[k] = o.name
+        ctx.figures.extend(o.figures)
+        merged.append(o)
+    return merged
+
+
+def _renderable(output: _SectionOutput, tmp: Path) -> _SectionOutput:
+    """``output``, or not computed if its Markdown cannot be converted (an image that is not there)."""
+    if output.not_computed is not None:
+        return output
+    try:
+        markdown_to_html(output.body, base_dir=tmp)
+    except Exception as exc:
+        return _not_computed_output(output.name, output.title, f"its text could not be shown ({_reason(exc)})",
+                                    output.seconds)
+    return output
+
+
+def _remove_unclaimed_figures(tmp: Path, figures: Sequence[FigureRecord], markdown: str) -> None:
+    """Delete PNG files in the temporary folder that no written section saved or shows.
+
+    They are what sections that could not be computed left behind: a worker process
+    that died in the middle of a section, or two sections saving the same file.
+    """
+    claimed = {f.filename for f in figures}
+    for name in os.listdir(tmp):
+        if name.lower().endswith(".png") and name not in claimed and f"]({name})" not in markdown:
+            with contextlib.suppress(OSError):
+                if stat.S_ISREG(os.lstat(tmp / name).st_mode):
+                    os.unlink(tmp / name)
 
 
 def _open_figures() -> set[int]:
@@ -514,9 +606,9 @@ def _worker(module_names: list[str], out_dir: str, params: BusParameters, seed: 
     """Entry point of a worker process: run one group of sections."""
     mods = [importlib.import_module(n) for n in module_names]
     _limit_blas_threads()  # again: the sections' imports may have loaded another BLAS
-    queue = _WORKER_STATE.get("progress")
+    channel = _WORKER_STATE.get("progress")
     return _run_group(mods, ReportContext(Path(out_dir), params=params, seed=seed, fast=fast), progress=False,
-                      notify=None if queue is None else queue.put)
+                      notify=None if channel is None else channel.send)
 
 
 _WORKER_STATE: dict[str, Any] = {}
@@ -553,9 +645,24 @@ def _die_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, name="busctrl-parent-watch", daemon=True).start()
 
 
-def _init_worker(progress_queue: Any, parent_pid: int) -> None:
+def _init_worker(progress: Any, parent_pid: int) -> None:
+    """Initialise a worker process; ``progress`` is the write end of the pipe of section names.
+
+    A worker creates no named semaphore, so that none is left behind when it is killed (a
+    failed, stopped or broken build kills its workers): in a spawned process
+    ``multiprocessing`` locks are named semaphores that only the process itself unlinks, at
+    a normal exit, and the resource tracker reported those of killed workers as "leaked
+    semaphore objects". So tqdm (which makes such a lock for its bars, even disabled ones)
+    gets a thread lock here, and progress goes through a pipe, not a
+    ``multiprocessing.Queue`` (a message this small is written to a pipe in one piece, so
+    the workers need no lock to share it; and the parent's queue lived, and kept its
+    semaphores, as long as the traceback of a failed build).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent stops the pool
     _die_with_parent(parent_pid)
+    from tqdm import tqdm
+
+    tqdm.set_lock(threading.RLock())  # not tqdm's default multiprocessing lock: a named semaphore here
     import matplotlib
     import scipy.linalg  # noqa: F401  (loads scipy's BLAS, so that the limit below reaches it)
 
@@ -563,60 +670,150 @@ def _init_worker(progress_queue: Any, parent_pid: int) -> None:
     # one BLAS thread per worker: the workers already share the CPUs, and a threaded BLAS on
     # small matrices is many times slower on an oversubscribed machine
     _limit_blas_threads()
-    _WORKER_STATE["progress"] = progress_queue
+    _WORKER_STATE["progress"] = progress
 
 
 def _stop_pool(pool: Any) -> None:
     """Kill the pool's worker processes now (an error or SIGTERM: no result of theirs is wanted)."""
     if hasattr(pool, "kill_workers"):  # Python >= 3.14
-        pool.kill_workers()
+        with contextlib.suppress(Exception):  # e.g. already shut down
+            pool.kill_workers()
         return
     for process in list((getattr(pool, "_processes", None) or {}).values()):
         with contextlib.suppress(Exception):
             process.kill()
 
 
+def _exit_description(processes: Sequence[Any]) -> str:
+    """How the worker processes of a pool ended, in plain words ("killed by signal SIGKILL")."""
+    codes = [p.exitcode for p in processes if getattr(p, "exitcode", None) not in (None, 0)]
+    if not codes:
+        return ""
+    code = codes[0]
+    if code < 0:
+        try:
+            return f" (killed by signal {signal.Signals(-code).name})"
+        except ValueError:
+            return f" (killed by signal {-code})"
+    return f" (exit status {code})"
+
+
 def _run_parallel(groups: list[list[Any]], tmp: Path, params: BusParameters, seed: int, fast: bool, jobs: int,
                   progress: bool) -> list[_SectionOutput]:
+    """Run the groups in ``jobs`` spawned worker processes; return every section's output.
+
+    A group whose worker raised outside a section (its modules failed to import, say) is
+    written as not computed. A worker that dies breaks its pool, and with it every group
+    not finished yet: those are run again, each in a single-worker pool of its own (``jobs``
+    at a time), and a group whose own worker dies again is written as not computed. On
+    any ``BaseException`` (Ctrl-C, SIGTERM) the workers are killed at once. Every pool is
+    shut down and joined, and the progress pipe closed, before this returns or raises.
+    """
     import multiprocessing
-    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+    from concurrent.futures import ProcessPoolExecutor
 
-    from tqdm import tqdm
-
-    outputs: list[_SectionOutput] = []
-    started = sorted(groups, key=lambda g: -g[0].ORDER)  # later sections tend to be the heavier analyses
     mp = multiprocessing.get_context("spawn")
-    queue = mp.Queue()
-    pool = ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=mp, initializer=_init_worker,
-                               initargs=(queue, os.getpid()))
-    bar = tqdm(total=sum(len(g) for g in groups), desc="busctrl reproduce", unit="section", disable=not progress)
+    reader, writer = mp.Pipe(duplex=False)
+    pools: list[Any] = []
+
+    def new_pool(workers: int) -> Any:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp, initializer=_init_worker,
+                                   initargs=(writer, os.getpid()))
+        pools.append(pool)
+        return pool
+
+    def submit(pool: Any, i: int) -> Any:
+        return pool.submit(_worker, [m.__name__ for m in groups[i]], str(tmp), params, seed, fast)
+
+    results: dict[int, list[_SectionOutput]] = {}
+    total = sum(len(g) for g in groups)
+    if progress:
+        from tqdm import tqdm
+
+        bar: Any = tqdm(total=total, desc="busctrl reproduce", unit="section")
+    else:
+        bar = _NoBar(total)
     try:
-        futures = {pool.submit(_worker, [m.__name__ for m in g], str(tmp), params, seed, fast): g for g in started}
-        pending = set(futures)
-        while pending:
-            done, pending = wait(pending, timeout=0.25, return_when=FIRST_EXCEPTION)
-            while not queue.empty():  # sections finished in the workers
-                bar.update(1)
-                bar.set_postfix_str(queue.get())
-            for fut in done:
-                exc = fut.exception()
-                if exc is not None:
-                    if isinstance(exc, ReportSectionError):
-                        raise exc
-                    names = [_name(m) for m in futures[fut]]
-                    raise ReportSectionError(f"report sections {names} failed in a worker process: "
-                                             f"{type(exc).__name__}: {exc}") from exc
-                outputs.extend(fut.result())
+        started = sorted(range(len(groups)), key=lambda i: -groups[i][0].ORDER)  # the heavier analyses come later
+        pool = new_pool(min(jobs, len(groups)))
+        lost = _collect({submit(pool, i): i for i in started}, groups, results, reader, bar)
+        pool.shutdown(wait=True)  # after a death: every worker of the broken pool is gone before a rerun
+        while lost:
+            bar.n = sum(len(groups[i]) for i in results)  # the groups run again count again
+            bar.refresh()
+            batch, lost = lost[:jobs], lost[jobs:]
+            solo = {i: new_pool(1) for i in batch}
+            futures = {submit(solo[i], i): i for i in batch}
+            workers = {i: list((getattr(solo[i], "_processes", None) or {}).values()) for i in batch}
+            died = _collect(futures, groups, results, reader, bar)
+            for i in batch:
+                solo[i].shutdown(wait=True)
+            for i in died:
+                reason = f"the worker process computing it stopped unexpectedly{_exit_description(workers[i])}"
+                results[i] = [_not_computed_output(_name(m), m.TITLE, reason) for m in groups[i]]
         bar.update(bar.total - bar.n)  # progress messages still in flight
     except BaseException:
-        _stop_pool(pool)  # before the temporary folder is removed: no worker may write into it afterwards
+        for pool in pools:  # before the temporary folder is removed: no worker may write into it afterwards
+            _stop_pool(pool)
         raise
     finally:
         bar.close()
-        pool.shutdown(wait=True, cancel_futures=True)
-        queue.close()
-        queue.join_thread()
-    return outputs
+        for pool in pools:
+            pool.shutdown(wait=True, cancel_futures=True)
+        reader.close()
+        writer.close()
+    return [o for i in sorted(results) for o in results[i]]
+
+
+class _NoBar:
+    """Stands for the tqdm bar without ``progress``: no tqdm at all, so no tqdm lock either."""
+
+    def __init__(self, total: int) -> None:
+        self.n, self.total = 0, total
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+
+    def set_postfix_str(self, text: str) -> None:
+        pass
+
+    def refresh(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _collect(futures: dict[Any, int], groups: list[list[Any]], results: dict[int, list[_SectionOutput]],
+             reader: Any, bar: Any) -> list[int]:
+    """Wait for ``futures`` (future -> group index), filling ``results``; return the groups lost to a dead worker.
+
+    Meanwhile the section names the workers send through ``reader`` advance ``bar``.
+    """
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    lost = []
+    pending = set(futures)
+    while pending:
+        done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+        while reader.poll():  # sections finished in the workers
+            name = reader.recv()
+            if bar.n < bar.total:
+                bar.update(1)
+            bar.set_postfix_str(name)
+        for fut in done:
+            i = futures[fut]
+            exc = fut.exception()
+            if isinstance(exc, BrokenProcessPool):
+                lost.append(i)
+            elif exc is not None and not isinstance(exc, Exception):  # KeyboardInterrupt, SystemExit: as here
+                raise exc
+            elif exc is not None:  # outside any section: the group's modules did not import, say
+                results[i] = [_not_computed_output(_name(m), m.TITLE, _reason(exc)) for m in groups[i]]
+            else:
+                results[i] = fut.result()
+    return sorted(lost, key=lambda i: -groups[i][0].ORDER)
 
 
 def _now() -> str:
@@ -654,7 +851,12 @@ def _move_into_place(tmp: Path, out: Path) -> None:
 
 
 def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float, timing: dict[str, float],
-              not_computed: Sequence[str] = ()) -> str:
+              not_computed: Sequence[tuple[str, str]] = ()) -> str:
+    """The report's Markdown: the head, the contents, every section's body, the build times.
+
+    ``not_computed`` lists ``(title, reason)`` of the sections that could not be computed;
+    the head names them, and why, before the contents.
+    """
     import busctrl
 
     default = ctx.params == BusParameters()
@@ -675,12 +877,17 @@ def _assemble(bodies: list[tuple[str, str]], ctx: ReportContext, seconds: float,
         "",
     ]
     if not_computed:
-        head += [f"Not computed with these bus parameters (each section says why): {', '.join(not_computed)}.", ""]
+        n = len(not_computed)
+        head += [f"**Incomplete report: {n} of {len(bodies)} section{'s' if len(bodies) != 1 else ''} could not be "
+                 f"computed** (the other sections are complete):", ""]
+        head += [f"- [{title}](#{_anchor(title)}): {escape_inline(reason)}." for title, reason in not_computed]
+        head += [""]
+    failed = {title for title, _ in not_computed}
     head += [
         "## Contents",
         "",
     ]
-    head += [f"- [{title}](#{_anchor(title)})" for title, _ in bodies]
+    head += [f"- [{title}](#{_anchor(title)})" + (" (not computed)" if title in failed else "") for title, _ in bodies]
     parts = ["\n".join(head) + "\n"]
     for title, body in bodies:
         parts.append(f"## {title}\n\n{body.strip()}\n")

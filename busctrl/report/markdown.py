@@ -3,8 +3,11 @@
 Supported (see :mod:`busctrl.report.context`): ATX headings, paragraphs, ``-``/``*``
 bullet lists, pipe tables with a ``|---|`` separator row, images on their own line,
 fenced code blocks, and inline ``**bold**``, ``*italic*``, `` `code` `` and links
-``[text](url)``. Everything else is shown as text (HTML-escaped). Images whose target
-is a local PNG file are embedded as base64 data URIs, so the HTML is self-contained.
+``[text](url)``; a backslash before one of ``\\`*_[]()!#|`` shows that character as
+it is (:func:`escape_inline` adds the backslashes arbitrary text, such as an error
+message, needs).
+Everything else is shown as text (HTML-escaped). Images whose target is a local PNG
+file are embedded as base64 data URIs, so the HTML is self-contained.
 """
 
 from __future__ import annotations
@@ -14,16 +17,51 @@ import html
 import re
 from pathlib import Path
 
-__all__ = ["markdown_to_html", "html_document"]
+__all__ = ["escape_inline", "markdown_to_html", "html_document"]
 
 _IMAGE = re.compile(r"^!\[(?P<alt>[^\]]*)\]\((?P<src>[^)\s]+)\)\s*$")
 _HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*#*\s*$")
 _LIST = re.compile(r"^\s*[-*]\s+(.*)$")
 _TABLE_SEP = re.compile(r"^\|?\s*:?-{3,}:?\s*(\|\s*:?-{3,}:?\s*)*\|?\s*$")
+#: Characters a backslash makes literal.
+_ESCAPABLE = "\\`*_[]()!#|"
+_ESCAPED = re.compile(r"\\([" + re.escape(_ESCAPABLE) + r"])")
+#: The characters inline markup interprets in running text (links and images need a ``[``).
+_INLINE_SPECIAL = "\\`*[]"
+#: Stands for an escaped character while the inline markup is rendered (a private-use code point).
+_HOLD = "\ue000"
+
+
+def escape_inline(text: str) -> str:
+    """``text`` with a backslash before every character that inline markup would interpret.
+
+    For running text (a paragraph, a list item), not for table cells or line starts.
+
+    Examples
+    --------
+    >>> escape_inline("A*x = b (a [singular] matrix)")
+    'A\\\\*x = b (a \\\\[singular\\\\] matrix)'
+    """
+    return "".join("\\" + c if c in _INLINE_SPECIAL else c for c in text)
 
 
 def _inline(text: str) -> str:
     """Escape ``text`` and render inline code, bold, italic and links."""
+    held: list[str] = []
+
+    def hold(m: re.Match[str]) -> str:
+        held.append(m.group(1))
+        return _HOLD
+
+    text = _ESCAPED.sub(hold, text.replace(_HOLD, ""))
+    out = _render_inline(text)
+    if not held:
+        return out
+    chars = iter(held)
+    return re.sub(_HOLD, lambda _: html.escape(next(chars)), out)
+
+
+def _render_inline(text: str) -> str:
     parts = re.split(r"(`[^`]+`)", text)
     out = []
     for part in parts:
