@@ -86,7 +86,8 @@ def test_reproduce_json_summarises_what_was_written(capsys, monkeypatch, tmp_pat
                                   section_seconds={}, not_computed={"beyond": "why"})
 
     monkeypatch.setattr(build, "build_report", fake_build)
-    assert main(["reproduce", "--out", str(tmp_path / "r"), "--json", "--no-progress"]) == 0
+    # A section not computed: the report is written but incomplete, which exits 1.
+    assert main(["reproduce", "--out", str(tmp_path / "r"), "--json", "--no-progress"]) == 1
     out = json.loads(capsys.readouterr().out)
     assert out["report_html"] == str(tmp_path / "r" / "report.html")
     assert out["figures"] == ["fig4.png", "fig5.png"] and out["not_computed"] == {"beyond": "why"}

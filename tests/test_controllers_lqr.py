@@ -240,24 +240,28 @@ def test_scalar_riccati_closed_forms():
     assert L[0, 0] == pytest.approx(P * c / V, rel=1e-12)
 
 
-def test_inaccurate_solver_is_replaced_and_failure_is_reported(monkeypatch):
+def test_inaccurate_solver_is_refined_and_failure_is_reported(monkeypatch):
     import busctrl.controllers.riccati as ric
 
     rng = np.random.default_rng(7)
     A = rng.standard_normal((6, 6))
     B = rng.standard_normal((6, 2))
     Q, R = np.eye(6), np.eye(2)
-    exact = ric._scipy
+    exact = ric._scipy_balanced
 
-    def sloppy(A, B, Q, R, S, discrete):  # a solver whose answer is 1 % off
+    def sloppy(A, B, Q, R, S, discrete):  # a solver whose answer is 1 % off: Newton's method mends it
         return 1.01 * exact(A, B, Q, R, S, discrete)
+
+    def wrong(A, B, Q, R, S, discrete):  # an answer no refinement can mend: not stabilising
+        return -exact(A, B, Q, R, S, discrete)
 
     monkeypatch.setattr(ric, "_SOLVERS", (("sloppy", sloppy), ("scipy", exact)))
     sol = ric.solve_riccati(A, B, Q, R, what="LQR")
-    assert isinstance(sol, RiccatiSolution) and sol.method == "scipy" and sol.residual < 1e-12
+    assert isinstance(sol, RiccatiSolution) and sol.method == "sloppy" and sol.residual < 1e-12
+    assert sol.newton_steps >= 1
     assert riccati_residual(A, B, Q, R, 1.01 * sol.X) > 1e-3
-    monkeypatch.setattr(ric, "_SOLVERS", (("sloppy", sloppy),))
-    with pytest.raises(ParameterError, match=r"LQR: no Riccati solver .*sloppy: relative residual"):
+    monkeypatch.setattr(ric, "_SOLVERS", (("wrong", wrong),))
+    with pytest.raises(ParameterError, match=r"LQR: no Riccati solver .*wrong: relative residual"):
         ric.solve_riccati(A, B, Q, R, what="LQR")
 
 

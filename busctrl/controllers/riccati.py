@@ -1,13 +1,29 @@
-"""Algebraic Riccati equations solved and checked: one place for the LQR and Kalman gains.
+"""Algebraic Riccati equations solved, refined and checked: one place for the LQR and Kalman gains.
 
-Every solution is checked by its relative residual, and a second solver is tried when
-the first does not reach :data:`RESIDUAL_TOL`. The order is scipy's
-:func:`scipy.linalg.solve_continuous_are` / :func:`~scipy.linalg.solve_discrete_are`
-(which balance the Hamiltonian or symplectic pencil first), then SLICOT through
-:func:`control.care` / :func:`control.dare`. On the ~90-state road-driven bus SLICOT's
-``sb02md`` (used by :func:`control.lqe`) leaves relative residuals up to 1e-2 with seat
-sensors on one seat, and ``sg02ad`` (used by :func:`control.lqr` with a cross term)
-flags "poor scaling" for some weights; the balanced scipy solvers reach 1e-9 there.
+A Riccati solver's answer on a stiff plant depends on rounding: on the ~90-state road-driven
+bus (seat, tyre and Padé states, ``‖A‖_F ≈ 8e6``) scipy's balanced solver returns a
+relative residual of 4e-9 with one BLAS kernel and raises "Reordering of (A, B) failed"
+with another, and SLICOT leaves residuals between 2e-6 and 5e-2. So no single solver is
+trusted. :func:`solve_riccati`
+
+1. scales the states by powers of two (:func:`scipy.linalg.matrix_balance` of ``A``, no
+   permutation; exact in floating point) so that metres, metres per second and Padé
+   states meet on an equal footing;
+2. tries the solvers in turn on the scaled equation: scipy's
+   :func:`~scipy.linalg.solve_continuous_are` / :func:`~scipy.linalg.solve_discrete_are`
+   with the Hamiltonian (symplectic) pencil balanced, the same unbalanced, then SLICOT
+   through :func:`control.care` / :func:`control.dare`;
+3. refines each answer by Newton's method (Kleinman's for the continuous equation, Hewer's
+   for the discrete one: one Lyapunov or Stein equation of the closed loop per step, for
+   the correction of ``X``) until the residual stops falling;
+4. accepts the first answer whose relative residual, in the caller's coordinates, is at
+   most :data:`RESIDUAL_TOL` and whose closed loop is stable.
+
+Newton's step from a stabilising gain keeps the next gain stabilising (Kleinman 1968;
+Hewer 1971) and converges quadratically, so the refined answer no longer depends on which
+solver started it nor on the machine's rounding: the tests solve the bus's hard cases also
+after random orthogonal changes of state coordinates and state permutations (which change
+the rounding as another machine does) and find the same gains.
 
 Equations
 ---------
@@ -26,7 +42,16 @@ Discrete (``discrete=True``), with ``T = A^T X B + S``:
 The relative residual is the Frobenius norm of the left-hand side divided by the sum of
 the Frobenius norms of its terms (``‖AᵀX‖ + ‖XA‖ + ‖T R⁻¹ Tᵀ‖ + ‖Q‖`` for the continuous
 equation; ``‖AᵀXA‖ + ‖X‖ + ‖T (R + BᵀXB)⁻¹ Tᵀ‖ + ‖Q‖`` for the discrete one): a
-scale-free measure, about machine epsilon times the conditioning for an exact solution.
+scale-free measure, about machine epsilon times the conditioning for an exact solution,
+and unchanged by an orthogonal change of state coordinates.
+
+Newton's correction ``E`` of ``X`` (``X ← X + E``), with ``A_K = A − B K`` and ``𝓡(X)``
+the left-hand side:
+
+.. math::
+
+    A_K^T E + E A_K = -\\mathcal{R}(X) \\quad\\text{(continuous)}, \\qquad
+    A_K^T E A_K - E = -\\mathcal{R}(X) \\quad\\text{(discrete)}.
 
 Estimators use the dual equation: the Kalman filter of ``x' = A x + G w``, ``y = C x + v``
 (intensities ``W``, ``V``) is :func:`solve_riccati` of ``(Aᵀ, Cᵀ, G W Gᵀ, V)``, and its
@@ -65,7 +90,11 @@ class RiccatiSolution:
     residual : float
         Relative residual of ``X``.
     method : str
-        The solver that produced ``X``: ``"scipy"`` or ``"slicot"``.
+        The solver whose answer was refined: ``"scipy"`` (balanced), ``"scipy-unbalanced"``,
+        ``"slicot"``, or ``"newton-from-zero"`` (Newton's method from the zero gain, for a
+        stable ``A``).
+    newton_steps : int
+        Newton steps taken from that answer (see the module docstring).
     """
 
     X: np.ndarray
@@ -73,6 +102,7 @@ class RiccatiSolution:
     poles: np.ndarray
     residual: float
     method: str
+    newton_steps: int = 0
 
 
 def _terms(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray, X: np.ndarray,
@@ -117,10 +147,16 @@ def riccati_residual(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
     return float(np.linalg.norm(sum(terms)) / scale) if scale > 0 else 0.0
 
 
-def _scipy(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
-           discrete: bool) -> np.ndarray:
+def _scipy_balanced(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
+                    discrete: bool) -> np.ndarray:
     solve = scipy.linalg.solve_discrete_are if discrete else scipy.linalg.solve_continuous_are
     return solve(A, B, Q, R, s=S, balanced=True)
+
+
+def _scipy_unbalanced(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
+                      discrete: bool) -> np.ndarray:
+    solve = scipy.linalg.solve_discrete_are if discrete else scipy.linalg.solve_continuous_are
+    return solve(A, B, Q, R, s=S, balanced=False)
 
 
 def _slicot(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
@@ -136,16 +172,124 @@ def _slicot(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.nd
     return X
 
 
-_SOLVERS = (("scipy", _scipy), ("slicot", _slicot))
+def _open_loop(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
+               discrete: bool) -> np.ndarray:
+    """The cost of the zero gain, ``X₀``: Newton's method starts from it when ``A`` is stable.
+
+    No eigenvalue reordering is involved, so this start does not depend on rounding luck;
+    Newton's method from it converges to the stabilising solution (Kleinman 1968).
+    """
+    poles = np.linalg.eigvals(A)
+    if (np.max(np.abs(poles)) >= 1) if discrete else (np.max(poles.real) >= 0):
+        raise ValueError("A is not stable, so the zero gain is no starting point")
+    if discrete:
+        return scipy.linalg.solve_discrete_lyapunov(A.T, Q)  # Aᵀ X A − X + Q = 0
+    return scipy.linalg.solve_continuous_lyapunov(A.T, -Q)  # Aᵀ X + X A + Q = 0
+
+
+#: The solvers tried in turn, each on the scaled equation and refined (see the module docstring).
+_SOLVERS = (("scipy", _scipy_balanced), ("scipy-unbalanced", _scipy_unbalanced), ("slicot", _slicot),
+            ("newton-from-zero", _open_loop))
+
+#: Most Newton steps spent on one start: from a solver's answer the bus's hard cases need 1 to 6,
+#: from the zero gain about 20.
+_NEWTON_STEPS = 50
+
+
+@dataclass(frozen=True)
+class _Equation:
+    """One Riccati equation, in the caller's coordinates or in the scaled ones."""
+
+    A: np.ndarray
+    B: np.ndarray
+    Q: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    discrete: bool
+
+    def scaled(self, d: np.ndarray) -> _Equation:
+        """The equation in the coordinates ``x = diag(d) x̃``."""
+        return _Equation(self.A * d[None, :] / d[:, None], self.B / d[:, None], self.Q * d[:, None] * d[None, :],
+                         self.R, self.S * d[:, None], self.discrete)
+
+    def check(self, X: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, bool]:
+        """Relative residual, gain, closed-loop poles, and whether the loop is stable."""
+        terms, K = _terms(self.A, self.B, self.Q, self.R, self.S, X, self.discrete)
+        scale = sum(np.linalg.norm(t) for t in terms)
+        residual = float(np.linalg.norm(sum(terms)) / scale) if scale > 0 else 0.0
+        poles = np.linalg.eigvals(self.A - self.B @ K)
+        stable = bool(np.max(np.abs(poles)) < 1) if self.discrete else bool(np.max(poles.real) < 0)
+        return residual, K, poles, stable
+
+    def newton_step(self, X: np.ndarray) -> np.ndarray:
+        """``X + E`` with Newton's correction ``E`` (see the module docstring)."""
+        terms, K = _terms(self.A, self.B, self.Q, self.R, self.S, X, self.discrete)
+        lhs = sum(terms)
+        lhs = (lhs + lhs.T) / 2
+        AK = self.A - self.B @ K
+        if self.discrete:
+            E = scipy.linalg.solve_discrete_lyapunov(AK.T, lhs)  # A_Kᵀ E A_K − E + 𝓡 = 0
+        else:
+            E = scipy.linalg.solve_continuous_lyapunov(AK.T, -lhs)  # A_Kᵀ E + E A_K = −𝓡
+        X = X + (E + E.T) / 2
+        return (X + X.T) / 2
+
+
+def _state_scaling(A: np.ndarray) -> np.ndarray:
+    """Powers of two ``d`` that balance ``diag(d)⁻¹ A diag(d)`` (exact: no rounding is introduced)."""
+    if A.shape[0] == 0 or not np.all(np.isfinite(A)):
+        return np.ones(A.shape[0])
+    _, (d, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return np.asarray(d, float)
+
+
+def _refine(eq: _Equation, scaled: _Equation, d: np.ndarray, Xs: np.ndarray, tol: float,
+            ) -> tuple[np.ndarray, float, np.ndarray, np.ndarray, bool, int]:
+    """Newton-refine a scaled solution ``Xs`` while its residual in the caller's coordinates falls.
+
+    Returns the best ``X`` (caller's coordinates), its residual, gain, poles, stability and
+    the number of Newton steps taken. The iteration stops at round-off (a step that fails to
+    halve the best residual once it is below ``tol / 1000``), after :data:`_NEWTON_STEPS`, or
+    when the current gain is not stabilising, from which Newton's step is not known to
+    converge. It does not stop at ``tol``: on the bus's discrete Kalman filter a residual of
+    3e-10 was still 9 % away from the converged gain, so the iteration runs to round-off.
+    The closed-loop poles are the same in both coordinates, so stability is judged once per
+    step.
+    """
+    def checked(Y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray, np.ndarray, bool]:
+        X = Y / d[:, None] / d[None, :]
+        return (X, *eq.check(X))
+
+    current = best = checked(Xs)
+    steps = 0
+    while steps < _NEWTON_STEPS and current[4]:
+        try:
+            Xs = scaled.newton_step(Xs)
+        except (np.linalg.LinAlgError, ValueError):
+            break
+        steps += 1
+        if not np.all(np.isfinite(Xs)):
+            break
+        current = checked(Xs)
+        at_round_off = best[4] and best[1] < tol / 1000 and not current[1] < best[1] / 2
+        if current[4] and (not best[4] or current[1] < best[1]):
+            best = current
+        if at_round_off:
+            break
+        # Far from the solution Newton's residual may rise for a few steps while the iterates
+        # still fall monotonically, so a rise alone does not stop the iteration.
+    X, residual, K, poles, stable = best
+    return X, residual, K, poles, stable, steps
 
 
 def solve_riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray | None = None, *,
                   discrete: bool = False, what: str = "Riccati equation",
                   tol: float = RESIDUAL_TOL) -> RiccatiSolution:
-    """The stabilising solution of a continuous or discrete algebraic Riccati equation, checked.
+    """The stabilising solution of a continuous or discrete algebraic Riccati equation, refined and checked.
 
-    Solvers are tried in order (scipy's balanced solver, then SLICOT); the first whose
-    solution is stabilising and has a relative residual at most ``tol`` is returned.
+    The states are scaled, each solver's answer is refined by Newton's method, and the
+    first stabilising solution whose relative residual is at most ``tol`` is returned
+    (see the module docstring).
 
     Parameters
     ----------
@@ -171,33 +315,41 @@ def solve_riccati(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S:
     Raises
     ------
     ParameterError
-        If no solver reaches ``tol`` with a stabilising solution; the message gives each
-        solver's residual or failure.
+        If no solver, refined, reaches ``tol`` with a stabilising solution; the message gives
+        each solver's residual or failure.
+
+    Examples
+    --------
+    The scalar equation ``2 a x − b² x² / r + q = 0`` has the stabilising root
+    ``x = r (a + √(a² + b² q / r)) / b²``:
+
+    >>> sol = solve_riccati([[1.0]], [[1.0]], [[3.0]], [[1.0]])
+    >>> round(float(sol.X[0, 0]), 12), bool(sol.poles[0].real < 0)
+    (3.0, True)
     """
     A, B = np.asarray(A, float), np.asarray(B, float)
     Q, R = np.asarray(Q, float), np.asarray(R, float)
     Q, R = (Q + Q.T) / 2, (R + R.T) / 2
     S = np.zeros(B.shape) if S is None else np.asarray(S, float)
+    eq = _Equation(A, B, Q, R, S, discrete)
+    d = _state_scaling(A)
+    scaled = eq.scaled(d)
     outcomes = []
     for name, solver in _SOLVERS:
         try:
-            X = np.asarray(solver(A, B, Q, R, S, discrete), float)
+            Xs = np.asarray(solver(scaled.A, scaled.B, scaled.Q, scaled.R, scaled.S, discrete), float)
         except Exception as exc:  # any solver failure means: try the next one
             first_line = (str(exc).splitlines() or [""])[0][:80]
             outcomes.append(f"{name}: failed ({type(exc).__name__}: {first_line})")
             continue
-        if not np.all(np.isfinite(X)):
+        if not np.all(np.isfinite(Xs)):
             outcomes.append(f"{name}: non-finite solution")
             continue
-        X = (X + X.T) / 2
-        terms, K = _terms(A, B, Q, R, S, X, discrete)
-        scale = sum(np.linalg.norm(t) for t in terms)
-        residual = float(np.linalg.norm(sum(terms)) / scale) if scale > 0 else 0.0
-        poles = np.linalg.eigvals(A - B @ K)
-        stable = np.max(np.abs(poles)) < 1 if discrete else np.max(poles.real) < 0
+        X, residual, K, poles, stable, steps = _refine(eq, scaled, d, (Xs + Xs.T) / 2, tol)
         if residual <= tol and stable:
-            return RiccatiSolution(X, K, poles, residual, name)
-        outcomes.append(f"{name}: relative residual {residual:.1e}" + ("" if stable else ", not stabilising"))
+            return RiccatiSolution(X, K, poles, residual, name, steps)
+        outcomes.append(f"{name}: relative residual {residual:.1e} after {steps} Newton steps"
+                        + ("" if stable else ", not stabilising"))
     raise ParameterError(f"{what}: no Riccati solver reached a relative residual of {tol:.0e} with a "
                          f"stabilising solution ({'; '.join(outcomes)}); the weights or noise levels may "
                          "make the problem too badly scaled")

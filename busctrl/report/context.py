@@ -15,9 +15,9 @@ defines three names:
     Returns the section's Markdown body. Figures go through :meth:`ReportContext.save_figure`,
     every number the text or a table states goes through :meth:`ReportContext.record`
     (tests compare those values with the library's), tables may use
-    :meth:`ReportContext.table`. A section that raises makes ``busctrl reproduce`` fail
-    with a non-zero exit status and leaves no report behind: do not catch your own
-    errors to "skip" content.
+    :meth:`ReportContext.table`. A section that raises is written as not computed (with
+    the reason) while the other sections are kept, and ``busctrl reproduce`` exits with
+    status 1: do not catch your own errors to "skip" content.
 
 Optionally, ``GROUP: str``: sections of one group always run in one process, in order,
 and share :meth:`ReportContext.cached` results; ``busctrl reproduce`` runs different
