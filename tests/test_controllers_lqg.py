@@ -104,8 +104,13 @@ def _filter_residuals(plant, d):
     H = np.asarray(plant.C)[[list(plant.output_labels).index(s) for s in d.sensors]]
     # Continuous: A P + P Aᵀ − P Hᵀ V⁻¹ H P + Bw Bwᵀ = 0, V = Rd·dt, and L = P Hᵀ V⁻¹.
     V = d.Rd * d.dt
-    P = scipy.linalg.solve_continuous_lyapunov(A - d.continuous_gain @ H,
-                                               -(Bw @ Bw.T + d.continuous_gain @ V @ d.continuous_gain.T))
+    # The Lyapunov equation of the closed loop, solved after an exact power-of-two state scaling
+    # (x = diag(s) x̃): unscaled (‖A‖_F ≈ 8e6) this check's own solve left 6e-10 to 1.4e-8
+    # depending on the BLAS kernel; scaled, 4e-13 to 5e-13 on every kernel tried.
+    Acl, Qcl = A - d.continuous_gain @ H, Bw @ Bw.T + d.continuous_gain @ V @ d.continuous_gain.T
+    _, (s, _) = scipy.linalg.matrix_balance(Acl, permute=False, separate=True)
+    P = scipy.linalg.solve_continuous_lyapunov(Acl / s[:, None] * s[None, :], -Qcl / s[:, None] / s[None, :])
+    P = P * s[:, None] * s[None, :]
     terms = [A @ P, P @ A.T, -P @ H.T @ np.linalg.solve(V, H @ P), Bw @ Bw.T]
     cont = np.linalg.norm(sum(terms)) / sum(np.linalg.norm(t) for t in terms)
     # Discrete (prior covariance): F P Fᵀ − P − F P Hᵀ S⁻¹ H P Fᵀ + Qd = 0, S = H P Hᵀ + Rd.
