@@ -69,10 +69,12 @@ def test_strategies_figure_is_readable(small_comparison):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from busctrl.controllers.compare import comparison_caption, plot_comparison, shown_strategies
+    from busctrl.controllers.compare import comparison_caption, shown_strategies
+    from busctrl.plots.comparison import plot_comparison
 
     comp = small_comparison
-    fig = plot_comparison(comp)
+    fig = comp.plot()  # the result's own plot draws the figure of busctrl.plots.comparison
+    assert plot_comparison.__module__ == "busctrl.plots.comparison"
     try:
         ax_p, ax_t = fig.axes[0], fig.axes[1]
         shown = shown_strategies(comp, "p1")

@@ -54,7 +54,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.controllers.compare import format_table, plot_comparison
+    from busctrl.controllers.compare import format_table
     from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
     from busctrl.limits import check_memory
     from busctrl.road.profiles import paper_road
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                               duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,
                               progress=True)
     if args.plot is not None:
-        fig = plot_comparison(comp)
+        fig = comp.plot()
         fig.savefig(args.plot, dpi=110)
     if args.json:
         print_json(comp.as_json())

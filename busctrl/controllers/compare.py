@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from busctrl.controllers.strategies import Comparison
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 
-__all__ = ["format_table", "plot_comparison", "verdicts", "stability_line", "shown_strategies", "family_of",
-           "comparison_caption", "band_average", "FAMILIES"]
+__all__ = ["format_table", "verdicts", "stability_line", "shown_strategies", "family_of",
+           "comparison_caption", "band_average", "FAMILIES", "FAMILY_COLORS"]
 
 _COLUMNS = (
     ("a_w [m/s²]", WEIGHTED_ACCELERATION_RMS, 1.0, "{:.3f}"),
@@ -94,7 +92,8 @@ FAMILIES: tuple[tuple[str, tuple[str, ...]], ...] = (
 #: The reference drawn in every panel (the vehicle as built).
 REFERENCE = "passive"
 _OTHER = "other device"
-_COLORS = {REFERENCE: "0.35", "passive device": "C0", "semi-active": "C2", "active": "C3", _OTHER: "C4"}
+#: The colour of each family in the comparison figure (:func:`busctrl.plots.comparison.plot_comparison`).
+FAMILY_COLORS = {REFERENCE: "0.35", "passive device": "C0", "semi-active": "C2", "active": "C3", _OTHER: "C4"}
 #: Frequency range of the PSD panels [Hz] (the road's band) and the decades shown below the peak.
 PSD_BAND_HZ: tuple[float, float] = (0.5, 50.0)
 PSD_DECADES: float = 6.0
@@ -145,7 +144,7 @@ def family_of(name: str) -> str:
 
 
 def shown_strategies(comp: Comparison, seat: str) -> list[str]:
-    """The strategies :func:`plot_comparison` draws for ``seat``, reference first.
+    """The strategies :func:`~busctrl.plots.comparison.plot_comparison` draws for ``seat``, reference first.
 
     The passive reference (if it was run), then for each family (:data:`FAMILIES`, then
     any other device) the stable strategy with the lowest Wk-weighted RMS acceleration of
@@ -164,84 +163,9 @@ def shown_strategies(comp: Comparison, seat: str) -> list[str]:
 
 
 def comparison_caption(comp: Comparison) -> str:
-    """A caption for :func:`plot_comparison`'s figure of ``comp`` (what is drawn, per seat)."""
+    """A caption for the figure of ``comp`` (:meth:`Comparison.plot`): what is drawn, per seat."""
     shown = "; ".join(f"{seat}: {', '.join(shown_strategies(comp, seat))}" for seat in comp.seats)
     return ("Wk-weighted seat acceleration on the same road, for the passive bus and the best strategy of each "
             "family (lowest Wk-weighted RMS; " + shown + "). Left: PSDs, solid the Welch estimate from the "
             f"simulation (seed {comp.seeds[0]}, 1/{PSD_BANDS_PER_OCTAVE}-octave band averages), dashed the model "
             "PSD of the linear strategies; frequency in rad/s, Hz on top. Right: the last 4 s of the same record.")
-
-
-def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = None) -> Any:
-    """Wk-weighted acceleration PSDs (left) and time histories (right), one row per seat.
-
-    Each row draws the passive reference and the best strategy of each family
-    (:func:`shown_strategies`), one colour per family. PSDs: solid lines are Welch
-    estimates from the simulation (first road; :func:`band_average`), dashed lines the closed-loop model PSD of
-    the linear strategies; frequency in rad/s with Hz on top, density per Hz, the
-    :data:`PSD_DECADES` decades below the highest curve.
-
-    Parameters
-    ----------
-    comp : Comparison
-        From :func:`~busctrl.controllers.strategies.compare_strategies`.
-    window_s : (float, float), optional
-        Time window of the histories [s]; the last 4 s by default.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
-
-    from busctrl.plots.frequency import add_hz_axis
-
-    n = len(comp.seats)
-    fig, axes = plt.subplots(n, 2, figsize=(15, 3.4 * n + 0.6), squeeze=False,
-                             gridspec_kw={"width_ratios": (1.1, 1.0)})
-    t0, t1 = window_s if window_s is not None else (max(comp.duration_s - 4.0, 0.0), comp.duration_s)
-    lo, hi = PSD_BAND_HZ
-    for i, seat in enumerate(comp.seats):
-        ax_p, ax_t = axes[i]
-        peak = 0.0
-        for name in shown_strategies(comp, seat):
-            r = comp.results[name]
-            fam = family_of(name)
-            color = _COLORS[fam]
-            ref = name == REFERENCE
-            label = (f"{name} ({'reference' if ref else fam}): a_w "
-                     f"{r.metrics[seat][WEIGHTED_ACCELERATION_RMS]:.3g} m/s²")
-            lw, z = (2.0, 1) if ref else (1.3, 2)
-            if seat in r.psd:
-                f, p = band_average(*r.psd[seat])
-                ax_p.loglog(2 * np.pi * f, p, color=color, lw=lw, zorder=z, label=label)
-                peak = max(peak, float(np.max(p, initial=0.0)))
-            if seat in r.model_psd:
-                f, p = r.model_psd[seat]
-                ax_p.loglog(2 * np.pi * f, p, color=color, lw=lw, ls="--", zorder=z + 1,
-                            label=None if seat in r.psd else label)
-                peak = max(peak, float(np.max(p, initial=0.0)))
-            if seat in r.history:
-                t, aw = r.history[seat]
-                sel = (t >= t0) & (t <= t1)
-                ax_t.plot(t[sel], aw[sel], color=color, lw=lw if ref else 1.0, zorder=z, alpha=0.9)
-        ax_p.set_xlim(2 * np.pi * lo, 2 * np.pi * hi)
-        if peak > 0:
-            ax_p.set_ylim(peak * 10 ** -PSD_DECADES, peak * 2)
-        ax_p.set(xlabel="frequency ω [rad/s]", ylabel="PSD of a_w [(m/s²)²/Hz]")
-        ax_p.set_title(f"seat {seat}: Wk-weighted acceleration PSD", fontsize=10)
-        add_hz_axis(ax_p)
-        ax_p.grid(True, which="both", alpha=0.3)
-        handles, labels = ax_p.get_legend_handles_labels()
-        ax_t.legend(handles, labels, fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
-        ax_t.set(xlabel="time [s]", ylabel="a_w [m/s²]")
-        ax_t.set_title(f"seat {seat}: the same strategies in time (seed {comp.seeds[0]})", fontsize=10)
-        ax_t.grid(True, alpha=0.3)
-    styles = [Line2D([], [], color="0.2", lw=1.3, label=f"solid: Welch estimate from the simulation "
-                                                        f"(seed {comp.seeds[0]}; 1/{PSD_BANDS_PER_OCTAVE}-octave "
-                                                        "band averages)"),
-              Line2D([], [], color="0.2", lw=1.3, ls="--", label="dashed: model PSD (linear strategies)")]
-    fig.legend(handles=styles, loc="upper center", ncol=2, fontsize=9, frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.45 / fig.get_figheight()))
-    return fig

@@ -114,7 +114,7 @@ METRICS: tuple[str, ...] = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, TRAVEL_
 #: LQR weights of the clipped-optimal semi-active law: a heavier force weight than the active
 #: LQR, so that the desired force is one a damper can mostly realise.
 SEMI_ACTIVE_WEIGHTS = LQRWeights(force=0.3)
-#: Frequencies of the model PSDs drawn by :func:`busctrl.controllers.compare.plot_comparison` [Hz].
+#: Frequencies of the model PSDs drawn by :meth:`Comparison.plot` [Hz].
 MODEL_PSD_F_HZ = np.geomspace(0.5, 50.0, 100)
 #: Working memory of a comparison per time sample and road (seed) [B]: the synthesized road,
 #: the batched simulations of every strategy and the kept traces (measured: about 2.1 kB for the
@@ -200,6 +200,17 @@ class Comparison:
         base = self.results[ref].metrics
         return {name: {s: 100.0 * (1.0 - r.metrics[s][metric] / base[s][metric]) for s in self.seats}
                 for name, r in self.results.items() if name != ref and r.stable}
+
+    def plot(self, *, window_s: tuple[float, float] | None = None) -> Any:
+        """PSDs and time histories of each seat (:func:`busctrl.plots.comparison.plot_comparison`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from busctrl.plots.comparison import plot_comparison  # the one upward reach: a result's plot, lazily
+
+        return plot_comparison(self, window_s=window_s)
 
     def as_json(self) -> dict[str, Any]:
         """Exactly what ``busctrl compare --json`` prints (plain JSON types)."""

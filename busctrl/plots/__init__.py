@@ -5,6 +5,7 @@
 ``busctrl.plots.psd``          response PSDs on the random road
 ``busctrl.plots.road``         road profiles, their PSD, seat time histories
 ``busctrl.plots.seats``        the paper's three-panel seat figures
+``busctrl.plots.comparison``   the strategies' comparison (``Comparison.plot``)
 =============================  ======================================================
 
 One rule for frequency axes: rad/s on the primary (bottom) axis, Hz on a secondary axis on

@@ -11,7 +11,7 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 
 def build(ctx: Any) -> str:
-    from busctrl.controllers.compare import comparison_caption, plot_comparison, stability_line, verdicts
+    from busctrl.controllers.compare import comparison_caption, stability_line, verdicts
     from busctrl.controllers.strategies import METRICS, compare_strategies
 
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
@@ -57,6 +57,6 @@ def build(ctx: Any) -> str:
         parts.append(f"### Compared with `{ref}`\n\n"
                      "How much lower (better) or higher (worse) each strategy's Wk-weighted RMS seat acceleration "
                      f"is than `{ref}`'s:\n\n" + "\n".join(f"- {line}" for line in verdicts(comp)) + "\n")
-    fig = plot_comparison(comp)
+    fig = comp.plot()
     parts.append(ctx.save_figure(fig, "strategies_comparison.png", comparison_caption(comp)))
     return "\n".join(parts)
