@@ -11,29 +11,66 @@ __all__ = ["describe_system", "signal_indices", "signal_unit"]
 
 _MAX_NAME = 60
 
-# Units of busctrl's signal names by prefix (longest match first): build_bus's outputs and
-# inputs, road_driven_system's aw_<seat> and noises.
-_UNITS_BY_PREFIX: tuple[tuple[str, str], ...] = (
-    ("travel_rate_", "m/s"), ("stroke_rate_", "m/s"), ("road_rate_", "m/s"), ("deflection_", "m"),
-    ("z_base_", "m"), ("v_base_", "m/s"), ("a_base_", "m/s²"), ("z_absorber_", "m"), ("v_absorber_", "m/s"),
-    ("travel_", "m"), ("stroke_", "m"), ("roll_", "rad"), ("pitch_", "rad"), ("force_", "N"), ("road_", "m"),
-    ("noise_", "√Hz⁻¹ (unit-intensity white noise)"), ("aw_", "m/s²"), ("z_", "m"), ("v_", "m/s"), ("a_", "m/s²"),
-)
+#: SI unit of busctrl's signals by name prefix; :func:`signal_unit` takes the longest prefix
+#: that matches, so ``stroke_rate_`` wins over ``stroke_`` whatever the order here.
+#: Outputs of :func:`busctrl.build_bus` (:mod:`busctrl.model.bus`), of
+#: :func:`busctrl.controllers.devices.seat_port_bus` (``v_absorber_``, ``stroke_rate_``) and of
+#: :func:`busctrl.analysis.covariance.road_driven_system` (``aw_``, ``road_``, ``road_rate_``);
+#: inputs ``road_``, ``road_rate_``, ``force_`` (also ``force_absorber_``) and ``noise_``.
+_UNITS_BY_PREFIX: dict[str, str] = {
+    "z_": "m", "v_": "m/s", "a_": "m/s²",                       # seat mass, body, axles
+    "z_base_": "m", "v_base_": "m/s", "a_base_": "m/s²",        # the body point under a seat
+    "z_absorber_": "m", "v_absorber_": "m/s",                   # absorber mass
+    "travel_": "m", "travel_rate_": "m/s",                      # seat relative to its base
+    "stroke_": "m", "stroke_rate_": "m/s",                      # absorber relative to its seat
+    "deflection_": "m",                                         # suspension, tyre
+    "roll_": "rad", "pitch_": "rad",
+    "force_": "N",
+    "aw_": "m/s²",                                              # ISO 2631-1 Wk-weighted acceleration
+    "road_": "m", "road_rate_": "m/s",
+    # unit-intensity white noise, E[w(t) w(t+τ)] = δ(τ) with δ in 1/s: w in s^-½ = √Hz
+    "noise_": "√Hz",
+}
+
+#: Whole names that are no prefix: the pseudo input of the paper's all-wheel harmonic road
+#: (:data:`busctrl.analysis.frequency.HARMONIC_ROAD_INPUT`), per metre of road.
+_UNITS_BY_NAME: dict[str, str] = {"harmonic_road": "m"}
 
 
 def signal_unit(name: str) -> str:
     """SI unit of a busctrl signal from its name (``"a_p1"`` -> ``"m/s²"``); ``""`` if unknown.
+
+    The one unit table of busctrl: the plots' axis labels and the PSD units of
+    :class:`busctrl.analysis.frequency.ResponsePSD` come from here.
+
+    Parameters
+    ----------
+    name : str
+        An input or output label of a busctrl system, e.g. ``"stroke_rate_p1"``.
+
+    Returns
+    -------
+    str
+        The unit (``"m"``, ``"m/s"``, ``"m/s²"``, ``"rad"``, ``"N"``, ``"√Hz"``), or ``""``
+        for a name not in the table (e.g. ``perf_*``, ``sensor_noise_*``): callers show
+        ``""`` as "unit unknown" (:func:`busctrl.metrics.psd_unit` gives ``"unit²/Hz"``).
+        For input and output labels only: a state label's ``_rate`` suffix is not read
+        (``"z_body_rate"`` gives ``"m"``).
 
     Examples
     --------
     >>> from busctrl.signals import signal_unit
     >>> signal_unit("aw_driver"), signal_unit("pitch_body"), signal_unit("road_rate_front_left")
     ('m/s²', 'rad', 'm/s')
+    >>> signal_unit("stroke_rate_p1"), signal_unit("stroke_p1"), signal_unit("harmonic_road")
+    ('m/s', 'm', 'm')
+    >>> signal_unit("perf_aw_driver")
+    ''
     """
-    for prefix, unit in _UNITS_BY_PREFIX:
-        if name.startswith(prefix):
-            return unit
-    return ""
+    if name in _UNITS_BY_NAME:
+        return _UNITS_BY_NAME[name]
+    matches = [prefix for prefix in _UNITS_BY_PREFIX if name.startswith(prefix)]
+    return _UNITS_BY_PREFIX[max(matches, key=len)] if matches else ""
 
 
 def describe_system(sys: Any) -> str:

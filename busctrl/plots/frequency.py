@@ -19,31 +19,11 @@ from busctrl.analysis.frequency import ModalResponse, check_omega
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.road.profiles import PAPER_SPEED
+from busctrl.signals import signal_unit
 
-__all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis", "signal_unit"]
+__all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis"]
 
 HARMONIC_ROAD = "harmonic_road"
-
-#: Units of busctrl's signals, by name prefix (longest prefix first).
-_UNITS: tuple[tuple[str, str], ...] = (
-    ("travel_rate_", "m/s"), ("road_rate_", "m/s"), ("roll_", "rad"), ("pitch_", "rad"), ("travel_", "m"),
-    ("stroke_", "m"), ("deflection_", "m"), ("force_", "N"), ("road_", "m"), ("harmonic_road", "m"),
-    ("z_", "m"), ("v_", "m/s"), ("a_", "m/s²"),
-)
-
-
-def signal_unit(name: str) -> str:
-    """The SI unit of a busctrl signal, from its name (``"a_p1"`` -> ``"m/s²"``); ``""`` if unknown.
-
-    Examples
-    --------
-    >>> signal_unit("a_driver"), signal_unit("road_front_left"), signal_unit("force_p1")
-    ('m/s²', 'm', 'N')
-    """
-    for prefix, unit in _UNITS:
-        if name.startswith(prefix):
-            return unit
-    return ""
 
 
 def _ratio_unit(output: str, input_: str) -> str:
