@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+import scipy.linalg
 
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import Absorber
@@ -188,8 +189,6 @@ def check_conditioning(model: SecondOrderModel, name: str = "vehicle") -> None:
     ParameterError
         Naming the vehicle, the span found and the limit.
     """
-    import scipy.linalg
-
     mats = {"mass": model.mass, "stiffness": model.stiffness, "damping": model.damping,
             "road stiffness": model.road_stiffness, "road damping": model.road_damping}
     for what, mat in mats.items():
