@@ -19,8 +19,8 @@ import numpy as np
 from _timing import best_time
 
 from busctrl.design.coupling import SpectralEvaluator
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.bus import _build
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber
 
 _ROOT = str(Path(__file__).resolve().parent.parent)  # the repository root holds tests/oracles.py
 if _ROOT not in sys.path:

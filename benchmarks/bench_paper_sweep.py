@@ -28,8 +28,8 @@ from busctrl.design.paper import (
     resonance_grid,
 )
 from busctrl.model import bus as model
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import paper_bus
+from busctrl.model.absorber import Absorber
+from busctrl.model.vehicle_io import paper_bus
 from busctrl.road.inputs import harmonic_road_input, road_inputs
 from busctrl.road.profiles import PAPER_SPEED
 

@@ -26,7 +26,7 @@ from busctrl.design.sensitivity import (
     sensitivity_parameters,
     weighted_acceleration_sensitivity,
 )
-from busctrl.model.vehicle import example_vehicle
+from busctrl.model.vehicle_io import example_vehicle
 
 NAME = "sensitivity"
 

@@ -60,17 +60,12 @@ from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers, save_absorbers
 from busctrl.model.bus import build_bus
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import (
-    PAPER_ABSORBERS,
-    SEAT_NAMES,
-    Absorber,
-    BusParameters,
-    load_absorbers,
-    save_absorbers,
-)
-from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
+from busctrl.model.parameters import SEAT_NAMES, BusParameters
+from busctrl.model.vehicle import Axle, Body, Seat, Vehicle
+from busctrl.model.vehicle_io import example_vehicle, load_vehicle, paper_bus
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, RoadProfile, iso8608_road, paper_road, synthesize
 from busctrl.road.shaping import road_shaping_filter, wheelbase_delay
 

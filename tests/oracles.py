@@ -13,8 +13,10 @@ import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs, track_phasors
 
 __all__ = ["rebuilt_seat_rms"]

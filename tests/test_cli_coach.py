@@ -7,7 +7,7 @@ import json
 import pytest
 
 from busctrl.cli import main
-from busctrl.model.vehicle import example_vehicle
+from busctrl.model.vehicle_io import example_vehicle
 
 COACH = example_vehicle("coach-3axle")
 

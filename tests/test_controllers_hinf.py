@@ -24,7 +24,7 @@ from busctrl.controllers.hinf import (
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.strategies import REGISTRY, _reported
 from busctrl.errors import ParameterError
-from busctrl.model.vehicle import as_vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.profiles import paper_road
 
 SEAT = "p1"

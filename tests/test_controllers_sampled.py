@@ -11,7 +11,7 @@ from busctrl.controllers.devices import SeatDevice, seat_port_bus
 from busctrl.controllers.sampled import SaturatedSkyhook
 from busctrl.controllers.stepping import discretize
 from busctrl.errors import ParameterError
-from busctrl.model.vehicle import paper_bus
+from busctrl.model.vehicle_io import paper_bus
 from busctrl.road.inputs import road_inputs
 from busctrl.road.profiles import paper_road, synthesize
 

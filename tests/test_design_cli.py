@@ -26,7 +26,7 @@ def test_optimize_h2_json(capsys):
 
 
 def test_optimize_seat_table_and_saved_params(capsys, tmp_path):
-    from busctrl.model.vehicle import load_vehicle, paper_bus
+    from busctrl.model.vehicle_io import load_vehicle, paper_bus
 
     path = tmp_path / "bus.toml"
     assert main(["optimize", "--method", "seat", "--seats", "p2", "--starts", "0", "--save-params", str(path)]) == 0
@@ -67,7 +67,7 @@ def test_sensitivity_json_and_plot(capsys, tmp_path):
     doc = _json(capsys, ["sensitivity", "--json", "--top", "3", "--plot", str(png)])
     assert len(doc["sensitivity"]) == 3
     assert set(doc["weighted_rms_m_s2"]) == {"driver", "p1", "p2"}
-    from busctrl.model.vehicle import paper_bus
+    from busctrl.model.vehicle_io import paper_bus
 
     assert all(row["parameter"] in paper_bus().parameter_paths() for row in doc["sensitivity"])  # paths
     assert png.stat().st_size > 1000

@@ -15,8 +15,9 @@ from busctrl.design.h2 import (
 )
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.model.vehicle import example_vehicle
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
+from busctrl.model.vehicle_io import example_vehicle
 
 
 @pytest.fixture(scope="module")

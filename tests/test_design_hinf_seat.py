@@ -9,7 +9,8 @@ from busctrl.design.coupling import SeatPortModel, SpectralEvaluator
 from busctrl.design.hinf import design_poles, hinf_absorbers, seat_peaks
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, BusParameters
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.model.seat_chain import seat_elements
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from busctrl.design.coupling import SpectralEvaluator
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.report.context import ReportContext
 from busctrl.report.sections import beyond
 

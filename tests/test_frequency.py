@@ -15,7 +15,7 @@ from busctrl.analysis.frequency import (
     harmonic_road_phasors,
     harmonic_road_response,
 )
-from busctrl.model.vehicle import paper_bus
+from busctrl.model.vehicle_io import paper_bus
 from busctrl.plots.frequency import bode, physical_response, plot_seat_amplitude
 
 

@@ -18,8 +18,9 @@ from busctrl.design.paper import (
     resonance_grid,
 )
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES, Absorber, BusParameters, load_absorbers
+from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.road.profiles import PAPER_SPEED
 
 
@@ -163,7 +164,7 @@ def test_bad_input_rejected(kwargs, match):
 
 
 def test_paper_method_refuses_a_vehicle_without_its_three_seats():
-    from busctrl.model.vehicle import example_vehicle
+    from busctrl.model.vehicle_io import example_vehicle
 
     coach = example_vehicle("coach-3axle")  # a driver, but no seats p1, p2
     with pytest.raises(ParameterError, match="driver, p1 and p2"):
@@ -173,7 +174,7 @@ def test_paper_method_refuses_a_vehicle_without_its_three_seats():
 
 
 def test_paper_method_runs_on_the_paper_bus_as_a_vehicle_file_gives_it():
-    from busctrl.model.vehicle import paper_bus
+    from busctrl.model.vehicle_io import paper_bus
 
     # the same bus as the legacy flat parameters: the same peaks to round-off
     a = peak_seat_amplitude(paper_bus(), PAPER_ABSORBERS)

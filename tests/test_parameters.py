@@ -7,8 +7,17 @@ import os
 
 import pytest
 
-from busctrl import PAPER_ABSORBERS, Absorber, BusParameters, ParameterError, build_bus, load_absorbers, save_absorbers
-from busctrl.model.parameters import check_absorbers
+from busctrl import (
+    PAPER_ABSORBERS,
+    Absorber,
+    BusParameters,
+    ParameterError,
+    Seat,
+    build_bus,
+    load_absorbers,
+    paper_bus,
+    save_absorbers,
+)
 
 
 def test_defaults_are_the_papers_tables():
@@ -21,13 +30,22 @@ def test_defaults_are_the_papers_tables():
     assert (p.p2_seat_x, p.p2_seat_y) == (-4.20, 0.40)
     assert (p.body_mass, p.body_roll_inertia, p.body_pitch_inertia) == (15890.0, 13000.0, 150000.0)
     assert (p.rear_suspension_stiffness, p.rear_suspension_damping) == (408650.0, 45973.0)
-    assert p.seat("driver") == (100.0, 10000.0, 750.0, 5.45, 0.65)
+    assert p.seat("driver") == Seat("driver", x=5.45, y=0.65, mass=100.0, stiffness=10000.0, damping=750.0)
 
 
 def test_every_field_has_a_unit():
     units = BusParameters.units()
     assert len(units) == len(BusParameters().as_dict()) == 36  # 7 inertial, 6 lengths, 8 suspension/tyre, 5 per seat
     assert all(units.values())
+
+
+def test_a_seat_is_the_vehicles_seat_and_the_conversion_round_trips():
+    p = BusParameters().replace(p1_seat_damping=300.0)
+    v = p.to_vehicle()
+    assert all(isinstance(p.seat(s), Seat) and p.seat(s) == v.seat(s) for s in ("driver", "p1", "p2"))
+    assert BusParameters.from_vehicle(v) == p
+    with pytest.raises(ParameterError, match=r"expected a busctrl\.Vehicle"):
+        BusParameters.from_vehicle(p)  # type: ignore[arg-type]
 
 
 def test_paper_absorbers_are_eq24_and_read_only():
@@ -82,9 +100,9 @@ def test_bad_absorbers(kwargs, match):
 
 def test_absorber_mapping_checks_seat_names():
     with pytest.raises(ParameterError, match=r"absorbers\['p3'\]: not a seat of 'paper bus'"):
-        check_absorbers({"p3": PAPER_ABSORBERS["p1"]})
+        paper_bus().check_absorbers({"p3": PAPER_ABSORBERS["p1"]})
     with pytest.raises(ParameterError, match=r"absorbers\['p1'\] = 3: expected an Absorber"):
-        check_absorbers({"p1": 3})
+        paper_bus().check_absorbers({"p1": 3})
 
 
 def test_parameter_error_is_a_value_error():

@@ -15,9 +15,10 @@ from _cli import assert_refused
 from busctrl import BusParameters, modal_analysis, seat_displacement_amplitude
 from busctrl.cli import main
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import PAPER_ABSORBERS, load_absorbers, save_absorbers
 from busctrl.model.bus import build_bus
-from busctrl.model.parameters import PAPER_ABSORBERS, iter_fields, load_absorbers, save_absorbers
-from busctrl.model.vehicle import paper_bus
+from busctrl.model.parameters import iter_fields
+from busctrl.model.vehicle_io import paper_bus
 from busctrl.road.profiles import paper_road
 
 DAMPING_FIELDS = [f.name for f in iter_fields() if f.name.endswith("_damping")]

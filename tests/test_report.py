@@ -12,7 +12,8 @@ import busctrl.report.sections as sections_pkg
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.report.build import MARKER, REPORT_FILES, build_report, is_report_folder
 from busctrl.report.context import ReportContext
 from busctrl.report.markdown import escape_inline, markdown_to_html

@@ -38,7 +38,7 @@ from busctrl.controllers.devices import seat_port_bus
 from busctrl.controllers.lqg import lqg_design
 from busctrl.controllers.lqr import LQRWeights, lqr_design
 from busctrl.controllers.riccati import RESIDUAL_TOL, riccati_residual, solve_riccati
-from busctrl.model.vehicle import example_vehicle
+from busctrl.model.vehicle_io import example_vehicle
 from busctrl.road.profiles import paper_road
 
 GAIN_RTOL = 1e-6  # the bound; the measured spread over all variants is 3e-8

@@ -29,7 +29,7 @@ from busctrl.analysis.spectral import (
 )
 from busctrl.model.bus import road_inputs
 from busctrl.model.parameters import SEAT_NAMES
-from busctrl.model.vehicle import paper_bus
+from busctrl.model.vehicle_io import paper_bus
 from busctrl.plots.psd import plot_seat_psd
 from busctrl.road.profiles import paper_road, synthesize
 

@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 
 from busctrl import BusParameters, ParameterError, assemble, build_bus
 from busctrl.model.matrices import PAPER_DOFS
-from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, example_vehicle, load_vehicle, paper_bus
+from busctrl.model.vehicle import Axle, Body, Seat, Vehicle
+from busctrl.model.vehicle_io import example_vehicle, load_vehicle, paper_bus, vehicle_from_dict
 
 AXLE = dict(mass=700.0, roll_inertia=300.0, suspension_half_track=0.7, suspension_stiffness=2.0e5,
             suspension_damping=3.0e4, tyre_half_track=1.0, tyre_stiffness=1.0e6, tyre_damping=150.0)
@@ -64,7 +65,7 @@ damping = 750.0
 
 
 def test_paper_bus_file_equals_the_paper_parameters():
-    assert paper_bus() == Vehicle.from_bus_parameters(BusParameters())  # exact: the same decimals, passed through
+    assert paper_bus() == BusParameters().to_vehicle()  # exact: the same decimals, passed through
     assert paper_bus().wheelbase == pytest.approx(5.65, abs=1e-12)
 
 
@@ -80,6 +81,7 @@ def test_round_trip_through_toml(tmp_path):
     coach = example_vehicle("coach-3axle")
     coach.to_toml(tmp_path / "coach.toml")
     assert load_vehicle(tmp_path / "coach.toml") == coach
+    assert vehicle_from_dict(coach.to_dict()) == coach  # the dict form, without a file
 
 
 def test_examples_are_what_they_say():

@@ -28,7 +28,7 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import Absorber
+from busctrl.model.absorber import Absorber
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]

@@ -541,7 +541,7 @@ def covariance_model_summary(road: object, *, vehicle: Vehicle | None = None, pa
         which 99.9 % of every seat statistic's variance lies) and ``pade_phase_error_deg``
         (the largest phase error of any axle's delay there [deg]).
     """
-    from busctrl.model.vehicle import as_vehicle
+    from busctrl.model.vehicle_io import as_vehicle
 
     lo, hi = check_road(road)
     fit = fit_road_psd(road, order=shaping_order)

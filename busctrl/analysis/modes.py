@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from busctrl.model.absorber import Absorber
 from busctrl.model.layout import dof_label
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]

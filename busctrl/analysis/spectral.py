@@ -58,7 +58,7 @@ from busctrl.metrics import (
     SeatStatistics,
     output_prefix,
 )
-from busctrl.model.parameters import Absorber
+from busctrl.model.absorber import Absorber
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import road_inputs, track_phasors, vehicle_of
 from busctrl.road.inputs import track_transfer as _combine_tracks

@@ -63,8 +63,9 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = [
     "STATISTICS",
@@ -725,7 +726,7 @@ def comfort_sweep(
     ----------
     vehicle : Vehicle, optional
         The nominal vehicle (the paper's bus by default; anything
-        :func:`busctrl.model.vehicle.as_vehicle` accepts).
+        :func:`busctrl.model.vehicle_io.as_vehicle` accepts).
     absorbers : mapping of seat name to Absorber, optional
         Seat absorbers, the same for every point.
     seats : iterable of str, optional

@@ -11,8 +11,9 @@ from typing import Any
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
-from busctrl.model.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",

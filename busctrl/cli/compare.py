@@ -14,7 +14,7 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.errors import ParameterError
-from busctrl.model.vehicle import as_vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["register"]
 

@@ -29,7 +29,7 @@ from typing import Any
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, save_absorbers
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]

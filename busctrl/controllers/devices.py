@@ -46,9 +46,11 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import Absorber
 from busctrl.model.bus import build_bus
-from busctrl.model.parameters import Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs
 
 __all__ = [
@@ -177,7 +179,7 @@ def seat_port_bus(
     Parameters
     ----------
     vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default).
+        Any vehicle (:func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Checked against the vehicle's seats.
     suspension_damping : bool
@@ -262,7 +264,7 @@ def equip(
     devices : mapping of seat name to SeatDevice
         At most one device per seat; seats without a device keep their passive seat.
     vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default).
+        Any vehicle (:func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
         Passive absorbers of the bus; a device's own absorber replaces the one at its seat.
     suspension_damping : bool

@@ -41,8 +41,10 @@ import numpy as np
 
 from busctrl.controllers.devices import SeatDevice
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["LAWS", "damping_command", "clipped_damping", "semi_active_damper", "semi_active_absorber",
            "damping_range"]

@@ -19,8 +19,10 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.controllers.devices import SeatDevice
-from busctrl.model.parameters import Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs
 
 __all__ = ["DiscretePlant", "discretize", "run_closed_loop", "simulate_devices"]

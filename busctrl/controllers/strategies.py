@@ -99,8 +99,10 @@ from busctrl.controllers.stepping import discretize, run_closed_loop_batch
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs, vehicle_of
 from busctrl.road.profiles import RoadProfile, paper_road, synthesize
 
@@ -871,7 +873,7 @@ def compare_strategies(
         Seats that get the devices / actuators and whose metrics are reported (names of
         ``vehicle``'s seats); all of them by default.
     vehicle : Vehicle, BusParameters, file or example name, optional
-        :func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default.
+        :func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default.
     road : road object, optional
         :func:`busctrl.road.profiles.paper_road` (80 km/h) by default; any road of :mod:`busctrl.road.profiles`.
     strategies : optional

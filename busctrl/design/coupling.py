@@ -51,10 +51,11 @@ from busctrl.analysis.spectral import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
+from busctrl.model.absorber import Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import Absorber
 from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import track_phasors
 
 __all__ = [

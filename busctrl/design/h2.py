@@ -39,10 +39,12 @@ from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluato
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
            "design_evaluator", "check_design_vehicle", "check_n_starts",
@@ -453,7 +455,7 @@ def h2_absorbers(
     Parameters
     ----------
     vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle.as_vehicle`
+        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle_io.as_vehicle`
         accepts).
     masses : float, sequence of floats or mapping seat -> float, optional
         Absorber masses [kg] (:func:`absorber_masses`): by default the paper's (15 kg

@@ -46,10 +46,12 @@ from busctrl.design.h2 import (
     seat_weights,
 )
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import Absorber, BusParameters
+from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
 

@@ -79,9 +79,11 @@ import numpy as np
 
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, HarmonicRoadResponse
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.profiles import PAPER_SPEED
 
 __all__ = [

@@ -39,7 +39,8 @@ from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["seat_design", "seat_versus_absorber", "STIFFNESS_FACTORS", "DAMPING_FACTORS"]
 

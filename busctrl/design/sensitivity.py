@@ -39,9 +39,11 @@ import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import Absorber, BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.parameters import BusParameters
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import track_phasors
 
 __all__ = ["SensitivityResult", "weighted_acceleration_sensitivity", "finite_difference_sensitivity",

@@ -22,7 +22,8 @@ from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.h2 import DesignResult, design_evaluator, h2_absorbers, seat_weights
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["MassTradeStudy", "mass_trade_study"]
 

@@ -50,11 +50,12 @@ from collections.abc import Mapping
 
 import control as ct
 
+from busctrl.model.absorber import Absorber
 from busctrl.model.blocks import Attachment, rigid_body, spring_damper
 from busctrl.model.layout import ROAD, Layout, bus_layout
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["build_bus", "bus_blocks", "road_inputs", "force_inputs"]
 

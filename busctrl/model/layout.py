@@ -29,8 +29,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["Body", "Element", "Layout", "bus_layout", "dof_label", "ROAD"]
 

@@ -25,8 +25,9 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["SecondOrderModel", "assemble", "check_conditioning", "PAPER_DOFS"]
 

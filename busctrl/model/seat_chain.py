@@ -22,8 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from busctrl.model.parameters import Absorber
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.absorber import Absorber
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["SeatElements", "seat_elements", "seat_chain"]
 

@@ -1,49 +1,22 @@
-"""The vehicle: a body, two or more axles and any number of seats, read from TOML.
+"""The vehicle: a body, two or more axles and any number of seats.
 
 A :class:`Vehicle` is frozen and validated. Positions are in the body frame: x forward,
 y to the left, z up, origin at the body's centre of gravity. The vertical displacement
 of a body point at (x, y) is ``z + y·φ − x·θ`` (φ roll, θ pitch); an axle heaves and
 rolls, so its point at lateral offset y moves ``z_axle + y·φ_axle``. Every value is SI.
 
-File format (the keys are exact)::
-
-    [body]
-    mass = 15890.0            # kg, sprung mass without the seat masses below
-    roll_inertia = 13000.0    # kg·m², about the x axis through the centre of gravity
-    pitch_inertia = 150000.0  # kg·m², about the y axis
-
-    [[axles]]                 # two or more, any order
-    name = "front"
-    x = 3.61                  # m, forward of the centre of gravity (negative: behind)
-    mass = 746.0              # kg
-    roll_inertia = 350.0      # kg·m²
-    suspension_half_track = 0.70     # m, each side's suspension element at y = ±this
-    suspension_stiffness = 175000.0  # N/m, per side
-    suspension_damping = 40000.0     # N·s/m, per side
-    tyre_half_track = 1.0     # m, each side's tyre (or dual pair) at y = ±this
-    tyre_stiffness = 1.0e6    # N/m, per side
-    tyre_damping = 150.0      # N·s/m, per side
-
-    [[seats]]                 # zero or more
-    name = "driver"
-    x = 5.45                  # m, forward of the centre of gravity
-    y = 0.65                  # m, left of the centre line
-    mass = 100.0              # kg, occupant and seat
-    stiffness = 10000.0       # N/m, cushion
-    damping = 750.0           # N·s/m, cushion
-    # empty_mass = 15.0       # kg, optional: the seat without its occupant
-
-Optional top-level strings ``name`` and ``description`` label the vehicle. Files in the
-flat ``[bus]`` format of :class:`~busctrl.BusParameters` are read too (converted).
-
 Seat and axle names become signal and degree-of-freedom names (``z_driver``,
 ``z_front_axle``, ``road_front_left``), so they are letters and digits, starting with a
 letter. Each axle has two wheels, ``<axle>_left`` (y > 0) and ``<axle>_right``.
 
-Parameters are addressed by their path in the file: ``body.mass``,
+Parameters are addressed by their path in the vehicle file: ``body.mass``,
 ``axles.rear.suspension_damping``, ``seats.p1.damping`` (:meth:`Vehicle.value`,
 :meth:`Vehicle.with_values`); ``seats.*.damping`` matches every seat
 (:meth:`Vehicle.expand_path`).
+
+Vehicles are read from files, and the shipped examples and the paper's bus are had, in
+:mod:`busctrl.model.vehicle_io` (its notes give the file format); :meth:`Vehicle.to_toml`
+writes one.
 """
 
 from __future__ import annotations
@@ -51,16 +24,16 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import fnmatch
-import functools
-import math
 import os
 import re
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
-from importlib import resources
+from dataclasses import dataclass
 from typing import Any
 
 from busctrl.errors import ParameterError
+from busctrl.model.absorber import Absorber
+from busctrl.model.quantities import FINITE, NONNEGATIVE, POSITIVE, Validated, check_number, quantity
+from busctrl.model.toml_files import toml_string, write_atomic
 
 __all__ = [
     "Axle",
@@ -68,59 +41,29 @@ __all__ = [
     "Seat",
     "Vehicle",
     "Wheel",
-    "as_vehicle",
-    "example_vehicle",
-    "EXAMPLE_VEHICLES",
-    "load_vehicle",
-    "paper_bus",
+    "check_part_name",
 ]
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9]*$")
 _RESERVED = frozenset({"body", "road", "base", "absorber", "all"})
-_MAX_FILE_BYTES = 4 * 1024 * 1024
-
-_POSITIVE, _NONNEGATIVE, _FINITE = "positive", "nonnegative", "finite"
-_RANGE_TEXT = {
-    _POSITIVE: "must be a positive finite number",
-    _NONNEGATIVE: "must be a finite number >= 0",
-    _FINITE: "must be a finite number",
-}
-
-#: Example vehicles shipped with busctrl: name to file in ``busctrl/vehicles``.
-EXAMPLE_VEHICLES: Mapping[str, str] = {
-    "paper": "paper_bus.toml",
-    "intercity-12m": "intercity_12m.toml",
-    "coach-3axle": "coach_3axle.toml",
-}
 
 
-def _quantity(unit: str, doc: str, kind: str = _POSITIVE, default: Any = dataclasses.MISSING) -> Any:
-    return field(default=default, metadata={"unit": unit, "doc": doc, "kind": kind})
+def check_part_name(where: str, name: Any) -> str:
+    """Return ``name`` if it can name an axle or a seat, else raise :class:`ParameterError`.
 
+    Parameters
+    ----------
+    where : str
+        What is named, for the message (``"seat 'p1'.name"``).
+    name : Any
+        Letters and digits, starting with a letter, and not a reserved word (``body``,
+        ``road``, ``base``, ``absorber``, ``all``): it becomes part of signal names.
 
-def _check_value(where: str, value: Any, unit: str, kind: str) -> float:
-    if isinstance(value, bool) or (not isinstance(value, (int, float)) and not _is_numpy_real(value)):
-        raise ParameterError(f"{where} = {value!r} ({type(value).__name__}): expected a number in {unit}")
-    try:
-        number = float(value)
-    except OverflowError:
-        number = math.inf
-    ok = math.isfinite(number) and (kind == _FINITE or (kind == _NONNEGATIVE and number >= 0.0)
-                                    or (kind == _POSITIVE and number > 0.0))
-    if not ok:
-        raise ParameterError(f"{where} = {number!r} {unit}: {_RANGE_TEXT[kind]}")
-    return number
-
-
-def _is_numpy_real(value: Any) -> bool:
-    try:
-        import numpy as np
-    except ImportError:  # pragma: no cover - numpy is a dependency
-        return False
-    return isinstance(value, (np.floating, np.integer))
-
-
-def _check_name(where: str, name: Any) -> str:
+    Returns
+    -------
+    str
+        ``name``.
+    """
     if not isinstance(name, str) or not _NAME.match(name):
         raise ParameterError(f"{where} = {name!r}: a name is letters and digits, starting with a letter "
                              "(it becomes part of signal names such as z_<seat>)")
@@ -129,30 +72,8 @@ def _check_name(where: str, name: Any) -> str:
     return name
 
 
-class _Part:
-    """Mixin for the frozen parts: validate every numeric field from its metadata."""
-
-    def _where(self) -> str:
-        return "body"
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):  # type: ignore[arg-type]
-            if "unit" not in f.metadata:
-                continue
-            value = getattr(self, f.name)
-            if value is None and f.default is None:
-                continue
-            where = f"{self._where()}.{f.name}"
-            object.__setattr__(self, f.name, _check_value(where, value, f.metadata["unit"], f.metadata["kind"]))
-
-    @classmethod
-    def units(cls) -> dict[str, str]:
-        """Field name to its SI unit."""
-        return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls) if "unit" in f.metadata}  # type: ignore[arg-type]
-
-
 @dataclass(frozen=True)
-class Body(_Part):
+class Body(Validated):
     """The sprung body: heave, roll and pitch about its centre of gravity.
 
     Attributes
@@ -165,13 +86,16 @@ class Body(_Part):
         Moment of inertia about the y axis [kg·m²].
     """
 
-    mass: float = _quantity("kg", "sprung mass without the seats")
-    roll_inertia: float = _quantity("kg·m²", "roll inertia about the x axis")
-    pitch_inertia: float = _quantity("kg·m²", "pitch inertia about the y axis")
+    mass: float = quantity("kg", "sprung mass without the seats")
+    roll_inertia: float = quantity("kg·m²", "roll inertia about the x axis")
+    pitch_inertia: float = quantity("kg·m²", "pitch inertia about the y axis")
+
+    def _where(self) -> str:
+        return "body"
 
 
 @dataclass(frozen=True)
-class Axle(_Part):
+class Axle(Validated):
     """An axle (beam or equivalent): heave and roll, one suspension and one tyre per side.
 
     Attributes
@@ -199,21 +123,21 @@ class Axle(_Part):
     """
 
     name: str
-    x: float = _quantity("m", "forward of the centre of gravity", _FINITE)
-    mass: float = _quantity("kg", "unsprung mass")
-    roll_inertia: float = _quantity("kg·m²", "axle roll inertia")
-    suspension_half_track: float = _quantity("m", "lateral offset of each suspension element")
-    suspension_stiffness: float = _quantity("N/m", "suspension stiffness per side")
-    suspension_damping: float = _quantity("N·s/m", "suspension damping per side", _NONNEGATIVE)
-    tyre_half_track: float = _quantity("m", "lateral offset of each tyre")
-    tyre_stiffness: float = _quantity("N/m", "tyre stiffness per side")
-    tyre_damping: float = _quantity("N·s/m", "tyre damping per side", _NONNEGATIVE)
+    x: float = quantity("m", "forward of the centre of gravity", FINITE)
+    mass: float = quantity("kg", "unsprung mass")
+    roll_inertia: float = quantity("kg·m²", "axle roll inertia")
+    suspension_half_track: float = quantity("m", "lateral offset of each suspension element")
+    suspension_stiffness: float = quantity("N/m", "suspension stiffness per side")
+    suspension_damping: float = quantity("N·s/m", "suspension damping per side", NONNEGATIVE)
+    tyre_half_track: float = quantity("m", "lateral offset of each tyre")
+    tyre_stiffness: float = quantity("N/m", "tyre stiffness per side")
+    tyre_damping: float = quantity("N·s/m", "tyre damping per side", NONNEGATIVE)
 
     def _where(self) -> str:
         return f"axle {self.name!r}"
 
     def __post_init__(self) -> None:
-        _check_name(f"{self._where()}.name", self.name)
+        check_part_name(f"{self._where()}.name", self.name)
         super().__post_init__()
 
     @property
@@ -224,7 +148,7 @@ class Axle(_Part):
 
 
 @dataclass(frozen=True)
-class Seat(_Part):
+class Seat(Validated):
     """A seat: occupant and seat mass on a cushion at a body point.
 
     Attributes
@@ -245,18 +169,18 @@ class Seat(_Part):
     """
 
     name: str
-    x: float = _quantity("m", "forward of the centre of gravity", _FINITE)
-    y: float = _quantity("m", "left of the centre line", _FINITE)
-    mass: float = _quantity("kg", "occupant and seat")
-    stiffness: float = _quantity("N/m", "cushion stiffness")
-    damping: float = _quantity("N·s/m", "cushion damping", _NONNEGATIVE)
-    empty_mass: float | None = _quantity("kg", "the seat without its occupant", default=None)
+    x: float = quantity("m", "forward of the centre of gravity", FINITE)
+    y: float = quantity("m", "left of the centre line", FINITE)
+    mass: float = quantity("kg", "occupant and seat")
+    stiffness: float = quantity("N/m", "cushion stiffness")
+    damping: float = quantity("N·s/m", "cushion damping", NONNEGATIVE)
+    empty_mass: float | None = quantity("kg", "the seat without its occupant", default=None)
 
     def _where(self) -> str:
         return f"seat {self.name!r}"
 
     def __post_init__(self) -> None:
-        _check_name(f"{self._where()}.name", self.name)
+        check_part_name(f"{self._where()}.name", self.name)
         super().__post_init__()
         if self.empty_mass is not None and self.empty_mass > self.mass:
             raise ParameterError(f"{self._where()}.empty_mass = {self.empty_mass!r} kg: must not exceed "
@@ -286,16 +210,14 @@ class Wheel:
     y: float
 
 
-_PART_TYPES: dict[str, type] = {"body": Body, "axles": Axle, "seats": Seat}
-
-
 @dataclass(frozen=True)
 class Vehicle:
     """A bus or coach: body, two or more axles, any number of seats (SI units).
 
-    Build one from a file with :func:`load_vehicle`, or take :func:`paper_bus` or an
-    :func:`example_vehicle`. Instances are immutable; :meth:`with_values` derives a
-    validated copy with some parameters changed.
+    Build one from a file with :func:`~busctrl.model.vehicle_io.load_vehicle`, or take
+    :func:`~busctrl.model.vehicle_io.paper_bus` or an
+    :func:`~busctrl.model.vehicle_io.example_vehicle`. Instances are immutable;
+    :meth:`with_values` derives a validated copy with some parameters changed.
 
     Attributes
     ----------
@@ -397,7 +319,7 @@ class Vehicle:
         speed : float
             Forward speed [m/s], > 0.
         """
-        v = _check_value("speed", speed, "m/s", _POSITIVE)
+        v = check_number("speed", speed, "m/s", POSITIVE)
         return {w.name: (self.front_axle_x - w.x) / v for w in self.wheels}
 
     def seat(self, name: str) -> Seat:
@@ -432,10 +354,24 @@ class Vehicle:
         wanted = set(names)
         return tuple(s for s in self.seat_names if s in wanted)
 
-    def check_absorbers(self, absorbers: Mapping[str, Any] | None) -> dict[str, Any]:
-        """Validate absorbers (seat name to :class:`~busctrl.Absorber`), in seat order; ``None``: none."""
-        from busctrl.model.parameters import Absorber
+    def check_absorbers(self, absorbers: Mapping[str, Absorber] | None) -> dict[str, Absorber]:
+        """Validate absorbers against this vehicle's seats.
 
+        Parameters
+        ----------
+        absorbers : Mapping[str, Absorber] or None
+            Seat name to :class:`~busctrl.model.absorber.Absorber`; ``None``: no absorbers.
+
+        Returns
+        -------
+        dict
+            The absorbers in the vehicle's seat order.
+
+        Raises
+        ------
+        ParameterError
+            For a name that is not a seat of this vehicle, or a value that is not an Absorber.
+        """
         if absorbers is None:
             return {}
         if not isinstance(absorbers, Mapping):
@@ -544,7 +480,10 @@ class Vehicle:
 
     # --- TOML -------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """The vehicle as the nested dict of its TOML file."""
+        """The vehicle as the nested dict of its TOML file.
+
+        :func:`~busctrl.model.vehicle_io.vehicle_from_dict` reads it back.
+        """
         def part(p: Any) -> dict[str, Any]:
             return {f.name: getattr(p, f.name) for f in dataclasses.fields(p)
                     if getattr(p, f.name) is not None}
@@ -557,11 +496,20 @@ class Vehicle:
         return out
 
     def to_toml(self, path: str | os.PathLike[str]) -> None:
-        """Write the vehicle as TOML (the format of :func:`load_vehicle`), atomically."""
-        from busctrl.model.parameters import _write_atomic
+        """Write the vehicle as TOML (the format of :func:`~busctrl.model.vehicle_io.load_vehicle`), atomically.
 
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+
+        Raises
+        ------
+        ParameterError
+            If the file cannot be written (see :func:`~busctrl.model.toml_files.write_atomic`).
+        """
         def fmt(v: Any) -> str:
-            return f'"{_escape(v)}"' if isinstance(v, str) else repr(float(v))
+            return toml_string(v) if isinstance(v, str) else repr(float(v))
 
         lines = ["# busctrl vehicle, SI units (m, kg, kg·m², N/m, N·s/m)", f"name = {fmt(self.name)}"]
         if self.description:
@@ -573,209 +521,4 @@ class Vehicle:
                 lines += ["", f"[[{table}]]", f"name = {fmt(p.name)}"]
                 lines += [f"{k} = {fmt(getattr(p, k))}  # {u}" for k, u in type(p).units().items()
                           if getattr(p, k) is not None]
-        _write_atomic(path, "\n".join(lines) + "\n")
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any], *, source: str = "vehicle") -> Vehicle:
-        """Build a vehicle from the nested dict of a TOML file (see the module notes).
-
-        Raises
-        ------
-        ParameterError
-            Naming the table, entry and key of the first problem, e.g.
-            ``seats[3] (r1c).mass = -5.0 kg: must be a positive finite number``.
-        """
-        if not isinstance(data, Mapping):
-            raise ParameterError(f"{source}: expected a table with [body], [[axles]] and [[seats]]")
-        allowed = {"name", "description", "body", "axles", "seats"}
-        _refuse_unknown(source, "", data, allowed)
-        if "body" not in data:
-            raise ParameterError(f"{source}: no [body] table (a vehicle file holds [body], two or more [[axles]] "
-                                 "and any number of [[seats]])")
-        if "axles" not in data:
-            raise ParameterError(f"{source}: no [[axles]] entries; a vehicle needs two or more")
-        label = {}
-        for key in ("name", "description"):
-            if key in data:
-                if not isinstance(data[key], str):
-                    raise ParameterError(f"{source}: {key} = {data[key]!r}: expected a string")
-                label[key] = data[key]
-        body = _make_part(Body, data["body"], "body")
-        parts: dict[str, list[Any]] = {}
-        for kind in ("axles", "seats"):
-            entries = data.get(kind, [])
-            if not isinstance(entries, list):
-                raise ParameterError(f"{kind} = {entries!r}: expected an array of tables ([[{kind}]])")
-            made = []
-            for i, entry in enumerate(entries):
-                where = f"{kind}[{i}]"
-                if isinstance(entry, Mapping) and isinstance(entry.get("name"), str):
-                    where += f" ({entry['name']})"
-                made.append(_make_part(_PART_TYPES[kind], entry, where))
-            parts[kind] = made
-        try:
-            return cls(body=body, axles=tuple(parts["axles"]), seats=tuple(parts["seats"]),
-                       name=label.get("name", "vehicle"), description=label.get("description", ""))
-        except ParameterError as exc:
-            raise ParameterError(f"{exc}") from None
-
-    @classmethod
-    def from_toml(cls, path: str | os.PathLike[str]) -> Vehicle:
-        """Read a vehicle file (or a flat ``[bus]`` parameter file, converted); see :func:`load_vehicle`."""
-        return load_vehicle(path)
-
-    @classmethod
-    def from_bus_parameters(cls, params: Any) -> Vehicle:
-        """The vehicle described by a :class:`~busctrl.BusParameters` (two axles, seats driver, p1, p2)."""
-        from busctrl.model.parameters import BusParameters
-
-        if not isinstance(params, BusParameters):
-            raise ParameterError(f"params = {params!r}: expected a BusParameters instance")
-        p = params
-        axles = []
-        for axle, x in (("front", p.front_axle_distance), ("rear", -p.rear_axle_distance)):
-            axles.append(Axle(
-                name=axle, x=x, mass=getattr(p, f"{axle}_axle_mass"),
-                roll_inertia=getattr(p, f"{axle}_axle_roll_inertia"),
-                **{k: getattr(p, f"{axle}_{k}") for k in ("suspension_half_track", "suspension_stiffness",
-                                                          "suspension_damping", "tyre_half_track",
-                                                          "tyre_stiffness", "tyre_damping")}))
-        seats = [Seat(name=s, **p.seat(s)._asdict()) for s in ("driver", "p1", "p2")]
-        return cls(body=Body(p.body_mass, p.body_roll_inertia, p.body_pitch_inertia), axles=tuple(axles),
-                   seats=tuple(seats), name="paper bus",
-                   description="The 10-DOF intercity bus of the paper (Sekulić et al.)")
-
-
-def _escape(text: str) -> str:
-    return text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-
-
-def _refuse_unknown(source: str, where: str, table: Mapping[str, Any], allowed: Iterable[str]) -> None:
-    allowed = list(allowed)
-    for key in table:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {sorted(allowed)}"
-            at = f"{where}.{key}" if where else str(key)
-            raise ParameterError(f"{at}: unknown key in {source}{hint}")
-
-
-def _make_part(cls: type, entry: Any, where: str) -> Any:
-    """Validate one table of a vehicle file, naming ``where`` in every message, then build the part."""
-    if not isinstance(entry, Mapping):
-        raise ParameterError(f"{where} = {entry!r}: expected a table of keys")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    _refuse_unknown("the vehicle file", where, entry, fields)
-    missing = [n for n, f in fields.items() if f.default is dataclasses.MISSING and n not in entry]
-    if missing:
-        units = cls.units()
-        listing = ", ".join(f"{n} [{units[n]}]" if n in units else n for n in missing)
-        raise ParameterError(f"{where}: missing key(s) {listing}")
-    values = dict(entry)
-    for key, value in entry.items():
-        meta = fields[key].metadata
-        if key == "name":
-            _check_name(f"{where}.name", value)
-        elif "unit" in meta:
-            values[key] = _check_value(f"{where}.{key}", value, meta["unit"], meta["kind"])
-    try:
-        return cls(**values)
-    except ParameterError as exc:  # relations between keys (empty_mass <= mass)
-        text = str(exc)
-        if cls is not Body:
-            text = re.sub(r"^(seat|axle) '[^']*'", where, text)
-        raise ParameterError(text) from None
-
-
-def _read_toml_file(path: str | os.PathLike[str]) -> dict[str, Any]:
-    from busctrl.model.parameters import _read_toml
-
-    try:
-        size = os.stat(path).st_size
-    except FileNotFoundError:
-        raise ParameterError(f"{path}: no such vehicle file") from None
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read ({exc.strerror})") from None
-    if size > _MAX_FILE_BYTES:
-        raise ParameterError(f"{path}: {size} bytes; a vehicle file is at most {_MAX_FILE_BYTES} bytes")
-    return _read_toml(path)
-
-
-def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
-    """Read a vehicle from a TOML file.
-
-    The file holds ``[body]``, two or more ``[[axles]]`` and any number of ``[[seats]]``
-    (see :mod:`busctrl.model.vehicle`); a flat parameter file of :class:`~busctrl.BusParameters`
-    (a ``[bus]`` table, or its keys at top level) is converted.
-
-    Raises
-    ------
-    ParameterError
-        If the file is missing, empty, not TOML, or holds an unknown key, a missing key,
-        a wrong type or an invalid value: the message names the file, table, entry and key.
-    """
-    from busctrl.model.parameters import BusParameters
-
-    data = _read_toml_file(path)
-    if not data:
-        raise ParameterError(f"{path}: the file is empty; a vehicle file holds [body], [[axles]] and [[seats]]")
-    legacy = {f.name for f in dataclasses.fields(BusParameters)}
-    if "bus" in data or (data and set(data) <= legacy):
-        try:
-            return Vehicle.from_bus_parameters(BusParameters.from_toml(path))
-        except ParameterError as exc:
-            raise ParameterError(f"{exc}") from None
-    try:
-        vehicle = Vehicle.from_dict(data, source=str(path))
-    except ParameterError as exc:
-        raise ParameterError(f"{path}: {exc}") from None
-    return vehicle
-
-
-@functools.cache
-def example_vehicle(name: str = "paper") -> Vehicle:
-    """A vehicle shipped with busctrl.
-
-    Parameters
-    ----------
-    name : {"paper", "intercity-12m", "coach-3axle"}
-        ``"paper"``: the paper's bus (two axles, seats driver, p1, p2).
-        ``"intercity-12m"``: an illustrative 12 m two-axle intercity bus with 45 passenger
-        seats and the driver's. ``"coach-3axle"``: an illustrative 14 m three-axle coach
-        (steer, drive and tag axle) with 53 passenger seats and the driver's. Both
-        illustrative vehicles are derived from the paper's bus (same axles, suspensions,
-        tyres and seats; body mass and inertias reduced by the seated load), not measured.
-    """
-    if name not in EXAMPLE_VEHICLES:
-        raise ParameterError(f"vehicle = {name!r}: expected one of {list(EXAMPLE_VEHICLES)} or a vehicle file")
-    with resources.as_file(resources.files("busctrl.vehicles") / EXAMPLE_VEHICLES[name]) as path:
-        return load_vehicle(path)
-
-
-def paper_bus() -> Vehicle:
-    """The paper's bus: the default vehicle (see :func:`example_vehicle`)."""
-    return example_vehicle("paper")
-
-
-def as_vehicle(vehicle: Any = None, *, name: str = "vehicle") -> Vehicle:
-    """A :class:`Vehicle` from ``None`` (the paper's bus), a vehicle, a BusParameters, or a file path.
-
-    Raises
-    ------
-    ParameterError
-        For anything else.
-    """
-    from busctrl.model.parameters import BusParameters
-
-    if vehicle is None:
-        return paper_bus()
-    if isinstance(vehicle, Vehicle):
-        return vehicle
-    if isinstance(vehicle, BusParameters):
-        return Vehicle.from_bus_parameters(vehicle)
-    if isinstance(vehicle, (str, os.PathLike)):
-        if isinstance(vehicle, str) and vehicle in EXAMPLE_VEHICLES:
-            return example_vehicle(vehicle)
-        return load_vehicle(vehicle)
-    raise ParameterError(f"{name} = {vehicle!r}: expected a busctrl.Vehicle, a BusParameters, a vehicle file "
-                         f"path or one of {list(EXAMPLE_VEHICLES)}")
+        write_atomic(path, "\n".join(lines) + "\n")

@@ -19,7 +19,7 @@ from busctrl.analysis.spectral import response_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import key_for, output_prefix, psd_unit
 from busctrl.metrics import unit as metric_unit
-from busctrl.model.parameters import Absorber
+from busctrl.model.absorber import Absorber
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.shaping import check_road
 

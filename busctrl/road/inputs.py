@@ -24,7 +24,8 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.model.bus import road_inputs
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = [
     "TRACKS",

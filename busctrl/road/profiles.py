@@ -519,7 +519,7 @@ def synthesize(
     >>> prof.displacement.shape, prof.wheels[:2]
     ((4, 10000), ('front_left', 'front_right'))
     """
-    from busctrl.model.vehicle import as_vehicle
+    from busctrl.model.vehicle_io import as_vehicle
     from busctrl.road.inputs import TRACKS
 
     if not isinstance(road, PowerLawRoad):

@@ -25,9 +25,10 @@ from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.seat_chain import seat_elements
-from busctrl.model.vehicle import as_vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.plots.seats import add_hz_axis
 
 ORDER = 55

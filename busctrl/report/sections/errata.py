@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.report.sections.paper_design import paper_design, simultaneous_design
 
 ORDER = 90

@@ -5,7 +5,8 @@ from __future__ import annotations
 from busctrl.analysis.frequency import seat_displacement_amplitude
 from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import peak_seat_amplitude
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import add_hz_axis, mark_frequencies, seat_figure
 from busctrl.report.sections.paper_design import paper_design
 from busctrl.report.sections.paper_harmonic import response_grid

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 from busctrl.report.sections.paper_design import paper_design
 from busctrl.report.sections.paper_random import road_profile, seat_time_response

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
-from busctrl.model.parameters import PAPER_ABSORBERS
+from busctrl.model.absorber import PAPER_ABSORBERS
 
 ORDER = 10
 TITLE = "Natural frequencies (Table 4)"

@@ -6,7 +6,8 @@ import numpy as np
 
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.metrics import ACCELERATION_RMS
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.report.sections.paper_design import paper_design
 from busctrl.report.sections.paper_random_absorbers import rms_statistics
 
