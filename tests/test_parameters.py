@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 
@@ -83,6 +84,13 @@ def test_replace_returns_a_validated_copy():
 def test_bad_bus_parameters_name_field_value_and_unit(changes, match):
     with pytest.raises(ParameterError, match=match):
         BusParameters().replace(**changes)
+
+
+def test_absorber_as_json_is_plain_floats_with_si_names():
+    doc = Absorber(10, 620, 0).as_json()
+    assert doc == {"mass_kg": 10.0, "stiffness_N_m": 620.0, "damping_N_s_m": 0.0}
+    assert all(type(v) is float for v in doc.values())
+    assert json.loads(json.dumps(doc)) == doc
 
 
 @pytest.mark.parametrize(

@@ -49,8 +49,7 @@ class Method:
 
 def absorbers_json(absorbers: Mapping[str, Absorber]) -> dict[str, dict[str, float]]:
     """``{seat: {"mass_kg", "stiffness_N_m", "damping_N_s_m"}}`` for the JSON output."""
-    return {seat: {"mass_kg": float(a.mass), "stiffness_N_m": float(a.stiffness), "damping_N_s_m": float(a.damping)}
-            for seat, a in absorbers.items()}
+    return {seat: a.as_json() for seat, a in absorbers.items()}
 
 
 def _json_to_absorbers(doc: Mapping[str, Mapping[str, float]]) -> dict[str, Absorber]:

@@ -469,5 +469,4 @@ def passive_absorber(absorber: Absorber) -> SeatDevice:
     if not isinstance(absorber, Absorber):
         raise ParameterError(f"absorber = {absorber!r}: expected an Absorber")
     return SeatDevice(None, absorber=absorber, label=f"passive absorber m={absorber.mass:g} kg",
-                      info={"mass_kg": absorber.mass, "stiffness_N_m": absorber.stiffness,
-                            "damping_N_s_m": absorber.damping})
+                      info=absorber.as_json())

@@ -245,7 +245,7 @@ def _plain(obj: Any) -> Any:
     if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
     if isinstance(obj, Absorber):
-        return {"mass_kg": obj.mass, "stiffness_N_m": obj.stiffness, "damping_N_s_m": obj.damping}
+        return obj.as_json()
     return obj
 
 

@@ -119,8 +119,7 @@ class DesignResult:
         """The ``busctrl optimize --json`` form: absorbers (and seats) plus objective before/after."""
         out: dict[str, Any] = {
             "method": self.method,
-            "absorbers": {s: {"mass_kg": a.mass, "stiffness_N_m": a.stiffness, "damping_N_s_m": a.damping}
-                          for s, a in self.absorbers.items()},
+            "absorbers": {s: a.as_json() for s, a in self.absorbers.items()},
             "objective": {s: {"before": self.before[s], "after": self.after[s]} for s in self.before},
             "objective_name": self.objective,
             "objective_unit": self.unit,

@@ -49,6 +49,8 @@ class Absorber(Validated):
     >>> a = Absorber(mass=10.0, stiffness=620.0, damping=10.0)
     >>> round(a.natural_frequency, 3)  # sqrt(k/m) [rad/s]
     7.874
+    >>> a.as_json()
+    {'mass_kg': 10.0, 'stiffness_N_m': 620.0, 'damping_N_s_m': 10.0}
     """
 
     mass: float = quantity("kg", "absorber mass", symbol="m_ex")
@@ -59,6 +61,16 @@ class Absorber(Validated):
     def natural_frequency(self) -> float:
         """Natural frequency of the absorber on a fixed base, ``sqrt(k/m)`` [rad/s]."""
         return math.sqrt(self.stiffness / self.mass)
+
+    def as_json(self) -> dict[str, float]:
+        """The absorber as plain floats named with their SI units, as every JSON output writes it.
+
+        Returns
+        -------
+        dict
+            ``{"mass_kg": m [kg], "stiffness_N_m": k [N/m], "damping_N_s_m": c [N·s/m]}``.
+        """
+        return {"mass_kg": self.mass, "stiffness_N_m": self.stiffness, "damping_N_s_m": self.damping}
 
 
 #: The paper's optimum absorbers, eq. (24), keyed by seat name.

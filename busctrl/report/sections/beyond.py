@@ -280,8 +280,7 @@ def build(ctx) -> str:
     wk = h2_absorbers(objective="weighted_acceleration", evaluator=ev, n_starts=0, start=acc.absorbers)
     for label, d in (("acceleration", acc), ("weighted_acceleration", wk)):
         for s, a in d.absorbers.items():
-            ctx.record(f"beyond.h2_{label}.{s}", {"mass_kg": a.mass, "stiffness_N_m": a.stiffness,
-                                                  "damping_N_s_m": a.damping})
+            ctx.record(f"beyond.h2_{label}.{s}", a.as_json())
     aw_none, aw_paper, aw_h2 = ev.rms(None), ev.rms(PAPER_ABSORBERS), ev.rms(wk.absorbers)
     aw_rows = []
     for s in SEAT_NAMES:

@@ -72,7 +72,7 @@ def build(ctx) -> str:
     rows = []
     for seat in SEAT_NAMES:
         ours, paper, sim = result.absorbers[seat], result.paper[seat], other.absorbers[seat]
-        for key, value in (("mass_kg", ours.mass), ("stiffness_N_m", ours.stiffness), ("damping_N_s_m", ours.damping)):
+        for key, value in ours.as_json().items():
             ctx.record(f"design.optimum.{seat}.{key}", value)
         for key, value in (("mass_kg", sim.mass), ("stiffness_N_m", sim.stiffness)):
             ctx.record(f"design.simultaneous.{seat}.{key}", value)
