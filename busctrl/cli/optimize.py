@@ -29,7 +29,7 @@ from typing import Any
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, save_absorbers
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
@@ -49,8 +49,7 @@ class Method:
 
 def absorbers_json(absorbers: Mapping[str, Absorber]) -> dict[str, dict[str, float]]:
     """``{seat: {"mass_kg", "stiffness_N_m", "damping_N_s_m"}}`` for the JSON output."""
-    return {seat: {"mass_kg": float(a.mass), "stiffness_N_m": float(a.stiffness), "damping_N_s_m": float(a.damping)}
-            for seat, a in absorbers.items()}
+    return {seat: a.as_json() for seat, a in absorbers.items()}
 
 
 def _json_to_absorbers(doc: Mapping[str, Mapping[str, float]]) -> dict[str, Absorber]:

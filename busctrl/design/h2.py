@@ -39,10 +39,12 @@ from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluato
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
+from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, BusParameters
+from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
-from busctrl.model.vehicle import Vehicle, as_vehicle
+from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
            "design_evaluator", "check_design_vehicle", "check_n_starts",
@@ -117,8 +119,7 @@ class DesignResult:
         """The ``busctrl optimize --json`` form: absorbers (and seats) plus objective before/after."""
         out: dict[str, Any] = {
             "method": self.method,
-            "absorbers": {s: {"mass_kg": a.mass, "stiffness_N_m": a.stiffness, "damping_N_s_m": a.damping}
-                          for s, a in self.absorbers.items()},
+            "absorbers": {s: a.as_json() for s, a in self.absorbers.items()},
             "objective": {s: {"before": self.before[s], "after": self.after[s]} for s in self.before},
             "objective_name": self.objective,
             "objective_unit": self.unit,
@@ -453,7 +454,7 @@ def h2_absorbers(
     Parameters
     ----------
     vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle.as_vehicle`
+        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle_io.as_vehicle`
         accepts).
     masses : float, sequence of floats or mapping seat -> float, optional
         Absorber masses [kg] (:func:`absorber_masses`): by default the paper's (15 kg

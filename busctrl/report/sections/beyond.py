@@ -25,9 +25,10 @@ from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
+from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.seat_chain import seat_elements
-from busctrl.model.vehicle import as_vehicle
+from busctrl.model.vehicle_io import as_vehicle
 from busctrl.plots.seats import add_hz_axis
 
 ORDER = 55
@@ -279,8 +280,7 @@ def build(ctx) -> str:
     wk = h2_absorbers(objective="weighted_acceleration", evaluator=ev, n_starts=0, start=acc.absorbers)
     for label, d in (("acceleration", acc), ("weighted_acceleration", wk)):
         for s, a in d.absorbers.items():
-            ctx.record(f"beyond.h2_{label}.{s}", {"mass_kg": a.mass, "stiffness_N_m": a.stiffness,
-                                                  "damping_N_s_m": a.damping})
+            ctx.record(f"beyond.h2_{label}.{s}", a.as_json())
     aw_none, aw_paper, aw_h2 = ev.rms(None), ev.rms(PAPER_ABSORBERS), ev.rms(wk.absorbers)
     aw_rows = []
     for s in SEAT_NAMES:
