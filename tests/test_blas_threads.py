@@ -1,36 +1,49 @@
-"""Single-threaded BLAS through threadpoolctl: the limit, its restoration, and identical simulations."""
+"""Single-threaded BLAS through threadpoolctl: the limit, its restoration, and identical simulations.
+
+The limit is :func:`busctrl.parallel.single_threaded_blas`; busctrl.analysis.simulation still has
+its own copy (``_single_threaded_blas``) until it uses that one, so both are tested.
+"""
 
 from __future__ import annotations
 
+import sys
 import threading
+import types
 from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
 import numpy as np
 import pytest
 import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, which the limit must reach too)
-from threadpoolctl import threadpool_info
+from threadpoolctl import threadpool_info, threadpool_limits
 
 import busctrl.analysis.simulation as simulation
 from busctrl.analysis.simulation import _single_threaded_blas, modal_foh_response
+from busctrl.errors import ParameterError
+from busctrl.parallel import limit_blas_threads, single_threaded_blas
+
+_LIMITS = [pytest.param(single_threaded_blas, id="busctrl.parallel"),
+           pytest.param(_single_threaded_blas, id="busctrl.analysis.simulation")]
 
 
 def _blas_threads() -> list[int]:
     return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
 
 
-def test_limit_is_one_inside_and_restored_after():
+@pytest.mark.parametrize("limit", _LIMITS)
+def test_limit_is_one_inside_and_restored_after(limit):
     before = _blas_threads()
     assert before, "no BLAS found by threadpoolctl"
-    with _single_threaded_blas():
+    with limit():
         assert _blas_threads() == [1] * len(before)
-        with _single_threaded_blas():  # nested
+        with limit():  # nested
             assert _blas_threads() == [1] * len(before)
         assert _blas_threads() == [1] * len(before)
     assert _blas_threads() == before
 
 
-def test_limit_holds_until_the_last_thread_leaves():
+@pytest.mark.parametrize("limit", _LIMITS)
+def test_limit_holds_until_the_last_thread_leaves(limit):
     # the limit is process-wide: a thread leaving must not lift it while another is still inside
     # (as in simulate: the calling thread enters first, the pool's threads enter and leave inside)
     before = _blas_threads()
@@ -38,12 +51,12 @@ def test_limit_holds_until_the_last_thread_leaves():
     seen = {}
 
     def worker():
-        with _single_threaded_blas():
+        with limit():
             seen["worker_inside"] = _blas_threads()
             entered.set()
         left.set()
 
-    with _single_threaded_blas():
+    with limit():
         thread = threading.Thread(target=worker)
         thread.start()
         assert entered.wait(10) and left.wait(10)
@@ -52,6 +65,38 @@ def test_limit_holds_until_the_last_thread_leaves():
     assert seen["worker_inside"] == [1] * len(before)
     assert seen["after_worker_left"] == [1] * len(before)
     assert _blas_threads() == before
+
+
+def test_a_new_library_is_found_after_an_import(monkeypatch):
+    # the controller is kept between entries (finding the libraries costs milliseconds) and made
+    # again once a module was imported, which may have loaded another BLAS
+    import busctrl.parallel as parallel
+
+    with single_threaded_blas():
+        first = parallel._CONTROLLER
+    with single_threaded_blas():
+        assert parallel._CONTROLLER is first  # nothing imported meanwhile
+    monkeypatch.setitem(sys.modules, "busctrl_test_fake_module", types.ModuleType("busctrl_test_fake_module"))
+    with single_threaded_blas():
+        assert parallel._CONTROLLER is not first
+        assert _blas_threads() == [1] * len(_blas_threads())
+
+
+def test_a_permanent_limit_and_its_refusals():
+    before = _blas_threads()
+    saved = threadpool_limits(limits=None, user_api="blas")  # changes nothing; restores the limits of now
+    try:
+        limit_blas_threads(1)
+        assert _blas_threads() == [1] * len(before)
+        with single_threaded_blas():
+            pass
+        assert _blas_threads() == [1] * len(before)  # the context restores what it found: the permanent limit
+    finally:
+        saved.restore_original_limits()
+    assert _blas_threads() == before
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ParameterError, match="threads"):
+            limit_blas_threads(bad)
 
 
 def _chain(n: int = 6) -> ct.StateSpace:
