@@ -13,8 +13,9 @@ from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
 from busctrl.model.parameters import PAPER_ABSORBERS, SEAT_NAMES
-from busctrl.report.build import MARKER, REPORT_FILES, build_report, is_report_folder
+from busctrl.report.build import build_report
 from busctrl.report.context import ReportContext
+from busctrl.report.folder import MARKER, REPORT_FILES, is_report_folder
 from busctrl.report.markdown import escape_inline, markdown_to_html
 from busctrl.report.sections import paper_design, paper_table4
 

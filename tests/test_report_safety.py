@@ -19,7 +19,8 @@ import busctrl.report.sections as sections_pkg
 from busctrl.cli import main
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
-from busctrl.report.build import MARKER, OWNER, _recover, build_report, is_report_folder
+from busctrl.report.build import build_report
+from busctrl.report.folder import MARKER, OWNER, is_report_folder, process_start, recover
 
 
 def _section(order, title="Fake", body="text\n", error=None, figure=False):
@@ -129,7 +130,7 @@ def test_a_crash_between_the_two_renames_is_recovered(tmp_path):
     build_report(tmp_path / "elsewhere", progress=False, sections=[_section(1, body="new report\n")])
     os.replace(tmp_path / "elsewhere", partial)
     (partial / OWNER).write_text(json.dumps({"pid": pid, "start": None}))
-    _recover(out)
+    recover(out)
     assert _names(tmp_path) == ["rep"]  # the earlier report is back, the dead build's folder is gone
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     # and the next build simply replaces it
@@ -150,10 +151,8 @@ def test_a_live_build_keeps_its_folders(tmp_path):
     out = tmp_path / "rep"
     partial = tmp_path / ".rep.partial-live0000"
     partial.mkdir()
-    from busctrl.report.build import _process_start
-
-    (partial / OWNER).write_text(json.dumps({"pid": os.getpid(), "start": _process_start(os.getpid())}))
-    old = tmp_path / f".rep.old-{os.getpid()}-{_process_start(os.getpid()) or 'x'}-live0000"
+    (partial / OWNER).write_text(json.dumps({"pid": os.getpid(), "start": process_start(os.getpid())}))
+    old = tmp_path / f".rep.old-{os.getpid()}-{process_start(os.getpid()) or 'x'}-live0000"
     old.mkdir()
     build_report(out, progress=False, sections=[_section(1)])
     assert partial.is_dir() and old.is_dir()  # another (here: this) live process owns them

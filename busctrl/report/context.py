@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.model.parameters import BusParameters
@@ -177,8 +178,6 @@ class ReportContext:
         str
             ``"![caption](filename)\\n\\n*caption*\\n"``, ready to insert in the section.
         """
-        import matplotlib.pyplot as plt
-
         if not _FILENAME.match(filename):
             raise ValueError(f"figure filename {filename!r}: expected a plain name ending in .png")
         if any(f.filename == filename for f in self.figures):

@@ -17,7 +17,7 @@ import html
 import re
 from pathlib import Path
 
-__all__ = ["escape_inline", "markdown_to_html", "html_document"]
+__all__ = ["escape_inline", "heading_anchor", "markdown_to_html", "html_document"]
 
 _IMAGE = re.compile(r"^!\[(?P<alt>[^\]]*)\]\((?P<src>[^)\s]+)\)\s*$")
 _HEADING = re.compile(r"^(#{1,6})\s+(.*?)\s*#*\s*$")
@@ -97,6 +97,17 @@ def _image(alt: str, src: str, base_dir: Path | None) -> str:
     return f'<figure><img src="{html.escape(target)}" alt="{html.escape(alt)}"></figure>'
 
 
+def heading_anchor(title: str) -> str:
+    """The ``id`` a heading gets in :func:`markdown_to_html`, for a link ``[title](#id)`` to it.
+
+    Examples
+    --------
+    >>> heading_anchor("Natural frequencies (Table 4)")
+    'natural-frequencies-table-4'
+    """
+    return re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
+
+
 def markdown_to_html(text: str, *, base_dir: Path | None = None) -> str:
     """Convert the report's Markdown to an HTML fragment.
 
@@ -148,8 +159,7 @@ def markdown_to_html(text: str, *, base_dir: Path | None = None) -> str:
         if m:
             flush()
             level, title = len(m.group(1)), m.group(2)
-            anchor = re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
-            out.append(f'<h{level} id="{anchor}">{_inline(title)}</h{level}>')
+            out.append(f'<h{level} id="{heading_anchor(title)}">{_inline(title)}</h{level}>')
             i += 1
             continue
         m = _IMAGE.match(line.strip())
