@@ -4,18 +4,29 @@ Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
 Subcommand modules are discovered automatically, in alphabetical order.
 
+Options shared by several subcommands are added and read by :mod:`busctrl.cli._common`.
+
 Errors in user input (:class:`~busctrl.ParameterError`, unreadable files, bad
 arguments) end the program with exit status 2 and one line on stderr, never a traceback.
+
+Every module here imports what it uses at its top, and none inside a function: importing
+``busctrl.cli`` runs ``import busctrl`` first, which loads the model, the roads, the
+analyses, the designs, the controllers, python-control, SciPy and pyplot (nearly all of the
+start-up time), and what it leaves (``busctrl.plots``, ``busctrl.report``, tqdm) costs under
+0.1 s more. Plotting commands select the file backend (``matplotlib.use("Agg")``) only when
+they draw.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 from collections.abc import Sequence
 
+from busctrl import __version__
 from busctrl.errors import ParameterError
 
 __all__ = ["main", "build_parser"]
@@ -38,8 +49,6 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every discovered subcommand."""
-    from busctrl import __version__
-
     parser = _Parser(prog="busctrl", description="Ride-vibration analysis and control of an intercity bus.",
                      epilog="Run 'busctrl COMMAND --help' for a command's options.")
     parser.add_argument("--version", action="version", version=f"busctrl {__version__}")
@@ -66,8 +75,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # e.g. `busctrl frf ... | head`: stop quietly
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except (ParameterError, ValueError, OSError) as exc:

@@ -1,22 +1,39 @@
-"""Arguments and helpers shared by several subcommands."""
+"""Arguments and helpers shared by several subcommands.
+
+Each option read by more than one subcommand is added and interpreted here, once:
+``--params`` (:func:`load_params`), ``--absorbers`` (:func:`load_absorbers_for`), ``--road``
+and ``--speed-kmh`` (:func:`make_road`), ``--duration`` and ``--sample-rate-hz`` of a time
+record (:func:`time_grid`), ``--seats`` (:func:`parse_seats`), ``--omega``
+(:func:`parse_omega`), ``--seed``, ``--plot`` and ``--json``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.covariance import check_stable
 from busctrl.errors import ParameterError
+from busctrl.limits import BYTES_PER_FREQUENCY, BYTES_PER_SAMPLE, check_memory
+from busctrl.model.bus import build_bus
+from busctrl.model.matrices import assemble
 from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.model.vehicle import EXAMPLE_VEHICLES, Vehicle, example_vehicle, load_vehicle
+from busctrl.road.profiles import ISO8608Road, JohannessonRoad, iso8608_road, paper_road
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
-           "print_json", "parse_omega", "seed_type", "check_output_path", "add_plot_argument", "check_stable_vehicle"]
+           "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
+           "check_stable_vehicle", "make_road", "time_grid"]
+
+#: What ``--road`` accepts.
+_ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
 
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
@@ -36,10 +53,72 @@ def add_undamped_argument(parser: argparse.ArgumentParser | argparse._ArgumentGr
 
 
 def add_road_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
-    """``--road johannesson|iso-A..iso-H`` and ``--speed-kmh`` (read by ``busctrl.cli.rms.make_road``)."""
+    """``--road johannesson|iso-A..iso-H`` and ``--speed-kmh`` (read by :func:`make_road`)."""
     parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
                         help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
     parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
+
+
+def make_road(name: str, speed_kmh: float) -> JohannessonRoad | ISO8608Road:
+    """The road of ``--road`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed_kmh`` [km/h].
+
+    Raises
+    ------
+    ParameterError
+        An unknown road or a speed that is not positive.
+    """
+    speed = float(speed_kmh) / 3.6
+    if not speed > 0:
+        raise ParameterError(f"--speed-kmh = {speed_kmh!r} km/h: must be positive")
+    if name == "johannesson":
+        return paper_road(speed)
+    if name.lower().startswith("iso-"):
+        return iso8608_road(name, speed)
+    raise ParameterError(f"--road = {name!r}: expected one of {', '.join(_ROADS)}")
+
+
+def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0,
+              allocate: bool = True) -> np.ndarray | None:
+    """``t = k/fs`` for ``k = 0..round((settle + duration)·fs)`` [s], of ``--duration`` and ``--sample-rate-hz``.
+
+    A record too long for memory (:func:`busctrl.limits.check_memory`) is refused before
+    it is allocated; with ``allocate=False`` only the checks run (returns ``None``).
+
+    Raises
+    ------
+    ParameterError
+        A duration or sampling rate that is not positive and finite, or a record too long.
+    """
+    if not (np.isfinite(duration_s) and duration_s > 0):
+        raise ParameterError(f"--duration = {duration_s!r} s: must be positive")
+    if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise ParameterError(f"--sample-rate-hz = {sample_rate_hz!r} Hz: must be positive")
+    n = round((settle_s + duration_s) * sample_rate_hz) + 1
+    settle = f" after {settle_s:g} s of settling" if settle_s else ""
+    check_memory(f"--duration {duration_s:g} s{settle} at --sample-rate-hz {sample_rate_hz:g} Hz", n,
+                 BYTES_PER_SAMPLE, hint="shorten the record or lower the sampling rate")
+    return np.arange(n) / sample_rate_hz if allocate else None
+
+
+def parse_seats(text: str | None, vehicle: Vehicle) -> list[str] | None:
+    """``--seats`` checked against the vehicle's seats (``None``: every seat).
+
+    Raises
+    ------
+    ParameterError
+        No seat named, or a seat the vehicle does not have.
+    """
+    if text is None:
+        return None
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise ParameterError(f"--seats {text!r}: give at least one seat of {vehicle.name!r} "
+                             f"({', '.join(vehicle.seat_names[:6])}{', ...' if len(vehicle.seats) > 6 else ''})")
+    unknown = [s for s in names if s not in vehicle.seat_names]
+    if unknown:
+        shown = ", ".join(vehicle.seat_names[:8]) + (", ..." if len(vehicle.seats) > 8 else "")
+        raise ParameterError(f"--seats {text!r}: {vehicle.name!r} has no seat {unknown[0]!r} (its seats: {shown})")
+    return list(vehicle.check_seats(names, what="--seats"))
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:
@@ -52,8 +131,6 @@ def load_params(args: argparse.Namespace) -> Vehicle:
     A file whose values give non-finite or badly conditioned matrices
     (:func:`busctrl.model.matrices.check_conditioning`) is refused here, naming the file.
     """
-    from busctrl.model.matrices import assemble
-
     value = getattr(args, "params", None)
     if value is None:
         return example_vehicle("paper")
@@ -123,9 +200,6 @@ def check_stable_vehicle(vehicle: Vehicle, absorbers=None, *, suspension_damping
     ParameterError
         Naming the vehicle and the least damped pole (e.g. every damping zero).
     """
-    from busctrl.analysis.covariance import check_stable
-    from busctrl.model.bus import build_bus
-
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     try:
         check_stable(bus)
@@ -140,8 +214,6 @@ def check_stable_vehicle(vehicle: Vehicle, absorbers=None, *, suspension_damping
 
 def check_output_path(value: str, option: str, example: str) -> str:
     """An output file option (``--plot``, ``--save``): refuse a folder or a file in a missing folder."""
-    import os
-
     if value.endswith(os.sep) or os.path.isdir(value):
         raise ParameterError(f"{option} {value!r}: is a folder; give a file name such as "
                              f"{os.path.join(value, example)}")
@@ -180,8 +252,6 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     With ``hz`` the numbers are in Hz and are converted to rad/s. A grid too large for
     memory (:func:`busctrl.limits.check_memory`) is refused before it is built.
     """
-    from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
-
     unit = "Hz" if hz else "rad/s"
     try:
         parts = [float(p) for p in text.split(":")] if ":" in text else None

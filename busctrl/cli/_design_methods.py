@@ -15,7 +15,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from busctrl.cli._common import seed_type
+from tqdm import tqdm
+
+from busctrl.cli._common import make_road, parse_seats, seed_type
+from busctrl.design.h2 import h2_absorbers
+from busctrl.design.hinf import hinf_absorbers
+from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.vehicle import Vehicle
@@ -58,21 +63,6 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                             "readable by --params)")
 
 
-def _seats(text: str | None, vehicle: Vehicle) -> list[str] | None:
-    """``--seats`` checked against the vehicle's seats (``None``: every seat)."""
-    if text is None:
-        return None
-    names = [s.strip() for s in text.split(",") if s.strip()]
-    if not names:
-        raise ParameterError(f"--seats {text!r}: give at least one seat of {vehicle.name!r} "
-                             f"({', '.join(vehicle.seat_names[:6])}{', ...' if len(vehicle.seats) > 6 else ''})")
-    unknown = [s for s in names if s not in vehicle.seat_names]
-    if unknown:
-        shown = ", ".join(vehicle.seat_names[:8]) + (", ..." if len(vehicle.seats) > 8 else "")
-        raise ParameterError(f"--seats {text!r}: {vehicle.name!r} has no seat {unknown[0]!r} (its seats: {shown})")
-    return list(vehicle.check_seats(names, what="--seats"))
-
-
 def _masses(text: str | None) -> Any:
     if text is None:
         return None
@@ -100,28 +90,21 @@ def _starts(args: argparse.Namespace, default: int = 4) -> int:
 
 
 def _progress(total: int, desc: str):
-    from tqdm import tqdm
-
     return tqdm(total=total, desc=desc, unit="start", disable=None, leave=False)
 
 
 def _h2_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
-    from busctrl.cli.rms import make_road
-    from busctrl.design.h2 import h2_absorbers
-
     n = _starts(args)
     with _progress(n + 1, "h2 design") as bar:
         result = h2_absorbers(vehicle, masses=_masses(args.mass_kg),
                               objective=args.objective or "weighted_acceleration",
-                              seats=_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
+                              seats=parse_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
                               road=make_road(args.road, args.speed_kmh), suspension_damping=not args.undamped,
                               n_starts=n, seed=args.seed, progress=bar.update)
     return result.as_json()
 
 
 def _hinf_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
-    from busctrl.design.hinf import hinf_absorbers
-
     objective = args.objective or "displacement"
     if objective == "weighted_acceleration":
         raise ParameterError("--method hinf: --objective must be displacement or acceleration (peak amplitudes)")
@@ -130,21 +113,19 @@ def _hinf_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     n = _starts(args, default=2)
     with _progress(n + 1, "hinf design") as bar:
         result = hinf_absorbers(vehicle, masses=_masses(args.mass_kg), objective=objective,
-                                seats=_seats(args.seats, vehicle),
+                                seats=parse_seats(args.seats, vehicle),
                                 band_rad_s=_band(args.band_rad_s), suspension_damping=not args.undamped,
                                 speed=args.speed_kmh / 3.6, n_starts=n, seed=args.seed, progress=bar.update)
     return result.as_json()
 
 
 def _seat_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
-    from busctrl.cli.rms import make_road
-    from busctrl.design.seat import seat_design
-
     n = _starts(args)
     with _progress(n + 1, "seat design") as bar:
         result = seat_design(vehicle, masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
-                             objective=args.objective or "weighted_acceleration", seats=_seats(args.seats, vehicle),
-                             max_stroke_rms_m=args.max_stroke_rms_m, road=make_road(args.road, args.speed_kmh),
+                             objective=args.objective or "weighted_acceleration",
+                             seats=parse_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
+                             road=make_road(args.road, args.speed_kmh),
                              suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
                              progress=bar.update)
     if args.save_params is not None:

@@ -11,10 +11,15 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     load_params,
+    make_road,
     print_json,
 )
+from busctrl.controllers.compare import format_table
+from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
 from busctrl.errors import ParameterError
+from busctrl.limits import check_memory
 from busctrl.model.vehicle import as_vehicle
+from busctrl.road.profiles import paper_road
 
 __all__ = ["register"]
 
@@ -54,11 +59,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.controllers.compare import format_table
-    from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
-    from busctrl.limits import check_memory
-    from busctrl.road.profiles import paper_road
-
     vehicle = as_vehicle(load_params(args))
     seats = _seats(args.seats, vehicle)
     if args.seeds < 1:
@@ -81,8 +81,6 @@ def run(args: argparse.Namespace) -> int:
         if not strategies:
             raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
                                  f"list of {', '.join(REGISTRY)}")
-    from busctrl.cli.rms import make_road
-
     sensors = None if args.sensors is None else _seats(args.sensors, vehicle, "--sensors")
     comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
                               strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, seat_displacement_amplitude
+from busctrl.analysis.modes import modal_analysis
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -20,7 +21,9 @@ from busctrl.cli._common import (
     parse_omega,
     print_json,
 )
+from busctrl.design.paper import resonance_grid
 from busctrl.errors import ParameterError
+from busctrl.plots.frequency import plot_seat_amplitude
 from busctrl.road.profiles import PAPER_SPEED
 
 
@@ -55,9 +58,6 @@ def run(args: argparse.Namespace) -> int:
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
     peaks = _peaks(omega, params, absorbers, suspension_damping=not args.undamped, speed=speed)
     if args.plot:
-        from busctrl.analysis.modes import modal_analysis
-        from busctrl.plots.frequency import plot_seat_amplitude
-
         label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
         fig = plot_seat_amplitude(omega, {label: amp}, hz=args.hz,
                                   natural_frequencies=modal_analysis(params, absorbers).omega_rad_s,
@@ -84,9 +84,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float) -> dict[str, dict[str, float]]:
     """Each seat's largest amplitude within the range of ``omega`` [rad/s], on a pole-resolving grid."""
-    from busctrl.analysis.modes import modal_analysis
-    from busctrl.design.paper import resonance_grid
-
     lo, hi = float(omega.min()), float(omega.max())
     poles = modal_analysis(vehicle, absorbers, suspension_damping=suspension_damping).poles
     fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+import matplotlib
+import matplotlib.pyplot as plt
+
+from busctrl.analysis.comfort import comfort_reaction
+from busctrl.analysis.comfortmap import comfort_map
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -11,8 +16,10 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
+    check_plot_path,
     load_absorbers_for,
     load_params,
+    make_road,
     print_json,
 )
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
@@ -36,24 +43,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.analysis.comfort import comfort_reaction
-    from busctrl.analysis.comfortmap import comfort_map
-    from busctrl.cli.rms import make_road
-
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
     road = make_road(args.road, args.speed_kmh)
     result = comfort_map(vehicle, absorbers, road=road, suspension_damping=not args.undamped,
                          nx=args.nx, ny=args.ny)
     if args.plot:
-        from busctrl.cli._common import check_plot_path
-
         path = check_plot_path(args.plot)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
+        matplotlib.use("Agg")  # drawn into a file: no display needed
         ax = result.plot()
         ax.figure.savefig(path, dpi=130)
         plt.close(ax.figure)

@@ -27,7 +27,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
+from tqdm import tqdm
+
+from busctrl.cli._common import add_json_argument, add_params_argument, check_output_path, load_params, print_json
+from busctrl.cli._design_methods import beyond_methods
+from busctrl.design.paper import paper_optimization, paper_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import PAPER_ABSORBERS, Absorber, save_absorbers
 from busctrl.model.vehicle import Vehicle
@@ -66,10 +70,6 @@ def _paper_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _paper_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
-    from tqdm import tqdm
-
-    from busctrl.design.paper import paper_optimization, paper_vehicle
-
     if getattr(args, "seats", None) is not None:
         raise ParameterError(f"--seats {args.seats}: --method paper designs the paper's three seats driver, p1 and p2 "
                              "and takes no --seats (use --method h2, hinf or seat to choose seats)")
@@ -95,10 +95,7 @@ METHODS: dict[str, Method] = {
     "paper": Method(run=_paper_run, table=_paper_table, add_arguments=_paper_arguments),
 }
 
-# h2, hinf, seat: defined in busctrl/cli/_design_methods.py
-from busctrl.cli._design_methods import beyond_methods  # noqa: E402
-
-METHODS.update(beyond_methods(Method))
+METHODS.update(beyond_methods(Method))  # h2, hinf, seat: busctrl/cli/_design_methods.py
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -121,8 +118,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.cli._common import check_output_path
-
     method = METHODS.get(args.method)
     if method is None:
         raise ParameterError(f"--method {args.method}: not implemented yet (available: {sorted(METHODS)})")

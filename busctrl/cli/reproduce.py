@@ -15,13 +15,14 @@ Exit status (:data:`EXIT_STATUS`, also in ``busctrl reproduce --help``):
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import textwrap
 
 from busctrl.cli._common import add_json_argument, add_params_argument, load_params, print_json
 from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
+from busctrl.parallel import SIGTERM_EXIT_STATUS
+from busctrl.report import build as report_build  # its build_report looked up at each run (tests replace it)
 
 __all__ = ["EXIT_STATUS", "register", "run"]
 
@@ -32,7 +33,7 @@ EXIT_STATUS: dict[int, str] = {
        "stderr names them)",
     2: "usage error or refused argument (e.g. --out is not an earlier report): nothing written",
     130: "interrupted (Ctrl-C): nothing written",
-    128 + signal.SIGTERM: "stopped by SIGTERM: nothing written",
+    SIGTERM_EXIT_STATUS: "stopped by SIGTERM: nothing written",
 }
 
 
@@ -71,8 +72,6 @@ def run(args: argparse.Namespace) -> int:
     Every section that could not be computed is one line on stderr; the report is written
     all the same, and the status is then 1.
     """
-    from busctrl.report.build import ReportStopped, build_report
-
     # every argument is checked before any work (a bad one is one line and exit status 2, from busctrl.cli.main)
     if args.seed < 0:
         raise ParameterError(f"--seed = {args.seed}: must be a whole number >= 0")
@@ -80,11 +79,11 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--jobs = {args.jobs}: must be a whole number >= 1")
     params = BusParameters.from_vehicle(load_params(args))
     try:
-        result = build_report(args.out, params=params, seed=args.seed, progress=not args.no_progress,
-                              jobs=args.jobs)
-    except ReportStopped:
+        result = report_build.build_report(args.out, params=params, seed=args.seed,
+                                           progress=not args.no_progress, jobs=args.jobs)
+    except report_build.ReportStopped:
         print("busctrl reproduce: stopped by SIGTERM; no report written", file=sys.stderr)
-        return 128 + signal.SIGTERM
+        return SIGTERM_EXIT_STATUS
     if args.json:  # a short summary of what was written (every number is in numbers.json)
         print_json({"out": str(result.path), "report_html": str(result.path / "report.html"),
                     "report_md": str(result.path / "report.md"), "numbers_json": str(result.path / "numbers.json"),

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+import matplotlib
+import matplotlib.pyplot as plt
+
+from busctrl.analysis.covariance import covariance_model_summary
 from busctrl.analysis.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
 from busctrl.cli._common import (
     add_absorbers_argument,
@@ -14,29 +18,15 @@ from busctrl.cli._common import (
     add_undamped_argument,
     load_absorbers_for,
     load_params,
+    make_road,
     print_json,
     seed_type,
+    time_grid,
 )
-from busctrl.errors import ParameterError
 from busctrl.metrics import VDV, band_description
+from busctrl.plots.psd import plot_seat_psd
 
-__all__ = ["register", "run", "make_road"]
-
-_ROADS = ["johannesson"] + [f"iso-{c}" for c in "ABCDEFGH"]
-
-
-def make_road(name: str, speed_kmh: float):
-    """The road of ``--road`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed_kmh`` [km/h]."""
-    from busctrl.road.profiles import iso8608_road, paper_road
-
-    speed = float(speed_kmh) / 3.6
-    if not speed > 0:
-        raise ParameterError(f"--speed-kmh = {speed_kmh!r} km/h: must be positive")
-    if name == "johannesson":
-        return paper_road(speed)
-    if name.lower().startswith("iso-"):
-        return iso8608_road(name, speed)
-    raise ParameterError(f"--road = {name!r}: expected one of {', '.join(_ROADS)}")
+__all__ = ["register", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -65,13 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from busctrl.plots.psd import plot_seat_psd
-
+    matplotlib.use("Agg")  # drawn into a file: no display needed
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for ax, quantity in zip(axes, ("weighted_acceleration", "displacement"), strict=True):
         plot_seat_psd(params, absorbers, suspension_damping=not undamped, road=road, quantity=quantity, ax=ax)
@@ -86,14 +70,10 @@ def run(args: argparse.Namespace) -> int:
     road = make_road(args.road, args.speed_kmh)
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
-        from busctrl.cli.road import time_grid
-
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
     if args.plot:
         _plot(args.plot, params, absorbers, args.undamped, road)
     if args.compare:
-        from busctrl.analysis.covariance import covariance_model_summary
-
         cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
                               methods=METHODS, **sim)
         model = covariance_model_summary(road, vehicle=params)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.cli._common import (
@@ -12,10 +14,14 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     load_params,
+    make_road,
     print_json,
     seed_type,
+    time_grid,
 )
-from busctrl.errors import ParameterError
+from busctrl.limits import BYTES_PER_HARMONIC, check_memory
+from busctrl.plots.road import plot_road_profile, profile_psd
+from busctrl.road.profiles import ISO8608Road, JohannessonRoad, synthesize
 
 __all__ = ["register", "run", "road_summary"]
 
@@ -37,29 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0,
-              allocate: bool = True) -> np.ndarray | None:
-    """``t = k/fs`` for ``k = 0..round((settle + duration)·fs)`` [s].
-
-    A record too long for memory (:func:`busctrl.limits.check_memory`) is refused before
-    it is allocated; with ``allocate=False`` only the checks run (returns ``None``).
-    """
-    from busctrl.limits import BYTES_PER_SAMPLE, check_memory
-
-    if not (np.isfinite(duration_s) and duration_s > 0):
-        raise ParameterError(f"--duration = {duration_s!r} s: must be positive")
-    if not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
-        raise ParameterError(f"--sample-rate-hz = {sample_rate_hz!r} Hz: must be positive")
-    n = round((settle_s + duration_s) * sample_rate_hz) + 1
-    settle = f" after {settle_s:g} s of settling" if settle_s else ""
-    check_memory(f"--duration {duration_s:g} s{settle} at --sample-rate-hz {sample_rate_hz:g} Hz", n,
-                 BYTES_PER_SAMPLE, hint="shorten the record or lower the sampling rate")
-    return np.arange(n) / sample_rate_hz if allocate else None
-
-
 def _road_name(road) -> str:
-    from busctrl.road.profiles import ISO8608Road, JohannessonRoad
-
     if isinstance(road, ISO8608Road):
         return f"iso-{road.road_class}"
     return "johannesson" if isinstance(road, JohannessonRoad) else type(road).__name__
@@ -67,8 +51,6 @@ def _road_name(road) -> str:
 
 def road_summary(profile) -> dict:
     """Summary numbers of a :class:`~busctrl.road.profiles.RoadProfile` (what ``busctrl road --json`` prints)."""
-    from busctrl.plots.road import profile_psd
-
     road = profile.road
     f, p = profile_psd(profile)
     lo, hi = road.band_hz
@@ -96,10 +78,6 @@ def road_summary(profile) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.cli.rms import make_road
-    from busctrl.limits import BYTES_PER_HARMONIC, check_memory
-    from busctrl.road.profiles import synthesize
-
     road = make_road(args.road, args.speed_kmh)
     params = load_params(args)
     check_memory(f"--n-harmonics {args.n_harmonics}", args.n_harmonics, BYTES_PER_HARMONIC,
@@ -109,13 +87,7 @@ def run(args: argparse.Namespace) -> int:
     summary = road_summary(profile)
     summary["seed"] = args.seed
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from busctrl.plots.road import plot_road_profile
-
+        matplotlib.use("Agg")  # drawn into a file: no display needed
         fig = plot_road_profile(profile)
         fig.savefig(args.plot, dpi=120)
         plt.close(fig)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+import matplotlib.pyplot as plt
+
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -18,8 +20,11 @@ from busctrl.cli._common import (
     add_undamped_argument,
     load_absorbers_for,
     load_params,
+    make_road,
+    parse_seats,
     print_json,
 )
+from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.errors import ParameterError
 
 __all__ = ["register", "run"]
@@ -47,10 +52,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.cli._design_methods import _seats
-    from busctrl.cli.rms import make_road
-    from busctrl.design.sensitivity import weighted_acceleration_sensitivity
-
     if args.top is not None and args.top < 1:
         raise ParameterError(f"--top {args.top}: must be >= 1")
     if args.plot is not None and not args.plot.lower().endswith(".png"):
@@ -62,14 +63,12 @@ def run(args: argparse.Namespace) -> int:
         if not parameters:
             raise ParameterError(f"--parameters {args.parameters!r}: give at least one path such as body.mass")
     result = weighted_acceleration_sensitivity(vehicle, load_absorbers_for(args, vehicle),
-                                               seats=_seats(args.seats, vehicle), parameters=parameters,
+                                               seats=parse_seats(args.seats, vehicle), parameters=parameters,
                                                suspension_damping=not args.undamped,
                                                road=make_road(args.road, args.speed_kmh))
     if args.plot is not None:
         fig = result.plot(top=args.top or 15)
         fig.savefig(args.plot, dpi=120, bbox_inches="tight")
-        import matplotlib.pyplot as plt
-
         plt.close(fig)
     if args.json:
         doc = result.as_json()

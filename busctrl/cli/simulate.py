@@ -5,6 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 
+import control as ct
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+
+from busctrl.analysis.simulation import seat_statistics, simulate
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -15,11 +21,16 @@ from busctrl.cli._common import (
     check_stable_vehicle,
     load_absorbers_for,
     load_params,
+    make_road,
     print_json,
     seed_type,
+    time_grid,
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
+from busctrl.model.bus import build_bus
+from busctrl.plots.road import plot_seat_time_histories
+from busctrl.road.profiles import synthesize
 
 __all__ = ["register", "run", "simulate_seats"]
 
@@ -59,10 +70,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed: int, progress: bool = False):
     """Simulate the seat outputs of one configuration; returns ``(profile, TimeResponseData)``."""
-    from busctrl.analysis.simulation import simulate
-    from busctrl.model.bus import build_bus
-    from busctrl.road.profiles import synthesize
-
     profile = synthesize(road, t, vehicle=params, rng=seed)
     bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
     outputs = [f"{q}_{s}" for s in bus.vehicle.seat_names for q in ("z", "a", "travel")]
@@ -71,9 +78,6 @@ def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed
 
 def _after(resp, settle_s: float):
     """The part of a TimeResponseData from ``t0 + settle_s`` on (for the plot)."""
-    import control as ct
-    import numpy as np
-
     t = np.asarray(resp.time)
     keep = t >= t[0] + settle_s - 1e-9
     return ct.TimeResponseData(t[keep], np.asarray(resp.outputs)[:, keep], output_labels=resp.output_labels,
@@ -81,10 +85,6 @@ def _after(resp, settle_s: float):
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.analysis.simulation import seat_statistics
-    from busctrl.cli.rms import make_road
-    from busctrl.cli.road import time_grid
-
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
     road = make_road(args.road, args.speed_kmh)
@@ -110,13 +110,7 @@ def run(args: argparse.Namespace) -> int:
                                                       seed=args.seed, progress=progress)
     stats = {label: seat_statistics(r, settle_s=settle) for label, r in runs.items()}
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from busctrl.plots.road import plot_seat_time_histories
-
+        matplotlib.use("Agg")  # drawn into a file: no display needed
         fig = plot_seat_time_histories({label: _after(r, settle) for label, r in reversed(list(runs.items()))})
         model = "undamped" if args.undamped else "damped"
         fig.suptitle(f"Seats on the random road ({args.road}, {args.speed_kmh:g} km/h, seed {args.seed}), "

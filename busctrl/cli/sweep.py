@@ -6,6 +6,10 @@ import argparse
 import re
 import sys
 
+import matplotlib
+import matplotlib.pyplot as plt
+
+from busctrl.analysis import sweep as analysis_sweep  # its comfort_sweep looked up at each run (tests replace it)
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -26,8 +30,6 @@ _CLI_NAMES = {"speeds_kmh": "--speeds-kmh", "roads": "--roads", "loads": "--load
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from busctrl.analysis.sweep import LOADS, ROADS
-
     parser = subparsers.add_parser(
         "sweep", help="comfort across speeds, roads, load cases and parameter uncertainty",
         description="Every seat's Wk-weighted RMS acceleration a_w (ISO 2631-1), RMS acceleration, displacement "
@@ -41,10 +43,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--speeds-kmh", metavar="V1,V2,...", default="40,80,120",
                         help="forward speeds [km/h] (default 40,80,120)")
     parser.add_argument("--roads", metavar="R1,R2,...", default="johannesson",
-                        help=f"roads: {', '.join(ROADS)} (default johannesson)")
+                        help=f"roads: {', '.join(analysis_sweep.ROADS)} (default johannesson)")
     parser.add_argument("--loads", metavar="L1,L2", default="full",
-                        help=f"load cases: {', '.join(LOADS)}; empty gives every seat with an empty_mass that mass "
-                             "(default full)")
+                        help=f"load cases: {', '.join(analysis_sweep.LOADS)}; empty gives every seat with an "
+                             "empty_mass that mass (default full)")
     parser.add_argument("--vary", metavar="PATH=FRACTION,...", default=None,
                         help="parameters to vary by their path in the vehicle file, e.g. "
                              "body.mass=0.1,seats.*.damping=0.3 (each within +-FRACTION, 0 < FRACTION < 1)")
@@ -90,21 +92,19 @@ def _speeds(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.analysis.sweep import STATISTICS, SweepInterrupted, check_table_path, comfort_sweep
-
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
     if args.out is not None:
-        check_table_path(args.out, what="--out")
+        analysis_sweep.check_table_path(args.out, what="--out")
     if args.plot is not None:
         check_plot_path(args.plot)
     seats = None if args.seats is None else _split(args.seats)
     try:
-        result = comfort_sweep(
+        result = analysis_sweep.comfort_sweep(
             vehicle, absorbers, seats=seats, speeds_kmh=_speeds(args.speeds_kmh), roads=_split(args.roads),
             loads=_split(args.loads), vary=args.vary, samples=args.samples, seed=args.seed,
             executor=args.executor, workers=args.workers, batch_size=args.batch_size, progress=None)
-    except SweepInterrupted as stop:
+    except analysis_sweep.SweepInterrupted as stop:
         partial = stop.result
         message = f"busctrl sweep: interrupted after {partial.n_points_done} of {partial.n_points} points"
         if args.out is not None and partial.n_points_done:
@@ -117,11 +117,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         result.to_file(args.out)
     if args.plot is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
+        matplotlib.use("Agg")  # drawn into a file: no display needed
         fig = result.plot()
         fig.savefig(args.plot, dpi=120)
         plt.close(fig)
@@ -133,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{vehicle.name}: {result.n_points} points ({len(result.speeds_kmh)} speeds x {len(result.roads)} roads "
           f"x {len(result.loads)} loads x {result.samples + 1} vehicles), {len(result.seats)} seats; "
           f"statistics over {who}")
-    key = STATISTICS[0]
+    key = analysis_sweep.STATISTICS[0]
     print(f"{'seat':>8} {'a_w mean':>9} {'std':>7} {'p5':>7} {'p50':>7} {'p95':>7}  worst [m/s²] at")
     for seat, stats in summary.items():
         s = stats[key]

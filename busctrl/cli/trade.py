@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.cli._common import (
@@ -13,16 +14,19 @@ from busctrl.cli._common import (
     add_road_arguments,
     add_undamped_argument,
     load_params,
+    make_road,
+    parse_seats,
     print_json,
 )
+from busctrl.design.coupling import SpectralEvaluator
+from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_DESIGNS, check_count
 
 __all__ = ["register", "run"]
 
 
 def _masses(text: str) -> np.ndarray:
-    from busctrl.limits import MAX_DESIGNS, check_count
-
     bad = f"--masses-kg {text!r}: expected START:STOP:STEP or a list M1,M2,... [kg]"
     try:
         parts = [float(v) for v in text.split(":")] if ":" in text else None
@@ -67,24 +71,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.cli._design_methods import _seats
-    from busctrl.cli.rms import make_road
-    from busctrl.design.coupling import SpectralEvaluator
-    from busctrl.design.trade import mass_trade_study
-
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ParameterError(f"--plot {args.plot!r}: expected a .png file name")
     masses = _masses(args.masses_kg)
     vehicle = load_params(args)
-    seats = _seats(args.seats, vehicle)
+    seats = parse_seats(args.seats, vehicle)
     evaluator = SpectralEvaluator(vehicle, road=make_road(args.road, args.speed_kmh),
                                   suspension_damping=not args.undamped, ports=seats)
     study = mass_trade_study(masses, objective=args.objective, seats=seats,
                              max_stroke_rms_m=args.max_stroke_rms_m, evaluator=evaluator, progress=True)
     names = list(study.reduction_percent)
     if args.plot is not None:
-        import matplotlib.pyplot as plt
-
         fig = study.plot()
         fig.savefig(args.plot, dpi=120, bbox_inches="tight")
         plt.close(fig)
