@@ -61,7 +61,7 @@ from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers, save_absorbers
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import Bus, build_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.model.vehicle import Axle, Body, Seat, Vehicle
@@ -86,6 +86,7 @@ __all__ = [
     "BusParameters",
     "ParameterError",
     "assemble",
+    "Bus",
     "build_bus",
     "load_absorbers",
     "save_absorbers",

@@ -40,24 +40,32 @@ The returned system carries the vehicle it was built from as the attribute ``veh
 (and its absorbers as ``absorbers``), so that road functions know every axle's position;
 a system derived from it by python-control (indexing, ``feedback``) loses them, and
 those functions then take ``vehicle=``.
+
+:class:`Bus` is the one object for "this vehicle, with these absorbers, damped or not":
+immutable, it builds its :attr:`Bus.system` once and makes changed copies
+(:meth:`Bus.undamped`, :meth:`Bus.with_absorbers`, :meth:`Bus.with_values`) without
+losing what it is.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 from collections.abc import Mapping
+from typing import Any
 
 import control as ct
 
+from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.blocks import Attachment, rigid_body, spring_damper
 from busctrl.model.layout import ROAD, Layout, bus_layout
-from busctrl.model.matrices import assemble
+from busctrl.model.matrices import SecondOrderModel, assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 
-__all__ = ["build_bus", "bus_blocks", "road_inputs", "force_inputs"]
+__all__ = ["Bus", "as_bus", "build_bus", "bus_blocks", "road_inputs", "force_inputs"]
 
 
 def road_inputs(vehicle: Vehicle | None = None) -> list[str]:
@@ -207,3 +215,166 @@ def _build(vehicle: Vehicle, absorbers: tuple[tuple[str, Absorber], ...], suspen
     sys.vehicle = v
     sys.absorbers = {s: absorbers[s] for s in layout.seats_with_absorbers}  # type: ignore[index]
     return sys
+
+
+#: Absorber parameters addressable by :meth:`Bus.with_values` (``absorbers.<seat>.<name>``).
+_ABSORBER_FIELDS = ("mass", "stiffness", "damping")
+
+
+@dataclasses.dataclass(frozen=True)
+class Bus:
+    """A vehicle with its seat absorbers, damped or not: the one object every analysis takes.
+
+    Immutable and hashable: changed copies come from :meth:`undamped`, :meth:`damped`,
+    :meth:`with_absorbers` and :meth:`with_values`. The python-control system is built on
+    first use of :attr:`system` and cached (equal buses share one interconnection).
+
+    Parameters
+    ----------
+    vehicle : Vehicle, BusParameters, file or example name, optional
+        :func:`~busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default.
+    absorbers : mapping of seat name to Absorber, optional
+        An absorber under any of the vehicle's seats (checked against the vehicle).
+    suspension_damping : bool, default True
+        ``False`` is the paper's "undamped model": every suspension damper is zero, seat and
+        tyre damping stay.
+
+    Examples
+    --------
+    >>> from busctrl import Bus, PAPER_ABSORBERS
+    >>> bus = Bus(absorbers=PAPER_ABSORBERS)
+    >>> bus.system.nstates, bus.undamped().suspension_damping
+    (26, False)
+    >>> stiffer = bus.with_values({"seats.p1.stiffness": 45000.0, "absorbers.p1.mass": 12.0})
+    >>> stiffer.vehicle.seat("p1").stiffness, stiffer.absorbers["p1"].mass
+    (45000.0, 12.0)
+    """
+
+    vehicle: Vehicle = dataclasses.field(default=None)  # type: ignore[assignment]
+    absorbers: Mapping[str, Absorber] = dataclasses.field(default_factory=dict)
+    suspension_damping: bool = True
+
+    def __post_init__(self) -> None:
+        vehicle = as_vehicle(self.vehicle)
+        object.__setattr__(self, "vehicle", vehicle)
+        # a read-only copy in the vehicle's seat order: the bus cannot change under a cached
+        # system, and equal buses hash equally whatever order the absorbers were given in
+        checked = vehicle.check_absorbers(self.absorbers)
+        ordered = {seat: checked[seat] for seat in vehicle.seat_names if seat in checked}
+        object.__setattr__(self, "absorbers", _FrozenAbsorbers(ordered))
+        if not isinstance(self.suspension_damping, (bool, int)):
+            raise ParameterError(f"suspension_damping = {self.suspension_damping!r}: expected True or False")
+        object.__setattr__(self, "suspension_damping", bool(self.suspension_damping))
+
+    # --- what it is ------------------------------------------------------------------------
+    @property
+    def system(self) -> ct.StateSpace:
+        """The interconnected python-control system (:func:`build_bus`), with named signals."""
+        return build_bus(self.vehicle, self.absorbers, suspension_damping=self.suspension_damping)
+
+    def matrices(self) -> SecondOrderModel:
+        """M, C, K and the input matrices, assembled directly (:func:`~busctrl.model.matrices.assemble`)."""
+        return assemble(self.vehicle, self.absorbers, suspension_damping=self.suspension_damping)
+
+    @property
+    def seat_names(self) -> tuple[str, ...]:
+        """The vehicle's seats, in its order."""
+        return tuple(self.vehicle.seat_names)
+
+    # --- changed copies ----------------------------------------------------------------------
+    def undamped(self) -> Bus:
+        """The same bus without suspension damping (the paper's "undamped model")."""
+        return dataclasses.replace(self, suspension_damping=False)
+
+    def damped(self) -> Bus:
+        """The same bus with its suspension dampers."""
+        return dataclasses.replace(self, suspension_damping=True)
+
+    def with_absorbers(self, absorbers: Mapping[str, Absorber] | None) -> Bus:
+        """The same vehicle with these absorbers instead (``None`` or ``{}``: none)."""
+        return dataclasses.replace(self, absorbers=dict(absorbers or {}))
+
+    def with_values(self, values: Mapping[str, float]) -> Bus:
+        """A copy with parameters changed by path [SI].
+
+        Paths are the vehicle's (:meth:`~busctrl.model.vehicle.Vehicle.parameter_paths`, e.g.
+        ``"seats.p1.damping"``) and ``"absorbers.<seat>.mass"``, ``".stiffness"``,
+        ``".damping"`` for a seat that has an absorber.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown path or an invalid value (naming the path, value and unit).
+        """
+        vehicle_values, absorbers = {}, dict(self.absorbers)
+        for path, value in values.items():
+            kind, _, rest = str(path).partition(".")
+            if kind != "absorbers":
+                vehicle_values[path] = value
+                continue
+            seat, _, field = rest.partition(".")
+            if seat not in absorbers or field not in _ABSORBER_FIELDS:
+                fitted = ", ".join(f"'absorbers.{s}.{f}'" for s in absorbers for f in _ABSORBER_FIELDS[:1])
+                raise ParameterError(f"parameter path {path!r} names no absorber parameter of this bus "
+                                     f"(fitted: {fitted or 'none'}; fields: {', '.join(_ABSORBER_FIELDS)})")
+            try:
+                absorbers[seat] = absorbers[seat].replace(**{field: value})
+            except ParameterError as exc:
+                raise ParameterError(f"{path}: {exc}") from None
+        vehicle = self.vehicle.with_values(vehicle_values) if vehicle_values else self.vehicle
+        return dataclasses.replace(self, vehicle=vehicle, absorbers=absorbers)
+
+    def __repr__(self) -> str:
+        fitted = ", ".join(self.absorbers) or "none"
+        return (f"Bus({self.vehicle.name!r}, absorbers: {fitted}, "
+                f"suspension damping {'on' if self.suspension_damping else 'off'})")
+
+
+class _FrozenAbsorbers(Mapping[str, Absorber]):
+    """A read-only, hashable mapping of seat name to absorber, in the vehicle's seat order."""
+
+    def __init__(self, absorbers: Mapping[str, Absorber]) -> None:
+        self._items = tuple(absorbers.items())
+
+    def __getitem__(self, seat: str) -> Absorber:
+        for name, absorber in self._items:
+            if name == seat:
+                return absorber
+        raise KeyError(seat)
+
+    def __iter__(self) -> Any:
+        return (name for name, _ in self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __hash__(self) -> int:
+        return hash(self._items)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Mapping) and dict(self._items) == dict(other)
+
+    def __repr__(self) -> str:
+        return repr(dict(self._items))
+
+
+def as_bus(bus: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> Bus:
+    """A :class:`Bus` from a bus, or from anything :func:`~busctrl.model.vehicle_io.as_vehicle` takes.
+
+    Parameters
+    ----------
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The paper's bus by default.
+    absorbers : mapping of seat name to Absorber, optional
+        Only with a vehicle (a :class:`Bus` already has its absorbers).
+
+    Raises
+    ------
+    ParameterError
+        If ``absorbers`` are given with a :class:`Bus`.
+    """
+    if isinstance(bus, Bus):
+        if absorbers:
+            raise ParameterError("absorbers given with a Bus, which has its own: use bus.with_absorbers(...)")
+        return bus
+    return Bus(bus, absorbers or {})
