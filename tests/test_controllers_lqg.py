@@ -11,7 +11,8 @@ from _road_plant import road_plant, simulated_rms
 from _seat_on_base import seat_on_base
 from filterpy.kalman import KalmanFilter
 
-from busctrl.controllers.lqg import SensorNoise, discrete_noise_covariance, kalman_filter, lqg_closed_loop, lqg_design
+from busctrl.controllers.discretization import discrete_noise_covariance
+from busctrl.controllers.lqg import SensorNoise, kalman_filter, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRWeights, closed_loop, covariance_metrics
 
 

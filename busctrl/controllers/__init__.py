@@ -13,10 +13,13 @@ Modules
     output-feedback controller on a generalized plant (:func:`generalized_plant`).
 :mod:`~busctrl.controllers.riccati`
     Riccati solutions checked by their residuals (scipy first, SLICOT as fallback).
+:mod:`~busctrl.controllers.discretization`
+    Exact sampling: zero/first-order holds and the sampled white-noise covariance (Van Loan).
 :mod:`~busctrl.controllers.sampled`
-    Sampled (discrete-time) and stepped (nonlinear, stateful) seat devices.
+    Sampled (discrete-time) and stepped (nonlinear, stateful) seat devices, and the
+    covariance of a loop closed by linear sampled devices.
 :mod:`~busctrl.controllers.stepping`
-    Fixed-step closed-loop simulation of the bus with per-step controllers.
+    Fixed-step closed-loop simulation of the bus with per-step controllers and seat devices.
 :mod:`~busctrl.controllers.strategies`, :mod:`~busctrl.controllers.compare`
     The comparison behind ``busctrl compare`` (a registry of named strategies; your own
     devices by mapping) and its presentation.

@@ -7,7 +7,8 @@ given in :class:`SensorNoise`, at the estimator's sample rate.
 
 Estimation is discrete-time, as on a real controller: the plant (bus, road shaping
 filters, Padé delays, Wk filters) is discretised at ``dt`` (zero-order hold on the force,
-the road noise as sampled continuous white noise, covariance by Van Loan's method), the
+the road noise as sampled continuous white noise, covariance by Van Loan's method; both by
+:mod:`busctrl.controllers.discretization`), the
 steady-state Kalman gain comes from the discrete filter Riccati equation (solved and
 checked by :func:`busctrl.controllers.riccati.kalman_gain`). :func:`kalman_filter` builds
 the :class:`filterpy.kalman.KalmanFilter` of the design (``predict``/``update`` cycle, or its
@@ -42,12 +43,12 @@ import numpy as np
 import scipy.linalg
 from filterpy.kalman import KalmanFilter
 
+from busctrl.controllers.discretization import discrete_noise_covariance, hold_discretization
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, _index, _seats, lqr_design, plant_seats
 from busctrl.controllers.riccati import kalman_gain
 from busctrl.errors import ParameterError
 
-__all__ = ["SENSORS", "SensorNoise", "LQGDesign", "lqg_design", "kalman_filter", "lqg_closed_loop",
-           "discrete_noise_covariance"]
+__all__ = ["SENSORS", "SensorNoise", "LQGDesign", "lqg_design", "kalman_filter", "lqg_closed_loop"]
 
 #: Sensor kinds, as seat-local output names.
 SENSORS: tuple[str, ...] = ("a", "travel", "a_base")
@@ -152,20 +153,6 @@ class LQGDesign:
         return bool(np.max(np.abs(self.regulator_poles)) < 1 and np.max(np.abs(self.estimator_poles)) < 1)
 
 
-def discrete_noise_covariance(A: np.ndarray, Bw: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(exp(A dt), ∫₀^dt e^{Aτ} Bw Bwᵀ e^{Aᵀτ} dτ)`` by Van Loan's method.
-
-    The state transition and covariance of the discrete process noise for
-    unit-intensity continuous white noise through ``Bw``.
-    """
-    n = A.shape[0]
-    M = np.block([[-A, Bw @ Bw.T], [np.zeros((n, n)), A.T]]) * dt
-    E = scipy.linalg.expm(M)
-    F = E[n:, n:].T
-    Qd = F @ E[:n, n:]
-    return F, (Qd + Qd.T) / 2
-
-
 def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weights: LQRWeights | None = None,
                noise: SensorNoise | None = None,
                noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
@@ -219,9 +206,8 @@ def lqg_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all", weig
     dt = noise.dt
     F, Qd = discrete_noise_covariance(A, B[:, iw], dt)
     # Zero-order hold on the force: G_u = ∫₀^dt e^{Aτ} dτ B_u.
-    n, nu = A.shape[0], len(iu)
-    E = scipy.linalg.expm(np.block([[A, B[:, iu]], [np.zeros((nu, n + nu))]]) * dt)
-    G_u = E[:n, n:]
+    n = A.shape[0]
+    _, G_u, _, _ = hold_discretization(A, dt, zoh=B[:, iu])
     H, D_u = C[iy], D[np.ix_(iy, iu)]
     Rd = np.diag(std ** 2)
     L, dsol = kalman_gain(F, np.eye(n), H, Qd, Rd, discrete=True, what="discrete Kalman filter")

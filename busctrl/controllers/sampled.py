@@ -1,6 +1,8 @@
-"""Sampled and stepped seat devices: the fast step loop and the covariance of a sampled loop.
+"""Sampled and stepped seat devices: how each kind is stepped, and the covariance of a sampled loop.
 
-Three kinds of seat device are stepped here, at the simulation's fixed rate ``1/dt``:
+Three kinds of seat device are stepped at the simulation's fixed rate ``1/dt``
+(:func:`device_runner`, run by the fast step loop
+:func:`busctrl.controllers.stepping.simulate_device_batch`):
 
 *static* devices (a python-control system without states: ``force = h(t, m)``),
 *discrete-time* python-control systems (``StateSpace`` or ``nlsys`` with ``dt > 0``:
@@ -26,7 +28,8 @@ one-sample computational delay) the force computed at ``t_k`` is applied over
 
 Linear discrete devices are also evaluated by covariance: :func:`sampled_covariance_metrics`
 discretises the road-driven plant exactly over ``dt`` (zero-order hold on the force, the
-road noise as sampled continuous white noise: Van Loan's integral), closes the loop in
+road noise as sampled continuous white noise: Van Loan's integral; both by
+:mod:`busctrl.controllers.discretization`), closes the loop in
 discrete time and solves the discrete Lyapunov equation (:func:`control.dlyap`); the
 statistics are those of the outputs at the sample instants.
 """
@@ -39,15 +42,15 @@ from collections.abc import Callable, Mapping, Sequence
 
 import control as ct
 import numpy as np
+import scipy.integrate
 import scipy.linalg
-import scipy.signal
 
 from busctrl.controllers.devices import SeatDevice, device_force_name
-from busctrl.controllers.stepping import DiscretePlant, discretize, run_closed_loop_batch
+from busctrl.controllers.discretization import discrete_noise_covariance, hold_discretization
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 
-__all__ = ["SaturatedSkyhook", "device_runner", "simulate_device_batch", "sampled_covariance_metrics", "check_rate"]
+__all__ = ["SaturatedSkyhook", "device_runner", "sampled_covariance_metrics", "check_rate"]
 
 Runner = Callable[[int, np.ndarray], np.ndarray]
 
@@ -191,124 +194,6 @@ def device_runner(device: SeatDevice, dt: float, n_batch: int) -> Runner:
     return delayed
 
 
-def simulate_device_batch(plant: DiscretePlant, devices: Mapping[str, SeatDevice], roads: np.ndarray, *,
-                          outputs: Sequence[str] | None = None, bus: ct.StateSpace | None = None
-                          ) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """The fast step loop: ``plant`` with seat ``devices`` over several roads at once.
-
-    Parameters
-    ----------
-    plant : DiscretePlant
-        Force inputs ``device_force_name(seat, device)`` of the active devices, in ``devices`` order.
-    devices : mapping of seat name to SeatDevice
-    roads : ndarray, shape (n_records, n_road, n_t)
-    outputs : sequence of str, optional
-        Plant outputs to return (default all).
-    bus : control.StateSpace, optional
-        The continuous plant ``plant`` discretises: then the road's share of the response is
-        computed for the whole record at once and only the forces' share is stepped.
-
-    Returns
-    -------
-    y : ndarray, shape (n_records, n_out, n_t)
-    u : ndarray, shape (n_records, n_forces, n_t)
-        Device forces [N].
-    names : list of str
-        Output names of ``y``.
-    """
-    roads = np.asarray(roads, float)
-    n_b = roads.shape[0]
-    active = {s: d for s, d in devices.items() if d.system is not None or d.stepper is not None}
-    for s, d in active.items():
-        check_rate(s, d, plant.dt)
-    taps = []
-    for s, d in active.items():
-        taps.append((device_runner(d, plant.dt, n_b), plant.output_index([f"{sig}_{s}" for sig in d.input_labels])))
-    meas = [i for _, idx in taps for i in idx]
-    taps = [(j, run, slice(sum(len(ix) for _, ix in taps[:j]), sum(len(ix) for _, ix in taps[:j + 1])))
-            for j, (run, _) in enumerate(taps)]
-    force = np.zeros((len(taps), n_b))
-
-    def controller(k: int, y: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
-        for j, run, sl in taps:
-            force[j] = run(k, y[sl])
-        return force
-
-    if len(taps) == 1:
-        only = taps[0][1]
-
-        def controller(k: int, y: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
-            force[0] = only(k, y)
-            return force
-
-    if bus is not None and taps:
-        fast = _road_split_loop(bus, plant, roads, controller, meas, outputs)
-        if fast is not None:
-            return fast
-    return run_closed_loop_batch(plant, roads, controller, measured=meas, outputs=outputs)
-
-
-def _road_split_loop(bus: ct.StateSpace, plant: DiscretePlant, roads: np.ndarray,
-                     controller: Callable[[int, np.ndarray], np.ndarray], meas: list[int],
-                     outputs: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray, list[str]] | None:
-    """The step loop on the force-driven part only; the road-driven part by modal recurrences.
-
-    The plant is linear, so its response is the road's (with zero force: computed for the
-    whole record at once by :func:`busctrl.analysis.simulation.modal_foh_response`, exact for the
-    road linear between samples) plus the forces' (zero-order hold, stepped here with the
-    exact discretisation ``plant``). ``None`` if the bus is not safely diagonalisable.
-    """
-    from busctrl.analysis.simulation import modal_foh_response
-
-    names = list(plant.outputs) if outputs is None else list(outputs)
-    io = [plant.outputs.index(o) for o in names]
-    rows = meas + io
-    labels_in, labels_out = list(bus.input_labels), list(bus.output_labels)
-    ir = [labels_in.index(r) for r in plant.road_inputs]
-    irow = [labels_out.index(plant.outputs[i]) for i in rows]
-    A, B, C, D = (np.asarray(m, float) for m in (bus.A, bus.B, bus.C, bus.D))
-    n_b, _, n_t = roads.shape
-    yr = np.empty((n_b, len(rows), n_t))
-    for b in range(n_b):
-        res = modal_foh_response(A, B[:, ir], C[irow], D[np.ix_(irow, ir)], roads[b], plant.dt)
-        if res is None:
-            return None
-        yr[b] = res[0]
-    road_m = np.ascontiguousarray(yr[:, :len(meas)].transpose(2, 1, 0))  # (n_t, n_meas, n_b)
-    Cm, Dum = plant.C[meas], plant.D_u[meas]
-    feedthrough = bool(np.any(Dum))
-    phi, gu = plant.phi, plant.gamma_u
-    n, nu = phi.shape[0], gu.shape[1]
-    x = np.zeros((n, n_b))
-    u = np.zeros((nu, n_b))
-    xs = np.empty((n_t, n, n_b))
-    us = np.empty((n_t, nu, n_b))
-    M = np.vstack([phi, Cm])  # one product gives phi·x_k and the measured C_m·x_k
-    for k in range(n_t):
-        xs[k] = x
-        z = M @ x
-        ym = z[n:]
-        ym += road_m[k]
-        if feedthrough:
-            ym += Dum @ u
-        u = controller(k, ym)
-        us[k] = u
-        x = z[:n]
-        x += gu @ u
-        if k % 256 == 255 and not (np.all(np.isfinite(x)) and np.max(np.abs(x)) <= 1e6):
-            raise FloatingPointError(f"closed loop diverged at step {k} (t = {k * plant.dt:.3f} s): unstable")
-    x2 = xs.transpose(1, 0, 2).reshape(n, n_t * n_b)
-    u2 = us.transpose(1, 0, 2).reshape(nu, n_t * n_b)
-    y = (plant.C[io] @ x2 + plant.D_u[io] @ u2).reshape(len(io), n_t, n_b).transpose(2, 0, 1)
-    return y + yr[:, len(meas):], np.transpose(us, (2, 1, 0)), names
-
-
-def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    F, G, *_ = scipy.signal.cont2discrete((A, B, np.zeros((0, A.shape[0])), np.zeros((0, B.shape[1]))), dt,
-                                          method="zoh")
-    return np.asarray(F), np.asarray(G)
-
-
 def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatDevice], seats: Sequence[str],
                                dt: float, *, noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
                                band_hz: Sequence[float] | None = None
@@ -348,8 +233,6 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     ParameterError
         If the discrete loop is not stable.
     """
-    from busctrl.controllers.lqg import discrete_noise_covariance
-
     labels_in, labels_out = list(model.input_labels), list(model.output_labels)
     A, B, C, D = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
     n = A.shape[0]
@@ -357,7 +240,7 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     iu = [labels_in.index(f) for f in forces]
     iw = [labels_in.index(w) for w in noise_inputs]
     F, Qd = discrete_noise_covariance(A, B[:, iw], dt)
-    _, G = _zoh(A, B[:, iu], dt)
+    _, G, _, _ = hold_discretization(A, dt, zoh=B[:, iu])
     nu = len(iu)
     # device blocks: inputs measured as C_m x + D_m u_prev
     rows, Ad, Bd, Cd, Dd = [], [], [], [], []
@@ -446,8 +329,6 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
 def _band_limited_sampled_covariance(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray,
                                      R: np.ndarray, n: int, dt: float, band_hz: Sequence[float]) -> np.ndarray:
     """``R X Rᵀ`` of a sampled loop whose continuous white noise is restricted to ``band_hz``."""
-    import scipy.integrate
-
     lo, hi = (2 * np.pi * float(b) for b in band_hz)
     nz = Acl.shape[0]
     eye_n, eye_z = np.eye(n), np.eye(nz)
@@ -464,10 +345,3 @@ def _band_limited_sampled_covariance(A: np.ndarray, Bw: np.ndarray, F: np.ndarra
     lo = max(lo, 1e-6 * hi)
     Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-7, limit=400)
     return (Y + Y.T) / 2
-
-
-def discretize_for(bus: ct.StateSpace, dt: float, road_inputs: Sequence[str],
-                   devices: Mapping[str, SeatDevice]) -> DiscretePlant:
-    """:func:`~busctrl.controllers.stepping.discretize` with the force inputs of the active devices."""
-    forces = [device_force_name(s, d) for s, d in devices.items() if d.system is not None or d.stepper is not None]
-    return discretize(bus, dt, road_inputs=road_inputs, force_inputs=forces)

@@ -1,10 +1,16 @@
-"""Fixed-step simulation of a linear plant under a per-step (possibly nonlinear) controller.
+"""Fixed-step simulation of a linear plant under per-step (possibly nonlinear) controllers.
 
-The plant is discretised exactly: road inputs first-order hold (they are known
-samples of a smooth profile), controller forces zero-order hold (the force computed
-at ``t_k`` is applied over ``[t_k, t_k+1)``). At each step the controller sees the
-plant outputs at ``t_k`` computed with the *previous* force (what a sensor reads
+The plant is discretised exactly (:func:`discretize`, by
+:func:`~busctrl.controllers.discretization.hold_discretization`): road inputs first-order
+hold (they are known samples of a smooth profile), controller forces zero-order hold (the
+force computed at ``t_k`` is applied over ``[t_k, t_k+1)``). At each step the controller
+sees the plant outputs at ``t_k`` computed with the *previous* force (what a sensor reads
 before the new command), and returns the new force.
+
+:func:`run_closed_loop` and :func:`run_closed_loop_batch` step any controller callback (one
+record, or several records at once); :func:`simulate_device_batch` and
+:func:`simulate_devices` step seat devices (each kind stepped as
+:func:`busctrl.controllers.sampled.device_runner` says) on the bus: the fast step loop.
 
 Arrays follow python-control's convention: signals × time.
 """
@@ -16,14 +22,17 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
-import scipy.linalg
 
-from busctrl.controllers.devices import SeatDevice
+from busctrl.analysis.simulation import modal_foh_response
+from busctrl.controllers.devices import SeatDevice, _bus_with_devices, device_force_name, seat_port_bus
+from busctrl.controllers.discretization import hold_discretization
+from busctrl.controllers.sampled import check_rate, device_runner
 from busctrl.model.parameters import Absorber, BusParameters
 from busctrl.model.vehicle import Vehicle, as_vehicle
 from busctrl.road.inputs import road_inputs
 
-__all__ = ["DiscretePlant", "discretize", "run_closed_loop", "simulate_devices"]
+__all__ = ["DiscretePlant", "discretize", "run_closed_loop", "run_closed_loop_batch", "simulate_device_batch",
+           "simulate_devices"]
 
 
 @dataclass(frozen=True)
@@ -65,21 +74,18 @@ class DiscretePlant:
 
 def discretize(sys: ct.StateSpace, dt: float, *, road_inputs: Sequence[str],
                force_inputs: Sequence[str]) -> DiscretePlant:
-    """Discretise ``sys`` (continuous, linear, named signals) with sample time ``dt`` [s]."""
+    """Discretise ``sys`` (continuous, linear, named signals) with sample time ``dt`` [s].
+
+    Road inputs first-order hold, forces zero-order hold
+    (:func:`~busctrl.controllers.discretization.hold_discretization`).
+    """
     labels = list(sys.input_labels)
     ir = [labels.index(u) for u in road_inputs]
     iu = [labels.index(u) for u in force_inputs]
     A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-    n, nr, nu = A.shape[0], len(ir), len(iu)
-    # d/dt [x; r; s; u] = [[A, B_r, 0, B_u], [0, 0, I/dt, 0], [0]*3, [0]*3]: r(t) = r_k + s t/dt.
-    big = np.zeros((n + 2 * nr + nu, n + 2 * nr + nu))
-    big[:n, :n] = A
-    big[:n, n:n + nr] = B[:, ir]
-    big[:n, n + 2 * nr:] = B[:, iu]
-    big[n:n + nr, n + nr:n + 2 * nr] = np.eye(nr) / dt
-    E = scipy.linalg.expm(big * dt)
-    return DiscretePlant(dt, E[:n, :n], E[:n, n:n + nr], E[:n, n + nr:n + 2 * nr], E[:n, n + 2 * nr:],
-                         C, D[:, ir], D[:, iu], tuple(sys.output_labels), tuple(road_inputs), tuple(force_inputs))
+    phi, gamma_u, gamma_r, gamma_r_slope = hold_discretization(A, dt, zoh=B[:, iu], foh=B[:, ir])
+    return DiscretePlant(dt, phi, gamma_r, gamma_r_slope, gamma_u, C, D[:, ir], D[:, iu], tuple(sys.output_labels),
+                         tuple(road_inputs), tuple(force_inputs))
 
 
 def run_closed_loop(plant: DiscretePlant, road: np.ndarray,
@@ -206,16 +212,114 @@ def run_closed_loop_batch(plant: DiscretePlant, roads: np.ndarray,
     return y, np.transpose(us, (2, 1, 0)), names
 
 
-def _output_function(system: ct.InputOutputSystem) -> Callable[[float, np.ndarray], float]:
-    """``(t, u) -> force`` of a static device, without python-control's per-call checks."""
-    empty = np.zeros(0)
-    if isinstance(system, ct.StateSpace):
-        D = np.asarray(system.D, float)[0]
-        return lambda t, u: float(D @ u)
-    outfcn, params = getattr(system, "outfcn", None), dict(getattr(system, "params", {}) or {})
-    if outfcn is None:
-        return lambda t, u: float(system.output(t, empty, u)[0])
-    return lambda t, u: float(np.asarray(outfcn(t, empty, u, params)).ravel()[0])
+def simulate_device_batch(plant: DiscretePlant, devices: Mapping[str, SeatDevice], roads: np.ndarray, *,
+                          outputs: Sequence[str] | None = None, bus: ct.StateSpace | None = None
+                          ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """The fast step loop: ``plant`` with seat ``devices`` over several roads at once.
+
+    Parameters
+    ----------
+    plant : DiscretePlant
+        Force inputs ``device_force_name(seat, device)`` of the active devices, in ``devices`` order.
+    devices : mapping of seat name to SeatDevice
+    roads : ndarray, shape (n_records, n_road, n_t)
+    outputs : sequence of str, optional
+        Plant outputs to return (default all).
+    bus : control.StateSpace, optional
+        The continuous plant ``plant`` discretises: then the road's share of the response is
+        computed for the whole record at once and only the forces' share is stepped.
+
+    Returns
+    -------
+    y : ndarray, shape (n_records, n_out, n_t)
+    u : ndarray, shape (n_records, n_forces, n_t)
+        Device forces [N].
+    names : list of str
+        Output names of ``y``.
+    """
+    roads = np.asarray(roads, float)
+    n_b = roads.shape[0]
+    active = {s: d for s, d in devices.items() if d.system is not None or d.stepper is not None}
+    for s, d in active.items():
+        check_rate(s, d, plant.dt)
+    taps = []
+    for s, d in active.items():
+        taps.append((device_runner(d, plant.dt, n_b), plant.output_index([f"{sig}_{s}" for sig in d.input_labels])))
+    meas = [i for _, idx in taps for i in idx]
+    taps = [(j, run, slice(sum(len(ix) for _, ix in taps[:j]), sum(len(ix) for _, ix in taps[:j + 1])))
+            for j, (run, _) in enumerate(taps)]
+    force = np.zeros((len(taps), n_b))
+
+    def controller(k: int, y: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
+        for j, run, sl in taps:
+            force[j] = run(k, y[sl])
+        return force
+
+    if len(taps) == 1:
+        only = taps[0][1]
+
+        def controller(k: int, y: np.ndarray, x: np.ndarray | None = None) -> np.ndarray:
+            force[0] = only(k, y)
+            return force
+
+    if bus is not None and taps:
+        fast = _road_split_loop(bus, plant, roads, controller, meas, outputs)
+        if fast is not None:
+            return fast
+    return run_closed_loop_batch(plant, roads, controller, measured=meas, outputs=outputs)
+
+
+def _road_split_loop(bus: ct.StateSpace, plant: DiscretePlant, roads: np.ndarray,
+                     controller: Callable[[int, np.ndarray], np.ndarray], meas: list[int],
+                     outputs: Sequence[str] | None) -> tuple[np.ndarray, np.ndarray, list[str]] | None:
+    """The step loop on the force-driven part only; the road-driven part by modal recurrences.
+
+    The plant is linear, so its response is the road's (with zero force: computed for the
+    whole record at once by :func:`busctrl.analysis.simulation.modal_foh_response`, exact for the
+    road linear between samples) plus the forces' (zero-order hold, stepped here with the
+    exact discretisation ``plant``). ``None`` if the bus is not safely diagonalisable.
+    """
+    names = list(plant.outputs) if outputs is None else list(outputs)
+    io = [plant.outputs.index(o) for o in names]
+    rows = meas + io
+    labels_in, labels_out = list(bus.input_labels), list(bus.output_labels)
+    ir = [labels_in.index(r) for r in plant.road_inputs]
+    irow = [labels_out.index(plant.outputs[i]) for i in rows]
+    A, B, C, D = (np.asarray(m, float) for m in (bus.A, bus.B, bus.C, bus.D))
+    n_b, _, n_t = roads.shape
+    yr = np.empty((n_b, len(rows), n_t))
+    for b in range(n_b):
+        res = modal_foh_response(A, B[:, ir], C[irow], D[np.ix_(irow, ir)], roads[b], plant.dt)
+        if res is None:
+            return None
+        yr[b] = res[0]
+    road_m = np.ascontiguousarray(yr[:, :len(meas)].transpose(2, 1, 0))  # (n_t, n_meas, n_b)
+    Cm, Dum = plant.C[meas], plant.D_u[meas]
+    feedthrough = bool(np.any(Dum))
+    phi, gu = plant.phi, plant.gamma_u
+    n, nu = phi.shape[0], gu.shape[1]
+    x = np.zeros((n, n_b))
+    u = np.zeros((nu, n_b))
+    xs = np.empty((n_t, n, n_b))
+    us = np.empty((n_t, nu, n_b))
+    M = np.vstack([phi, Cm])  # one product gives phi·x_k and the measured C_m·x_k
+    for k in range(n_t):
+        xs[k] = x
+        z = M @ x
+        ym = z[n:]
+        ym += road_m[k]
+        if feedthrough:
+            ym += Dum @ u
+        u = controller(k, ym)
+        us[k] = u
+        x = z[:n]
+        x += gu @ u
+        if k % 256 == 255 and not (np.all(np.isfinite(x)) and np.max(np.abs(x)) <= 1e6):
+            raise FloatingPointError(f"closed loop diverged at step {k} (t = {k * plant.dt:.3f} s): unstable")
+    x2 = xs.transpose(1, 0, 2).reshape(n, n_t * n_b)
+    u2 = us.transpose(1, 0, 2).reshape(nu, n_t * n_b)
+    y = (plant.C[io] @ x2 + plant.D_u[io] @ u2).reshape(len(io), n_t, n_b).transpose(2, 0, 1)
+    return y + yr[:, len(meas):], np.transpose(us, (2, 1, 0)), names
 
 
 def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.ndarray,
@@ -252,9 +356,6 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
         If a sampled device's ``dt`` differs from the time step, or a continuous nonlinear
         device has states.
     """
-    from busctrl.controllers.devices import _bus_with_devices, device_force_name, seat_port_bus
-    from busctrl.controllers.sampled import simulate_device_batch
-
     t = np.asarray(t, float)
     dt = float(t[1] - t[0])
     p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)

@@ -84,18 +84,19 @@ from busctrl.controllers.devices import (
     equip,
     seat_port_bus,
 )
+from busctrl.controllers.discretization import discrete_noise_covariance
 from busctrl.controllers.hinf import run_strategy as _run_hinf
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, closed_loop, is_stable, lqr_design
 from busctrl.controllers.riccati import kalman_gain
-from busctrl.controllers.sampled import check_rate, sampled_covariance_metrics, simulate_device_batch
+from busctrl.controllers.sampled import check_rate, sampled_covariance_metrics
 from busctrl.controllers.semi_active import (
     clipped_damping,
     damping_range,
     semi_active_absorber,
     semi_active_damper,
 )
-from busctrl.controllers.stepping import discretize, run_closed_loop_batch
+from busctrl.controllers.stepping import discretize, run_closed_loop_batch, simulate_device_batch
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
@@ -963,8 +964,6 @@ def _road_observer(model: ct.StateSpace, fs: float, vehicle: Vehicle
     matrix (road and road rate under the front-axle wheels, left then right) and the state
     indices of the road model in ``model``.
     """
-    from busctrl.controllers.lqg import discrete_noise_covariance
-
     labels = list(model.state_labels)
     idx = np.array([i for i, s in enumerate(labels) if s.startswith(("road_", "delay_"))])
     A = np.asarray(model.A)[np.ix_(idx, idx)]
