@@ -6,8 +6,8 @@ import control as ct
 import pytest
 from _cli import assert_refused
 
+from busctrl.controllers.comparison import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
 from busctrl.controllers.lqr import lqr_design
-from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
 from busctrl.errors import ParameterError
 from busctrl.limits import MEMORY_LIMIT_BYTES
 

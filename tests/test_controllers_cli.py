@@ -8,7 +8,8 @@ import pytest
 from _cli import assert_same_json
 
 from busctrl.cli import main
-from busctrl.controllers.strategies import METRICS, STRATEGIES
+from busctrl.controllers.evaluation import METRICS
+from busctrl.controllers.registry import STRATEGIES
 
 
 def test_compare_json(capsys, tmp_path):
@@ -34,7 +35,7 @@ def test_compare_json(capsys, tmp_path):
 
 
 def test_compare_json_is_as_json(capsys):
-    from busctrl.controllers.strategies import compare_strategies
+    from busctrl.controllers.comparison import compare_strategies
 
     argv = ["compare", "--seats", "p1", "--seeds", "1", "--duration", "5", "--strategies", "passive,best_passive_seat",
             "--json"]

@@ -22,7 +22,8 @@ from busctrl.controllers.hinf import (
     seat_device,
 )
 from busctrl.controllers.lqg import SensorNoise
-from busctrl.controllers.strategies import REGISTRY, _reported
+from busctrl.controllers.plants import _reported
+from busctrl.controllers.registry import REGISTRY
 from busctrl.errors import ParameterError
 from busctrl.model.vehicle import as_vehicle
 from busctrl.road.profiles import paper_road

@@ -148,7 +148,7 @@ def test_weights_validation():
 
 def test_frequency_response_psd_integrates_to_covariance():
     # Second method for a linear closed loop: ∫ 2|H(j2πf)|² df over all f = C X Cᵀ (lyap).
-    from busctrl.controllers.strategies import model_psd
+    from busctrl.controllers.evaluation import model_psd
 
     plant = seat_on_base()
     design = lqr_design(plant, seats="p1", weights=LQRWeights(acceleration=0.0))
@@ -165,7 +165,8 @@ def test_comparison_reports_an_unstable_lqr_as_unstable():
 
     from busctrl import BusParameters
     from busctrl.controllers.compare import format_table
-    from busctrl.controllers.strategies import Comparison, _evaluate_lqr
+    from busctrl.controllers.comparison import Comparison
+    from busctrl.controllers.state_feedback import _evaluate_lqr
 
     p = BusParameters()
     model = road_plant(params=p)
@@ -185,7 +186,7 @@ def test_bus_state_gain_does_not_depend_on_the_road_model():
     # LQR gain of the bus + Wk filters alone (no road model at all).
     from busctrl import BusParameters
     from busctrl.controllers.devices import seat_port_bus
-    from busctrl.controllers.strategies import _state_map, road_input_plant
+    from busctrl.controllers.plants import _state_map, road_input_plant
 
     p = BusParameters()
     bus = seat_port_bus(p)

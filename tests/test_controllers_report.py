@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from busctrl.controllers.strategies import compare_strategies
+from busctrl.controllers.comparison import compare_strategies
 from busctrl.report.context import ReportContext
 from busctrl.report.sections import strategies
 

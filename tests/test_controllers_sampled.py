@@ -130,8 +130,8 @@ def test_band_limited_sampled_covariance_tends_to_dlyap():
     # The frequency integral over a band wide enough to hold all the noise's effect equals the
     # discrete Lyapunov solution (full spectrum): two independent routes to the same loop.
     from busctrl.analysis.covariance import road_driven_system
+    from busctrl.controllers.plants import _reported
     from busctrl.controllers.sampled import sampled_covariance_metrics
-    from busctrl.controllers.strategies import _reported
 
     v = paper_bus()
     model = road_driven_system(_reported(seat_port_bus(v), ("p1",), v), paper_road())

@@ -60,7 +60,7 @@ def test_the_libraries_results_use_the_vocabulary():
     from busctrl.analysis.simulation import seat_statistics
     from busctrl.analysis.spectral import SEAT_STATISTICS
     from busctrl.analysis.sweep import STATISTICS
-    from busctrl.controllers.strategies import METRICS as STRATEGY_METRICS
+    from busctrl.controllers.evaluation import METRICS as STRATEGY_METRICS
     from busctrl.design.coupling import QUANTITIES as DESIGN_QUANTITIES
 
     assert set(SEAT_STATISTICS) == set(SEAT_RMS_STATISTICS)

@@ -55,7 +55,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from busctrl.controllers.compare import format_table
-    from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
+    from busctrl.controllers.comparison import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
+    from busctrl.controllers.registry import REGISTRY
     from busctrl.limits import check_memory
     from busctrl.road.profiles import paper_road
 

@@ -20,11 +20,25 @@ Modules
     covariance of a loop closed by linear sampled devices.
 :mod:`~busctrl.controllers.stepping`
     Fixed-step closed-loop simulation of the bus with per-step controllers and seat devices.
-:mod:`~busctrl.controllers.strategies`, :mod:`~busctrl.controllers.compare`
-    The comparison behind ``busctrl compare`` (a registry of named strategies; your own
-    devices by mapping) and its presentation.
+:mod:`~busctrl.controllers.comparison`
+    The comparison behind ``busctrl compare``: :func:`compare_strategies` and its
+    :class:`Comparison`.
+:mod:`~busctrl.controllers.registry`
+    The built-in strategies by name (:data:`REGISTRY`, :class:`Strategy`) and your own
+    devices given as strategies.
+:mod:`~busctrl.controllers.setting`, :mod:`~busctrl.controllers.plants`
+    What the strategies of one comparison share (vehicle, roads, cached models) and the
+    plants they are evaluated on.
+:mod:`~busctrl.controllers.evaluation`
+    Seat statistics, the same for every strategy: covariance, simulated records, model
+    PSDs (:class:`~busctrl.controllers.evaluation.StrategyResult`).
+:mod:`~busctrl.controllers.device_evaluation`, :mod:`~busctrl.controllers.state_feedback`
+    Evaluating seat devices (or any linear plant) and the LQR / clipped-optimal / LQG loops.
+:mod:`~busctrl.controllers.compare`
+    Presenting a comparison: table, verdicts, captions.
 """
 
+from busctrl.controllers.comparison import Comparison, compare_strategies
 from busctrl.controllers.devices import (
     SeatDevice,
     as_seat_device,
@@ -36,9 +50,9 @@ from busctrl.controllers.devices import (
 from busctrl.controllers.hinf import HinfDesign, HinfWeights, generalized_plant, hinf_design
 from busctrl.controllers.lqg import LQGDesign, SensorNoise, lqg_closed_loop, lqg_design
 from busctrl.controllers.lqr import LQRDesign, LQRWeights, UnstableClosedLoop, closed_loop, lqr_design
+from busctrl.controllers.registry import REGISTRY, STRATEGIES, Strategy
 from busctrl.controllers.semi_active import semi_active_absorber, semi_active_damper
 from busctrl.controllers.stepping import simulate_devices
-from busctrl.controllers.strategies import REGISTRY, STRATEGIES, Comparison, Strategy, compare_strategies
 
 __all__ = [
     "SeatDevice", "as_seat_device", "equip", "passive_seat", "passive_absorber", "seat_port_bus",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.controllers.strategies import Comparison
+from busctrl.controllers.comparison import Comparison
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
 
 __all__ = ["format_table", "verdicts", "stability_line", "shown_strategies", "family_of",

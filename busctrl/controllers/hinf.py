@@ -81,10 +81,10 @@ from busctrl.analysis.covariance import NOISE_INPUTS, check_stable, road_driven_
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import is_stable
 from busctrl.errors import ParameterError
+from busctrl.road.profiles import paper_road
 
 __all__ = ["HinfWeights", "HinfDesign", "MEASUREMENTS", "generalized_plant", "reduce_plant", "hinf_design",
-           "hinf_closed_loop", "hinf_norm", "central_controller", "seat_device",
-           "run_strategy"]
+           "hinf_closed_loop", "hinf_norm", "central_controller", "seat_device"]
 
 #: Seat signals the controller may measure (seat-local names). ``a``, ``travel`` and ``a_base``
 #: take their noise from :class:`~busctrl.controllers.lqg.SensorNoise`; ``v`` [m/s] and
@@ -565,8 +565,6 @@ def hinf_design(bus: ct.StateSpace, seat: str, *, measurements: Sequence[str] = 
     ParameterError
         For a bad ``margin`` / ``order`` or if no stabilising controller exists.
     """
-    from busctrl.road.profiles import paper_road
-
     if not (np.isfinite(margin) and margin >= 0):
         raise ParameterError(f"margin = {margin!r}: expected a finite relative gamma margin >= 0")
     road = paper_road() if road is None else road
@@ -633,31 +631,3 @@ def seat_device(design: HinfDesign) -> ct.StateSpace:
     """The controller as a seat device system: seat-local inputs (``a``, ``travel``...), output ``force``."""
     K = design.controller
     return ct.ss(K.A, K.B, K.C, K.D, inputs=list(design.measurements), outputs=["force"], name="hinf")
-
-
-def run_strategy(setting: Any, name: str) -> Any:
-    """The built-in strategy ``hinf`` of :func:`busctrl.controllers.compare_strategies`.
-
-    One H∞ controller per reported seat (:func:`hinf_design` with the comparison's road
-    and sensor noise, measuring that seat's acceleration and travel), each designed with
-    the other seats passive; all of them are then evaluated together like any linear
-    seat device with states (exactly, by augmenting the plant). The comparison feeds the
-    controllers the seat signals without sensor noise (the noise enters the design only).
-    ``details`` per seat: :meth:`HinfDesign.details` (γ, the achieved closed-loop H∞ norm on
-    the full plant, the design model's order...); ``stable`` is False if any full closed
-    loop of the design or the evaluated vehicle is unstable.
-    """
-    from busctrl.controllers.devices import SeatDevice
-    from busctrl.controllers.strategies import _devices
-
-    full = setting.model()
-    bus = setting.bus()
-    designs = {s: hinf_design(bus, s, road=setting.road, noise=setting.noise, full_plant=full)
-               for s in setting.seats}
-    devices = {s: SeatDevice(seat_device(d), label=f"H-infinity controller ({d.controller.nstates} states)")
-               for s, d in designs.items()}
-    details: dict[str, Any] = {s: d.details() for s, d in designs.items()}
-    res = _devices(setting, name, devices, "H-infinity seat actuator(s) from the seat acceleration and travel",
-                   details)
-    res.stable = bool(res.stable and all(d.stable for d in designs.values()))
-    return res

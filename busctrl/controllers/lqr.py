@@ -39,8 +39,10 @@ import control as ct
 import numpy as np
 
 from busctrl.analysis.covariance import check_stable
+from busctrl.controllers.evaluation import covariance_metrics as seat_covariance
 from busctrl.controllers.riccati import solve_riccati
 from busctrl.errors import ParameterError
+from busctrl.signals import describe_system
 
 __all__ = ["LQRWeights", "LQRDesign", "lqr_weights", "lqr_design", "closed_loop", "is_stable",
            "covariance_metrics", "plant_seats", "UnstableClosedLoop"]
@@ -222,8 +224,6 @@ def lqr_design(plant: ct.StateSpace, *, seats: str | Sequence[str] = "all",
         ``control.StateSpace``.
     """
     if not isinstance(plant, ct.StateSpace):
-        from busctrl.signals import describe_system
-
         what = describe_system(plant) if hasattr(plant, "nstates") else f"{plant!r:.60} ({type(plant).__name__})"
         raise ParameterError(f"plant = {what}: expected a control.StateSpace with force_<seat> "
                              "inputs [N] (e.g. busctrl.analysis.covariance.road_driven_system of build_bus)")
@@ -270,7 +270,7 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
                        noise_inputs: Sequence[str] = ("noise_left", "noise_right")) -> dict[str, dict[str, float]]:
     """Stationary seat statistics of a closed loop driven by unit-intensity white noise (full spectrum).
 
-    :func:`busctrl.controllers.strategies.covariance_metrics` (that is,
+    :func:`busctrl.controllers.evaluation.covariance_metrics` (that is,
     :func:`busctrl.analysis.covariance.output_covariance`) with every ``noise_inputs`` white over all
     frequencies.
 
@@ -294,8 +294,6 @@ def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *,
     UnstableClosedLoop
         If ``sys`` is not strictly stable.
     """
-    from busctrl.controllers.strategies import covariance_metrics as seat_covariance
-
     try:
         check_stable(sys)
     except ParameterError as exc:

@@ -223,7 +223,7 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     Returns
     -------
     metrics : dict
-        ``{seat: {metric: value}}`` as :func:`busctrl.controllers.strategies.covariance_metrics`
+        ``{seat: {metric: value}}`` as :func:`busctrl.controllers.evaluation.covariance_metrics`
         (force and power of the applied, held force at the sample instants).
     poles : ndarray
         Eigenvalues of the discrete closed loop (stable if all ``|z| < 1``).

@@ -20,8 +20,9 @@ hybrid
 clipped-optimal (:func:`clipped_damping`)
     Track a desired (e.g. LQR) force ``f_des``: ``c = −f_des/v_rel`` when that is
     positive (the force is dissipative), else ``c_min`` (Dyke et al., 1996). It needs the
-    desired force from a state-feedback design, so it lives in the comparison
-    (:mod:`busctrl.controllers.strategies`) rather than as a seat-local device.
+    desired force from a state-feedback design, so it lives in the comparison's
+    ``semi_active`` strategy (:mod:`busctrl.controllers.registry`,
+    :mod:`busctrl.controllers.state_feedback`) rather than as a seat-local device.
 
 ``on_off=True`` replaces each requested coefficient by ``c_max`` wherever it is positive
 (the classical two-state damper). The result is always clipped to ``[c_min, c_max]``.

@@ -18,7 +18,7 @@ from busctrl.controllers.compare import (
     family_of,
     shown_strategies,
 )
-from busctrl.controllers.strategies import Comparison
+from busctrl.controllers.comparison import Comparison
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.plots.frequency import add_hz_axis
 
@@ -37,7 +37,7 @@ def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = 
     Parameters
     ----------
     comp : Comparison
-        From :func:`~busctrl.controllers.strategies.compare_strategies` (``comp.plot()`` calls this).
+        From :func:`~busctrl.controllers.comparison.compare_strategies` (``comp.plot()`` calls this).
     window_s : (float, float), optional
         Time window of the histories [s]; the last 4 s by default.
 

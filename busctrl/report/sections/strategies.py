@@ -12,7 +12,8 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 def build(ctx: Any) -> str:
     from busctrl.controllers.compare import comparison_caption, stability_line, verdicts
-    from busctrl.controllers.strategies import METRICS, compare_strategies
+    from busctrl.controllers.comparison import compare_strategies
+    from busctrl.controllers.evaluation import METRICS
 
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
     duration = 6.0 if ctx.fast else 16.0
