@@ -39,6 +39,7 @@ the bus, its passive spring and damper included).
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -50,6 +51,7 @@ from busctrl.model.bus import build_bus
 from busctrl.model.parameters import Absorber, BusParameters
 from busctrl.model.vehicle import Vehicle, as_vehicle
 from busctrl.road.inputs import road_inputs
+from busctrl.signals import describe_system
 
 __all__ = [
     "SEAT_SIGNALS",
@@ -231,8 +233,6 @@ def _bus_with_devices(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None
     changes: dict[str, float] = {}
     merged = dict(vehicle.check_absorbers(absorbers))
     if not isinstance(devices, Mapping):
-        from busctrl.signals import describe_system
-
         raise ParameterError(f"devices = {describe_system(devices)}: expected a mapping of seat name to SeatDevice")
     vehicle.check_seats(list(devices), what="devices")
     for seat, dev in devices.items():
@@ -428,8 +428,6 @@ class _RenamedStepper:
         return self.inner.step(measurement)  # type: ignore[attr-defined]
 
     def __deepcopy__(self, memo: dict) -> _RenamedStepper:
-        import copy
-
         return _RenamedStepper(copy.deepcopy(self.inner, memo), self.inputs)
 
 

@@ -66,6 +66,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 import scipy.linalg
+from slycot.exceptions import SlycotResultWarning
 
 from busctrl.errors import ParameterError
 
@@ -161,7 +162,6 @@ def _scipy_unbalanced(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray
 
 def _slicot(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
             discrete: bool) -> np.ndarray:
-    from slycot.exceptions import SlycotResultWarning
 
     with warnings.catch_warnings():
         # sb02md only warns on poor scaling; treat it as a failure, as ct.care does for sg02ad.

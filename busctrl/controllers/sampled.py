@@ -241,26 +241,72 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     iw = [labels_in.index(w) for w in noise_inputs]
     F, Qd = discrete_noise_covariance(A, B[:, iw], dt)
     _, G, _, _ = hold_discretization(A, dt, zoh=B[:, iu])
-    nu = len(iu)
-    # device blocks: inputs measured as C_m x + D_m u_prev
+    im, blocks, delay = _device_blocks(devices, labels_out)
+    Acl, Ku = _sampled_loop(F, G, C[im], D[np.ix_(im, iu)], blocks, delay)
+    poles = np.linalg.eigvals(Acl)
+    if np.max(np.abs(poles)) >= 1.0 - 1e-12:
+        raise ParameterError(f"the sampled closed loop is unstable (largest |z| = {np.max(np.abs(poles)):.6g})")
+    nz = Acl.shape[0]
+
+    def row(name: str) -> np.ndarray:  # output at t_k with the force applied over [t_k, t_k+1)
+        i = labels_out.index(name)
+        r = np.zeros(nz)
+        r[:n] = C[i]
+        return r + D[i, iu] @ Ku
+
+    names = [f"{q}_{s}" for s in seats for q in ("aw", "a", "travel")]
+    names += [_rate_name(s, devices[s]) for s in devices if s in seats]
+    R = np.vstack([row(nm) for nm in names] + [Ku])
+    if band_hz is None:
+        Y = _sampled_covariance(Acl, Qd, R)
+    else:
+        Y = _band_limited_sampled_covariance(A, B[:, iw], F, Acl, R, n, dt, band_hz)
+    return _sampled_seat_metrics(Y, names, devices, seats), poles
+
+
+def _rate_name(seat: str, device: SeatDevice) -> str:
+    """The relative velocity across ``device``'s port: ``travel_rate_<seat>`` or ``stroke_rate_<seat>``."""
+    return ("travel_rate_" if device.port == "seat" else "stroke_rate_") + seat
+
+
+def _device_blocks(devices: Mapping[str, SeatDevice], labels_out: Sequence[str]
+                   ) -> tuple[list[int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], bool]:
+    """The devices side by side: the plant outputs they read, their block-diagonal ``(A, B, C, D)`` and the delay.
+
+    Raises
+    ------
+    ParameterError
+        If a device is not a discrete-time ``StateSpace``, or only some have a one-sample delay.
+    """
     rows, Ad, Bd, Cd, Dd = [], [], [], [], []
     for s, d in devices.items():
         sys = d.system
         if not (isinstance(sys, ct.StateSpace) and d.dt is not None):
             raise ParameterError(f"device at {s!r}: the sampled covariance needs a discrete-time StateSpace")
-        rows.append([labels_out.index(f"{sig}_{s}") for sig in sys.input_labels])
+        rows.append([list(labels_out).index(f"{sig}_{s}") for sig in sys.input_labels])
         Ad.append(np.asarray(sys.A, float))
         Bd.append(np.asarray(sys.B, float))
         Cd.append(np.asarray(sys.C, float))
         Dd.append(np.asarray(sys.D, float))
     im = [i for r in rows for i in r]
-    Cm, Dm = C[im], D[np.ix_(im, iu)]
     Ad_, Bd_, Cd_, Dd_ = (scipy.linalg.block_diag(*m) for m in (Ad, Bd, Cd, Dd))
-    nxi = Ad_.shape[0]
     delay = any(d.delay_samples for d in devices.values())
     if delay and not all(d.delay_samples for d in devices.values()):
         raise ParameterError("sampled devices of one strategy must share the same delay_samples")
-    # state z = [x, xi, u_prev (, q = f_prev)]
+    return im, (Ad_, Bd_, Cd_, Dd_), delay
+
+
+def _sampled_loop(F: np.ndarray, G: np.ndarray, Cm: np.ndarray, Dm: np.ndarray,
+                  blocks: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], delay: bool
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The discrete closed loop ``z[k+1] = A_cl z[k]`` and the applied force ``u[k] = K_u z[k]``.
+
+    ``z = [x, xi, u_prev (, q = f_prev)]``: plant state (``x+ = F x + G u``), device states,
+    the force held over the previous sample (the devices read ``C_m x + D_m u_prev``) and,
+    with a one-sample delay, the force computed at the previous sample.
+    """
+    Ad_, Bd_, Cd_, Dd_ = blocks
+    n, nu, nxi = F.shape[0], G.shape[1], Ad_.shape[0]
     nz = n + nxi + nu + (nu if delay else 0)
     ix, ixi, iup = slice(0, n), slice(n, n + nxi), slice(n + nxi, n + nxi + nu)
     Kf = np.zeros((nu, nz))  # f_k = Dd (Cm x + Dm u_prev) + Cd xi
@@ -278,30 +324,26 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     Acl[iup] = Ku
     if delay:
         Acl[iq] = Kf
-    poles = np.linalg.eigvals(Acl)
-    if np.max(np.abs(poles)) >= 1.0 - 1e-12:
-        raise ParameterError(f"the sampled closed loop is unstable (largest |z| = {np.max(np.abs(poles)):.6g})")
-    def row(name: str) -> np.ndarray:  # output at t_k with the force applied over [t_k, t_k+1)
-        i = labels_out.index(name)
-        r = np.zeros(nz)
-        r[ix] = C[i]
-        return r + D[i, iu] @ Ku
+    return Acl, Ku
 
-    names = [f"{q}_{s}" for s in seats for q in ("aw", "a", "travel")]
-    names += [("travel_rate_" if devices[s].port == "seat" else "stroke_rate_") + s for s in devices if s in seats]
-    R = np.vstack([row(nm) for nm in names] + [Ku])
-    if band_hz is None:
-        Q = np.zeros((nz, nz))
-        Q[ix, ix] = Qd
-        # exact balancing (powers of two), as for the continuous covariance
-        _, (sc, _) = scipy.linalg.matrix_balance(Acl, permute=False, separate=True)
-        Ab = Acl / sc[:, None] * sc[None, :]
-        Qb = Q / sc[:, None] / sc[None, :]
-        X = ct.dlyap(Ab, (Qb + Qb.T) / 2)
-        X = (X + X.T) / 2 * sc[:, None] * sc[None, :]
-        Y = R @ X @ R.T
-    else:
-        Y = _band_limited_sampled_covariance(A, B[:, iw], F, Acl, R, n, dt, band_hz)
+
+def _sampled_covariance(Acl: np.ndarray, Qd: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """``R X Rᵀ`` with ``X`` the stationary covariance of ``z`` (full-spectrum noise ``Qd`` on the plant states)."""
+    nz, n = Acl.shape[0], Qd.shape[0]
+    Q = np.zeros((nz, nz))
+    Q[:n, :n] = Qd
+    # exact balancing (powers of two), as for the continuous covariance
+    _, (sc, _) = scipy.linalg.matrix_balance(Acl, permute=False, separate=True)
+    Ab = Acl / sc[:, None] * sc[None, :]
+    Qb = Q / sc[:, None] / sc[None, :]
+    X = ct.dlyap(Ab, (Qb + Qb.T) / 2)
+    X = (X + X.T) / 2 * sc[:, None] * sc[None, :]
+    return R @ X @ R.T
+
+
+def _sampled_seat_metrics(Y: np.ndarray, names: Sequence[str], devices: Mapping[str, SeatDevice],
+                          seats: Sequence[str]) -> dict[str, dict[str, float]]:
+    """Seat metrics from the covariance ``Y`` of the outputs ``names`` followed by the device forces."""
     k_of = {nm: j for j, nm in enumerate(names)}
     n_r = len(names)
 
@@ -317,13 +359,12 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
             res[key] = float(np.sqrt(max(var(sig, sig), 0.0)))
         if s in force_of:
             f = n_r + force_of[s]
-            rate = ("travel_rate_" if devices[s].port == "seat" else "stroke_rate_") + s
             res[FORCE_RMS] = float(np.sqrt(max(var(f, f), 0.0)))
-            res[MEAN_POWER] = -var(f, rate)
+            res[MEAN_POWER] = -var(f, _rate_name(s, devices[s]))
         else:
             res[FORCE_RMS] = res[MEAN_POWER] = 0.0
         out[s] = res
-    return out, poles
+    return out
 
 
 def _band_limited_sampled_covariance(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray,
