@@ -46,7 +46,8 @@ def test_poles_equal_the_second_order_model():
     bus = Bus(absorbers=PAPER_ABSORBERS)
     m = bus.matrices()
     n = m.mass.shape[0]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m.mass, m.stiffness), -np.linalg.solve(m.mass, m.damping)]])
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(m.mass, m.stiffness), -np.linalg.solve(m.mass, m.damping)]])
     expected = np.sort_complex(scipy.linalg.eigvals(A))
     poles = np.sort_complex(bus.system.poles())
     np.testing.assert_allclose(poles, expected, rtol=1e-9)  # two eigen-solvers of one spectrum: round-off

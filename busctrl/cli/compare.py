@@ -15,7 +15,8 @@ from busctrl.cli._common import (
     print_json,
 )
 from busctrl.controllers.compare import format_table
-from busctrl.controllers.strategies import BYTES_PER_COMPARISON_SAMPLE, REGISTRY, compare_strategies
+from busctrl.controllers.comparison import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
+from busctrl.controllers.registry import REGISTRY
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
 from busctrl.model.vehicle_io import as_vehicle
