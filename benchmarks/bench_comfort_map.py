@@ -1,6 +1,6 @@
 """Comfort map of a three-axle coach: busctrl's engine against control.frequency_response of the whole bus.
 
-Both integrate the same PSDs on the same refined grids (busctrl.analysis.spectral.integrate_psd); the
+Both integrate the same PSDs on the same refined grids (busctrl.analysis.quadrature.integrate_psd); the
 alternative takes every seat's and the body's outputs from ``control.frequency_response`` of
 the interconnected bus. The interconnection itself is built once, outside the timing. The entry
 also reports busctrl's seconds for vehicles with 3, 13, 49 and 100 seats (the coach's seats first,
@@ -21,7 +21,7 @@ from _timing import best_time
 
 from busctrl import build_bus, comfort_map, example_vehicle
 from busctrl.analysis.comfort import wk_weighting
-from busctrl.analysis.spectral import integrate_psd
+from busctrl.analysis.quadrature import integrate_psd
 from busctrl.model.vehicle import Seat
 from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
 from busctrl.road.profiles import paper_road

@@ -37,8 +37,9 @@ from busctrl.analysis.comfortmap import ComfortMap, comfort_map
 from busctrl.analysis.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
 from busctrl.analysis.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
 from busctrl.analysis.modes import ModalAnalysis, modal_analysis
+from busctrl.analysis.psd import response_psd
 from busctrl.analysis.simulation import simulate
-from busctrl.analysis.spectral import compare_methods, response_psd, seat_rms, spectral_rms
+from busctrl.analysis.spectral import compare_methods, seat_rms, spectral_rms
 from busctrl.analysis.sweep import SweepInterrupted, SweepResult, comfort_sweep
 from busctrl.controllers import (
     LQRWeights,

@@ -41,7 +41,7 @@ def signal_unit(name: str) -> str:
     """SI unit of a busctrl signal from its name (``"a_p1"`` -> ``"m/s²"``); ``""`` if unknown.
 
     The one unit table of busctrl: the plots' axis labels and the PSD units of
-    :class:`busctrl.analysis.frequency.ResponsePSD` come from here.
+    :class:`busctrl.analysis.psd.ResponsePSD` come from here.
 
     Parameters
     ----------

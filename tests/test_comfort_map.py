@@ -13,7 +13,7 @@ import pytest
 from busctrl import PAPER_ABSORBERS, seat_rms
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.comfortmap import comfort_map
-from busctrl.analysis.spectral import frequency_grid
+from busctrl.analysis.quadrature import frequency_grid
 from busctrl.model.vehicle import example_vehicle
 from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
 from busctrl.road.profiles import iso8608_road, paper_road

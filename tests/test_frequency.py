@@ -166,7 +166,7 @@ def test_a_reused_engine_must_cover_the_road_inputs():
 
 
 def test_response_psd_is_a_named_labelled_result():
-    from busctrl.analysis.spectral import psd_values, response_psd, track_transfer
+    from busctrl.analysis.psd import psd_values, response_psd, track_transfer
     from busctrl.road.profiles import paper_road
 
     bus, road = build_bus(), paper_road()

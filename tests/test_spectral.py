@@ -14,18 +14,16 @@ from _cli import assert_same_json
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.frequency import harmonic_road_phasors
+from busctrl.analysis.psd import response_psd, track_transfer
+from busctrl.analysis.quadrature import Quadrature, frequency_grid
 from busctrl.analysis.simulation import simulate
 from busctrl.analysis.spectral import (
     SEAT_STATISTICS,
-    Quadrature,
     compare_methods,
-    frequency_grid,
     harmonics_for,
-    response_psd,
     seat_rms,
     spectral_rms,
     spectral_statistics,
-    track_transfer,
 )
 from busctrl.model.bus import road_inputs
 from busctrl.model.parameters import SEAT_NAMES

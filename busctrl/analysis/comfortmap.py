@@ -4,7 +4,7 @@
 are worst, and where on the floor. It returns the four seat statistics of every seat
 (displacement, absolute and Wk-weighted acceleration, travel) and the Wk-weighted RMS
 vertical acceleration ``a_w`` of the floor on a grid of body points, by the spectral
-method (the response PSD integrated over the road's band, :func:`busctrl.analysis.spectral.integrate_psd`).
+method (the response PSD integrated over the road's band, :func:`busctrl.analysis.quadrature.integrate_psd`).
 
 Method. One modal frequency response of the whole interconnected vehicle
 (:class:`busctrl.analysis.frequency.ModalResponse`) gives the body's heave, roll and pitch per
@@ -179,7 +179,7 @@ def comfort_map(
     nx, ny : int
         Floor grid points along x and y (over the box holding the seats and axles).
     rtol : float
-        Convergence of every variance (:func:`busctrl.analysis.spectral.integrate_psd`).
+        Convergence of every variance (:func:`busctrl.analysis.quadrature.integrate_psd`).
 
     Returns
     -------
@@ -196,7 +196,7 @@ def comfort_map(
     """
     from busctrl.analysis.comfort import wk_weighting
     from busctrl.analysis.frequency import ModalResponse
-    from busctrl.analysis.spectral import integrate_psd
+    from busctrl.analysis.quadrature import integrate_psd
     from busctrl.model.bus import build_bus
     from busctrl.model.seat_chain import SeatElements, seat_chain
     from busctrl.road.inputs import road_inputs, track_phasors, track_transfer

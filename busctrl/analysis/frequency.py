@@ -28,18 +28,18 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.metrics import psd_unit
+from busctrl.model.bus import build_bus
+from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.road.profiles import PAPER_SPEED
-from busctrl.signals import describe_system, signal_indices, signal_unit
+from busctrl.signals import describe_system, signal_indices
 
 __all__ = [
     "HARMONIC_AMPLITUDE",
     "HARMONIC_ROAD_INPUT",
     "HarmonicRoadResponse",
     "ModalResponse",
-    "ResponsePSD",
     "frequency_response",
     "harmonic_road_input",
     "harmonic_road_phasors",
@@ -389,103 +389,8 @@ def seat_displacement_amplitude(
     dict of str to ndarray, shape (n_freq,)
         ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
     """
-    from busctrl.model.bus import build_bus
-    from busctrl.model.matrices import assemble
-
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     assemble(bus.vehicle, bus.absorbers, suspension_damping=suspension_damping)  # refuses a hopeless conditioning
     seats = bus.vehicle.seat_names
     z = harmonic_road_phasors(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
     return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}
-
-
-class ResponsePSD:
-    """One-sided power spectral densities of named outputs, with their frequencies and units.
-
-    Returned by :func:`busctrl.analysis.spectral.response_psd`. It also behaves like its array of
-    values where busctrl's earlier bare array was used: ``np.asarray(psd)``, ``psd[0]``
-    (a row), iteration over rows, ``np.trapezoid(psd, psd.f_hz, axis=1)``; ``psd["a_p1"]``
-    is the row of that output.
-
-    Parameters
-    ----------
-    f_hz : array_like, shape (n_f,)
-        Frequencies [Hz].
-    names : sequence of str
-        Output names, one per row.
-    values : array_like, shape (n_out, n_f)
-        One-sided PSDs [output unit²/Hz]: the variance is ``∫ values df`` over f in Hz.
-
-    Attributes
-    ----------
-    f_hz, names, values
-    units : tuple of str
-        Each output's PSD unit, e.g. ``"(m/s²)²/Hz"`` (``"unit²/Hz"`` when unknown).
-    """
-
-    def __init__(self, f_hz: Sequence[float] | np.ndarray, names: Sequence[str], values: np.ndarray) -> None:
-        self.f_hz = np.asarray(f_hz, dtype=float)
-        self.names: tuple[str, ...] = (names,) if isinstance(names, str) else tuple(names)
-        self.values = np.asarray(values, dtype=float)
-        if self.values.shape != (len(self.names), self.f_hz.size):
-            raise ParameterError(f"values: expected shape (n_names, n_f) = {(len(self.names), self.f_hz.size)}, "
-                                 f"got {self.values.shape}")
-        self.units: tuple[str, ...] = tuple(psd_unit(signal_unit(n)) for n in self.names)
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Shape of :attr:`values`, ``(n_out, n_f)``."""
-        return self.values.shape
-
-    def __array__(self, dtype=None, copy=None) -> np.ndarray:
-        return self.values if dtype is None else self.values.astype(dtype)
-
-    def __len__(self) -> int:
-        return len(self.names)
-
-    def __iter__(self):
-        return iter(self.values)
-
-    def __getitem__(self, key):
-        if isinstance(key, str):
-            if key not in self.names:
-                raise ParameterError(f"output {key!r} not in this PSD; available: {list(self.names)}")
-            return self.values[self.names.index(key)]
-        return self.values[key]
-
-    def __repr__(self) -> str:
-        return (f"ResponsePSD({list(self.names)}, {self.f_hz.size} frequencies "
-                f"{self.f_hz.min():g}-{self.f_hz.max():g} Hz)")
-
-    def variance(self) -> dict[str, float]:
-        """``∫ PSD df`` of each output by the trapezoidal rule on :attr:`f_hz` [output unit²].
-
-        (:meth:`busctrl.analysis.spectral.Quadrature.trapezoid`; for a converged figure use
-        :func:`busctrl.analysis.spectral.seat_rms`, which refines its grid.)
-        """
-        from busctrl.analysis.spectral import Quadrature
-
-        order = np.argsort(self.f_hz)
-        v = Quadrature.trapezoid(self.f_hz[order]).integrate(self.values[:, order])
-        return {n: float(x) for n, x in zip(self.names, v)}
-
-    def plot(self, ax=None, *, label_prefix: str = "", **line_kw: object):
-        """Log-log plot of every PSD against frequency: rad/s at the bottom, Hz on top, densities per Hz.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Axes to draw on; a new figure by default.
-        label_prefix : str
-            Prepended to each curve's label (the output name).
-        **line_kw
-            Passed to :meth:`matplotlib.axes.Axes.loglog`.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-        """
-        from busctrl.plots.psd import draw_psds
-
-        return draw_psds(self.f_hz, self.names, self.values, unit=", ".join(sorted(set(self.units))), ax=ax,
-                         label_prefix=label_prefix, **line_kw)

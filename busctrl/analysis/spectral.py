@@ -1,35 +1,11 @@
 """Random-road statistics in the frequency domain, and seat RMS by three methods.
 
-Road model: the left and right tracks are independent, each with the one-sided temporal
-PSD ``Φ(f)`` of the road (:mod:`busctrl.road.profiles`, [m²/Hz]); each axle's wheel on a track sees
-the front axle's profile ``τ_a = (x_front − x_a)/V`` later, and the tyre damper sees the
-road velocity, ``road_rate = jω·road`` (:mod:`busctrl.road.inputs`). For an output ``y`` of
-the bus the transfer from a track's profile is
-
-.. math::
-
-    H_{track}(j\\omega) = \\sum_{a} \\big(H_{r_a} + j\\omega H_{\\dot r_a}\\big)\\, e^{-j\\omega \\tau_a}
-
-over the axles' wheels on that track (the delays exact), and the one-sided response PSD sums the two independent tracks:
-
-.. math::
-
-    S_y(f) = \\big(|H_{left}|^2 + |H_{right}|^2\\big)\\, \\Phi(f), \\qquad
-    \\sigma_y^2 = \\int_{f_{min}}^{f_{max}} S_y(f)\\, df .
-
-Wk-weighted seat accelerations are named ``aw_<seat>``: ``S_aw = |Wk(j2πf)|² S_a``
-(:func:`busctrl.analysis.comfort.wk_weighting`).
-
-Integration: every variance busctrl takes of a PSD is one :class:`Quadrature` (nodes and
-weights, ``σ² ≈ Σ_k w_k S(f_k)``). :func:`integrate_psd`, behind :func:`seat_rms` and the
-comfort map, uses the trapezoidal rule on a grid that is log-spaced across the band plus a
-cluster of points across the half-power band of every lightly damped pole of the system
-(:meth:`Quadrature.resolving`), and refines it (density doubled) until no variance changes
-by more than ``rtol`` (default 0.1 %), so the reported RMS is converged to better than
-about 0.05 %. The sweep integrates each sampled vehicle on one such grid at a fixed
-density; the design loops (:class:`busctrl.design.coupling.SpectralEvaluator`) on one
-grid that does not depend on the design (:meth:`Quadrature.log_simpson`), so that an
-optimiser sees a smooth objective.
+The spectral method: the one-sided response PSD on the random road
+(:func:`busctrl.analysis.psd.psd_values`, both tracks, every axle's delay exact) integrated
+over the road band by busctrl's one spectral integrator
+(:func:`busctrl.analysis.quadrature.integrate_psd`, refined until no variance changes by
+more than ``rtol``, default 0.1 %, so the reported RMS is converged to better than about
+0.05 %): :func:`spectral_statistics`, :func:`spectral_rms`.
 
 :func:`seat_rms` computes the four seat statistics of the contracts (displacement,
 absolute acceleration, Wk-weighted acceleration, seat travel) by this spectral integral,
@@ -41,13 +17,14 @@ simulation of a synthesized road (:mod:`busctrl.road.profiles`, :mod:`busctrl.an
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
-from busctrl.analysis.frequency import ModalResponse, ResponsePSD
+from busctrl.analysis.psd import psd_values
+from busctrl.analysis.quadrature import integrate_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
     ACCELERATION_RMS,
@@ -60,8 +37,7 @@ from busctrl.metrics import (
 )
 from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle
-from busctrl.road.inputs import road_inputs, track_phasors, vehicle_of
-from busctrl.road.inputs import track_transfer as _combine_tracks
+from busctrl.road.inputs import vehicle_of
 from busctrl.road.shaping import check_road
 
 __all__ = [
@@ -69,13 +45,7 @@ __all__ = [
     "SEAT_STATISTICS",
     "SpectralStatistics",
     "MethodComparison",
-    "Quadrature",
-    "track_transfer",
-    "response_psd",
-    "psd_values",
-    "frequency_grid",
     "spectral_statistics",
-    "integrate_psd",
     "spectral_rms",
     "seat_rms",
     "simulation_seat_statistics",
@@ -91,263 +61,10 @@ SEAT_STATISTICS: dict[str, str] = {
     key: output_prefix(key) for key in (DISPLACEMENT_RMS, ACCELERATION_RMS, WEIGHTED_ACCELERATION_RMS, TRAVEL_RMS)
 }
 
-_BASE_POINTS_PER_DECADE = 200
-_CLUSTER_HALF_WIDTH = 10.0  # in units of the pole's decay rate |Re λ|
-_CLUSTER_POINTS = 81
-_LIGHT_DAMPING = 0.3  # poles with damping ratio below this get a cluster
 _SETTLE_S = 20.0  # simulation: discarded start-up [s]
 
 #: Default analysed record length of the simulation method [s].
 DEFAULT_DURATION_S: float = 400.0
-
-
-def _check_f(f_hz: Sequence[float] | np.ndarray) -> np.ndarray:
-    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
-    if f.ndim != 1 or f.size == 0:
-        raise ParameterError(f"f_hz: expected a non-empty 1-D array of frequencies [Hz], got shape {f.shape}")
-    if not np.all(np.isfinite(f)) or np.any(f < 0):
-        raise ParameterError("f_hz: frequencies must be finite and >= 0 Hz")
-    return f
-
-
-def _split_outputs(sys: ct.StateSpace, outputs: Sequence[str]) -> tuple[list[str], list[str | None]]:
-    """Bus outputs needed, and for each requested output the seat whose Wk it takes (or None)."""
-    if isinstance(outputs, str):
-        outputs = [outputs]
-    labels = list(sys.output_labels)
-    needed: list[str] = []
-    weighted: list[str | None] = []
-    for name in outputs:
-        if name in labels:
-            base, seat = name, None
-        elif name.startswith("aw_") and f"a_{name[3:]}" in labels:
-            base, seat = f"a_{name[3:]}", name[3:]
-        else:
-            raise ParameterError(f"output {name!r} not in system {sys.name!r} (nor aw_<seat> for an a_<seat> "
-                                 f"output); available: {labels}")
-        needed.append(base)
-        weighted.append(seat)
-    return needed, weighted
-
-
-def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], *,
-                   speed: float, vehicle: Vehicle | None = None) -> np.ndarray:
-    """Transfer from each track's road profile to ``outputs``, every axle's delay exact.
-
-    Parameters
-    ----------
-    sys : control.StateSpace
-        With inputs ``road_<wheel>`` and ``road_rate_<wheel>`` (:func:`busctrl.build_bus`).
-    f_hz : array_like, shape (n_f,)
-        Frequencies [Hz].
-    outputs : sequence of str
-        Output names of ``sys``.
-    speed : float
-        Forward speed [m/s].
-    vehicle : Vehicle, optional
-        Where the axles are; by default the vehicle ``sys`` was built from.
-
-    Returns
-    -------
-    ndarray of complex, shape (n_out, 2, n_f)
-        ``[:, 0]`` the left track, ``[:, 1]`` the right [output unit per m of road].
-    """
-    f = _check_f(f_hz)
-    w = 2 * np.pi * f
-    v = vehicle_of(sys, vehicle)
-    H = ModalResponse(sys, inputs=road_inputs(v), outputs=list(outputs))(w)
-    return _combine_tracks(H, track_phasors(w, v, speed))
-
-
-def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
-                 vehicle: Vehicle | None = None) -> ResponsePSD:
-    """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a named result.
-
-    Parameters as for :func:`psd_values`. Returns a :class:`busctrl.analysis.frequency.ResponsePSD`
-    (``.f_hz``, ``.names``, ``.values`` of shape (n_out, n_f) [output unit²/Hz], ``.units``,
-    ``.plot()``); it also indexes and converts like the array of values.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from busctrl import build_bus
-    >>> from busctrl.road.profiles import paper_road
-    >>> from busctrl.analysis.spectral import response_psd
-    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
-    >>> S.names, S.units, S.values.shape
-    (('a_p1', 'aw_p1'), ('(m/s²)²/Hz', '(m/s²)²/Hz'), (2, 2))
-    """
-    f = _check_f(f_hz)
-    names = [outputs] if isinstance(outputs, str) else list(outputs)
-    return ResponsePSD(f, names, psd_values(sys, f, names, road, vehicle=vehicle))
-
-
-def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
-               vehicle: Vehicle | None = None) -> np.ndarray:
-    """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a bare array.
-
-    Parameters
-    ----------
-    sys : control.StateSpace
-        The bus (:func:`busctrl.build_bus`) or any system with its road inputs.
-    f_hz : array_like, shape (n_f,)
-        Frequencies [Hz]; the PSD is zero where the road's is (outside its band).
-    outputs : sequence of str
-        Output names of ``sys``; ``aw_<seat>`` gives the Wk-weighted ``a_<seat>``.
-    road : road object
-        ``.psd(f_hz)`` [m²/Hz], ``.band_hz``, ``.speed`` [m/s] (:mod:`busctrl.road.profiles`).
-    vehicle : Vehicle, optional
-        Where the axles are; by default the vehicle ``sys`` was built from.
-
-    Returns
-    -------
-    ndarray, shape (n_out, n_f)
-        [output unit²/Hz].
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from busctrl import build_bus
-    >>> from busctrl.road.profiles import paper_road
-    >>> from busctrl.analysis.spectral import psd_values
-    >>> psd_values(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road()).shape
-    (2, 2)
-    """
-    from busctrl.analysis.comfort import wk_weighting
-
-    check_road(road)
-    f = _check_f(f_hz)
-    needed, weighted = _split_outputs(sys, outputs)
-    H = track_transfer(sys, f, needed, speed=float(road.speed), vehicle=vehicle)  # type: ignore[attr-defined]
-    S = np.sum(np.abs(H) ** 2, axis=1) * np.asarray(road.psd(f), dtype=float)[None, :]  # type: ignore[attr-defined]
-    if any(seat is not None for seat in weighted):
-        wk2 = np.abs(wk_weighting(f)) ** 2
-        for k, seat in enumerate(weighted):
-            if seat is not None:
-                S[k] *= wk2
-    return S
-
-
-def frequency_grid(sys: ct.StateSpace, band_hz: Sequence[float], *, density: int = 1) -> np.ndarray:
-    """Integration grid over ``band_hz`` [Hz] that resolves the lightly damped poles of ``sys``.
-
-    ``200·density`` log-spaced points per decade, plus, for each pole ``λ`` with damping
-    ratio below 0.3 whose damped frequency lies in the band, ``81·density`` points spread
-    uniformly over ``Im λ ± 10|Re λ|`` (the half-power band is ``± |Re λ|``).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Sorted, unique, including both band edges [Hz].
-    """
-    lo, hi = (float(b) for b in band_hz)
-    density = int(density)
-    n_base = max(2, math.ceil(_BASE_POINTS_PER_DECADE * density * math.log10(hi / lo)) + 1)
-    parts = [np.geomspace(lo, hi, n_base)]
-    lam = np.linalg.eigvals(np.asarray(sys.A, dtype=float)) if sys.nstates else np.zeros(0)
-    for p in lam[lam.imag > 0]:
-        zeta = -p.real / abs(p)
-        f_d = p.imag / (2 * np.pi)
-        width = _CLUSTER_HALF_WIDTH * abs(p.real) / (2 * np.pi)
-        if zeta < _LIGHT_DAMPING and lo - width < f_d < hi + width:
-            parts.append(f_d + width * np.linspace(-1.0, 1.0, _CLUSTER_POINTS * density))
-    f = np.unique(np.concatenate(parts))
-    f = f[(f >= lo) & (f <= hi)]
-    return np.unique(np.concatenate([[lo], f, [hi]]))
-
-
-class Quadrature:
-    """Nodes and weights of a spectral integral: ``∫ S(f) df ≈ Σ_k weights[k]·S(f_hz[k])``.
-
-    busctrl's one spectral integrator: every variance taken of a one-sided PSD is
-    :meth:`integrate` of some quadrature (:func:`integrate_psd` refines
-    :meth:`resolving` grids; the sweep uses one such grid per vehicle; the design loops one
-    :meth:`log_simpson` grid). Build it with one of the class methods.
-
-    Parameters
-    ----------
-    f_hz : array_like, shape (n,)
-        Nodes [Hz], increasing.
-    weights : array_like, shape (n,)
-        Weights [Hz].
-    rule : str
-        How the weights were made (``"trapezoid"`` or ``"log-simpson"``).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> q = Quadrature.log_simpson((0.5, 50.0), 201)
-    >>> float(q.integrate(1.0 / q.f_hz))  # ∫ df/f = ln 100, exact for Simpson in ln f
-    4.605170185988...
-    """
-
-    def __init__(self, f_hz: Sequence[float] | np.ndarray, weights: Sequence[float] | np.ndarray,
-                 rule: str) -> None:
-        f = np.array(f_hz, dtype=float)  # copies: the nodes are frozen below
-        w = np.array(weights, dtype=float)
-        if f.ndim != 1 or f.shape != w.shape or f.size < 2:
-            raise ParameterError(f"f_hz, weights: expected two 1-D arrays of the same length >= 2, "
-                                 f"got shapes {f.shape} and {w.shape}")
-        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(w)) and np.all(np.diff(f) > 0)):
-            raise ParameterError("f_hz: nodes must be finite and strictly increasing [Hz]")
-        f.flags.writeable = w.flags.writeable = False
-        self.f_hz, self.weights, self.rule = f, w, str(rule)
-
-    @classmethod
-    def trapezoid(cls, f_hz: Sequence[float] | np.ndarray) -> Quadrature:
-        """The trapezoidal rule on the nodes ``f_hz`` [Hz] (sorted, unique, any spacing)."""
-        f = np.asarray(f_hz, dtype=float)
-        if f.ndim != 1 or f.size < 2:
-            raise ParameterError(f"f_hz: expected at least 2 frequencies [Hz], got shape {f.shape}")
-        h = np.diff(f)
-        w = np.zeros(f.size)
-        w[:-1] += h / 2
-        w[1:] += h / 2
-        return cls(f, w, "trapezoid")
-
-    @classmethod
-    def log_simpson(cls, band_hz: Sequence[float], n_points: int) -> Quadrature:
-        """Composite Simpson's rule in ``ln f`` on ``n_points`` log-spaced nodes over ``band_hz``.
-
-        ``∫ S df = ∫ f·S d(ln f)``: the Simpson weights of the uniform ``ln f`` grid,
-        ``h/3·[1, 4, 2, 4, ..., 4, 1]``, times ``f``. ``n_points`` is made odd (one more
-        when even). The grid does not depend on the integrand, so a design loop's objective
-        is a smooth function of the design.
-        """
-        lo, hi = (float(b) for b in band_hz)
-        if not (0 < lo < hi and math.isfinite(hi)):
-            raise ParameterError(f"band_hz = {tuple(band_hz)!r} Hz: need 0 < f_min < f_max")
-        if int(n_points) < 3:
-            raise ParameterError(f"n_points = {n_points!r}: need at least 3 frequencies")
-        n = int(n_points) + 1 - int(n_points) % 2
-        f = np.geomspace(lo, hi, n)
-        w = np.full(n, 2.0)
-        w[1::2] = 4.0
-        w[0] = w[-1] = 1.0
-        h = math.log(hi / lo) / (n - 1)
-        return cls(f, w * (h / 3.0) * f, "log-simpson")
-
-    @classmethod
-    def resolving(cls, sys: ct.StateSpace, band_hz: Sequence[float], *, density: int = 1) -> Quadrature:
-        """The trapezoidal rule on :func:`frequency_grid` of ``sys`` (its lightly damped poles resolved)."""
-        return cls.trapezoid(frequency_grid(sys, band_hz, density=density))
-
-    @property
-    def n_points(self) -> int:
-        """Number of nodes."""
-        return int(self.f_hz.size)
-
-    def integrate(self, psd: np.ndarray) -> np.ndarray:
-        """``Σ_k weights[k]·psd[..., k]``: the integral over the last axis (``n`` values at :attr:`f_hz`)."""
-        psd = np.asarray(psd, dtype=float)
-        if psd.shape[-1:] != self.f_hz.shape:
-            raise ParameterError(f"psd: last axis must hold the {self.f_hz.size} values at f_hz, "
-                                 f"got shape {psd.shape}")
-        return psd @ self.weights
-
-    def __repr__(self) -> str:
-        return (f"Quadrature({self.rule}, {self.f_hz.size} nodes, "
-                f"{self.f_hz[0]:g}-{self.f_hz[-1]:g} Hz)")
 
 
 @dataclass(frozen=True)
@@ -367,63 +84,6 @@ class SpectralStatistics:
     rms: dict[str, float]
     n_points: int
     relative_change: float
-
-
-def integrate_psd(psd: Callable[[np.ndarray], np.ndarray], sys: ct.StateSpace, band_hz: Sequence[float], *,
-                  rtol: float = 1e-3, max_refinements: int = 6) -> tuple[np.ndarray, int, float]:
-    """Variances ``∫ S(f) df`` over ``band_hz``, refined until converged: busctrl's one spectral integrator.
-
-    The grid (:meth:`Quadrature.resolving`: the trapezoidal rule on :func:`frequency_grid`,
-    which resolves the lightly damped poles of ``sys``) is refined, density 1, 2, 4, ...,
-    until the largest relative change of any variance is below ``rtol``.
-
-    Parameters
-    ----------
-    psd : callable
-        ``psd(f_hz) -> ndarray, shape (n_out, n_f)``: one-sided PSDs [unit²/Hz].
-    sys : control.StateSpace
-        The system whose poles the grid must resolve.
-    band_hz : (float, float)
-        Integration band [Hz].
-    rtol : float
-        Convergence tolerance on every variance.
-    max_refinements : int
-        Doublings allowed.
-
-    Returns
-    -------
-    variance : ndarray, shape (n_out,)
-        [unit²].
-    n_points : int
-        Size of the final grid.
-    relative_change : float
-        Largest relative change of a variance in the last refinement.
-
-    Raises
-    ------
-    ParameterError
-        If ``sys`` is not strictly stable, or the integral has not converged after
-        ``max_refinements`` doublings.
-    """
-    from busctrl.analysis.covariance import check_stable
-
-    if not (math.isfinite(rtol) and rtol > 0):
-        raise ParameterError(f"rtol = {rtol!r}: must be a positive number")
-    check_stable(sys)  # a mode without damping has an infinite stationary variance: refuse, do not integrate
-    previous = None
-    change = math.inf
-    for level in range(max_refinements + 1):
-        q = Quadrature.resolving(sys, band_hz, density=2**level)
-        variance = q.integrate(psd(q.f_hz))
-        if previous is not None:
-            scale = np.where(previous > 0, previous, 1.0)
-            change = float(np.max(np.abs(variance - previous) / scale))
-            if change < rtol:
-                return variance, q.n_points, change
-        previous = variance
-    raise ParameterError(f"spectral integral not converged to rtol = {rtol} after {max_refinements} "
-                         f"grid refinements (last change {change:.2e}): the response has very sharp resonances "
-                         "(nearly undamped modes)")
 
 
 def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object, *,

@@ -23,9 +23,9 @@ values, so ``nominal.with_values(row values).with_load(row load)`` rebuilds its 
 Method (spectral, the road's band). For each vehicle sample and load case the bus's
 M, C, K are assembled directly (:func:`busctrl.model.matrices.assemble`) and diagonalised once
 (:class:`busctrl.analysis.frequency.ModalResponse`, the modal engine) on one frequency grid
-that resolves its lightly damped poles (:meth:`busctrl.analysis.spectral.Quadrature.resolving` at a
+that resolves its lightly damped poles (:meth:`busctrl.analysis.quadrature.Quadrature.resolving` at a
 fixed ``density``, default 4, i.e. two doublings finer than the first grid
-:func:`busctrl.analysis.spectral.integrate_psd` tries). That response, from every wheel's road
+:func:`busctrl.analysis.quadrature.integrate_psd` tries). That response, from every wheel's road
 input to the body's heave, roll and pitch, serves every speed and road: a speed only
 changes the axles' delays (:func:`busctrl.road.inputs.track_phasors`), a road only the PSD.
 Per unit profile of a track, a seat's base point moves ``b = z_b + y·φ − x·θ``; the seat
@@ -91,7 +91,7 @@ STATISTICS: tuple[str, ...] = (
 ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
 #: Load cases (:meth:`busctrl.Vehicle.with_load`).
 LOADS: tuple[str, ...] = ("full", "empty")
-#: Grid density of :func:`busctrl.analysis.spectral.frequency_grid` used for every vehicle sample.
+#: Grid density of :func:`busctrl.analysis.quadrature.frequency_grid` used for every vehicle sample.
 DEFAULT_DENSITY: int = 4
 
 _KEY_COLUMNS = ("speed_kmh", "road", "load", "sample", "seat")
@@ -268,7 +268,7 @@ class _ModalModel:
                  band_hz: tuple[float, float], density: int) -> None:
         from busctrl.analysis.comfort import wk_weighting
         from busctrl.analysis.frequency import ModalResponse
-        from busctrl.analysis.spectral import Quadrature
+        from busctrl.analysis.quadrature import Quadrature
         from busctrl.model.matrices import assemble
         from busctrl.model.seat_chain import SeatElements, seat_chain
         from busctrl.road.inputs import TRACKS, road_inputs
@@ -750,7 +750,7 @@ def comfort_sweep(
     batch_size : int, optional
         Points per task (default: about four tasks per worker, at most 500 points each).
     density : int
-        Grid density (:func:`busctrl.analysis.spectral.frequency_grid`), the same for every point.
+        Grid density (:func:`busctrl.analysis.quadrature.frequency_grid`), the same for every point.
     progress : bool or None
         A tqdm progress bar on the points done (``None``: only on a terminal).
     callback : callable, optional

@@ -74,8 +74,8 @@ import scipy.optimize
 
 from busctrl.analysis.comfort import weight_signal
 from busctrl.analysis.covariance import NOISE_INPUTS, check_stable, output_covariance, road_driven_system
+from busctrl.analysis.psd import response_psd
 from busctrl.analysis.simulation import seat_statistics, simulate
-from busctrl.analysis.spectral import response_psd
 from busctrl.controllers.devices import (
     SeatDevice,
     _bus_with_devices,
@@ -378,7 +378,7 @@ def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: n
     """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a loop driven by unit-intensity white noises.
 
     For the LQR and LQG loops, whose controllers act on the road-model states and so have
-    no road-input form for :func:`busctrl.analysis.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
+    no road-input form for :func:`busctrl.analysis.psd.response_psd`: ``2·Σ|H(j2πf)|²`` over the
     noise inputs; ``∫ psd df`` over all frequencies is the covariance's variance.
     """
     from busctrl.analysis.frequency import ModalResponse
@@ -582,7 +582,7 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
     """A linear time-invariant strategy: ``system`` has the road inputs (the vehicle, with any linear devices).
 
     Covariance of its road-driven model, simulation by :func:`busctrl.analysis.simulation.simulate`
-    (exact for a linear system), model PSD by :func:`busctrl.analysis.spectral.response_psd`.
+    (exact for a linear system), model PSD by :func:`busctrl.analysis.psd.response_psd`.
     """
     ports = {} if ports is None else dict(ports)
     res = StrategyResult(name, description, True, details=details)

@@ -34,8 +34,8 @@ round-off (the tests ask for 1e-9).
 
 Random-road statistics (:class:`SpectralEvaluator`) integrate the one-sided response
 PSD ``Σ_t |H_t(f)|² Φ(f)`` over the road's band by busctrl's spectral integrator
-(:class:`busctrl.analysis.spectral.Quadrature`), on one logarithmic grid with Simpson's rule in
-``ln f`` (:meth:`~busctrl.analysis.spectral.Quadrature.log_simpson`). The grid does not depend on
+(:class:`busctrl.analysis.quadrature.Quadrature`), on one logarithmic grid with Simpson's rule in
+``ln f`` (:meth:`~busctrl.analysis.quadrature.Quadrature.log_simpson`). The grid does not depend on
 the design, so the optimisers see a smooth objective.
 """
 
@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.analysis.spectral import Quadrature
+from busctrl.analysis.quadrature import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
@@ -254,8 +254,8 @@ class SpectralEvaluator:
 
     Attributes
     ----------
-    quadrature : busctrl.analysis.spectral.Quadrature
-        Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.analysis.spectral.Quadrature.log_simpson`).
+    quadrature : busctrl.analysis.quadrature.Quadrature
+        Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.analysis.quadrature.Quadrature.log_simpson`).
     f_hz : ndarray, shape (n_freq,)
         Its logarithmic grid [Hz].
     psd : ndarray, shape (n_freq,)

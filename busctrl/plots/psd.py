@@ -15,12 +15,13 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from busctrl.analysis.spectral import response_psd
+from busctrl.analysis.psd import response_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import key_for, output_prefix, psd_unit
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle
+from busctrl.plots.frequency import add_hz_axis
 from busctrl.road.shaping import check_road
 
 __all__ = ["draw_psds", "plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
@@ -53,8 +54,6 @@ def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, uni
     -------
     matplotlib.axes.Axes
     """
-    from busctrl.plots.frequency import add_hz_axis
-
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -74,7 +73,7 @@ def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, uni
 def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Any = None,
                       f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "",
                       unit: str = "unit²/Hz", **line_kw: object):
-    """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.analysis.spectral.response_psd`).
+    """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.analysis.psd.response_psd`).
 
     Like every busctrl figure, the frequency axis is rad/s with Hz on top; the density
     stays per Hz (its integral over f in Hz is the variance).
