@@ -36,10 +36,12 @@ from busctrl.analysis.comfort import comfort_reaction, vdv, weighted_rms, wk_fil
 from busctrl.analysis.comfortmap import ComfortMap, comfort_map
 from busctrl.analysis.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
 from busctrl.analysis.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
+from busctrl.analysis.methodcomparison import compare_methods
 from busctrl.analysis.modes import ModalAnalysis, modal_analysis
 from busctrl.analysis.psd import response_psd
+from busctrl.analysis.seatrms import seat_rms
 from busctrl.analysis.simulation import simulate
-from busctrl.analysis.spectral import compare_methods, seat_rms, spectral_rms
+from busctrl.analysis.spectral import spectral_rms
 from busctrl.analysis.sweep import SweepInterrupted, SweepResult, comfort_sweep
 from busctrl.controllers import (
     LQRWeights,

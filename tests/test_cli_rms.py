@@ -8,7 +8,7 @@ import pytest
 from _cli import assert_same_json
 
 from busctrl import PAPER_ABSORBERS, BusParameters, save_absorbers
-from busctrl.analysis.spectral import METHODS, SEAT_STATISTICS, seat_rms
+from busctrl.analysis.seatrms import METHODS, SEAT_STATISTICS, seat_rms
 from busctrl.cli import main
 from busctrl.road.profiles import iso8608_road, paper_road
 

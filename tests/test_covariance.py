@@ -20,7 +20,8 @@ from busctrl.analysis.covariance import (
     road_driven_system,
     stationary_covariance,
 )
-from busctrl.analysis.spectral import SEAT_STATISTICS, compare_methods
+from busctrl.analysis.methodcomparison import compare_methods
+from busctrl.analysis.seatrms import SEAT_STATISTICS
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.road.profiles import paper_road
 

@@ -65,7 +65,7 @@ def test_fast_equals_full_mck_model(evaluator, rng):
 
 @pytest.mark.parametrize("absorbers", [None, PAPER_ABSORBERS])
 def test_fast_equals_spectral_seat_rms(absorbers):
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
 
     ev = SpectralEvaluator()  # the default 2001-point grid
     fast = ev.rms(absorbers)
@@ -128,7 +128,7 @@ def test_evaluator_integrates_the_road_to_its_mean_square():
 
 
 def test_undamped_model_default_grid_resolves_body_modes():
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
 
     # the undamped model's body modes have damping ratios ~5e-4: the default grid is 32001
     # points there, and agrees with busctrl.analysis.spectral (converged to 0.1 %) to that tolerance

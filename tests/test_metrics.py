@@ -57,8 +57,8 @@ def test_every_key_names_its_unit():
 
 
 def test_the_libraries_results_use_the_vocabulary():
+    from busctrl.analysis.seatrms import SEAT_STATISTICS
     from busctrl.analysis.simulation import seat_statistics
-    from busctrl.analysis.spectral import SEAT_STATISTICS
     from busctrl.analysis.sweep import STATISTICS
     from busctrl.controllers.strategies import METRICS as STRATEGY_METRICS
     from busctrl.design.coupling import QUANTITIES as DESIGN_QUANTITIES
@@ -88,7 +88,7 @@ def test_output_rms_default_is_the_road_band_and_says_so(road_bus):
     # two calls of lyap + logm on 92 states: BLAS threading changes the last bits (1 vs 2-8 threads: 5e-15), 1e-12
     assert_same_json(dict(rms), dict(explicit), rel=1e-12)
     # the same band as seat_rms(method="covariance"): the same number
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
 
     assert rms["z_p1"] == pytest.approx(seat_rms(method="covariance")["p1"]["displacement_rms_m"], rel=1e-12)
     full = output_rms(road_bus, ["z_p1"], band_hz=None)

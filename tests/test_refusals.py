@@ -48,7 +48,7 @@ def test_every_command_refuses_a_bus_without_damping(capsys, undamped_file, argv
 
 
 def test_api_refuses_a_bus_without_damping(undamped_file):
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
     from busctrl.design.h2 import h2_absorbers
     from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 

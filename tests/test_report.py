@@ -127,7 +127,7 @@ def test_fig10_and_fig11_draw_every_peak_at_its_height(report):
 
 
 def test_rms_tables_equal_the_library(report):
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
 
     for label, damped in (("undamped", False), ("damped", True)):
         lib = seat_rms(absorbers=dict(PAPER_ABSORBERS), suspension_damping=damped)

@@ -8,7 +8,8 @@ import pytest
 import scipy.integrate
 
 from busctrl import BusParameters, ParameterError, build_bus
-from busctrl.analysis.spectral import SEAT_STATISTICS, spectral_rms
+from busctrl.analysis.seatrms import SEAT_STATISTICS
+from busctrl.analysis.spectral import spectral_rms
 from busctrl.road.profiles import iso8608_road, paper_road
 from busctrl.road.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,

@@ -14,17 +14,13 @@ from _cli import assert_same_json
 from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.frequency import harmonic_road_phasors
+from busctrl.analysis.methodcomparison import compare_methods
+from busctrl.analysis.montecarlo import harmonics_for
 from busctrl.analysis.psd import response_psd, track_transfer
 from busctrl.analysis.quadrature import Quadrature, frequency_grid
+from busctrl.analysis.seatrms import SEAT_STATISTICS, seat_rms
 from busctrl.analysis.simulation import simulate
-from busctrl.analysis.spectral import (
-    SEAT_STATISTICS,
-    compare_methods,
-    harmonics_for,
-    seat_rms,
-    spectral_rms,
-    spectral_statistics,
-)
+from busctrl.analysis.spectral import spectral_rms, spectral_statistics
 from busctrl.model.bus import road_inputs
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.vehicle import paper_bus

@@ -1,14 +1,19 @@
 """Analyses of a built bus: modes, frequency response, random-road statistics, comfort.
 
-=====================================  ==================================================
-:mod:`busctrl.analysis.modes`          natural frequencies, mode shapes, damped poles
-:mod:`busctrl.analysis.frequency`      fast frequency response, the harmonic road
-:mod:`busctrl.analysis.spectral`       response PSDs, the spectral integrator, seat RMS
-:mod:`busctrl.analysis.covariance`     road-driven state space, Lyapunov covariance, H2
-:mod:`busctrl.analysis.simulation`     fast exact time simulation on synthesized roads
-:mod:`busctrl.analysis.comfort`        ISO 2631-1 weightings and comfort metrics
-:mod:`busctrl.analysis.comfortmap`     comfort at every seat and over the floor
-:mod:`busctrl.analysis.sweep`          comfort over speeds, roads, loads and uncertain
-                                       parameters
-=====================================  ==================================================
+=========================================  ==================================================
+:mod:`busctrl.analysis.modes`              natural frequencies, mode shapes, damped poles
+:mod:`busctrl.analysis.frequency`          fast frequency response, the harmonic road
+:mod:`busctrl.analysis.quadrature`         the spectral integrator: nodes, weights, refinement
+:mod:`busctrl.analysis.psd`                response PSDs on the random road (``ResponsePSD``)
+:mod:`busctrl.analysis.spectral`           RMS by the spectral method (PSD over the band)
+:mod:`busctrl.analysis.covariance`         road-driven state space, Lyapunov covariance, H2
+:mod:`busctrl.analysis.simulation`         fast exact time simulation on synthesized roads
+:mod:`busctrl.analysis.montecarlo`         seat statistics from a simulated random road
+:mod:`busctrl.analysis.seatrms`            seat RMS by one of the three methods
+:mod:`busctrl.analysis.methodcomparison`   the three methods side by side
+:mod:`busctrl.analysis.comfort`            ISO 2631-1 weightings and comfort metrics
+:mod:`busctrl.analysis.comfortmap`         comfort at every seat and over the floor
+:mod:`busctrl.analysis.sweep`              comfort over speeds, roads, loads and uncertain
+                                           parameters
+=========================================  ==================================================
 """

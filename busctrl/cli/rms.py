@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from busctrl.analysis.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
+from busctrl.analysis.methodcomparison import compare_methods
+from busctrl.analysis.montecarlo import DEFAULT_DURATION_S
+from busctrl.analysis.seatrms import METHODS, SEAT_STATISTICS, seat_rms
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,

@@ -65,7 +65,7 @@ __all__ = [
     "SpectralEvaluator",
 ]
 
-#: Objective quantities and the keys of their RMS values (the keys of ``spectral.seat_rms``).
+#: Objective quantities and the keys of their RMS values (the keys of ``seatrms.seat_rms``).
 QUANTITIES: dict[str, str] = {
     "weighted_acceleration": WEIGHTED_ACCELERATION_RMS,
     "acceleration": ACCELERATION_RMS,

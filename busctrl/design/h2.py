@@ -10,7 +10,7 @@ random-road objective
 
 with ``q`` the Wk-weighted seat acceleration (default), the seat acceleration or the seat
 displacement, optionally subject to ``RMS(stroke_s) <= max_stroke_rms_m`` for every
-absorber. The RMS values are the quantity ``busctrl.analysis.spectral.seat_rms`` computes (the
+absorber. The RMS values are the quantity ``busctrl.analysis.seatrms.seat_rms`` computes (the
 same one-sided response PSD of two independent tracks with the exact wheelbase delay,
 integrated over the road band; the two integrations agree to about 1e-5, within the
 0.1 % that ``seat_rms`` states), evaluated fast by seat-port coupling

@@ -289,7 +289,7 @@ def tables(out: Path) -> None:
 def reproduction_tables(out: Path) -> None:
     """The paper's absorber sweep against eq. 24, and RMS with and without the eq. 24 absorbers."""
     import busctrl
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
     from busctrl.design.paper import paper_optimization
 
     result = paper_optimization()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from busctrl.analysis.spectral import seat_rms
+from busctrl.analysis.seatrms import seat_rms
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.den_hartog import (
     den_hartog_harmonic,

@@ -13,7 +13,7 @@ TITLE = "The absorbers on the random road (Figs 12 and 13, RMS tables)"
 #: Sections of one group run in one process and share ctx.cached results (see busctrl.report.build).
 GROUP = "paper"
 
-#: Statistic key of busctrl.analysis.spectral.seat_rms -> (table title, unit, scale, shown unit).
+#: Statistic key of busctrl.analysis.seatrms.seat_rms -> (table title, unit, scale, shown unit).
 METRICS = {
     DISPLACEMENT_RMS: ("RMS seat displacement", "mm", 1e3),
     ACCELERATION_RMS: ("RMS seat acceleration", "m/s²", 1.0),
@@ -23,8 +23,8 @@ MODELS = (("undamped", False), ("damped", True))
 
 
 def rms_statistics(ctx, name: str, absorbers, damped: bool) -> dict:
-    """``busctrl.analysis.spectral.seat_rms`` of one configuration, cached under ``random.rms.<name>.<damped>``."""
-    from busctrl.analysis.spectral import seat_rms
+    """``busctrl.analysis.seatrms.seat_rms`` of one configuration, cached under ``random.rms.<name>.<damped>``."""
+    from busctrl.analysis.seatrms import seat_rms
 
     return ctx.cached(f"random.rms.{name}.{damped}",
                       lambda: seat_rms(ctx.params, absorbers, suspension_damping=damped))
@@ -50,7 +50,7 @@ def _time_figure(ctx, quantity: str, fig_no: int) -> str:
 
 
 def build(ctx) -> str:
-    from busctrl.analysis.spectral import seat_rms
+    from busctrl.analysis.seatrms import seat_rms
 
     fig12 = _time_figure(ctx, "z", 12)
     fig13 = _time_figure(ctx, "a", 13)
@@ -87,7 +87,7 @@ def build(ctx) -> str:
         f"{fig12}\n{fig13}\n"
         "The tables give the stationary RMS response on the paper's random road (80 km/h, both tracks, exact "
         "wheelbase delay), from the response PSD integrated over 0.5-50 Hz to 0.1 % "
-        "(`busctrl.analysis.spectral.seat_rms`, method \"spectral\"); *busctrl optimum* is the design reproduced by "
+        "(`busctrl.analysis.seatrms.seat_rms`, method \"spectral\"); *busctrl optimum* is the design reproduced by "
         "the paper's method above.\n\n"
         + "\n".join(tables)
         + "\n### Second method\n\nThe Wk-weighted RMS acceleration of the damped bus with the eq. 24 absorbers, "
