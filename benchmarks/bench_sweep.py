@@ -27,10 +27,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from busctrl import PAPER_ABSORBERS, build_bus, paper_bus, seat_rms
+from busctrl.analysis.bodyseat import STATISTICS
 from busctrl.analysis.psd import response_psd
 from busctrl.analysis.quadrature import frequency_grid
 from busctrl.analysis.seatrms import SEAT_STATISTICS
-from busctrl.analysis.sweep import DEFAULT_DENSITY, STATISTICS, comfort_sweep, make_sweep_road
+from busctrl.analysis.sweep import DEFAULT_DENSITY, comfort_sweep, make_sweep_road
 
 NAME = "sweep"
 

@@ -57,9 +57,9 @@ def test_every_key_names_its_unit():
 
 
 def test_the_libraries_results_use_the_vocabulary():
+    from busctrl.analysis.bodyseat import STATISTICS
     from busctrl.analysis.seatrms import SEAT_STATISTICS
     from busctrl.analysis.simulation import seat_statistics
-    from busctrl.analysis.sweep import STATISTICS
     from busctrl.controllers.strategies import METRICS as STRATEGY_METRICS
     from busctrl.design.coupling import QUANTITIES as DESIGN_QUANTITIES
 

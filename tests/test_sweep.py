@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 
 from busctrl import PAPER_ABSORBERS, paper_bus, seat_rms
-from busctrl.analysis.sweep import STATISTICS, SweepInterrupted, comfort_sweep, sweep_samples
+from busctrl.analysis.bodyseat import STATISTICS
+from busctrl.analysis.sweep import SweepInterrupted, comfort_sweep, sweep_samples
 from busctrl.cli import main
 from busctrl.errors import ParameterError
 from busctrl.road.profiles import iso8608_road, paper_road

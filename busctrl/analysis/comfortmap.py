@@ -6,16 +6,14 @@ are worst, and where on the floor. It returns the four seat statistics of every 
 vertical acceleration ``a_w`` of the floor on a grid of body points, by the spectral
 method (the response PSD integrated over the road's band, :func:`busctrl.analysis.quadrature.integrate_psd`).
 
-Method. One modal frequency response of the whole interconnected vehicle
-(:class:`busctrl.analysis.frequency.ModalResponse`) gives the body's heave, roll and pitch per
-unit profile of each road track, every axle's delay exact (:mod:`busctrl.road.inputs`).
-Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
-a seat (and its absorber) sees only its body point, so its displacement is its chain's
-transmissibility times the base displacement (:func:`busctrl.model.seat_chain.seat_chain`),
-the seats' reaction on the body being already in the body's response. The cost is one
-small response (3 outputs) plus a few operations per seat and floor point, so it grows
-about linearly with the seats; the tests check it against the seat outputs of
-:func:`busctrl.build_bus` through :func:`control.frequency_response`.
+Method. The body-to-seat engine (:class:`busctrl.analysis.bodyseat.BodyToSeat`) on the
+whole interconnected vehicle (:func:`busctrl.build_bus`): one modal frequency response gives
+the body's heave, roll and pitch per unit profile of each road track, every axle's delay
+exact; every floor point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every
+seat (its chain's transmissibility times its base point's displacement). The grid is refined
+until every variance has converged (:func:`busctrl.analysis.quadrature.integrate_psd`); the
+tests check the result against the seat outputs of :func:`busctrl.build_bus` through
+:func:`control.frequency_response`.
 """
 
 from __future__ import annotations
@@ -26,18 +24,23 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.bodyseat import BODY_DOFS, STATISTICS, BodyToSeat, body_points
+from busctrl.analysis.frequency import ModalResponse
+from busctrl.analysis.quadrature import integrate_psd
 from busctrl.errors import ParameterError
-from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
+from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
+from busctrl.model.bus import build_bus
 from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import road_inputs
+from busctrl.road.profiles import paper_road
+from busctrl.road.shaping import check_road
 
 __all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]
 
 #: Bounds of ISO 2631-1 Annex C's (overlapping) comfort ranges [m/s²].
 ISO2631_COMFORT_BOUNDS_M_S2: tuple[float, ...] = (0.315, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5)
 
-_BODY_DOFS = ("z_body", "roll_body", "pitch_body")
-_STATISTICS = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS)
 
 
 @dataclass(frozen=True)
@@ -194,15 +197,6 @@ def comfort_map(
     >>> m.floor_weighted_acceleration_rms_m_s2.shape
     (5, 20)
     """
-    from busctrl.analysis.comfort import wk_weighting
-    from busctrl.analysis.frequency import ModalResponse
-    from busctrl.analysis.quadrature import integrate_psd
-    from busctrl.model.bus import build_bus
-    from busctrl.model.seat_chain import SeatElements, seat_chain
-    from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
-    from busctrl.road.profiles import paper_road
-    from busctrl.road.shaping import check_road
-
     road = paper_road() if road is None else road
     band = check_road(road)
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
@@ -210,33 +204,20 @@ def comfort_map(
     fitted = bus.absorbers
     x_m, y_m = floor_grid(v, nx, ny)
     fx, fy = np.meshgrid(x_m, y_m)  # (ny, nx)
-    points = np.stack([np.ones(fx.size), fy.ravel(), -fx.ravel()])  # (3, n_floor): z + yφ − xθ
-    seats = list(v.seats)
-    bases = np.array([[1.0, s.y, -s.x] for s in seats]).reshape(-1, 3).T  # (3, n_seats)
-    chains = [SeatElements(s.mass, s.stiffness, s.damping, fitted.get(s.name)) for s in seats]
-    inputs = road_inputs(v)
+    points = body_points(fx.ravel(), fy.ravel())  # (n_floor, 3): z + yφ − xθ
+    seats = list(v.seat_names)
+    response = ModalResponse(bus, inputs=road_inputs(v), outputs=list(BODY_DOFS))  # diagonalised once
 
     def psd(f: np.ndarray) -> np.ndarray:
-        w = 2 * np.pi * f
-        H = ModalResponse(bus, inputs=inputs, outputs=list(_BODY_DOFS))(w)
-        body = track_transfer(H, track_phasors(w, v, road.speed))  # (3, 2, n_f)
-        phi = np.asarray(road.psd(f), dtype=float)
-        wk_acc = -(w**2) * np.asarray(wk_weighting(f))  # displacement -> Wk-weighted acceleration
-        floor = np.einsum("dp,dtk->ptk", points, body)
-        rows = [np.sum(np.abs(floor * wk_acc) ** 2, axis=1)]
-        if seats:
-            base = np.einsum("ds,dtk->stk", bases, body)  # (n_s, 2, n_f)
-            t_s, _, _ = seat_chain(w, chains)
-            z = t_s[:, None, :] * base
-            for h in (z * wk_acc, z * -(w**2), z, z - base):
-                rows.append(np.sum(np.abs(h) ** 2, axis=1))
-        return np.concatenate(rows, axis=0) * phi[None, :]
+        engine = BodyToSeat(response, v, fitted, seats, f)
+        unit = np.concatenate([engine.point_psd(road.speed, points), engine.seat_psd(road.speed).reshape(-1, f.size)])
+        return unit * np.asarray(road.psd(f), dtype=float)[None, :]
 
     variance, n_points, _ = integrate_psd(psd, bus, band, rtol=rtol)
     rms = np.sqrt(np.maximum(variance, 0.0))
     n_floor, n_s = fx.size, len(seats)
     floor_aw = rms[:n_floor].reshape(fx.shape)
     stats = rms[n_floor:].reshape(4, n_s) if n_s else np.zeros((4, 0))
-    table = {s.name: {key: float(stats[k, i]) for k, key in enumerate(_STATISTICS)} for i, s in enumerate(seats)}
+    table = {s: {key: float(stats[k, i]) for k, key in enumerate(STATISTICS)} for i, s in enumerate(seats)}
     return ComfortMap(vehicle=v, absorbers=dict(fitted), road=road, seats=table, x_m=x_m, y_m=y_m,
                       floor_weighted_acceleration_rms_m_s2=floor_aw, band_hz=band, n_points=n_points)

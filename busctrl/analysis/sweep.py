@@ -22,20 +22,16 @@ values, so ``nominal.with_values(row values).with_load(row load)`` rebuilds its 
 
 Method (spectral, the road's band). For each vehicle sample and load case the bus's
 M, C, K are assembled directly (:func:`busctrl.model.matrices.assemble`) and diagonalised once
-(:class:`busctrl.analysis.frequency.ModalResponse`, the modal engine) on one frequency grid
-that resolves its lightly damped poles (:meth:`busctrl.analysis.quadrature.Quadrature.resolving` at a
-fixed ``density``, default 4, i.e. two doublings finer than the first grid
-:func:`busctrl.analysis.quadrature.integrate_psd` tries). That response, from every wheel's road
-input to the body's heave, roll and pitch, serves every speed and road: a speed only
-changes the axles' delays (:func:`busctrl.road.inputs.track_phasors`), a road only the PSD.
-Per unit profile of a track, a seat's base point moves ``b = z_b + y·φ − x·θ``; the seat
-(and its absorber) sees only that point, so its displacement is ``z = T_s·b`` with the
-chain's transmissibility ``T_s`` (:func:`busctrl.model.seat_chain.seat_chain`; the seats'
-reactions on the body are already in the body's response, as in
-:func:`busctrl.comfort_map`), its acceleration ``−ω² z``, the Wk-weighted acceleration
-``Wk·(−ω² z)`` and the travel ``z − b``. The one-sided PSD sums the two independent tracks
-and is integrated by that quadrature (the trapezoidal rule); the cost per point grows about linearly with
-the seats reported. The tests check the result
+by the body-to-seat engine (:class:`busctrl.analysis.bodyseat.BodyToSeat`, the comfort map's
+too) on one frequency grid that resolves its lightly damped poles
+(:meth:`busctrl.analysis.quadrature.Quadrature.resolving` at a fixed ``density``, default 4,
+i.e. two doublings finer than the first grid :func:`busctrl.analysis.quadrature.integrate_psd`
+tries). That response, from every wheel's road input to the body's heave, roll and pitch,
+serves every speed and road: a speed only changes the axles' delays
+(:func:`busctrl.road.inputs.track_phasors`), a road only the PSD; every seat follows from its
+base point by exact algebra. The one-sided PSD sums the two independent tracks and is
+integrated by that quadrature (the trapezoidal rule); the cost per point grows about
+linearly with the seats reported. The tests check the result
 against :func:`busctrl.seat_rms` (which refines its grid until converged to 0.1 %) and
 against a twice finer grid.
 
@@ -61,13 +57,15 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.bodyseat import STATISTICS, BodyToSeat
+from busctrl.analysis.quadrature import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
+from busctrl.model.matrices import assemble
 from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle, as_vehicle
 
 __all__ = [
-    "STATISTICS",
     "ROADS",
     "LOADS",
     "DEFAULT_DENSITY",
@@ -80,13 +78,6 @@ __all__ = [
     "write_table",
 ]
 
-#: The four seat statistics of every row, in column order (the keys of :func:`busctrl.seat_rms`).
-STATISTICS: tuple[str, ...] = (
-    WEIGHTED_ACCELERATION_RMS,
-    ACCELERATION_RMS,
-    DISPLACEMENT_RMS,
-    TRAVEL_RMS,
-)
 #: Road names: the paper's road and the ISO 8608 classes.
 ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
 #: Load cases (:meth:`busctrl.Vehicle.with_load`).
@@ -95,7 +86,6 @@ LOADS: tuple[str, ...] = ("full", "empty")
 DEFAULT_DENSITY: int = 4
 
 _KEY_COLUMNS = ("speed_kmh", "road", "load", "sample", "seat")
-_BODY_DOFS = ("z_body", "roll_body", "pitch_body")
 
 
 # --- input checking -----------------------------------------------------------------------
@@ -261,66 +251,19 @@ def sweep_samples(vehicle: Vehicle, vary: Mapping[str, float], samples: int, see
 
 
 # --- the evaluation engine (runs in the workers) ------------------------------------------------
-class _ModalModel:
-    """One vehicle's modal response on its grid, reused for every speed and road."""
+class _VehicleModel:
+    """One vehicle's body-to-seat engine on its grid, reused for every speed and road."""
 
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], seats: Sequence[str],
                  band_hz: tuple[float, float], density: int) -> None:
-        from busctrl.analysis.comfort import wk_weighting
-        from busctrl.analysis.frequency import ModalResponse
-        from busctrl.analysis.quadrature import Quadrature
-        from busctrl.model.matrices import assemble
-        from busctrl.model.seat_chain import SeatElements, seat_chain
-        from busctrl.road.inputs import TRACKS, road_inputs
-
-        self.vehicle = vehicle
         sys = assemble(vehicle, absorbers).state_space()
         self.quadrature = Quadrature.resolving(sys, band_hz, density=density)
-        self.f = self.quadrature.f_hz
-        self.w = 2 * np.pi * self.f
-        self.seats = tuple(seats)
-        n_w = len(vehicle.wheels)
-        # the body's heave, roll, pitch per metre of road under each wheel (road rate = jω·road)
-        H = ModalResponse(sys, inputs=road_inputs(vehicle), outputs=list(_BODY_DOFS))(self.w)
-        self.body = H[:, :n_w] + (1j * self.w) * H[:, n_w:]  # (3, n_wheels, n_f)
-        self.bases = np.array([[1.0, vehicle.seat(s).y, -vehicle.seat(s).x] for s in self.seats]).reshape(-1, 3)
-        # a seat (and its absorber) sees only its body point: z = T_s·base; its reaction on the
-        # body is already in the body's response
-        fitted = dict(absorbers)
-        chains = [SeatElements(vehicle.seat(s).mass, vehicle.seat(s).stiffness, vehicle.seat(s).damping,
-                               fitted.get(s)) for s in self.seats]
-        self.t_s = seat_chain(self.w, chains)[0] if chains else np.zeros((0, self.w.size), dtype=complex)
-        self.sides = [[i for i, wh in enumerate(vehicle.wheels) if wh.side == side] for side in TRACKS]
-        w2 = self.w**2
-        self.acc2 = w2 * w2
-        self.aw2 = self.acc2 * np.abs(np.asarray(wk_weighting(self.f))) ** 2
-        self._unit: dict[float, np.ndarray] = {}
-
-    def unit_psd(self, speed: float) -> np.ndarray:
-        """PSDs per unit road PSD, shape (4, n_seats, n_f), in the order of :data:`STATISTICS`."""
-        if speed not in self._unit:
-            from busctrl.road.inputs import track_phasors
-
-            n_w = len(self.vehicle.wheels)
-            phasors = track_phasors(self.w, self.vehicle, speed)[:, :n_w]  # e^{-jωτ} on each track's wheels
-            sz = np.zeros(self.t_s.shape)
-            st = np.zeros(self.t_s.shape)
-            for t, wheels in enumerate(self.sides):
-                body = self.body[:, wheels[0]] * phasors[t, wheels[0]]
-                for i in wheels[1:]:
-                    body = body + self.body[:, i] * phasors[t, i]
-                base = self.bases @ body  # (n_seats, n_f) per unit profile of track t
-                z = self.t_s * base
-                travel = z - base
-                sz += z.real**2 + z.imag**2  # the two tracks are independent
-                st += travel.real**2 + travel.imag**2
-            self._unit = {speed: np.stack([sz * self.aw2, sz * self.acc2, sz, st])}
-        return self._unit[speed]
+        self.engine = BodyToSeat(sys, vehicle, absorbers, seats, self.quadrature.f_hz)
 
     def statistics(self, speed: float, road: Any) -> np.ndarray:
         """The four statistics of every seat, shape (n_seats, 4) [m/s², m/s², m, m]."""
-        psd = np.asarray(road.psd(self.f), dtype=float)
-        variance = self.quadrature.integrate(self.unit_psd(speed) * psd)  # (4, n_seats)
+        psd = np.asarray(road.psd(self.quadrature.f_hz), dtype=float)
+        variance = self.quadrature.integrate(self.engine.seat_psd(speed) * psd)  # (4, n_seats)
         return np.sqrt(np.maximum(variance, 0.0)).T
 
 
@@ -357,7 +300,7 @@ def _run_batch(ctx: _Context, points: Sequence[_Point]) -> list[tuple[int, np.nd
             band = (float(road.band_hz[0]), float(road.band_hz[1]))
             if (sample, load, band) != key:
                 key = (sample, load, band)
-                model = _ModalModel(_sample_vehicle(ctx, values, load), ctx.absorbers, ctx.seats, band,
+                model = _VehicleModel(_sample_vehicle(ctx, values, load), ctx.absorbers, ctx.seats, band,
                                     ctx.density)
             out.append((index, model.statistics(speed, road)))  # type: ignore[union-attr]
     return out

@@ -90,7 +90,8 @@ def _speeds(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from busctrl.analysis.sweep import STATISTICS, SweepInterrupted, check_table_path, comfort_sweep
+    from busctrl.analysis.bodyseat import STATISTICS
+    from busctrl.analysis.sweep import SweepInterrupted, check_table_path, comfort_sweep
 
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
