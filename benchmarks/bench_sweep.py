@@ -31,7 +31,8 @@ from busctrl.analysis.bodyseat import STATISTICS
 from busctrl.analysis.psd import response_psd
 from busctrl.analysis.quadrature import frequency_grid
 from busctrl.analysis.seatrms import SEAT_STATISTICS
-from busctrl.analysis.sweep import DEFAULT_DENSITY, comfort_sweep, make_sweep_road
+from busctrl.analysis.sweep import comfort_sweep
+from busctrl.analysis.sweepgrid import DEFAULT_DENSITY, make_sweep_road
 
 NAME = "sweep"
 

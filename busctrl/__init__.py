@@ -42,7 +42,8 @@ from busctrl.analysis.psd import response_psd
 from busctrl.analysis.seatrms import seat_rms
 from busctrl.analysis.simulation import simulate
 from busctrl.analysis.spectral import spectral_rms
-from busctrl.analysis.sweep import SweepInterrupted, SweepResult, comfort_sweep
+from busctrl.analysis.sweep import comfort_sweep
+from busctrl.analysis.sweepresult import SweepInterrupted, SweepResult
 from busctrl.controllers import (
     LQRWeights,
     SensorNoise,

@@ -12,7 +12,9 @@ import pytest
 
 from busctrl import PAPER_ABSORBERS, paper_bus, seat_rms
 from busctrl.analysis.bodyseat import STATISTICS
-from busctrl.analysis.sweep import SweepInterrupted, comfort_sweep, sweep_samples
+from busctrl.analysis.sweep import comfort_sweep
+from busctrl.analysis.sweepgrid import sweep_samples
+from busctrl.analysis.sweepresult import SweepInterrupted
 from busctrl.cli import main
 from busctrl.errors import ParameterError
 from busctrl.road.profiles import iso8608_road, paper_road

@@ -12,7 +12,13 @@
 :mod:`busctrl.analysis.seatrms`            seat RMS by one of the three methods
 :mod:`busctrl.analysis.methodcomparison`   the three methods side by side
 :mod:`busctrl.analysis.comfort`            ISO 2631-1 weightings and comfort metrics
+:mod:`busctrl.analysis.bodyseat`           the body-to-seat engine: seats and floor points
+                                           from the body's motion
 :mod:`busctrl.analysis.comfortmap`         comfort at every seat and over the floor
+:mod:`busctrl.analysis.sweepgrid`          a sweep's grid: roads, speeds, loads, samples
+:mod:`busctrl.analysis.executors`          where a sweep's batches run: here, processes, Dask
+:mod:`busctrl.analysis.tables`             tables to Parquet or CSV, atomically
+:mod:`busctrl.analysis.sweepresult`        a sweep's result: rows, summary, correlations
 :mod:`busctrl.analysis.sweep`              comfort over speeds, roads, loads and uncertain
                                            parameters
 =========================================  ==================================================

@@ -95,56 +95,24 @@ class ComfortMap:
         """Top view of the vehicle: the floor's ``a_w`` as a heat map, seats as markers, axles drawn.
 
         Each seat's marker is coloured by its own (seat-mass) ``a_w`` on the same scale as the
-        floor; the colour bar marks the bounds of ISO 2631-1's comfort ranges.
+        floor; the colour bar marks the bounds of ISO 2631-1's comfort ranges
+        (:func:`busctrl.plots.comfortmap.plot_comfort_map`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure sized to the vehicle by default.
+        labels : bool
+            Write each seat's name by its marker.
 
         Returns
         -------
         matplotlib.axes.Axes
         """
-        import matplotlib.pyplot as plt
-        from matplotlib.colors import Normalize
+        # a result's .plot(): busctrl.plots is the layer above, imported when a figure is asked for
+        from busctrl.plots.comfortmap import plot_comfort_map
 
-        from busctrl.analysis.comfort import COMFORT_REACTIONS
-
-        if ax is None:
-            length = float(np.ptp(self.x_m)) or 1.0
-            width = float(np.ptp(self.y_m)) or 1.0
-            _, ax = plt.subplots(figsize=(min(16.0, 3.0 + 0.9 * length), 2.2 + 1.1 * width), constrained_layout=True)
-        floor = self.floor_weighted_acceleration_rms_m_s2
-        seat_aw = np.array([v[WEIGHTED_ACCELERATION_RMS] for v in self.seats.values()])
-        values = np.concatenate([floor.ravel(), seat_aw])
-        norm = Normalize(vmin=0.0, vmax=float(values.max()) * 1.05 if values.size else 1.0)
-        mesh = ax.pcolormesh(self.x_m, self.y_m, floor, shading="gouraud", cmap="viridis", norm=norm)
-        for axle in self.vehicle.axles:
-            ax.plot([axle.x, axle.x], [-axle.tyre_half_track, axle.tyre_half_track], color="0.15", lw=2.5)
-            for y in (-axle.tyre_half_track, axle.tyre_half_track):
-                ax.add_patch(plt.Rectangle((axle.x - 0.5, y - 0.12), 1.0, 0.24, color="0.15"))
-            ax.annotate(f"{axle.name} axle", (axle.x, -axle.tyre_half_track - 0.2), ha="center", va="top",
-                        fontsize=7)
-        if self.seats:
-            xs = [self.vehicle.seat(s).x for s in self.seats]
-            ys = [self.vehicle.seat(s).y for s in self.seats]
-            ax.scatter(xs, ys, c=seat_aw, cmap="viridis", norm=norm, s=70, marker="s", edgecolors="white",
-                       linewidths=1.0, zorder=3)
-            if labels:
-                small = 6 if len(self.seats) > 20 else 8
-                for name, x, y in zip(self.seats, xs, ys):
-                    ax.annotate(name, (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
-                                fontsize=small, color="white", zorder=4)
-        bar = ax.figure.colorbar(mesh, ax=ax, pad=0.01)
-        bar.set_label("Wk-weighted RMS acceleration a_w [m/s²]")
-        top = norm.vmax
-        for lo, hi, label in COMFORT_REACTIONS:
-            if lo < top:
-                bar.ax.axhline(lo, color="white", lw=0.8)
-                mid = min((lo + min(hi, top)) / 2, top)
-                bar.ax.text(1.6, mid, label, transform=bar.ax.get_yaxis_transform(), fontsize=6, va="center")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x, forward of the centre of gravity [m] (front to the right)")
-        ax.set_ylabel("y, left [m]")
-        ax.set_title(f"{self.vehicle.name}: ride comfort on the floor and at the seats "
-                     f"({self.road.speed * 3.6:.0f} km/h)", fontsize=10)
-        return ax
+        return plot_comfort_map(self, ax, labels=labels)
 
 
 def floor_grid(vehicle: Vehicle, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:

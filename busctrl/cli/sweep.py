@@ -26,7 +26,7 @@ _CLI_NAMES = {"speeds_kmh": "--speeds-kmh", "roads": "--roads", "loads": "--load
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from busctrl.analysis.sweep import LOADS, ROADS
+    from busctrl.analysis.sweepgrid import LOADS, ROADS
 
     parser = subparsers.add_parser(
         "sweep", help="comfort across speeds, roads, load cases and parameter uncertainty",
@@ -91,7 +91,9 @@ def _speeds(text: str) -> list[float]:
 
 def run(args: argparse.Namespace) -> int:
     from busctrl.analysis.bodyseat import STATISTICS
-    from busctrl.analysis.sweep import SweepInterrupted, check_table_path, comfort_sweep
+    from busctrl.analysis.sweep import comfort_sweep
+    from busctrl.analysis.sweepresult import SweepInterrupted
+    from busctrl.analysis.tables import check_table_path
 
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
