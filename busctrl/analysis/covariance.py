@@ -51,6 +51,7 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
+from busctrl.analysis.comfort import wk_filter
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
     ACCELERATION_RMS,
@@ -60,7 +61,7 @@ from busctrl.metrics import (
     WEIGHTED_ACCELERATION_RMS,
     StationaryRMS,
 )
-from busctrl.model.vehicle import Vehicle
+from busctrl.model.vehicle import Vehicle, as_vehicle
 from busctrl.road.inputs import road_inputs, vehicle_of
 from busctrl.road.shaping import (
     DEFAULT_PADE_FREQUENCY_HZ,
@@ -167,8 +168,6 @@ def road_driven_system(
     ['noise_left', 'noise_right']
     >>> rms = output_rms(sys, ["aw_driver"], band_hz=(0.5, 50.0))
     """
-    from busctrl.analysis.comfort import wk_filter
-
     if not isinstance(bus, ct.StateSpace) or not bus.isctime():
         raise ParameterError("bus: expected a continuous-time control.StateSpace from build_bus, "
                              f"got {type(bus).__name__}")
@@ -541,8 +540,6 @@ def covariance_model_summary(road: object, *, vehicle: Vehicle | None = None, pa
         which 99.9 % of every seat statistic's variance lies) and ``pade_phase_error_deg``
         (the largest phase error of any axle's delay there [deg]).
     """
-    from busctrl.model.vehicle import as_vehicle
-
     lo, hi = check_road(road)
     fit = fit_road_psd(road, order=shaping_order)
     v = as_vehicle(vehicle)

@@ -48,12 +48,14 @@ import os
 import threading
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 import scipy.signal
 import threadpoolctl
 
+from busctrl.analysis.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
     ACCELERATION_PEAK,
@@ -151,41 +153,25 @@ def _phi12(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return phi1, phi2
 
 
-def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, u: np.ndarray,
-                       dt: float, *, x0: np.ndarray | None = None, return_states: bool = False,
-                       progress: bool = False, out: np.ndarray | None = None,
-                       ) -> tuple[np.ndarray, np.ndarray | None] | None:
-    """Exact first-order-hold response of ``x' = Ax + Bu, y = Cx + Du`` by modal recurrences.
+@dataclass(frozen=True)
+class _Modes:
+    """The modes of ``x' = Ax + Bu`` sampled every ``dt``: one per conjugate pair (weight 2), real ones weight 1.
 
-    Parameters
-    ----------
-    A, B, C, D : ndarray
-        Real state-space matrices, shapes (n, n), (n, m), (p, n), (p, m).
-    u : ndarray, shape (m, n_t)
-        Input samples at ``t_k = t_0 + k·dt``, linear in between.
-    dt : float
-        Time step [s].
-    x0 : ndarray, shape (n,), optional
-        Initial state (zero by default).
-    return_states : bool
-        Also return the state trajectory, shape (n, n_t).
-    progress : bool
-        Show a tqdm progress bar over blocks of samples.
-    out : ndarray, shape (p, n_t), optional
-        C-contiguous buffer for the outputs (reused by :func:`simulate`, which copies the
-        result into its TimeResponseData anyway); a new array by default.
-
-    Returns
-    -------
-    (y, x) : ndarray (p, n_t) and ndarray (n, n_t) or None
-        ``y`` is ``out`` when given. Or ``None`` when ``A`` is not safely diagonalisable (the
-        caller then falls back).
+    ``η = V⁻¹x`` kept for ``Im λ >= 0``; ``η_{k+1} = E η_k + β0 g_k + β1 g_{k+1}`` with ``g = Bm u``.
     """
-    n = A.shape[0]
-    n_t = u.shape[1]
-    x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
-    if n == 0:
-        return np.matmul(D, u, out=out), (np.zeros((0, n_t)) if return_states else None)
+
+    pair: np.ndarray  # (r,) bool: one of a conjugate pair
+    Bm: np.ndarray  # (r, m): g = Bm u
+    eta0: np.ndarray  # (r,): initial modal state
+    CV: np.ndarray  # (p, r): C V, weighted
+    VV: np.ndarray  # (n, r): V, weighted
+    E: np.ndarray  # (r,): e^{λ dt}
+    beta0: np.ndarray  # (r,): weight of g_k
+    beta1: np.ndarray  # (r,): weight of g_{k+1}
+
+
+def _modes(A: np.ndarray, B: np.ndarray, C: np.ndarray, x0: np.ndarray, dt: float) -> _Modes | None:
+    """The modal recurrence of ``A, B, C`` at step ``dt`` [s], or None when ``A`` is not safely diagonalisable."""
     lam, V = np.linalg.eig(A)
     cond = np.linalg.cond(V)
     if not np.isfinite(cond) or cond > _MAX_EIGVEC_CONDITION:
@@ -198,60 +184,87 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
         return None
     Vinv = np.linalg.inv(V)
     lam_k, pair = lam[keep], pos[keep]
-    Bm = (Vinv @ B)[keep]  # (r, m): g = Bm u
-    eta0 = (Vinv @ x0)[keep]
     weight = np.where(pair, 2.0, 1.0)
-    CV = (C @ V)[:, keep] * weight  # (p, r)
-    VV = V[:, keep] * weight
     phi1, phi2 = _phi12(lam_k * dt)
-    E = np.exp(lam_k * dt)
-    beta1 = dt * phi2  # weight of g_{k+1}
-    beta0 = dt * (phi1 - phi2)  # weight of g_k
-    # Real arithmetic: multiplying (1 − E q⁻¹)η = (β1 + β0 q⁻¹)g by (1 − Ē q⁻¹) gives, for k >= 2,
-    # den(q) η_k = c0 g_k + c1 g_{k-1} + c2 g_{k-2} with the real den = 1 − 2Re(E) q⁻¹ + |E|² q⁻².
-    # Re η and Im η are then all-pole real filters of K @ [u_k; u_{k-1}; u_{k-2}]; a real mode
-    # keeps its first-order recurrence (c2 = 0) and one row.
+    return _Modes(pair=pair, Bm=(Vinv @ B)[keep], eta0=(Vinv @ x0)[keep], CV=(C @ V)[:, keep] * weight,
+                  VV=V[:, keep] * weight, E=np.exp(lam_k * dt), beta0=dt * (phi1 - phi2), beta1=dt * phi2)
+
+
+@dataclass(frozen=True)
+class _Filters:
+    """The modes as real all-pole filters: rows of ``Re η`` (and ``Im η`` for a pair)."""
+
+    K: np.ndarray  # (n_rows, 3m): each row's filter input from [u_k; u_{k-1}; u_{k-2}]
+    den: list[list[float]]  # per mode: the filter's denominator
+    C_cols: list[np.ndarray]  # per row: its column of the outputs' matrix
+    V_cols: list[np.ndarray]  # per row: its column of the states' matrix
+    rows: list[slice]  # per mode: its rows
+
+
+def _real_filters(m: _Modes) -> _Filters:
+    """The modes' real filters.
+
+    Real arithmetic: multiplying ``(1 − E q⁻¹)η = (β1 + β0 q⁻¹)g`` by ``(1 − Ē q⁻¹)`` gives, for k >= 2,
+    ``den(q) η_k = c0 g_k + c1 g_{k-1} + c2 g_{k-2}`` with the real ``den = 1 − 2Re(E) q⁻¹ + |E|² q⁻²``.
+    ``Re η`` and ``Im η`` are then all-pole real filters of ``K @ [u_k; u_{k-1}; u_{k-2}]``; a real
+    mode keeps its first-order recurrence (``c2 = 0``) and one row.
+    """
+    pair, E, beta0, beta1 = m.pair, m.E, m.beta0, m.beta1
     c = np.stack([beta1, np.where(pair, beta0 - beta1 * E.conj(), beta0), np.where(pair, -beta0 * E.conj(), 0)])
     K_rows, den, C_cols, V_cols, rows = [], [], [], [], []
-    for i in range(lam_k.size):
-        taps = (c[:, i, None] * Bm[i]).reshape(-1)  # (3m,): coefficients of u_k, u_{k-1}, u_{k-2}
+    for i in range(E.size):
+        taps = (c[:, i, None] * m.Bm[i]).reshape(-1)  # (3m,): coefficients of u_k, u_{k-1}, u_{k-2}
         first = len(K_rows)
         if pair[i]:
             K_rows += [taps.real, taps.imag]
             den.append([1.0, -2 * E[i].real, abs(E[i]) ** 2])
-            C_cols += [CV[:, i].real, -CV[:, i].imag]
-            V_cols += [VV[:, i].real, -VV[:, i].imag]
+            C_cols += [m.CV[:, i].real, -m.CV[:, i].imag]
+            V_cols += [m.VV[:, i].real, -m.VV[:, i].imag]
         else:
             K_rows.append(taps.real)
             den.append([1.0, -E[i].real])
-            C_cols.append(CV[:, i].real)
-            V_cols.append(VV[:, i].real)
+            C_cols.append(m.CV[:, i].real)
+            V_cols.append(m.VV[:, i].real)
         rows.append(slice(first, len(K_rows)))
-    K = np.array(K_rows)
-    n_rows = K.shape[0]
-    # η_0 and η_1 directly (complex); they also start the real filters
-    g01 = Bm @ u[:, :2]
-    eta01 = np.stack([eta0, E * eta0 + beta1 * g01[:, -1] + beta0 * g01[:, 0]], axis=1)[:, :n_t]
-    head = np.empty((n_rows, eta01.shape[1]))
+    return _Filters(K=np.array(K_rows), den=den, C_cols=C_cols, V_cols=V_cols, rows=rows)
+
+
+def _start(m: _Modes, f: _Filters, u: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``η_0`` and ``η_1`` directly (complex) as the filters' first rows, and the filters' states after them."""
+    n_t = u.shape[1]
+    g01 = m.Bm @ u[:, :2]
+    eta01 = np.stack([m.eta0, m.E * m.eta0 + m.beta1 * g01[:, -1] + m.beta0 * g01[:, 0]], axis=1)[:, :n_t]
+    head = np.empty((f.K.shape[0], eta01.shape[1]))
     zi = []
-    for i, rs in enumerate(rows):
+    for i, rs in enumerate(f.rows):
         parts_i = [eta01[i].real, eta01[i].imag][:rs.stop - rs.start]
         head[rs] = parts_i
         if eta01.shape[1] == 2:
             # lfilter state after the outputs η_1, η_0 of the all-pole filter (scipy.signal.lfiltic)
-            a = np.asarray(den[i])
+            a = np.asarray(f.den[i])
             hist = np.array(parts_i)[:, ::-1]  # [η_1, η_0] per row
             zi.append(np.stack([-hist[:, :a.size - 1 - j] @ a[j + 1:] for j in range(a.size - 1)], axis=1))
+    return head, zi
+
+
+def _filter_blocks(f: _Filters, head: np.ndarray, zi: list[np.ndarray], u: np.ndarray, D: np.ndarray,
+                   y: np.ndarray, x: np.ndarray | None, V_stack: np.ndarray, progress: bool) -> None:
+    """Run the filters block by block on a few threads, writing each block's outputs ``y`` (and states ``x``).
+
+    The modes are split into groups, one per thread (this one and the pool's); each group filters
+    its modes along the whole record, and the last group to finish a block forms that block's
+    outputs, so there is no barrier between blocks.
+    """
+    n_t = u.shape[1]
+    n_rows = f.K.shape[0]
     cols_d = np.flatnonzero(np.any(D != 0, axis=0))  # inputs with a feedthrough (few on the bus)
     # y = [C_cols, D_used] @ [Re η; Im η; u_used]: one contiguous real product per block
-    C_stack = np.hstack([np.array(C_cols).T, D[:, cols_d]])
-    V_stack = np.array(V_cols).T
-    y = np.empty((C.shape[0], n_t)) if out is None else out  # each block's product is written in place
-    x = np.zeros((n, n_t)) if return_states else None
+    C_stack = np.hstack([np.array(f.C_cols).T, D[:, cols_d]])
+    rows, den, K = f.rows, f.den, f.K
     starts = range(0, n_t, _CHUNK)
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # start-up time: tqdm (~40 ms) only when a bar is asked for
 
         bar = tqdm(total=len(starts), desc="simulate", unit="block", leave=False)
     n_workers = _pool()._max_workers
@@ -304,6 +317,51 @@ def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarra
             future.result()
         if bar is not None:
             bar.close()
+
+
+def modal_foh_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, u: np.ndarray,
+                       dt: float, *, x0: np.ndarray | None = None, return_states: bool = False,
+                       progress: bool = False, out: np.ndarray | None = None,
+                       ) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """Exact first-order-hold response of ``x' = Ax + Bu, y = Cx + Du`` by modal recurrences.
+
+    Parameters
+    ----------
+    A, B, C, D : ndarray
+        Real state-space matrices, shapes (n, n), (n, m), (p, n), (p, m).
+    u : ndarray, shape (m, n_t)
+        Input samples at ``t_k = t_0 + k·dt``, linear in between.
+    dt : float
+        Time step [s].
+    x0 : ndarray, shape (n,), optional
+        Initial state (zero by default).
+    return_states : bool
+        Also return the state trajectory, shape (n, n_t).
+    progress : bool
+        Show a tqdm progress bar over blocks of samples.
+    out : ndarray, shape (p, n_t), optional
+        C-contiguous buffer for the outputs (reused by :func:`simulate`, which copies the
+        result into its TimeResponseData anyway); a new array by default.
+
+    Returns
+    -------
+    (y, x) : ndarray (p, n_t) and ndarray (n, n_t) or None
+        ``y`` is ``out`` when given. Or ``None`` when ``A`` is not safely diagonalisable (the
+        caller then falls back).
+    """
+    n = A.shape[0]
+    n_t = u.shape[1]
+    x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
+    if n == 0:
+        return np.matmul(D, u, out=out), (np.zeros((0, n_t)) if return_states else None)
+    modes = _modes(A, B, C, x0, dt)
+    if modes is None:
+        return None
+    filters = _real_filters(modes)
+    head, zi = _start(modes, filters, u)
+    y = np.empty((C.shape[0], n_t)) if out is None else out  # each block's product is written in place
+    x = np.zeros((n, n_t)) if return_states else None
+    _filter_blocks(filters, head, zi, u, D, y, x, np.array(filters.V_cols).T, progress)
     return y, x
 
 
@@ -446,8 +504,6 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
         factor None for a zero signal. The Wk weighting is applied to the whole record (from rest)
         before the settling time is cut off.
     """
-    from busctrl.analysis.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
-
     labels = list(response.output_labels)
     if seats is None:  # every seat with z_<seat> and a_<seat> outputs (seat names have no "_")
         seats = [lbl[2:] for lbl in labels if lbl.startswith("a_") and "_" not in lbl[2:] and f"z_{lbl[2:]}" in labels]

@@ -198,7 +198,7 @@ def _evaluate(args: _Arguments, batches: list[list[Point]], n_points: int, progr
     finished = np.zeros(n_points, dtype=bool)
     bar = None
     if progress is None or progress:
-        from tqdm.auto import tqdm  # start-up time: tqdm is imported only when a bar is asked for
+        from tqdm.auto import tqdm  # start-up time: tqdm (~40 ms) only when a bar is asked for
 
         bar = tqdm(total=n_points, unit="point", desc="sweep", disable=None if progress is None else False)
 
