@@ -310,7 +310,8 @@ def weight_signal(acc: Sequence[float] | np.ndarray, fs: float, weighting_name: 
     return scipy.fft.irfft(spec * W, n=n_fft, axis=-1)[..., :n]
 
 
-def _maybe_weight(acc, fs, weighting_name):
+def _maybe_weight(acc: Record, fs: float | str | Sequence[str] | None,
+                  weighting_name: str | None) -> tuple[np.ndarray, float]:
     a, fs = _record(acc, fs)
     a, fs = _check_series(a, fs)
     if weighting_name is None:

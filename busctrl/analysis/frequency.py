@@ -22,7 +22,7 @@ vector, with the road-rate inputs ``jω·r``, is
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import control as ct
 import numpy as np
@@ -30,6 +30,7 @@ import numpy as np
 from busctrl.errors import ParameterError
 from busctrl.model.bus import build_bus
 from busctrl.model.matrices import assemble
+from busctrl.model.parameters import Absorber
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.road.profiles import PAPER_SPEED
@@ -373,7 +374,7 @@ def harmonic_road_response(
 def seat_displacement_amplitude(
     omega: Sequence[float] | np.ndarray,
     vehicle: Vehicle | None = None,
-    absorbers=None,
+    absorbers: Mapping[str, Absorber] | None = None,
     *,
     suspension_damping: bool = True,
     speed: float = PAPER_SPEED,

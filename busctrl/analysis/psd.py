@@ -24,7 +24,8 @@ band, is :mod:`busctrl.analysis.spectral`'s.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -91,16 +92,16 @@ class ResponsePSD:
         """Shape of :attr:`values`, ``(n_out, n_f)``."""
         return self.values.shape
 
-    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
         return self.values if dtype is None else self.values.astype(dtype)
 
     def __len__(self) -> int:
         return len(self.names)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[np.ndarray]:
         return iter(self.values)
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str | int | slice | tuple) -> np.ndarray:
         if isinstance(key, str):
             if key not in self.names:
                 raise ParameterError(f"output {key!r} not in this PSD; available: {list(self.names)}")
@@ -121,7 +122,7 @@ class ResponsePSD:
         v = Quadrature.trapezoid(self.f_hz[order]).integrate(self.values[:, order])
         return {n: float(x) for n, x in zip(self.names, v)}
 
-    def plot(self, ax=None, *, label_prefix: str = "", **line_kw: object):
+    def plot(self, ax: Any = None, *, label_prefix: str = "", **line_kw: object) -> Any:
         """Log-log plot of every PSD against frequency: rad/s at the bottom, Hz on top, densities per Hz.
 
         Parameters

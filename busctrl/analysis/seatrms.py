@@ -56,7 +56,22 @@ def _seat_table(values: Mapping[str, float], seats: Sequence[str]) -> dict[str, 
 
 
 def check_method(method: str) -> str:
-    """Return ``method`` if it is one of :data:`METHODS`, else raise :class:`~busctrl.ParameterError`."""
+    """Return ``method`` if it is one of :data:`METHODS`.
+
+    Parameters
+    ----------
+    method : str
+        ``"spectral"``, ``"covariance"`` or ``"simulation"``.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ParameterError
+        For any other name.
+    """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r}: expected one of {list(METHODS)}")
     return method

@@ -46,7 +46,7 @@ import contextlib
 import math
 import os
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -84,7 +84,7 @@ _BLAS_LIMITS: threadpoolctl.threadpool_limits | None = None
 
 
 @contextlib.contextmanager
-def _single_threaded_blas():
+def _single_threaded_blas() -> Iterator[None]:
     """Run BLAS calls on one thread while any thread is inside this context.
 
     The block products here are mid-sized; OpenBLAS would spread each over all cores and, on

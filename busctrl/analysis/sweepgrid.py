@@ -85,7 +85,25 @@ def _canonical_road(name: Any, what: str) -> str:
 
 
 def check_speeds(speeds_kmh: Any, what: str) -> tuple[float, ...]:
-    """``speeds_kmh`` (one or several) as a tuple of distinct positive speeds [km/h], or a ParameterError."""
+    """``speeds_kmh`` (one or several) as a tuple of distinct positive speeds [km/h].
+
+    Parameters
+    ----------
+    speeds_kmh : float or sequence of float
+        Forward speeds [km/h].
+    what : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    tuple of float
+        [km/h], in the order given.
+
+    Raises
+    ------
+    ParameterError
+        For no speed, a speed that is not a positive finite number, or one given twice.
+    """
     values = [speeds_kmh] if isinstance(speeds_kmh, (int, float)) else list(speeds_kmh)
     if not values:
         raise ParameterError(f"{what}: give at least one speed [km/h]")
@@ -120,12 +138,38 @@ def _canonical_load(name: Any, what: str) -> str:
 
 
 def check_roads(roads: Any, what: str) -> tuple[str, ...]:
-    """``roads`` (one name or several) as distinct canonical names of :data:`ROADS` (``iso-b`` is ``iso-B``)."""
+    """``roads`` (one name or several) as distinct canonical names of :data:`ROADS` (``iso-b`` is ``iso-B``).
+
+    Parameters
+    ----------
+    roads : str or sequence of str
+        Road names.
+    what : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    tuple of str
+        In the order given.
+    """
     return _check_names(roads, what, _canonical_road)
 
 
 def check_loads(loads: Any, what: str) -> tuple[str, ...]:
-    """``loads`` (one name or several) as distinct names of :data:`LOADS`."""
+    """``loads`` (one name or several) as distinct names of :data:`LOADS`.
+
+    Parameters
+    ----------
+    loads : str or sequence of str
+        Load case names.
+    what : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    tuple of str
+        In the order given.
+    """
     return _check_names(loads, what, _canonical_load)
 
 
@@ -194,7 +238,26 @@ def parse_vary(vary: str | Mapping[str, float] | None, vehicle: Vehicle, *, what
 
 
 def check_count(value: Any, what: str, minimum: int) -> int:
-    """``value`` as an int if it is a whole number >= ``minimum``, else a ParameterError naming ``what``."""
+    """``value`` as an int if it is a whole number >= ``minimum``.
+
+    Parameters
+    ----------
+    value : int
+        The count (not a bool).
+    what : str
+        The argument's name in error messages.
+    minimum : int
+        The smallest count allowed.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ParameterError
+        Naming ``what``.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ParameterError(f"{what} = {value!r}: expected a whole number >= {minimum}")
     return int(value)
