@@ -26,7 +26,6 @@ __all__ = [
     "ROADS",
     "LOADS",
     "DEFAULT_DENSITY",
-    "Point",
     "make_sweep_road",
     "check_speeds",
     "check_roads",
@@ -44,7 +43,8 @@ LOADS: tuple[str, ...] = ("full", "empty")
 #: Grid density of :func:`busctrl.analysis.quadrature.frequency_grid` used for every vehicle sample.
 DEFAULT_DENSITY: int = 4
 
-#: A point of the grid: (index, sample, values of the varied paths, load, speed [km/h], road name).
+# A point of the grid: (index, sample, values of the varied paths, load, speed [km/h], road name).
+# A type alias, so not in __all__ (autodoc cannot document one).
 Point = tuple[int, int, tuple[float, ...], str, float, str]
 
 
