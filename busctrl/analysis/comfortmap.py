@@ -4,18 +4,16 @@
 are worst, and where on the floor. It returns the four seat statistics of every seat
 (displacement, absolute and Wk-weighted acceleration, travel) and the Wk-weighted RMS
 vertical acceleration ``a_w`` of the floor on a grid of body points, by the spectral
-method (the response PSD integrated over the road's band, :func:`busctrl.analysis.spectral.integrate_psd`).
+method (the response PSD integrated over the road's band, :func:`busctrl.analysis.quadrature.integrate_psd`).
 
-Method. One modal frequency response of the whole interconnected vehicle
-(:class:`busctrl.analysis.frequency.ModalResponse`) gives the body's heave, roll and pitch per
-unit profile of each road track, every axle's delay exact (:mod:`busctrl.road.inputs`).
-Every body point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every seat:
-a seat (and its absorber) sees only its body point, so its displacement is its chain's
-transmissibility times the base displacement (:func:`busctrl.model.seat_chain.seat_chain`),
-the seats' reaction on the body being already in the body's response. The cost is one
-small response (3 outputs) plus a few operations per seat and floor point, so it grows
-about linearly with the seats; the tests check it against the seat outputs of
-:func:`busctrl.build_bus` through :func:`control.frequency_response`.
+Method. The body-to-seat engine (:class:`busctrl.analysis.bodyseat.BodyToSeat`) on the
+whole interconnected vehicle (:func:`busctrl.build_bus`): one modal frequency response gives
+the body's heave, roll and pitch per unit profile of each road track, every axle's delay
+exact; every floor point's motion is then exact algebra, ``z + y·φ − x·θ``, and so is every
+seat (its chain's transmissibility times its base point's displacement). The grid is refined
+until every variance has converged (:func:`busctrl.analysis.quadrature.integrate_psd`); the
+tests check the result against the seat outputs of :func:`busctrl.build_bus` through
+:func:`control.frequency_response`.
 """
 
 from __future__ import annotations
@@ -26,18 +24,23 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.bodyseat import BODY_DOFS, STATISTICS, BodyToSeat, body_points
+from busctrl.analysis.frequency import ModalResponse
+from busctrl.analysis.quadrature import integrate_psd
 from busctrl.errors import ParameterError
-from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
+from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import build_bus
 from busctrl.model.vehicle import Vehicle
+from busctrl.road.inputs import road_inputs
+from busctrl.road.profiles import paper_road
+from busctrl.road.shaping import check_road
 
 __all__ = ["ComfortMap", "comfort_map", "ISO2631_COMFORT_BOUNDS_M_S2"]
 
 #: Bounds of ISO 2631-1 Annex C's (overlapping) comfort ranges [m/s²].
 ISO2631_COMFORT_BOUNDS_M_S2: tuple[float, ...] = (0.315, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5)
 
-_BODY_DOFS = ("z_body", "roll_body", "pitch_body")
-_STATISTICS = (WEIGHTED_ACCELERATION_RMS, ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS)
 
 
 @dataclass(frozen=True)
@@ -92,56 +95,24 @@ class ComfortMap:
         """Top view of the vehicle: the floor's ``a_w`` as a heat map, seats as markers, axles drawn.
 
         Each seat's marker is coloured by its own (seat-mass) ``a_w`` on the same scale as the
-        floor; the colour bar marks the bounds of ISO 2631-1's comfort ranges.
+        floor; the colour bar marks the bounds of ISO 2631-1's comfort ranges
+        (:func:`busctrl.plots.comfortmap.plot_comfort_map`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure sized to the vehicle by default.
+        labels : bool
+            Write each seat's name by its marker.
 
         Returns
         -------
         matplotlib.axes.Axes
         """
-        import matplotlib.pyplot as plt
-        from matplotlib.colors import Normalize
+        # a result's .plot(): busctrl.plots is the layer above, imported when a figure is asked for
+        from busctrl.plots.comfortmap import plot_comfort_map
 
-        from busctrl.analysis.comfort import COMFORT_REACTIONS
-
-        if ax is None:
-            length = float(np.ptp(self.x_m)) or 1.0
-            width = float(np.ptp(self.y_m)) or 1.0
-            _, ax = plt.subplots(figsize=(min(16.0, 3.0 + 0.9 * length), 2.2 + 1.1 * width), constrained_layout=True)
-        floor = self.floor_weighted_acceleration_rms_m_s2
-        seat_aw = np.array([v[WEIGHTED_ACCELERATION_RMS] for v in self.seats.values()])
-        values = np.concatenate([floor.ravel(), seat_aw])
-        norm = Normalize(vmin=0.0, vmax=float(values.max()) * 1.05 if values.size else 1.0)
-        mesh = ax.pcolormesh(self.x_m, self.y_m, floor, shading="gouraud", cmap="viridis", norm=norm)
-        for axle in self.vehicle.axles:
-            ax.plot([axle.x, axle.x], [-axle.tyre_half_track, axle.tyre_half_track], color="0.15", lw=2.5)
-            for y in (-axle.tyre_half_track, axle.tyre_half_track):
-                ax.add_patch(plt.Rectangle((axle.x - 0.5, y - 0.12), 1.0, 0.24, color="0.15"))
-            ax.annotate(f"{axle.name} axle", (axle.x, -axle.tyre_half_track - 0.2), ha="center", va="top",
-                        fontsize=7)
-        if self.seats:
-            xs = [self.vehicle.seat(s).x for s in self.seats]
-            ys = [self.vehicle.seat(s).y for s in self.seats]
-            ax.scatter(xs, ys, c=seat_aw, cmap="viridis", norm=norm, s=70, marker="s", edgecolors="white",
-                       linewidths=1.0, zorder=3)
-            if labels:
-                small = 6 if len(self.seats) > 20 else 8
-                for name, x, y in zip(self.seats, xs, ys):
-                    ax.annotate(name, (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
-                                fontsize=small, color="white", zorder=4)
-        bar = ax.figure.colorbar(mesh, ax=ax, pad=0.01)
-        bar.set_label("Wk-weighted RMS acceleration a_w [m/s²]")
-        top = norm.vmax
-        for lo, hi, label in COMFORT_REACTIONS:
-            if lo < top:
-                bar.ax.axhline(lo, color="white", lw=0.8)
-                mid = min((lo + min(hi, top)) / 2, top)
-                bar.ax.text(1.6, mid, label, transform=bar.ax.get_yaxis_transform(), fontsize=6, va="center")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x, forward of the centre of gravity [m] (front to the right)")
-        ax.set_ylabel("y, left [m]")
-        ax.set_title(f"{self.vehicle.name}: ride comfort on the floor and at the seats "
-                     f"({self.road.speed * 3.6:.0f} km/h)", fontsize=10)
-        return ax
+        return plot_comfort_map(self, ax, labels=labels)
 
 
 def floor_grid(vehicle: Vehicle, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
@@ -179,7 +150,7 @@ def comfort_map(
     nx, ny : int
         Floor grid points along x and y (over the box holding the seats and axles).
     rtol : float
-        Convergence of every variance (:func:`busctrl.analysis.spectral.integrate_psd`).
+        Convergence of every variance (:func:`busctrl.analysis.quadrature.integrate_psd`).
 
     Returns
     -------
@@ -194,15 +165,6 @@ def comfort_map(
     >>> m.floor_weighted_acceleration_rms_m_s2.shape
     (5, 20)
     """
-    from busctrl.analysis.comfort import wk_weighting
-    from busctrl.analysis.frequency import ModalResponse
-    from busctrl.analysis.spectral import integrate_psd
-    from busctrl.model.bus import build_bus
-    from busctrl.model.seat_chain import SeatElements, seat_chain
-    from busctrl.road.inputs import road_inputs, track_phasors, track_transfer
-    from busctrl.road.profiles import paper_road
-    from busctrl.road.shaping import check_road
-
     road = paper_road() if road is None else road
     band = check_road(road)
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
@@ -210,33 +172,20 @@ def comfort_map(
     fitted = bus.absorbers
     x_m, y_m = floor_grid(v, nx, ny)
     fx, fy = np.meshgrid(x_m, y_m)  # (ny, nx)
-    points = np.stack([np.ones(fx.size), fy.ravel(), -fx.ravel()])  # (3, n_floor): z + yφ − xθ
-    seats = list(v.seats)
-    bases = np.array([[1.0, s.y, -s.x] for s in seats]).reshape(-1, 3).T  # (3, n_seats)
-    chains = [SeatElements(s.mass, s.stiffness, s.damping, fitted.get(s.name)) for s in seats]
-    inputs = road_inputs(v)
+    points = body_points(fx.ravel(), fy.ravel())  # (n_floor, 3): z + yφ − xθ
+    seats = list(v.seat_names)
+    response = ModalResponse(bus, inputs=road_inputs(v), outputs=list(BODY_DOFS))  # diagonalised once
 
     def psd(f: np.ndarray) -> np.ndarray:
-        w = 2 * np.pi * f
-        H = ModalResponse(bus, inputs=inputs, outputs=list(_BODY_DOFS))(w)
-        body = track_transfer(H, track_phasors(w, v, road.speed))  # (3, 2, n_f)
-        phi = np.asarray(road.psd(f), dtype=float)
-        wk_acc = -(w**2) * np.asarray(wk_weighting(f))  # displacement -> Wk-weighted acceleration
-        floor = np.einsum("dp,dtk->ptk", points, body)
-        rows = [np.sum(np.abs(floor * wk_acc) ** 2, axis=1)]
-        if seats:
-            base = np.einsum("ds,dtk->stk", bases, body)  # (n_s, 2, n_f)
-            t_s, _, _ = seat_chain(w, chains)
-            z = t_s[:, None, :] * base
-            for h in (z * wk_acc, z * -(w**2), z, z - base):
-                rows.append(np.sum(np.abs(h) ** 2, axis=1))
-        return np.concatenate(rows, axis=0) * phi[None, :]
+        engine = BodyToSeat(response, v, fitted, seats, f)
+        unit = np.concatenate([engine.point_psd(road.speed, points), engine.seat_psd(road.speed).reshape(-1, f.size)])
+        return unit * np.asarray(road.psd(f), dtype=float)[None, :]
 
     variance, n_points, _ = integrate_psd(psd, bus, band, rtol=rtol)
     rms = np.sqrt(np.maximum(variance, 0.0))
     n_floor, n_s = fx.size, len(seats)
     floor_aw = rms[:n_floor].reshape(fx.shape)
     stats = rms[n_floor:].reshape(4, n_s) if n_s else np.zeros((4, 0))
-    table = {s.name: {key: float(stats[k, i]) for k, key in enumerate(_STATISTICS)} for i, s in enumerate(seats)}
+    table = {s: {key: float(stats[k, i]) for k, key in enumerate(STATISTICS)} for i, s in enumerate(seats)}
     return ComfortMap(vehicle=v, absorbers=dict(fitted), road=road, seats=table, x_m=x_m, y_m=y_m,
                       floor_weighted_acceleration_rms_m_s2=floor_aw, band_hz=band, n_points=n_points)

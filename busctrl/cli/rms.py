@@ -8,7 +8,9 @@ import matplotlib
 import matplotlib.pyplot as plt
 
 from busctrl.analysis.covariance import covariance_model_summary
-from busctrl.analysis.spectral import DEFAULT_DURATION_S, METHODS, SEAT_STATISTICS, compare_methods, seat_rms
+from busctrl.analysis.methodcomparison import compare_methods
+from busctrl.analysis.montecarlo import DEFAULT_DURATION_S
+from busctrl.analysis.seatrms import METHODS, SEAT_STATISTICS, seat_rms
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,

@@ -10,6 +10,10 @@ import matplotlib
 import matplotlib.pyplot as plt
 
 from busctrl.analysis import sweep as analysis_sweep  # its comfort_sweep looked up at each run (tests replace it)
+from busctrl.analysis.bodyseat import STATISTICS
+from busctrl.analysis.sweepgrid import LOADS, ROADS
+from busctrl.analysis.sweepresult import SweepInterrupted
+from busctrl.analysis.tables import check_table_path
 from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
@@ -43,9 +47,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--speeds-kmh", metavar="V1,V2,...", default="40,80,120",
                         help="forward speeds [km/h] (default 40,80,120)")
     parser.add_argument("--roads", metavar="R1,R2,...", default="johannesson",
-                        help=f"roads: {', '.join(analysis_sweep.ROADS)} (default johannesson)")
+                        help=f"roads: {', '.join(ROADS)} (default johannesson)")
     parser.add_argument("--loads", metavar="L1,L2", default="full",
-                        help=f"load cases: {', '.join(analysis_sweep.LOADS)}; empty gives every seat with an "
+                        help=f"load cases: {', '.join(LOADS)}; empty gives every seat with an "
                              "empty_mass that mass (default full)")
     parser.add_argument("--vary", metavar="PATH=FRACTION,...", default=None,
                         help="parameters to vary by their path in the vehicle file, e.g. "
@@ -95,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
     if args.out is not None:
-        analysis_sweep.check_table_path(args.out, what="--out")
+        check_table_path(args.out, what="--out")
     if args.plot is not None:
         check_plot_path(args.plot)
     seats = None if args.seats is None else _split(args.seats)
@@ -104,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
             vehicle, absorbers, seats=seats, speeds_kmh=_speeds(args.speeds_kmh), roads=_split(args.roads),
             loads=_split(args.loads), vary=args.vary, samples=args.samples, seed=args.seed,
             executor=args.executor, workers=args.workers, batch_size=args.batch_size, progress=None)
-    except analysis_sweep.SweepInterrupted as stop:
+    except SweepInterrupted as stop:
         partial = stop.result
         message = f"busctrl sweep: interrupted after {partial.n_points_done} of {partial.n_points} points"
         if args.out is not None and partial.n_points_done:
@@ -129,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{vehicle.name}: {result.n_points} points ({len(result.speeds_kmh)} speeds x {len(result.roads)} roads "
           f"x {len(result.loads)} loads x {result.samples + 1} vehicles), {len(result.seats)} seats; "
           f"statistics over {who}")
-    key = analysis_sweep.STATISTICS[0]
+    key = STATISTICS[0]
     print(f"{'seat':>8} {'a_w mean':>9} {'std':>7} {'p5':>7} {'p50':>7} {'p95':>7}  worst [m/s²] at")
     for seat, stats in summary.items():
         s = stats[key]

@@ -150,7 +150,7 @@ def compare_strategies(
         Seats that get the devices / actuators and whose metrics are reported (names of
         ``vehicle``'s seats); all of them by default.
     vehicle : Vehicle, BusParameters, file or example name, optional
-        :func:`busctrl.model.vehicle.as_vehicle`; the paper's bus by default.
+        :func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default.
     road : road object, optional
         :func:`busctrl.road.profiles.paper_road` (80 km/h) by default; any road of :mod:`busctrl.road.profiles`.
     strategies : optional

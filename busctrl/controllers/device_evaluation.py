@@ -4,7 +4,7 @@
     A linear time-invariant plant (the vehicle, passive or with linear continuous devices
     joined to it): covariance of its road-driven model, simulation by
     :func:`busctrl.analysis.simulation.simulate` (exact for a linear system), model PSD by
-    :func:`busctrl.analysis.spectral.response_psd`.
+    :func:`busctrl.analysis.psd.response_psd`.
 :func:`_devices`
     Seat devices of any kind: linear continuous ones exactly (by :func:`_linear` of the
     augmented plant); linear sampled ones by the covariance of the discretised loop
@@ -24,8 +24,8 @@ import control as ct
 import numpy as np
 
 from busctrl.analysis.covariance import check_stable, road_driven_system
+from busctrl.analysis.psd import response_psd
 from busctrl.analysis.simulation import simulate
-from busctrl.analysis.spectral import response_psd
 from busctrl.controllers.devices import SeatDevice, _bus_with_devices, device_force_name, equip, seat_port_bus
 from busctrl.controllers.evaluation import (
     MODEL_PSD_F_HZ,
@@ -52,7 +52,7 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
     """A linear time-invariant strategy: ``system`` has the road inputs (the vehicle, with any linear devices).
 
     Covariance of its road-driven model, simulation by :func:`busctrl.analysis.simulation.simulate`
-    (exact for a linear system), model PSD by :func:`busctrl.analysis.spectral.response_psd`.
+    (exact for a linear system), model PSD by :func:`busctrl.analysis.psd.response_psd`.
     """
     ports = {} if ports is None else dict(ports)
     res = StrategyResult(name, description, True, details=details)

@@ -172,7 +172,7 @@ def model_psd(cl: ct.StateSpace, seat: str, noise_inputs: Sequence[str], f_hz: n
     """One-sided PSD [(m/s²)²/Hz] of ``aw_<seat>`` of a loop driven by unit-intensity white noises.
 
     For the LQR and LQG loops, whose controllers act on the road-model states and so have
-    no road-input form for :func:`busctrl.analysis.spectral.response_psd`: ``2·Σ|H(j2πf)|²`` over the
+    no road-input form for :func:`busctrl.analysis.psd.response_psd`: ``2·Σ|H(j2πf)|²`` over the
     noise inputs; ``∫ psd df`` over all frequencies is the covariance's variance.
     """
     H = ModalResponse(cl, inputs=list(noise_inputs),
