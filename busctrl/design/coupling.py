@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.quadrature import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
@@ -57,6 +58,7 @@ from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import track_phasors
+from busctrl.road.profiles import PAPER_SPEED, paper_road
 
 __all__ = [
     "QUANTITIES",
@@ -125,8 +127,6 @@ class SeatPortModel:
     def __init__(self, vehicle: Vehicle | None = None, omega: Any = None, *,
                  suspension_damping: bool = True, speed: float | None = None,
                  ports: Any = None) -> None:
-        from busctrl.road.profiles import PAPER_SPEED
-
         self.vehicle = as_vehicle(vehicle)
         self.ports = self.vehicle.check_seats(ports, what="ports")
         self.speed = PAPER_SPEED if speed is None else float(speed)
@@ -270,9 +270,6 @@ class SpectralEvaluator:
 
     def __init__(self, vehicle: Vehicle | None = None, *, road: Any = None,
                  suspension_damping: bool = True, n_freq: int | None = None, ports: Any = None) -> None:
-        from busctrl.analysis.comfort import wk_weighting
-        from busctrl.road.profiles import paper_road
-
         self.vehicle = as_vehicle(vehicle)
         self.road = paper_road() if road is None else road
         self.suspension_damping = bool(suspension_damping)

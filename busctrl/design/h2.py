@@ -35,6 +35,7 @@ import numpy as np
 import scipy.optimize
 import scipy.stats
 
+from busctrl.analysis.covariance import check_stable
 from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluator
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
@@ -45,6 +46,8 @@ from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.road.shaping import check_road
+from busctrl.signals import describe_system
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
            "design_evaluator", "check_design_vehicle", "check_n_starts",
@@ -251,16 +254,12 @@ def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: Spectra
         If ``evaluator`` does not couple a needed seat.
     """
     if evaluator is None:
-        from busctrl.road.shaping import check_road
-
         v = as_vehicle(vehicle)
         if kwargs.get("road") is not None:
             check_road(kwargs["road"])
         check_design_vehicle(v, suspension_damping=kwargs.get("suspension_damping", True))
         return SpectralEvaluator(v, ports=v.check_seats(list(needed)), **kwargs)
     if not isinstance(evaluator, SpectralEvaluator):
-        from busctrl.signals import describe_system
-
         raise ParameterError(f"evaluator = {describe_system(evaluator)}: expected a "
                              "busctrl.design.coupling.SpectralEvaluator")
     check_design_vehicle(evaluator.vehicle, suspension_damping=evaluator.suspension_damping)
@@ -347,7 +346,6 @@ def check_design_vehicle(vehicle: Vehicle, *, suspension_damping: bool = True,
     ParameterError
         Naming the vehicle and its least damped pole (e.g. every damping zero).
     """
-    from busctrl.analysis.covariance import check_stable
 
     # the poles of the directly assembled M, C, K: the interconnected bus has the same ones,
     # and building it would cost seconds for a coach (python-control linearises numerically)

@@ -52,6 +52,7 @@ from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.road.inputs import check_speed
 
 __all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
 
@@ -208,8 +209,6 @@ def hinf_absorbers(
                                            and np.isfinite(amplitude) and amplitude > 0):
         raise ParameterError(f"amplitude = {amplitude!r} m: the road amplitude must be a positive finite number")
     if speed is not None:
-        from busctrl.road.inputs import check_speed
-
         check_speed(speed)
     check_n_starts(n_starts, seed)
     v = as_vehicle(vehicle)

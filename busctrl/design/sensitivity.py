@@ -35,9 +35,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
+from busctrl.design.h2 import check_design_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.matrices import assemble
@@ -45,6 +47,7 @@ from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import track_phasors
+from busctrl.road.shaping import check_road
 
 __all__ = ["SensitivityResult", "weighted_acceleration_sensitivity", "finite_difference_sensitivity",
            "full_model_weighted_rms", "sensitivity_parameters"]
@@ -107,7 +110,6 @@ class SensitivityResult:
 
     def plot(self, ax: Any = None, *, top: int = 15) -> Any:
         """Grouped horizontal bar chart of the ``top`` parameters; returns the figure."""
-        import matplotlib.pyplot as plt
 
         rows = self.sorted_rows()[:top][::-1]
         if ax is None:
@@ -253,8 +255,6 @@ def weighted_acceleration_sensitivity(
     -------
     SensitivityResult
     """
-    from busctrl.design.h2 import check_design_vehicle
-    from busctrl.road.shaping import check_road
 
     if evaluator is None and road is not None:
         check_road(road)

@@ -16,11 +16,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.h2 import DesignResult, design_evaluator, h2_absorbers, seat_weights
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_DESIGNS, check_count
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
@@ -48,7 +50,6 @@ class MassTradeStudy:
 
     def plot(self, ax: Any = None) -> Any:
         """Reduction against mass, one line per seat; returns the figure."""
-        import matplotlib.pyplot as plt
 
         if ax is None:
             fig, ax = plt.subplots(figsize=(6.5, 4.0))
@@ -97,12 +98,11 @@ def mass_trade_study(
     progress : bool
         Show a tqdm progress bar.
     """
-    from tqdm import tqdm
+    from tqdm import tqdm  # imported on first use: it costs start-up time for a progress bar only
 
     masses = np.arange(1.0, 31.0) if masses_kg is None else np.asarray(masses_kg, dtype=float)
     if masses.ndim != 1 or masses.size == 0 or not np.all(np.isfinite(masses) & (masses > 0)):
         raise ParameterError(f"masses_kg = {masses_kg!r} kg: need a non-empty list of positive masses")
-    from busctrl.limits import MAX_DESIGNS, check_count
 
     check_count("masses_kg", masses.size, MAX_DESIGNS, unit="masses (one H2 design each)")
     unknown = sorted(set(evaluator_kwargs) - {"road", "suspension_damping", "n_freq"})

@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import control as ct
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.analysis.psd import response_psd
@@ -20,8 +21,10 @@ from busctrl.errors import ParameterError
 from busctrl.metrics import key_for, output_prefix, psd_unit
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import build_bus
 from busctrl.model.vehicle import Vehicle
 from busctrl.plots.frequency import add_hz_axis
+from busctrl.road.profiles import paper_road
 from busctrl.road.shaping import check_road
 
 __all__ = ["draw_psds", "plot_response_psd", "plot_seat_psd", "SEAT_QUANTITIES"]
@@ -55,8 +58,6 @@ def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, uni
     matplotlib.axes.Axes
     """
     if ax is None:
-        import matplotlib.pyplot as plt
-
         _, ax = plt.subplots(figsize=(7, 4.5))
     f = np.asarray(f_hz, dtype=float)
     order = np.argsort(f)
@@ -139,8 +140,6 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
     >>> ax = plot_seat_psd(label_prefix="no absorbers: ")
     >>> ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
     """
-    from busctrl.model.bus import build_bus
-    from busctrl.road.profiles import paper_road
 
     if quantity not in SEAT_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: expected one of {list(SEAT_QUANTITIES)}")

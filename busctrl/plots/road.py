@@ -9,10 +9,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import control as ct
+import matplotlib.pyplot as plt
 import numpy as np
 import scipy.signal
 
 from busctrl.errors import ParameterError
+from busctrl.plots.frequency import add_hz_axis
 from busctrl.road.profiles import RoadProfile
 
 __all__ = ["plot_road_profile", "plot_seat_time_histories", "profile_psd"]
@@ -68,7 +70,6 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
         Three panels: left track, right track (``mm`` against ``s``), and the Welch PSD of the
         front tracks against eq. 23 (log-log).
     """
-    import matplotlib.pyplot as plt
 
     t = profile.t
     show = t <= t[0] + window_s
@@ -95,7 +96,6 @@ def plot_road_profile(profile: RoadProfile, *, window_s: float = 5.0, segment_s:
     ax.loglog(2 * np.pi * fm, profile.road.psd(fm), "k--", lw=1.5, label="eq. 23 / model PSD")
     ax.set_xlabel("frequency ω [rad/s]")
     ax.set_ylabel("PSD [m²/Hz] (per Hz)")
-    from busctrl.plots.frequency import add_hz_axis
 
     add_hz_axis(ax)
     ax.grid(True, which="both", alpha=0.3)
@@ -128,7 +128,6 @@ def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
 
     if not responses:
         raise ParameterError("responses: need at least one simulation to plot")

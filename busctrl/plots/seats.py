@@ -5,6 +5,8 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Iterable
 
+import matplotlib.pyplot as plt
+
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.frequency import add_hz_axis
 
@@ -27,7 +29,6 @@ def seat_figure(title: str, *, height: float = 8.0, sharex: bool = True):
     axes : dict of str to matplotlib.axes.Axes
         Keyed by seat name.
     """
-    import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(3, 1, figsize=(8.0, height), sharex=sharex, constrained_layout=True)
     fig.suptitle(textwrap.fill(title, 95) if "\n" not in title else title, fontsize=10.5)

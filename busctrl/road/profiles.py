@@ -46,13 +46,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 import scipy.fft
 
 from busctrl.errors import ParameterError
+from busctrl.model.vehicle_io import as_vehicle
+from busctrl.road.inputs import TRACKS
 
 __all__ = [
     "PAPER_SPEED",
@@ -194,7 +196,6 @@ class PowerLawRoad:
 
     def at_speed(self, speed: float) -> PowerLawRoad:
         """The same road surface driven at ``speed`` [m/s] (band in Hz unchanged)."""
-        from dataclasses import replace
 
         return replace(self, speed=speed)
 
@@ -519,8 +520,6 @@ def synthesize(
     >>> prof.displacement.shape, prof.wheels[:2]
     ((4, 10000), ('front_left', 'front_right'))
     """
-    from busctrl.model.vehicle_io import as_vehicle
-    from busctrl.road.inputs import TRACKS
 
     if not isinstance(road, PowerLawRoad):
         raise ParameterError(f"road = {road!r}: expected a PowerLawRoad (JohannessonRoad, iso8608_road(...))")

@@ -9,6 +9,7 @@ sensitivities and the classical checks.
 
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.analysis.seatrms import seat_rms
@@ -103,8 +104,6 @@ def damping_sweep(vehicle=None, absorber_sets=None, fractions=DAMPING_FRACTIONS)
 
 
 def _damping_section(ctx, h2_design) -> str:
-    import matplotlib.pyplot as plt
-
     fractions = (0.0, 0.02, 0.1, 0.5, 1.0) if ctx.fast else DAMPING_FRACTIONS
     sets = {"eq. 24 (tuned on the undamped model)": dict(PAPER_ABSORBERS),
             "H2 (tuned on the damped bus)": h2_design.absorbers}
@@ -162,8 +161,6 @@ def _designs_table(ctx, ev, designs: dict[str, dict]) -> str:
 
 
 def _response_figures(ctx, ev, designs: dict[str, dict]) -> str:
-    import matplotlib.pyplot as plt
-
     f = ev.f_hz
     w = 2 * np.pi * f
     omega2 = w**2

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from busctrl.analysis.simulation import simulate
 from busctrl.model.bus import build_bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
-from busctrl.road.profiles import PAPER_SPEED
+from busctrl.road.profiles import PAPER_SPEED, paper_road, synthesize
 
 ORDER = 15
 TITLE = "Random road, 10-DOF bus (Figs 4 and 5)"
@@ -20,7 +22,6 @@ RECORD_S, FAST_RECORD_S, SAMPLE_RATE_HZ = 20.0, 5.0, 1000.0
 
 def road_profile(ctx):
     """The report's one road realisation (seed ``ctx.seed``), shared by Figs 4, 5, 12 and 13."""
-    from busctrl.road.profiles import paper_road, synthesize
 
     def make():
         t = np.arange(0.0, FAST_RECORD_S if ctx.fast else RECORD_S, 1.0 / SAMPLE_RATE_HZ)
@@ -31,7 +32,6 @@ def road_profile(ctx):
 
 def seat_time_response(ctx, absorbers, *, suspension_damping: bool):
     """Seat displacement and acceleration on the report's road, ``{signal: (n_t,)}``, cached."""
-    from busctrl.analysis.simulation import simulate
 
     key = f"paper_random_response.{suspension_damping}.{sorted((absorbers or {}).items())}"
 
@@ -45,8 +45,6 @@ def seat_time_response(ctx, absorbers, *, suspension_damping: bool):
 
 
 def build(ctx) -> str:
-    import matplotlib.pyplot as plt
-
     prof = road_profile(ctx)
     t = prof.t
     fig, axs = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, constrained_layout=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from busctrl.analysis.seatrms import seat_rms
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS
 from busctrl.model.parameters import SEAT_NAMES
@@ -25,7 +26,6 @@ MODELS = (("undamped", False), ("damped", True))
 
 def rms_statistics(ctx, name: str, absorbers, damped: bool) -> dict:
     """``busctrl.analysis.seatrms.seat_rms`` of one configuration, cached under ``random.rms.<name>.<damped>``."""
-    from busctrl.analysis.seatrms import seat_rms
 
     return ctx.cached(f"random.rms.{name}.{damped}",
                       lambda: seat_rms(ctx.params, absorbers, suspension_damping=damped))
@@ -51,8 +51,6 @@ def _time_figure(ctx, quantity: str, fig_no: int) -> str:
 
 
 def build(ctx) -> str:
-    from busctrl.analysis.seatrms import seat_rms
-
     fig12 = _time_figure(ctx, "z", 12)
     fig13 = _time_figure(ctx, "a", 13)
     ours = paper_design(ctx).absorbers

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from busctrl.controllers.compare import comparison_caption, stability_line, verdicts
+from busctrl.controllers.comparison import compare_strategies
+from busctrl.controllers.evaluation import METRICS
 from busctrl.metrics import FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV
 
 ORDER = 60
@@ -11,10 +14,6 @@ TITLE = "Strategy comparison: passive, absorbers, semi-active, LQR and LQG seats
 
 
 def build(ctx: Any) -> str:
-    from busctrl.controllers.compare import comparison_caption, stability_line, verdicts
-    from busctrl.controllers.comparison import compare_strategies
-    from busctrl.controllers.evaluation import METRICS
-
     seeds = (ctx.seed,) if ctx.fast else tuple(ctx.seed + k for k in range(3))
     duration = 6.0 if ctx.fast else 16.0
     comp = ctx.cached("strategies_comparison",
