@@ -10,7 +10,8 @@ Three jobs, each done one way:
   nothing from a threaded BLAS, and on a busy machine its spinning threads make them many
   times slower.
 - **Process pools.** :func:`process_pool` is a :class:`~concurrent.futures.ProcessPoolExecutor`
-  of *spawned* processes (no fork of a process that runs threads), each initialised by
+  of *spawned* processes by default (no fork of a process that runs threads; ``start_method="fork"``
+  for a parent that safely may: the sweep), each initialised by
   :func:`init_worker`: it ignores Ctrl-C (the parent stops the pool), dies with its parent
   (:func:`die_with_parent`), runs single-threaded BLAS and makes no named semaphore (tqdm
   gets a thread lock), so that a killed worker leaves none behind for the resource tracker
@@ -138,8 +139,8 @@ def available_cpus() -> int:
 
 
 def process_pool(workers: int, *, initializer: Callable[..., object] | None = None,
-                 initargs: tuple[Any, ...] = ()) -> ProcessPoolExecutor:
-    """A pool of ``workers`` spawned processes, each set up by :func:`init_worker`.
+                 initargs: tuple[Any, ...] = (), start_method: str = "spawn") -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes (spawned by default), each set up by :func:`init_worker`.
 
     Parameters
     ----------
@@ -150,6 +151,14 @@ def process_pool(workers: int, *, initializer: Callable[..., object] | None = No
         the arguments, it must be picklable (a module-level function).
     initargs : tuple
         Its arguments.
+    start_method : {"spawn", "fork", "forkserver"}
+        How the workers start (:mod:`multiprocessing`). ``"spawn"``: a fresh interpreter
+        that inherits nothing of this process (not a lock another of its threads held, nor
+        a signal handler such as :func:`stop_on_sigterm`'s, nor matplotlib's state); the
+        report's workers need that, and each pays for importing busctrl anew (about 3 s).
+        ``"fork"``: a copy of this process, started in milliseconds; only for a process
+        that runs no other thread and has set no signal handler of its own (the sweep's
+        batches), and only on Linux (not on Windows, unsafe on macOS).
 
     Returns
     -------
@@ -160,11 +169,15 @@ def process_pool(workers: int, *, initializer: Callable[..., object] | None = No
     Raises
     ------
     ParameterError
-        ``workers`` is not a whole number >= 1.
+        ``workers`` is not a whole number >= 1, or ``start_method`` is not one of this
+        platform's (:func:`multiprocessing.get_all_start_methods`).
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ParameterError(f"workers = {workers!r}: must be a whole number >= 1")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+    methods = multiprocessing.get_all_start_methods()
+    if start_method not in methods:
+        raise ParameterError(f"start_method = {start_method!r}: expected one of {', '.join(methods)}")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(start_method),
                                initializer=init_worker, initargs=(os.getpid(), initializer, initargs))
 
 

@@ -1,7 +1,6 @@
 """Single-threaded BLAS through threadpoolctl: the limit, its restoration, and identical simulations.
 
-The limit is :func:`busctrl.parallel.single_threaded_blas`; busctrl.analysis.simulation still has
-its own copy (``_single_threaded_blas``) until it uses that one, so both are tested.
+The limit is :func:`busctrl.parallel.single_threaded_blas`, the one every module of busctrl uses.
 """
 
 from __future__ import annotations
@@ -18,32 +17,27 @@ import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, which the limit 
 from threadpoolctl import threadpool_info, threadpool_limits
 
 import busctrl.analysis.simulation as simulation
-from busctrl.analysis.simulation import _single_threaded_blas, modal_foh_response
+from busctrl.analysis.simulation import modal_foh_response
 from busctrl.errors import ParameterError
 from busctrl.parallel import limit_blas_threads, single_threaded_blas
-
-_LIMITS = [pytest.param(single_threaded_blas, id="busctrl.parallel"),
-           pytest.param(_single_threaded_blas, id="busctrl.analysis.simulation")]
 
 
 def _blas_threads() -> list[int]:
     return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
 
 
-@pytest.mark.parametrize("limit", _LIMITS)
-def test_limit_is_one_inside_and_restored_after(limit):
+def test_limit_is_one_inside_and_restored_after():
     before = _blas_threads()
     assert before, "no BLAS found by threadpoolctl"
-    with limit():
+    with single_threaded_blas():
         assert _blas_threads() == [1] * len(before)
-        with limit():  # nested
+        with single_threaded_blas():  # nested
             assert _blas_threads() == [1] * len(before)
         assert _blas_threads() == [1] * len(before)
     assert _blas_threads() == before
 
 
-@pytest.mark.parametrize("limit", _LIMITS)
-def test_limit_holds_until_the_last_thread_leaves(limit):
+def test_limit_holds_until_the_last_thread_leaves():
     # the limit is process-wide: a thread leaving must not lift it while another is still inside
     # (as in simulate: the calling thread enters first, the pool's threads enter and leave inside)
     before = _blas_threads()
@@ -51,12 +45,12 @@ def test_limit_holds_until_the_last_thread_leaves(limit):
     seen = {}
 
     def worker():
-        with limit():
+        with single_threaded_blas():
             seen["worker_inside"] = _blas_threads()
             entered.set()
         left.set()
 
-    with limit():
+    with single_threaded_blas():
         thread = threading.Thread(target=worker)
         thread.start()
         assert entered.wait(10) and left.wait(10)
@@ -145,13 +139,13 @@ def test_the_thread_pool_gives_the_same_result_on_any_number_of_threads(monkeypa
     dt = 1e-3
     u = _input(40_000, dt)  # three blocks of 16 384 samples
     monkeypatch.setattr(simulation, "_POOL", ThreadPoolExecutor(max_workers=1))
-    with _single_threaded_blas():  # entered by the calling thread, as simulate does
+    with single_threaded_blas():  # entered by the calling thread, as simulate does
         one, _ = modal_foh_response(A, B, C, D, u, dt)
     one = one.copy()
     pool = ThreadPoolExecutor(max_workers=workers)
     monkeypatch.setattr(simulation, "_POOL", pool)
     before = _blas_threads()
-    with _single_threaded_blas():
+    with single_threaded_blas():
         many, _ = modal_foh_response(A, B, C, D, u, dt)
     pool.shutdown()
     assert _blas_threads() == before  # the limit is lifted afterwards

@@ -6,6 +6,7 @@ killed worker and SIGTERM during a build in test_report_safety.py.)
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
 import time
@@ -29,8 +30,11 @@ class _Stopped(KeyboardInterrupt):
     pass
 
 
-def test_a_worker_runs_single_threaded_blas_and_ignores_ctrl_c():
-    pool = process_pool(1)
+@pytest.mark.parametrize("start_method", ["spawn", "fork"])
+def test_a_worker_runs_single_threaded_blas_and_ignores_ctrl_c(start_method):
+    if start_method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {start_method} on this platform")
+    pool = process_pool(1, start_method=start_method)
     try:
         info = pool.submit(threadpool_info).result(timeout=120)
         sigint = pool.submit(signal.getsignal, signal.SIGINT).result(timeout=60)
@@ -47,6 +51,8 @@ def test_a_pool_needs_a_worker():
     for bad in (0, -2, 1.0, True):
         with pytest.raises(ParameterError, match="workers"):
             process_pool(bad)
+    with pytest.raises(ParameterError, match="start_method"):
+        process_pool(1, start_method="thread")
     assert available_cpus() >= 1
 
 

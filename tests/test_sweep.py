@@ -179,7 +179,7 @@ def test_interrupt_keeps_finished_points():
     partial = info.value.result
     assert not partial.complete and partial.n_points == 6 and partial.n_points_done == 4
     full = comfort_sweep(speeds_kmh=[40, 80, 120], roads=["johannesson", "iso-B"], executor="serial")
-    # exact: the same points, each evaluated by the same code on one BLAS thread (threadpool_limits in
+    # exact: the same points, each evaluated by the same code on one BLAS thread (single_threaded_blas in
     # _run_batch), only cut into other batches, serially in this process
     np.testing.assert_array_equal(_stats(partial), _stats(full)[: 4 * 3])
 

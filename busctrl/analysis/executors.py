@@ -10,20 +10,22 @@
 - ``"dask://HOST:PORT"``: a running Dask scheduler (busctrl must be installed on its
   workers).
 
-``fn`` and ``ctx`` must pickle (a module-level function and a plain dataclass). Worker
-processes ignore Ctrl-C, which the parent handles: a :class:`KeyboardInterrupt` cancels the
-batches not yet started and propagates.
+``fn`` and ``ctx`` must pickle (a module-level function and a plain dataclass). Local
+worker processes come from :func:`busctrl.parallel.process_pool` (forked on Linux): they
+ignore Ctrl-C, which the parent handles (a :class:`KeyboardInterrupt` cancels the batches
+not yet started and propagates), die with the parent and run single-threaded BLAS.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import importlib.util
-import signal
+import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from busctrl.errors import ParameterError
+from busctrl.parallel import process_pool
 
 __all__ = ["check_executor", "run_batches"]
 
@@ -58,10 +60,6 @@ def _valid_address(address: str) -> bool:
     return bool(host) and port.isdigit() and 0 < int(port) < 65536
 
 
-def _ignore_sigint() -> None:  # worker initializer: Ctrl-C is handled by the parent only
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def run_batches(fn: Callable[[Any, Any], Any], ctx: Any, batches: Sequence[Any], done: Callable[[Any], None], *,
                 executor: str, workers: int, timeout_s: float) -> None:
     """Call ``fn(ctx, batch)`` for every batch where ``executor`` says, passing each result to ``done``.
@@ -94,7 +92,8 @@ def run_batches(fn: Callable[[Any, Any], Any], ctx: Any, batches: Sequence[Any],
 
 def _run_local(fn: Callable[[Any, Any], Any], ctx: Any, batches: Sequence[Any], done: Callable[[Any], None],
                workers: int) -> None:
-    pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    # fork on Linux: a worker starts in ms, not ~3 s importing busctrl anew, and this parent sets no signal handler
+    pool = process_pool(workers, start_method="fork" if sys.platform.startswith("linux") else "spawn")
     futures = [pool.submit(fn, ctx, b) for b in batches]
     try:
         for fut in cf.as_completed(futures):

@@ -42,18 +42,15 @@ uniform.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 import scipy.signal
-import threadpoolctl
 
 from busctrl.analysis.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
 from busctrl.errors import ParameterError
@@ -67,6 +64,7 @@ from busctrl.metrics import (
     VDV,
     WEIGHTED_ACCELERATION_RMS,
 )
+from busctrl.parallel import available_cpus, single_threaded_blas
 from busctrl.road.profiles import RoadProfile, _uniform_step
 from busctrl.signals import describe_system, signal_indices
 
@@ -78,42 +76,10 @@ _POOL: ThreadPoolExecutor | None = None
 _SCRATCH = threading.local()
 
 
-_BLAS_LOCK = threading.Lock()
-_BLAS_USERS = 0  # threads inside _single_threaded_blas
-_BLAS_LIMITS: threadpoolctl.threadpool_limits | None = None
-
-
-@contextlib.contextmanager
-def _single_threaded_blas() -> Iterator[None]:
-    """Run BLAS calls on one thread while any thread is inside this context.
-
-    The block products here are mid-sized; OpenBLAS would spread each over all cores and, on
-    a busy machine, its spinning threads make them 10x slower. The limit is set with
-    ``threadpoolctl.threadpool_limits(limits=1, user_api="blas")`` (every BLAS loaded, numpy's
-    and scipy's), which is process-wide, not per thread: so it is reference-counted, set by the
-    first thread to enter and restored by the last to leave (a plain nested ``threadpool_limits``
-    per thread would let the first thread out restore the threaded BLAS while the others still
-    run). Other threads of the process also run single-threaded BLAS meanwhile.
-    """
-    global _BLAS_USERS, _BLAS_LIMITS
-    with _BLAS_LOCK:
-        if _BLAS_USERS == 0:
-            _BLAS_LIMITS = threadpoolctl.threadpool_limits(limits=1, user_api="blas")
-        _BLAS_USERS += 1
-    try:
-        yield
-    finally:
-        with _BLAS_LOCK:
-            _BLAS_USERS -= 1
-            if _BLAS_USERS == 0 and _BLAS_LIMITS is not None:
-                _BLAS_LIMITS.restore_original_limits()
-                _BLAS_LIMITS = None
-
-
 def _pool() -> ThreadPoolExecutor:
     global _POOL
     if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
+        _POOL = ThreadPoolExecutor(max_workers=min(4, available_cpus()))
     return _POOL
 
 
@@ -285,7 +251,7 @@ def _filter_blocks(f: _Filters, head: np.ndarray, zi: list[np.ndarray], u: np.nd
     def run_group(j: int) -> None:
         """Filter group j's modes along the whole record; the last group on a block forms its outputs."""
         first, last = rows[groups[j][0]].start, rows[groups[j][-1]].stop
-        with _single_threaded_blas():  # thread-local, also in the pool's threads
+        with single_threaded_blas():  # process-wide, reference-counted: held while any thread is inside
             for block, start in enumerate(starts):
                 stop = min(start + _CHUNK, n_t)
                 p = block_parts(start, stop)
@@ -468,7 +434,7 @@ def simulate(
     if dt is None:
         raise ParameterError("profile.t: the time grid must be uniform (equally spaced to 1e-9 of a step) "
                              "and have at least 2 samples")
-    with _single_threaded_blas():
+    with single_threaded_blas():
         result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=return_states, progress=progress,
                                     out=_output_buffer((len(out_idx), t.size)))
     if result is None:  # defective or ill-conditioned modes: python-control's own (looping) solver

@@ -49,13 +49,11 @@ split (:mod:`busctrl.analysis.executors`).
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from busctrl.analysis.bodyseat import STATISTICS, BodyToSeat
 from busctrl.analysis.executors import check_executor, run_batches
@@ -78,6 +76,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.parallel import available_cpus, single_threaded_blas
 
 __all__ = ["comfort_sweep"]
 
@@ -118,7 +117,7 @@ def _sample_vehicle(ctx: _Context, values: Sequence[float], load: str) -> Vehicl
 def _run_batch(ctx: _Context, points: Sequence[Point]) -> list[tuple[int, np.ndarray]]:
     """Evaluate a batch of points; every point's arithmetic is independent of the others."""
     out: list[tuple[int, np.ndarray]] = []
-    with threadpool_limits(limits=1):
+    with single_threaded_blas():
         key, model = None, None
         for index, sample, values, load, speed_kmh, road_name in points:
             speed = speed_kmh / 3.6
@@ -164,7 +163,7 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed = {seed!r}: expected a whole number >= 0")
     executor = check_executor(executor)
-    n_workers = (os.cpu_count() or 1) if workers is None else check_count(workers, "workers", 1)
+    n_workers = available_cpus() if workers is None else check_count(workers, "workers", 1)
     density = check_count(density, "density", 1)
     if batch_size is not None:
         batch_size = check_count(batch_size, "batch_size", 1)
@@ -296,7 +295,7 @@ def comfort_sweep(
         :mod:`busctrl.analysis.executors`). ``"local"`` with one worker, or with a single
         batch, runs in this process.
     workers : int, optional
-        Worker processes for ``"local"`` and ``"dask"`` (default: the number of CPUs).
+        Worker processes for ``"local"`` and ``"dask"`` (default: the CPUs available to this process).
     batch_size : int, optional
         Points per task (default: about four tasks per worker, at most 500 points each).
     density : int

@@ -61,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="local worker processes (default), a local Dask cluster, or a running Dask scheduler "
                              "(Dask: pip install 'busctrl[distributed]')")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
-                        help="worker processes for local and dask (default: the number of CPUs)")
+                        help="worker processes for local and dask (default: the CPUs available to this process)")
     parser.add_argument("--batch-size", type=int, default=None, metavar="N",
                         help="points per task (default: about four tasks per worker)")
     parser.add_argument("--out", metavar="FILE.parquet|FILE.csv", default=None,

@@ -75,12 +75,12 @@ from typing import Any
 import control as ct
 import numpy as np
 import scipy.linalg
-from threadpoolctl import threadpool_limits
 
 from busctrl.analysis.covariance import NOISE_INPUTS, check_stable, road_driven_system
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import is_stable
 from busctrl.errors import ParameterError
+from busctrl.parallel import single_threaded_blas
 from busctrl.road.profiles import paper_road
 
 __all__ = ["HinfWeights", "HinfDesign", "MEASUREMENTS", "generalized_plant", "reduce_plant", "hinf_design",
@@ -284,7 +284,7 @@ def hinf_norm(sys: ct.StateSpace, *, n_grid: int = 2000, f_range_hz: tuple[float
             out.append(np.linalg.svd(H, compute_uv=False)[:, 0])
         return np.concatenate(out)
 
-    with threadpool_limits(limits=1, user_api="blas"):  # small LU solves: threads only contend
+    with single_threaded_blas():  # small LU solves: threads only contend
         s = sigma(omega)
         j = int(np.argmax(s))
         a, b = omega[max(j - 1, 0)], omega[min(j + 1, len(omega) - 1)]

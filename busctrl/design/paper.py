@@ -70,7 +70,6 @@ recorded there (about 1e-11, far below the 0.1 % asked for).
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -84,6 +83,7 @@ from busctrl.model.matrices import assemble
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.parallel import single_threaded_blas
 from busctrl.road.profiles import PAPER_SPEED
 
 __all__ = [
@@ -165,14 +165,6 @@ class _SeatResponse:
         return np.abs(z)
 
 
-@functools.cache
-def _blas_controller() -> Any:
-    """One :class:`threadpoolctl.ThreadpoolController` (finding the BLAS libraries costs ~1 ms; limiting, ~10 µs)."""
-    from threadpoolctl import ThreadpoolController
-
-    return ThreadpoolController()
-
-
 def resonance_grid(poles: np.ndarray, band: Sequence[float], *, coarse_step: float = 0.05,
                    pole_points: int = 17) -> np.ndarray:
     """Frequencies [rad/s] that resolve every resonance of ``poles`` in ``band``.
@@ -216,7 +208,7 @@ def _peaks(resp: _SeatResponse, band: tuple[float, float], coarse_step: float,
            pole_points: int) -> tuple[np.ndarray, np.ndarray]:
     """Peak amplitude and its frequency per seat, shapes (3,), (3,)."""
     # the products are small: a threaded BLAS is up to 100 times slower on them on a busy machine
-    with _blas_controller().limit(limits=1, user_api="blas"):
+    with single_threaded_blas():
         return _peaks_unlimited(resp, band, coarse_step, pole_points)
 
 
