@@ -77,13 +77,16 @@ from typing import Any
 import numpy as np
 
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, HarmonicRoadResponse
+from busctrl.design.h2 import check_design_vehicle
 from busctrl.errors import ParameterError
+from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 from busctrl.parallel import single_threaded_blas
+from busctrl.road.inputs import check_speed
 from busctrl.road.profiles import PAPER_SPEED
 
 __all__ = [
@@ -239,7 +242,6 @@ def _peaks_unlimited(resp: _SeatResponse, band: tuple[float, float], coarse_step
 
 def _check_harmonic_road(speed: Any, amplitude: Any) -> None:
     """The harmonic road's speed [m/s] (> 0) and amplitude [m] (> 0), or a ParameterError."""
-    from busctrl.road.inputs import check_speed
 
     check_speed(speed)
     if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float, np.floating, np.integer))
@@ -303,8 +305,6 @@ def peak_seat_amplitude(
     >>> round(peaks["p1"].omega_rad_s, 2)
     7.88
     """
-    from busctrl.design.h2 import check_design_vehicle
-    from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 
     v = paper_vehicle(vehicle)
     lo_hi = _check_band(band)
@@ -459,7 +459,6 @@ def paper_optimization(
     >>> r.optimum_mass["p1"]
     10.0
     """
-    from busctrl.design.h2 import check_design_vehicle
 
     p = paper_vehicle(vehicle)
     k_grid = _grid(stiffness_grid, "stiffness_grid", "N/m")
