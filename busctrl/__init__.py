@@ -28,8 +28,9 @@ Subpackages, in layers (each uses only the ones above it), one job per module:
 =========================  ===========================================================
 
 Shared by all: :mod:`busctrl.metrics` (the names of every statistic),
-:mod:`busctrl.signals` (signals by name), :mod:`busctrl.limits` (memory limits),
-:mod:`busctrl.errors`.
+:mod:`busctrl.signals` (signals by name and their units), :mod:`busctrl.limits` (memory
+limits), :mod:`busctrl.parallel` (process pools, BLAS threads, SIGTERM),
+:mod:`busctrl.plain` (the one conversion to JSON types), :mod:`busctrl.errors`.
 """
 
 from busctrl.analysis.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting

@@ -26,6 +26,7 @@ from busctrl.model.bus import build_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
+from busctrl.plain import plain
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, iso8608_road, paper_road
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
@@ -229,21 +230,9 @@ def check_plot_path(value: str) -> str:
     return check_output_path(value, "--plot", "plot.png")
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    return obj
-
-
 def print_json(data: dict[str, Any]) -> None:
     """Print ``data`` as JSON on stdout (numpy arrays and scalars converted)."""
-    json.dump(_jsonable(data), sys.stdout, indent=2, allow_nan=False)
+    json.dump(plain(data), sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
 
 

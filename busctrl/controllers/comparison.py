@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from busctrl.controllers.evaluation import METRICS, StrategyResult, _plain
+from busctrl.controllers.evaluation import METRICS, StrategyResult
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import LQRWeights
 from busctrl.controllers.registry import StrategySpec, _run_spec, _strategy_items
@@ -48,6 +48,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.plain import plain
 from busctrl.road.profiles import paper_road, synthesize
 from busctrl.road.shaping import check_road
 
@@ -109,7 +110,7 @@ class Comparison:
         for name, r in self.results.items():
             strategies[name] = {s: {k: r.metrics[s][k] for k in (*METRICS, VDV) if k in r.metrics[s]}
                                 for s in self.seats} if r.stable else {"unstable": True}
-        return _plain({
+        return plain({
             "vehicle": self.vehicle_name,
             "seats": list(self.seats),
             "strategies": strategies,

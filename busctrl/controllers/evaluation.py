@@ -34,7 +34,6 @@ from busctrl.analysis.covariance import NOISE_INPUTS, output_covariance
 from busctrl.analysis.frequency import ModalResponse
 from busctrl.analysis.simulation import seat_statistics
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
-from busctrl.model.absorber import Absorber
 
 __all__ = ["METRICS", "MODEL_PSD_F_HZ", "StrategyResult", "covariance_metrics", "model_psd", "record_statistics"]
 
@@ -87,21 +86,6 @@ class StrategyResult:
     psd: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
     history: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
     model_psd: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
-
-
-def _plain(obj: Any) -> Any:
-    """``obj`` with plain JSON types only (numpy scalars and arrays, absorbers as dicts)."""
-    if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, Absorber):
-        return obj.as_json()
-    return obj
 
 
 def covariance_metrics(sys: ct.StateSpace, seats: Sequence[str], *, noise_inputs: Sequence[str] = NOISE_INPUTS,

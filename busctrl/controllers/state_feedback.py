@@ -32,7 +32,6 @@ from busctrl.controllers.evaluation import (
     _headline,
     _keep_traces,
     _model_psds,
-    _plain,
     covariance_metrics,
     record_statistics,
 )
@@ -44,6 +43,7 @@ from busctrl.controllers.stepping import discretize, run_closed_loop_batch
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.plain import plain
 from busctrl.road.inputs import road_inputs
 
 __all__: list[str] = []
@@ -86,7 +86,7 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | Bu
                   settle_s: float | None = None) -> StrategyResult:
     """The full-state LQR ``design`` on ``model``: covariance, model PSD and simulation on the ``profiles``."""
     res = StrategyResult("lqr", "full-state LQR seat actuator(s)", True,
-                         details={"weights": _plain(design.weights.__dict__),
+                         details={"weights": plain(design.weights.__dict__),
                                   "max_pole_real_rad_s": float(np.max(design.poles.real))})
     cl = closed_loop(model, design.gain, design.forces)
     res.stable = design.stable and is_stable(cl)

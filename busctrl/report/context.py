@@ -66,6 +66,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.model.parameters import BusParameters
+from busctrl.plain import plain
 
 __all__ = ["SHARED_KEYS", "FigureRecord", "ReportContext"]
 
@@ -156,7 +157,7 @@ class ReportContext:
             raise ValueError(f"record key {key!r}: use letters, digits, '_', '.', '-'")
         if key in self.records:
             raise ValueError(f"record key {key!r} recorded twice")
-        stored = _plain(value)
+        stored = plain(value)
         self.records[key] = stored
         return stored
 
@@ -249,19 +250,3 @@ def format_number(x: float, digits: int = 4) -> str:
         decimals = max(digits - 1 - math.floor(math.log10(abs(x))), 0)
         return f"{x:.{decimals}f}"
     return f"{x:.{digits - 1}e}"
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, (np.bool_,)):
-        return bool(value)
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, (np.floating,)):
-        return float(value)
-    return value
