@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import matplotlib.patheffects as path_effects
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import Normalize
@@ -58,16 +59,28 @@ def plot_comfort_map(result: ComfortMap, ax: Any = None, *, labels: bool = True)
         if labels:
             small = 6 if len(result.seats) > 20 else 8
             for name, x, y in zip(result.seats, xs, ys):
+                # white with a dark outline: readable on the floor's colours and on the white margin alike
                 ax.annotate(name, (x, y), xytext=(0, 7), textcoords="offset points", ha="center",
-                            fontsize=small, color="white", zorder=4)
+                            fontsize=small, color="white", zorder=4,
+                            path_effects=[path_effects.withStroke(linewidth=1.5, foreground="0.15")])
     bar = ax.figure.colorbar(mesh, ax=ax, pad=0.01)
-    bar.set_label("Wk-weighted RMS acceleration a_w [m/s²]")
     top = norm.vmax
     for lo, hi, label in COMFORT_REACTIONS:
         if lo < top:
             bar.ax.axhline(lo, color="white", lw=0.8)
             mid = min((lo + min(hi, top)) / 2, top)
-            bar.ax.text(1.6, mid, label, transform=bar.ax.get_yaxis_transform(), fontsize=6, va="center")
+            # the range's name right of the tick labels (offset in points, whatever the bar's width)
+            bar.ax.annotate(label, (1.0, mid), xycoords=bar.ax.get_yaxis_transform(), xytext=(34, 0),
+                            textcoords="offset points", fontsize=6, va="center")
+    # the bar's label beyond the longest range name ("a little uncomfortable" at 6 pt: about 65 pt)
+    bar.set_label("Wk-weighted RMS acceleration a_w [m/s²]", labelpad=76)
+    # every seat and wheel inside the frame (the floor grid alone may end at the outermost seats)
+    xs_all = [*np.ravel(result.x_m), *(result.vehicle.seat(s).x for s in result.seats),
+              *(a.x + d for a in result.vehicle.axles for d in (-0.5, 0.5))]
+    ys_all = [*np.ravel(result.y_m), *(result.vehicle.seat(s).y for s in result.seats),
+              *(a.tyre_half_track * d for a in result.vehicle.axles for d in (-1.2, 1.2))]
+    ax.set_xlim(min(xs_all) - 0.3, max(xs_all) + 0.3)
+    ax.set_ylim(min(ys_all) - 0.35, max(ys_all) + 0.25)
     ax.set_aspect("equal")
     ax.set_xlabel("x, forward of the centre of gravity [m] (front to the right)")
     ax.set_ylabel("y, left [m]")
