@@ -18,7 +18,6 @@ tests check the result against the seat outputs of :func:`busctrl.build_bus` thr
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,7 +29,7 @@ from busctrl.analysis.quadrature import integrate_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import Absorber
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import road_inputs
 from busctrl.road.profiles import paper_road
@@ -127,11 +126,9 @@ def floor_grid(vehicle: Vehicle, nx: int, ny: int) -> tuple[np.ndarray, np.ndarr
 
 
 def comfort_map(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
+    bus: BusLike = None,
     road: Any = None,
-    suspension_damping: bool = True,
+    *,
     nx: int = 20,
     ny: int = 5,
     rtol: float = 1e-3,
@@ -140,13 +137,11 @@ def comfort_map(
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The paper's bus by default (any vehicle; a :class:`~busctrl.BusParameters` is converted).
-    absorbers : mapping of seat name to Absorber, optional
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not (:class:`~busctrl.Bus`); a vehicle is built
+        into one; the paper's bus by default.
     road : road object, optional
         :func:`busctrl.road.profiles.paper_road` (80 km/h) by default.
-    suspension_damping : bool
-        ``False`` for the paper's undamped model.
     nx, ny : int
         Floor grid points along x and y (over the box holding the seats and axles).
     rtol : float
@@ -158,8 +153,8 @@ def comfort_map(
 
     Examples
     --------
-    >>> from busctrl import comfort_map
-    >>> m = comfort_map()
+    >>> from busctrl import Bus, comfort_map, paper_road
+    >>> m = comfort_map(Bus(), paper_road())
     >>> m.worst_seats(1)[0][0]
     'p2'
     >>> m.floor_weighted_acceleration_rms_m_s2.shape
@@ -167,7 +162,7 @@ def comfort_map(
     """
     road = paper_road() if road is None else road
     band = check_road(road)
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    bus = as_bus(bus).system
     v = bus.vehicle
     fitted = bus.absorbers
     x_m, y_m = floor_grid(v, nx, ny)

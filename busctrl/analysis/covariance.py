@@ -61,6 +61,7 @@ from busctrl.metrics import (
     WEIGHTED_ACCELERATION_RMS,
     StationaryRMS,
 )
+from busctrl.model.bus import BusLike, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs, vehicle_of
@@ -118,7 +119,7 @@ def _relabel(sys: ct.StateSpace, *, inputs: list[str], outputs: list[str], name:
 
 
 def road_driven_system(
-    bus: ct.StateSpace,
+    bus: BusLike | ct.StateSpace,
     road: object,
     *,
     vehicle: Vehicle | None = None,
@@ -130,14 +131,15 @@ def road_driven_system(
 
     Parameters
     ----------
-    bus : control.StateSpace
-        From :func:`busctrl.build_bus` (inputs ``road_<wheel>``, ``road_rate_<wheel>``,
-        ``force_<seat>``; outputs including ``a_<seat>``).
+    bus : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the paper's
+        bus), or a system with its signals (inputs ``road_<wheel>``, ``road_rate_<wheel>``,
+        ``force_<seat>``; outputs including ``a_<seat>``), e.g. a closed loop.
     road : road object
         ``.psd``, ``.band_hz``, ``.speed`` (:mod:`busctrl.road.profiles`), e.g.
         :func:`busctrl.road.profiles.paper_road`.
     vehicle : Vehicle, optional
-        Where the axles are; by default the vehicle ``bus`` was built from.
+        Where the axles are; by default the bus's (needed only for a system that lost it).
     pade_order : int, optional
         Order of every Padé delay; by default each axle's own
         :func:`busctrl.road.shaping.pade_order_for` (phase error below 1° up to 15 Hz: order
@@ -161,17 +163,17 @@ def road_driven_system(
 
     Examples
     --------
-    >>> from busctrl import build_bus
+    >>> from busctrl import Bus
     >>> from busctrl.road.profiles import paper_road
     >>> from busctrl.analysis.covariance import road_driven_system, output_rms
-    >>> sys = road_driven_system(build_bus(), paper_road())
+    >>> sys = road_driven_system(Bus(), paper_road())
     >>> sys.input_labels[:2]
     ['noise_left', 'noise_right']
     >>> rms = output_rms(sys, ["aw_driver"], band_hz=(0.5, 50.0))
     """
-    if not isinstance(bus, ct.StateSpace) or not bus.isctime():
-        raise ParameterError("bus: expected a continuous-time control.StateSpace from build_bus, "
-                             f"got {type(bus).__name__}")
+    bus = bus_system(bus)
+    if not bus.isctime():
+        raise ParameterError(f"bus: expected a continuous-time system, got {describe_system(bus)}")
     band = check_road(road)
     v = vehicle_of(bus, vehicle)
     needed = road_inputs(v)

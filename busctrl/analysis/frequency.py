@@ -22,15 +22,13 @@ vector, with the road-rate inputs ``jω·r``, is
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
 import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
-from busctrl.model.absorber import Absorber
-from busctrl.model.bus import build_bus
-from busctrl.model.matrices import assemble
+from busctrl.model.bus import BusLike, as_bus, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.road.profiles import PAPER_SPEED
@@ -184,21 +182,22 @@ class ModalResponse:
 
 
 def frequency_response(
-    sys: ct.StateSpace,
+    bus: BusLike | ct.StateSpace,
     omega: Sequence[float] | np.ndarray,
     *,
     inputs: Sequence[str] | None = None,
     outputs: Sequence[str] | None = None,
 ) -> ct.FrequencyResponseData:
-    """Frequency response of a continuous-time state-space system, by modal superposition.
+    """Frequency response of the bus (or any continuous-time system), by modal superposition.
 
     The same result as :func:`control.frequency_response` on the sub-system
     ``sys[outputs, inputs]``, much faster for many frequencies (:class:`ModalResponse`).
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time system (``dt = 0``).
+    bus : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the
+        paper's bus), or any continuous-time python-control system (a closed loop).
     omega : array_like, shape (n_freq,)
         Frequencies [rad/s].
     inputs, outputs : sequence of str, optional
@@ -214,15 +213,12 @@ def frequency_response(
 
     Examples
     --------
-    >>> import numpy as np, control as ct
-    >>> from busctrl import build_bus
-    >>> from busctrl.analysis.frequency import frequency_response
-    >>> bus = build_bus()
-    >>> H = frequency_response(bus, [1.0, 10.0], inputs=["road_front_left"], outputs=["z_driver"])
+    >>> from busctrl import Bus, frequency_response
+    >>> H = frequency_response(Bus(), [1.0, 10.0], inputs=["road_front_left"], outputs=["z_driver"])
     >>> H.frdata.shape, H.output_labels
     ((1, 1, 2), ['z_driver'])
     """
-    return ModalResponse(sys, inputs=inputs, outputs=outputs).frd(omega)
+    return ModalResponse(bus_system(bus), inputs=inputs, outputs=outputs).frd(omega)
 
 
 class HarmonicRoadResponse:
@@ -235,9 +231,9 @@ class HarmonicRoadResponse:
 
     Parameters
     ----------
-    sys : control.StateSpace or ModalResponse
-        A system with the road inputs of ``vehicle``, or a :class:`ModalResponse` over
-        exactly those inputs (``inputs=road_inputs(vehicle)``).
+    sys : Bus, vehicle, control.StateSpace or ModalResponse
+        The bus (a vehicle is built into one), a system with the road inputs of ``vehicle``,
+        or a :class:`ModalResponse` over exactly those inputs (``inputs=road_inputs(vehicle)``).
     outputs : sequence of str, optional
         Output names (for a system; all by default).
     vehicle : Vehicle, optional
@@ -254,7 +250,7 @@ class HarmonicRoadResponse:
         The system's poles [rad/s].
     """
 
-    def __init__(self, sys: ct.StateSpace | ModalResponse, outputs: Sequence[str] | None = None, *,
+    def __init__(self, sys: BusLike | ct.StateSpace | ModalResponse, outputs: Sequence[str] | None = None, *,
                  vehicle: Vehicle | None = None, speed: float = PAPER_SPEED,
                  amplitude: float = HARMONIC_AMPLITUDE) -> None:
         if isinstance(sys, ModalResponse):
@@ -268,6 +264,7 @@ class HarmonicRoadResponse:
                                      f"inputs of {v.name!r}; build it with inputs=road_inputs(vehicle)")
             engine = sys
         else:
+            sys = bus_system(sys)
             v = vehicle_of(sys, vehicle)
             engine = ModalResponse(sys, inputs=road_inputs(v), outputs=outputs)
         harmonic_road_input([0.0], v, speed=speed, amplitude=amplitude)  # checks speed and amplitude
@@ -298,7 +295,7 @@ class HarmonicRoadResponse:
 
 
 def harmonic_road_phasors(
-    sys: ct.StateSpace | ModalResponse,
+    sys: BusLike | ct.StateSpace | ModalResponse,
     omega: Sequence[float] | np.ndarray,
     outputs: Sequence[str] | None = None,
     *,
@@ -320,7 +317,7 @@ def harmonic_road_phasors(
 
 
 def harmonic_road_response(
-    sys: ct.StateSpace,
+    bus: BusLike | ct.StateSpace,
     omega: Sequence[float] | np.ndarray,
     outputs: Sequence[str],
     *,
@@ -328,18 +325,19 @@ def harmonic_road_response(
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
 ) -> ct.FrequencyResponseData:
-    """Complex steady-state amplitude of ``outputs`` under the harmonic road.
+    """Complex steady-state amplitude of ``outputs`` under the harmonic road: busctrl's one harmonic-road entry point.
 
     Parameters
     ----------
-    sys : control.StateSpace
-        With the road inputs of :func:`busctrl.build_bus`.
+    bus : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the
+        paper's bus), or a system with its road inputs (a closed loop: then ``vehicle=``).
     omega : array_like, shape (n_freq,)
         Frequencies [rad/s].
     outputs : sequence of str
         Output names.
     vehicle : Vehicle, optional
-        Where the axles are; by default the vehicle ``sys`` was built from.
+        Where the axles are; by default the bus's.
     speed : float
         Forward speed [m/s].
     amplitude : float
@@ -357,41 +355,49 @@ def harmonic_road_response(
 
     Examples
     --------
-    >>> from busctrl import build_bus
-    >>> from busctrl.analysis.frequency import harmonic_road_response
-    >>> r = harmonic_road_response(build_bus(), [1.0, 8.0], ["z_driver", "z_p1"])
+    >>> from busctrl import Bus, harmonic_road_response
+    >>> r = harmonic_road_response(Bus(), [1.0, 8.0], ["z_driver", "z_p1"])
     >>> r.frdata.shape, r.input_labels
     ((2, 1, 2), ['harmonic_road'])
     """
     if isinstance(outputs, str):
         outputs = [outputs]
     w = check_omega(omega)
+    sys = bus_system(bus)
     z = harmonic_road_phasors(sys, w, outputs, vehicle=vehicle, speed=speed, amplitude=amplitude)
     return ct.frd(z[:, None, :], w, inputs=[HARMONIC_ROAD_INPUT], outputs=list(outputs),
                   name=f"{sys.name}_harmonic_road")
 
 
 def seat_displacement_amplitude(
+    bus: BusLike,
     omega: Sequence[float] | np.ndarray,
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
     *,
-    suspension_damping: bool = True,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
 ) -> dict[str, np.ndarray]:
     """Seat displacement amplitude [m] under the harmonic road, keyed by seat name.
 
-    The data behind the paper's Figs 6, 7, 10 and 11. Parameters are as for
-    :func:`busctrl.build_bus`, plus the road's ``speed`` [m/s] and ``amplitude`` [m].
+    A convenience over :func:`harmonic_road_response`: ``|z_<seat>|`` of every seat, the
+    data behind the paper's Figs 6, 7, 10 and 11.
+
+    Parameters
+    ----------
+    bus : Bus, Vehicle, BusParameters, file or example name, or None
+        The bus with its absorbers; a vehicle is built into one, ``None`` is the paper's bus.
+    omega : array_like, shape (n_freq,)
+        Frequencies [rad/s].
+    speed : float
+        Forward speed [m/s].
+    amplitude : float
+        Road amplitude [m] at every wheel.
 
     Returns
     -------
     dict of str to ndarray, shape (n_freq,)
         ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
     """
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
-    assemble(bus.vehicle, bus.absorbers, suspension_damping=suspension_damping)  # refuses a hopeless conditioning
-    seats = bus.vehicle.seat_names
-    z = harmonic_road_phasors(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
+    b = as_bus(bus)
+    seats = b.vehicle.seat_names
+    z = harmonic_road_phasors(b.system, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
     return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}

@@ -6,13 +6,12 @@ method and its relative difference to the first (the spectral method by default)
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from busctrl.analysis.seatrms import SEAT_STATISTICS, check_method, seat_rms
 from busctrl.errors import ParameterError
-from busctrl.model.absorber import Absorber
-from busctrl.model.vehicle import Vehicle
+from busctrl.model.bus import BusLike, as_bus
 
 __all__ = ["MethodComparison", "compare_methods"]
 
@@ -70,23 +69,21 @@ class MethodComparison:
 
 
 def compare_methods(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
+    bus: BusLike = None,
     road: object | None = None,
+    *,
     methods: Sequence[str] = ("spectral", "covariance"),
     **kwargs: object,
 ) -> MethodComparison:
     """Seat statistics by several :func:`seat_rms` methods, the first as reference.
 
-    ``kwargs`` go to :func:`seat_rms` (``duration_s``, ``sample_rate_hz``, ``seed``,
-    ``pade_order``).
+    A convenience over :func:`seat_rms` (``bus`` and ``road`` as there); ``kwargs`` go to
+    :func:`seat_rms` (``duration_s``, ``sample_rate_hz``, ``seed``, ``pade_order``).
 
     Examples
     --------
-    >>> from busctrl.analysis.methodcomparison import compare_methods
-    >>> cmp = compare_methods()
+    >>> from busctrl import Bus, compare_methods, paper_road
+    >>> cmp = compare_methods(Bus(), paper_road())
     >>> cmp.max_relative_difference("covariance") < 0.02
     True
     """
@@ -97,6 +94,6 @@ def compare_methods(
     unknown = sorted(set(kwargs) - allowed)
     if unknown:
         raise TypeError(f"compare_methods() got unexpected keyword argument(s) {unknown}")
-    results = {m: seat_rms(vehicle, absorbers, suspension_damping=suspension_damping, road=road, method=m,
-                           **kwargs) for m in methods}  # type: ignore[arg-type]
+    bus = as_bus(bus)
+    results = {m: seat_rms(bus, road, method=m, **kwargs) for m in methods}  # type: ignore[arg-type]
     return MethodComparison(methods=methods, results=results)

@@ -15,16 +15,13 @@ in rad/s (see *Reproducing the paper* in the documentation). :data:`PAPER_TABLE4
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
-from busctrl.model.absorber import Absorber
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.layout import dof_label
-from busctrl.model.matrices import assemble
-from busctrl.model.vehicle import Vehicle
 
 __all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]
 
@@ -85,25 +82,26 @@ class ModalAnalysis:
         return "\n".join(lines)
 
 
-def modal_analysis(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
-) -> ModalAnalysis:
-    """Undamped modes and damped poles of the bus (arguments as :func:`busctrl.build_bus`).
+def modal_analysis(bus: BusLike = None) -> ModalAnalysis:
+    """Undamped modes and damped poles of the bus.
 
-    ``suspension_damping`` affects only the poles; the undamped natural frequencies
-    ignore all damping.
+    Parameters
+    ----------
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers (:class:`~busctrl.Bus`); a vehicle is built into one,
+        ``None`` is the paper's bus. Whether it is damped (:meth:`~busctrl.Bus.undamped`)
+        affects only the poles; the undamped natural frequencies ignore all damping.
 
     Examples
     --------
-    >>> from busctrl import modal_analysis
+    >>> from busctrl import Bus, PAPER_ABSORBERS, modal_analysis
     >>> m = modal_analysis()
     >>> [round(float(w), 1) for w in m.omega_rad_s[:3]]
     [6.4, 6.9, 7.9]
+    >>> modal_analysis(Bus(absorbers=PAPER_ABSORBERS)).omega_rad_s.size
+    13
     """
-    model = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
+    model = as_bus(bus).matrices()
     omega2, shapes = scipy.linalg.eigh(model.stiffness, model.mass)
     omega = np.sqrt(np.clip(omega2, 0.0, None))
     energy = np.diag(model.mass)[:, None] * shapes**2

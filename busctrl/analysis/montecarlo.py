@@ -23,6 +23,7 @@ from busctrl.analysis.simulation import simulate
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_SAMPLE, check_memory
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, VDV, WEIGHTED_ACCELERATION_RMS
+from busctrl.model.bus import BusLike, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import vehicle_of
 from busctrl.road.profiles import synthesize
@@ -62,7 +63,7 @@ def harmonics_for(duration_s: float, band_hz: Sequence[float]) -> int:
     return max(1, round(float(duration_s) * (hi - lo)))
 
 
-def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Vehicle | None = None,
+def simulation_seat_statistics(bus: BusLike | ct.StateSpace, road: object, *, vehicle: Vehicle | None = None,
                                duration_s: float = DEFAULT_DURATION_S, sample_rate_hz: float = 200.0,
                                seed: int | np.random.Generator = 0, n_harmonics: int | None = None,
                                progress: bool = False) -> dict[str, dict[str, float]]:
@@ -76,8 +77,9 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
 
     Parameters
     ----------
-    bus : control.StateSpace
-        The bus (:func:`busctrl.build_bus`) with the outputs ``z_<seat>``, ``a_<seat>`` and
+    bus : Bus, vehicle or control.StateSpace
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one), or a system with the
+        outputs ``z_<seat>``, ``a_<seat>`` and
         ``travel_<seat>``; strictly stable.
     road : road object
         ``.psd(f_hz)`` [m²/Hz], ``.band_hz`` [Hz], ``.speed`` [m/s] (:mod:`busctrl.road.profiles`).
@@ -104,6 +106,7 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
         [m/s^1.75]) per seat.
     """
     band = check_road(road)
+    bus = bus_system(bus)
     if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
         raise ParameterError(f"duration_s = {duration_s!r} s: must be a positive finite number")
     if not (isinstance(sample_rate_hz, (int, float)) and math.isfinite(sample_rate_hz)

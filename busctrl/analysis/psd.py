@@ -35,6 +35,7 @@ from busctrl.analysis.frequency import ModalResponse
 from busctrl.analysis.quadrature import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import psd_unit
+from busctrl.model.bus import BusLike, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import road_inputs, track_phasors, vehicle_of
 from busctrl.road.inputs import track_transfer as _combine_tracks
@@ -165,14 +166,16 @@ def _split_outputs(sys: ct.StateSpace, outputs: Sequence[str]) -> tuple[list[str
     return needed, weighted
 
 
-def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], *,
+def track_transfer(
+        sys: BusLike | ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], *,
                    speed: float, vehicle: Vehicle | None = None) -> np.ndarray:
     """Transfer from each track's road profile to ``outputs``, every axle's delay exact.
 
     Parameters
     ----------
-    sys : control.StateSpace
-        With inputs ``road_<wheel>`` and ``road_rate_<wheel>`` (:func:`busctrl.build_bus`).
+    sys : Bus, vehicle or control.StateSpace
+        The bus (a vehicle is built into one), or a system with its inputs ``road_<wheel>``
+        and ``road_rate_<wheel>``.
     f_hz : array_like, shape (n_f,)
         Frequencies [Hz].
     outputs : sequence of str
@@ -187,6 +190,7 @@ def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outpu
     ndarray of complex, shape (n_out, 2, n_f)
         ``[:, 0]`` the left track, ``[:, 1]`` the right [output unit per m of road].
     """
+    sys = bus_system(sys)
     f = _check_f(f_hz)
     w = 2 * np.pi * f
     v = vehicle_of(sys, vehicle)
@@ -194,7 +198,8 @@ def track_transfer(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outpu
     return _combine_tracks(H, track_phasors(w, v, speed))
 
 
-def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
+def response_psd(
+        sys: BusLike | ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
                  vehicle: Vehicle | None = None) -> ResponsePSD:
     """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a named result.
 
@@ -205,26 +210,26 @@ def response_psd(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs
     Examples
     --------
     >>> import numpy as np
-    >>> from busctrl import build_bus
-    >>> from busctrl.road.profiles import paper_road
-    >>> from busctrl.analysis.psd import response_psd
-    >>> S = response_psd(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
+    >>> from busctrl import Bus, paper_road, response_psd
+    >>> S = response_psd(Bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road())
     >>> S.names, S.units, S.values.shape
     (('a_p1', 'aw_p1'), ('(m/s²)²/Hz', '(m/s²)²/Hz'), (2, 2))
     """
     f = _check_f(f_hz)
     names = [outputs] if isinstance(outputs, str) else list(outputs)
-    return ResponsePSD(f, names, psd_values(sys, f, names, road, vehicle=vehicle))
+    return ResponsePSD(f, names, psd_values(bus_system(sys), f, names, road, vehicle=vehicle))
 
 
-def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
+def psd_values(
+        sys: BusLike | ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: Sequence[str], road: object, *,
                vehicle: Vehicle | None = None) -> np.ndarray:
     """One-sided PSD of ``outputs`` under the random road, both tracks summed, as a bare array.
 
     Parameters
     ----------
-    sys : control.StateSpace
-        The bus (:func:`busctrl.build_bus`) or any system with its road inputs.
+    sys : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the paper's
+        bus) or any system with its road inputs.
     f_hz : array_like, shape (n_f,)
         Frequencies [Hz]; the PSD is zero where the road's is (outside its band).
     outputs : sequence of str
@@ -242,13 +247,14 @@ def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: 
     Examples
     --------
     >>> import numpy as np
-    >>> from busctrl import build_bus
+    >>> from busctrl import Bus
     >>> from busctrl.road.profiles import paper_road
     >>> from busctrl.analysis.psd import psd_values
-    >>> psd_values(build_bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road()).shape
+    >>> psd_values(Bus(), np.array([1.0, 3.4]), ["a_p1", "aw_p1"], paper_road()).shape
     (2, 2)
     """
     check_road(road)
+    sys = bus_system(sys)
     f = _check_f(f_hz)
     needed, weighted = _split_outputs(sys, outputs)
     H = track_transfer(sys, f, needed, speed=float(road.speed), vehicle=vehicle)  # type: ignore[attr-defined]

@@ -31,9 +31,7 @@ from busctrl.metrics import (
     SeatStatistics,
     output_prefix,
 )
-from busctrl.model.absorber import Absorber
-from busctrl.model.bus import build_bus
-from busctrl.model.vehicle import Vehicle
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.road.profiles import paper_road
 from busctrl.road.shaping import check_road
 
@@ -78,27 +76,23 @@ def check_method(method: str) -> str:
 
 
 def seat_rms(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
+    bus: BusLike = None,
     road: object | None = None,
+    *,
     method: str = "spectral",
     duration_s: float = DEFAULT_DURATION_S,
     sample_rate_hz: float = 200.0,
     seed: int | np.random.Generator = 0,
     pade_order: int | None = None,
 ) -> dict[str, dict[str, float]]:
-    """RMS seat response of the bus on a random road, by one of three methods.
+    """RMS seat response of the bus on a random road, by one of three methods: busctrl's one entry point.
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The paper's bus by default (a :class:`~busctrl.BusParameters` is converted).
-    absorbers : mapping of seat name to Absorber, optional
-        Seat absorbers (e.g. :data:`~busctrl.PAPER_ABSORBERS`); none by default.
-    suspension_damping : bool
-        ``False`` for the paper's "undamped model".
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not (:class:`~busctrl.Bus`, e.g.
+        ``Bus(paper_bus(), PAPER_ABSORBERS)``, ``bus.undamped()`` for the paper's "undamped
+        model"); a vehicle is built into one (no absorbers); the paper's bus by default.
     road : road object, optional
         :func:`busctrl.road.profiles.paper_road` (80 km/h) by default.
     method : {"spectral", "covariance", "simulation"}
@@ -128,15 +122,18 @@ def seat_rms(
 
     Examples
     --------
-    >>> from busctrl.analysis.seatrms import seat_rms
-    >>> r = seat_rms()
+    >>> from busctrl import Bus, PAPER_ABSORBERS, paper_road, seat_rms
+    >>> r = seat_rms(Bus(absorbers=PAPER_ABSORBERS), paper_road())
     >>> sorted(r["driver"])
     ['acceleration_rms_m_s2', 'displacement_rms_m', 'travel_rms_m', 'weighted_acceleration_rms_m_s2']
     """
     check_method(method)
+    if isinstance(road, Mapping):
+        raise ParameterError("road = a mapping: seat_rms(bus, road) takes the absorbers in the bus, "
+                             "e.g. seat_rms(Bus(vehicle, absorbers), road)")
     road = paper_road() if road is None else road
     band = check_road(road)
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    bus = as_bus(bus).system
     seats = list(bus.vehicle.seat_names)
     if method == "spectral":
         rms = spectral_rms(bus, _seat_outputs(seats), road)

@@ -64,6 +64,7 @@ from busctrl.metrics import (
     VDV,
     WEIGHTED_ACCELERATION_RMS,
 )
+from busctrl.model.bus import BusLike, bus_system
 from busctrl.parallel import available_cpus, single_threaded_blas
 from busctrl.road.profiles import RoadProfile, _uniform_step
 from busctrl.signals import describe_system, signal_indices
@@ -362,7 +363,7 @@ def _input_matrix(sys: ct.StateSpace, profile: RoadProfile,
 
 
 def simulate(
-    sys: ct.StateSpace,
+    bus: BusLike | ct.StateSpace,
     profile: RoadProfile,
     *,
     outputs: Sequence[str] | None = None,
@@ -371,13 +372,14 @@ def simulate(
     return_states: bool = False,
     progress: bool = False,
 ) -> ct.TimeResponseData:
-    """Time response of ``sys`` to a road profile under every wheel.
+    """Time response of the bus to a road profile under every wheel: busctrl's one simulation.
 
     Parameters
     ----------
-    sys : control.StateSpace
-        Continuous-time system with (some of) the inputs ``road_<wheel>`` [m] and
-        ``road_rate_<wheel>`` [m/s], e.g. :func:`busctrl.build_bus`. Inputs not given are 0.
+    bus : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the paper's
+        bus), or any continuous-time system with (some of) the inputs ``road_<wheel>`` [m]
+        and ``road_rate_<wheel>`` [m/s] (a closed loop). Inputs not given are 0.
     profile : RoadProfile
         From :func:`busctrl.road.profiles.synthesize`; its ``t`` is the time grid.
     outputs : sequence of str, optional
@@ -408,16 +410,15 @@ def simulate(
     Examples
     --------
     >>> import numpy as np
-    >>> from busctrl import build_bus
-    >>> from busctrl.road.profiles import paper_road, synthesize
-    >>> from busctrl.analysis.simulation import simulate
+    >>> from busctrl import Bus, paper_road, simulate, synthesize
     >>> prof = synthesize(paper_road(), np.arange(0, 2, 1e-3), rng=0)
-    >>> resp = simulate(build_bus(), prof, outputs=["z_driver", "a_driver"])
+    >>> resp = simulate(Bus(), prof, outputs=["z_driver", "a_driver"])
     >>> resp.outputs.shape
     (2, 2000)
     """
-    if not isinstance(sys, ct.StateSpace) or not sys.isctime(strict=True):
-        raise ParameterError(f"sys = {describe_system(sys)}: expected a continuous-time control.StateSpace")
+    sys = bus_system(bus)
+    if not sys.isctime(strict=True):
+        raise ParameterError(f"bus = {describe_system(sys)}: expected a continuous-time system")
     if not isinstance(profile, RoadProfile):
         raise ParameterError(f"profile = {profile!r}: expected a busctrl.road.profiles.RoadProfile")
     labels = list(sys.output_labels)

@@ -21,6 +21,7 @@ import control as ct
 from busctrl.analysis.psd import psd_values
 from busctrl.analysis.quadrature import integrate_psd
 from busctrl.errors import ParameterError
+from busctrl.model.bus import BusLike, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.shaping import check_road
 
@@ -46,7 +47,7 @@ class SpectralStatistics:
     relative_change: float
 
 
-def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object, *,
+def spectral_statistics(sys: BusLike | ct.StateSpace, outputs: Sequence[str], road: object, *,
                         vehicle: Vehicle | None = None, rtol: float = 1e-3,
                         max_refinements: int = 6) -> SpectralStatistics:
     """RMS of ``outputs`` by integrating the response PSD over the road band, to convergence.
@@ -56,8 +57,9 @@ def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object
 
     Parameters
     ----------
-    sys : control.StateSpace
-        The bus (:func:`busctrl.build_bus`) or any system with its road inputs.
+    sys : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (:class:`~busctrl.Bus`; a vehicle is built into one, ``None`` is the paper's
+        bus) or any system with its road inputs (a closed loop).
     outputs : sequence of str
         Output names of ``sys``; ``aw_<seat>`` gives the Wk-weighted ``a_<seat>``.
     road : road object
@@ -84,16 +86,26 @@ def spectral_statistics(sys: ct.StateSpace, outputs: Sequence[str], road: object
     if not outputs:
         raise ParameterError("outputs = []: name at least one output of the system, e.g. 'a_p1'")
     band = check_road(road)
+    sys = bus_system(sys)
     variance, n_points, change = integrate_psd(lambda f: psd_values(sys, f, outputs, road, vehicle=vehicle),
                                                sys, band, rtol=rtol, max_refinements=max_refinements)
     rms = {name: float(math.sqrt(max(v, 0.0))) for name, v in zip(outputs, variance, strict=True)}
     return SpectralStatistics(rms=rms, n_points=n_points, relative_change=change)
 
 
-def spectral_rms(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Vehicle | None = None,
-                 rtol: float = 1e-3) -> dict[str, float]:
-    """RMS of ``outputs`` [their units] from the response PSD over the road band.
+def spectral_rms(sys: BusLike | ct.StateSpace, outputs: Sequence[str], road: object, *,
+                 vehicle: Vehicle | None = None, rtol: float = 1e-3) -> dict[str, float]:
+    """RMS of any named ``outputs`` [their units] from the response PSD over the road band.
 
-    Shorthand for ``spectral_statistics(...).rms``; see :func:`spectral_statistics`.
+    The seats' statistics are :func:`busctrl.seat_rms`'s (this method, or two others); this
+    is the RMS of any output of the bus, or of a closed loop. Shorthand for
+    ``spectral_statistics(...).rms``; see :func:`spectral_statistics`.
+
+    Examples
+    --------
+    >>> from busctrl import Bus, PAPER_ABSORBERS, paper_road, spectral_rms
+    >>> rms = spectral_rms(Bus(absorbers=PAPER_ABSORBERS), ["stroke_p1", "aw_p1"], paper_road())
+    >>> sorted(rms)
+    ['aw_p1', 'stroke_p1']
     """
     return spectral_statistics(sys, outputs, road, vehicle=vehicle, rtol=rtol).rms

@@ -73,9 +73,9 @@ from busctrl.analysis.sweepgrid import (
 from busctrl.analysis.sweepresult import SweepInterrupted, SweepResult
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 from busctrl.parallel import available_cpus, single_threaded_blas
 
 __all__ = ["comfort_sweep"]
@@ -86,8 +86,8 @@ class _VehicleModel:
     """One vehicle's body-to-seat engine on its grid, reused for every speed and road."""
 
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], seats: Sequence[str],
-                 band_hz: tuple[float, float], density: int) -> None:
-        sys = assemble(vehicle, absorbers).state_space()
+                 band_hz: tuple[float, float], density: int, suspension_damping: bool = True) -> None:
+        sys = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
         self.quadrature = Quadrature.resolving(sys, band_hz, density=density)
         self.engine = BodyToSeat(sys, vehicle, absorbers, seats, self.quadrature.f_hz)
 
@@ -100,13 +100,14 @@ class _VehicleModel:
 
 @dataclass(frozen=True)
 class _Context:
-    """What every batch needs: the nominal vehicle, absorbers, seats, varied paths, grid density."""
+    """What every batch needs: the nominal vehicle, absorbers, seats, varied paths, grid density, damping."""
 
     vehicle: Vehicle
     absorbers: dict[str, Absorber]
     seats: tuple[str, ...]
     paths: tuple[str, ...]
     density: int
+    suspension_damping: bool = True
 
 
 def _sample_vehicle(ctx: _Context, values: Sequence[float], load: str) -> Vehicle:
@@ -126,7 +127,7 @@ def _run_batch(ctx: _Context, points: Sequence[Point]) -> list[tuple[int, np.nda
             if (sample, load, band) != key:
                 key = (sample, load, band)
                 model = _VehicleModel(_sample_vehicle(ctx, values, load), ctx.absorbers, ctx.seats, band,
-                                      ctx.density)
+                                      ctx.density, ctx.suspension_damping)
             out.append((index, model.statistics(speed, road)))  # type: ignore[union-attr]
     return out
 
@@ -148,12 +149,12 @@ class _Arguments:
     batch_size: int | None
 
 
-def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, seats: Iterable[str] | None,
+def _check_arguments(bus: Any, seats: Iterable[str] | None,
                      speeds_kmh: Any, roads: Any, loads: Any, vary: Any, samples: Any, seed: Any, executor: Any,
                      workers: Any, batch_size: Any, density: Any) -> _Arguments:
     """Every argument checked, in the order of the signature, before anything is computed."""
-    v = as_vehicle(vehicle)
-    fitted = v.check_absorbers(absorbers)
+    nominal = as_bus(bus)
+    v, fitted = nominal.vehicle, dict(nominal.absorbers)
     chosen = v.check_seats(None if seats is None else list(seats))
     speeds = check_speeds(speeds_kmh, "speeds_kmh")
     road_names = check_roads(roads, "roads")
@@ -167,7 +168,8 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
     density = check_count(density, "density", 1)
     if batch_size is not None:
         batch_size = check_count(batch_size, "batch_size", 1)
-    return _Arguments(ctx=_Context(v, fitted, chosen, tuple(varied), density), speeds=speeds, roads=road_names,
+    ctx = _Context(v, fitted, chosen, tuple(varied), density, nominal.suspension_damping)
+    return _Arguments(ctx=ctx, speeds=speeds, roads=road_names,
                       loads=load_names, vary=varied, samples=n_samples, seed=int(seed), executor=executor,
                       workers=n_workers, batch_size=batch_size)
 
@@ -248,8 +250,7 @@ def _rows(points: list[Point], stats: np.ndarray, finished: np.ndarray, seats: S
 
 # --- the sweep ---------------------------------------------------------------------------------
 def comfort_sweep(
-    vehicle: Vehicle | Any = None,
-    absorbers: Mapping[str, Absorber] | None = None,
+    bus: BusLike = None,
     *,
     seats: Iterable[str] | None = None,
     speeds_kmh: Sequence[float] | float = (40.0, 80.0, 120.0),
@@ -270,11 +271,9 @@ def comfort_sweep(
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The nominal vehicle (the paper's bus by default; anything
-        :func:`busctrl.model.vehicle_io.as_vehicle` accepts).
-    absorbers : mapping of seat name to Absorber, optional
-        Seat absorbers, the same for every point.
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The nominal bus (:class:`~busctrl.Bus`: its vehicle, and its absorbers, the same for
+        every point, damped or not); a vehicle is built into one; the paper's bus by default.
     seats : iterable of str, optional
         Seats to report (all by default); every seat of the vehicle is in the model.
     speeds_kmh : sequence of float
@@ -320,12 +319,12 @@ def comfort_sweep(
 
     Examples
     --------
-    >>> from busctrl.analysis.sweep import comfort_sweep
-    >>> r = comfort_sweep(speeds_kmh=[60, 90], roads=["iso-B"], executor="serial")
+    >>> from busctrl import Bus, comfort_sweep
+    >>> r = comfort_sweep(Bus(), speeds_kmh=[60, 90], roads=["iso-B"], executor="serial")
     >>> r.rows[["speed_kmh", "seat"]].shape
     (6, 2)
     """
-    args = _check_arguments(vehicle, absorbers, seats, speeds_kmh, roads, loads, vary, samples, seed, executor,
+    args = _check_arguments(bus, seats, speeds_kmh, roads, loads, vary, samples, seed, executor,
                             workers, batch_size, density)
     ctx = args.ctx
     values = sweep_samples(ctx.vehicle, args.vary, args.samples, args.seed)

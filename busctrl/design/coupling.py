@@ -53,6 +53,7 @@ from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
 from busctrl.model.vehicle import Vehicle
@@ -238,13 +239,13 @@ class SpectralEvaluator:
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The vehicle (the paper's bus by default).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus without absorbers, damped or not (:meth:`~busctrl.Bus.undamped` for the paper's
+        undamped model); a vehicle is built into one; the paper's bus by default. The
+        designs it scores are given to each call (:meth:`rms`).
     road : object, optional
         A road with ``.psd(f_hz)`` [m²/Hz, one-sided, per track], ``.band_hz`` and
         ``.speed`` [m/s] (:mod:`busctrl.road.profiles`); ``busctrl.road.profiles.paper_road()`` by default.
-    suspension_damping : bool
-        ``False`` for the paper's undamped model.
     ports : sequence of str, optional
         The seats a design changes (all by default); see :class:`SeatPortModel`.
     n_freq : int, optional
@@ -268,11 +269,15 @@ class SpectralEvaluator:
     model : SeatPortModel
     """
 
-    def __init__(self, vehicle: Vehicle | None = None, *, road: Any = None,
-                 suspension_damping: bool = True, n_freq: int | None = None, ports: Any = None) -> None:
-        self.vehicle = as_vehicle(vehicle)
+    def __init__(self, bus: BusLike = None, *, road: Any = None, n_freq: int | None = None,
+                 ports: Any = None) -> None:
+        b = as_bus(bus)
+        if b.absorbers:
+            raise ParameterError(f"bus = {b!r}: an evaluator scores the absorbers given to each call; "
+                                 "build it on the bus without them (bus.with_absorbers(None))")
+        self.vehicle = b.vehicle
         self.road = paper_road() if road is None else road
-        self.suspension_damping = bool(suspension_damping)
+        self.suspension_damping = b.suspension_damping
         if n_freq is None:
             n_freq = 2001 if self.suspension_damping else 32001
         self.quadrature = Quadrature.log_simpson(self.road.band_hz, int(n_freq))

@@ -41,7 +41,7 @@ from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
-from busctrl.model.matrices import assemble
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
@@ -50,7 +50,7 @@ from busctrl.road.shaping import check_road
 from busctrl.signals import describe_system
 
 __all__ = ["DesignResult", "h2_absorbers", "absorber_masses", "check_quantity", "seat_weights",
-           "design_evaluator", "check_design_vehicle", "check_n_starts",
+           "design_evaluator", "design_bus", "check_design_vehicle", "check_n_starts",
            "multistart", "weighted_rms_problem", "TUNING_BOUNDS_HZ", "DAMPING_RATIO_BOUNDS"]
 
 #: Bounds on the absorber's fixed-base natural frequency ``sqrt(k/m)/2π`` [Hz].
@@ -233,20 +233,20 @@ def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None
     return {s: float(out[s]) for s in v.seat_names if s in out}
 
 
-def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: SpectralEvaluator | None,
+def design_evaluator(bus: BusLike, evaluator: SpectralEvaluator | None,
                      needed: Sequence[str], **kwargs: Any) -> SpectralEvaluator:
     """The evaluator of a design: ``evaluator`` if given (checked), else one with ports ``needed``.
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        Used only when ``evaluator`` is None.
+    bus : Bus or vehicle, optional
+        The bus without absorbers (:func:`design_bus`); used only when ``evaluator`` is None.
     evaluator : SpectralEvaluator, optional
         Must couple every seat of ``needed`` (its ``model.ports``).
     needed : sequence of str
         The seats the design changes or scores.
     **kwargs
-        ``road``, ``suspension_damping``, ``n_freq`` for a new evaluator.
+        ``road``, ``n_freq`` for a new evaluator.
 
     Raises
     ------
@@ -254,15 +254,15 @@ def design_evaluator(vehicle: Vehicle | BusParameters | None, evaluator: Spectra
         If ``evaluator`` does not couple a needed seat.
     """
     if evaluator is None:
-        v = as_vehicle(vehicle)
+        b = design_bus(bus)
         if kwargs.get("road") is not None:
             check_road(kwargs["road"])
-        check_design_vehicle(v, suspension_damping=kwargs.get("suspension_damping", True))
-        return SpectralEvaluator(v, ports=v.check_seats(list(needed)), **kwargs)
+        check_design_vehicle(b)
+        return SpectralEvaluator(b, ports=b.vehicle.check_seats(list(needed)), **kwargs)
     if not isinstance(evaluator, SpectralEvaluator):
         raise ParameterError(f"evaluator = {describe_system(evaluator)}: expected a "
                              "busctrl.design.coupling.SpectralEvaluator")
-    check_design_vehicle(evaluator.vehicle, suspension_damping=evaluator.suspension_damping)
+    check_design_vehicle(Bus(evaluator.vehicle, suspension_damping=evaluator.suspension_damping))
     missing = [s for s in needed if s not in evaluator.model.ports]
     if missing:
         raise ParameterError(f"evaluator: couples the seats {list(evaluator.model.ports)} but the design needs "
@@ -337,25 +337,47 @@ def _classical_start(vehicle: Vehicle, masses: Mapping[str, float]) -> np.ndarra
     return np.array(x)
 
 
-def check_design_vehicle(vehicle: Vehicle, *, suspension_damping: bool = True,
-                         absorbers: Mapping[str, Absorber] | None = None) -> None:
-    """Refuse a vehicle whose model is not strictly stable: every design objective would be infinite.
+def design_bus(bus: BusLike = None) -> Bus:
+    """The bus a design starts from: :func:`~busctrl.model.bus.as_bus`, refused if it already has absorbers.
+
+    A design chooses the absorbers (or the seats) itself and reports its result against the
+    bus without absorbers, so absorbers already on the bus would be silently replaced.
+
+    Raises
+    ------
+    ParameterError
+        If the bus has absorbers (give ``bus.with_absorbers(None)``).
+    """
+    b = as_bus(bus)
+    if b.absorbers:
+        raise ParameterError(f"bus = {b!r}: a design chooses the absorbers itself; give the bus without them "
+                             "(bus.with_absorbers(None))")
+    return b
+
+
+def check_design_vehicle(bus: BusLike = None) -> None:
+    """Refuse a bus whose model is not strictly stable: every design objective would be infinite.
+
+    Parameters
+    ----------
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not; a vehicle is built into one.
 
     Raises
     ------
     ParameterError
         Naming the vehicle and its least damped pole (e.g. every damping zero).
     """
-
+    b = as_bus(bus)
     # the poles of the directly assembled M, C, K: the interconnected bus has the same ones,
     # and building it would cost seconds for a coach (python-control linearises numerically)
-    sys = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
+    sys = b.matrices().state_space()
     try:
         check_stable(sys)
     except ParameterError as exc:
-        model = "" if suspension_damping else " (undamped model)"
+        model = "" if b.suspension_damping else " (undamped model)"
         reason = str(exc).split(": ", 1)[0].replace(f"system {sys.name!r} ", "")
-        raise ParameterError(f"vehicle {vehicle.name!r}{model} {reason.removeprefix('system ')}: its stationary "
+        raise ParameterError(f"vehicle {b.vehicle.name!r}{model} {reason.removeprefix('system ')}: its stationary "
                              "seat responses (RMS, peaks) are infinite, so there is no optimum and no sensitivity; "
                              "give the suspension, tyres or seats some damping") from None
 
@@ -432,14 +454,13 @@ def weighted_rms_problem(
 
 
 def h2_absorbers(
-    vehicle: Vehicle | BusParameters | None = None,
+    bus: BusLike = None,
     *,
     masses: float | Sequence[float] | Mapping[str, float] | None = None,
     objective: str = "weighted_acceleration",
     seats: Sequence[str] | Mapping[str, float] | None = None,
     max_stroke_rms_m: float | None = None,
     road: Any = None,
-    suspension_damping: bool = True,
     n_starts: int = 6,
     seed: int = 0,
     n_freq: int | None = None,
@@ -451,9 +472,10 @@ def h2_absorbers(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default; anything :func:`busctrl.model.vehicle_io.as_vehicle`
-        accepts).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus to design for, without absorbers (:func:`design_bus`), damped or not
+        (``bus.undamped()`` for the undamped model); a vehicle is built into one; the
+        paper's bus by default.
     masses : float, sequence of floats or mapping seat -> float, optional
         Absorber masses [kg] (:func:`absorber_masses`): by default the paper's (15 kg
         under a seat called ``driver``, 10 kg under any other) under each seat of the
@@ -469,14 +491,12 @@ def h2_absorbers(
         Upper bound on every absorber's stroke RMS [m].
     road : road object, optional
         :mod:`busctrl.road.profiles` road (``paper_road()`` by default, the paper's speed).
-    suspension_damping : bool
-        ``False`` for the undamped model.
     n_starts : int
         Starts in addition to the classical tuning (Latin hypercube, seeded by ``seed``).
     n_freq : int, optional
         Grid of the evaluator (default: :class:`~busctrl.design.coupling.SpectralEvaluator`'s).
     evaluator : SpectralEvaluator, optional
-        Reuse one (its vehicle, road and grid win over ``vehicle``, ``road``, ``n_freq``);
+        Reuse one (its bus, road and grid win over ``bus``, ``road``, ``n_freq``);
         its ports must include the seats of the objective and of the absorbers.
     start : mapping seat -> Absorber, optional
         A start design (its stiffness and damping; masses from ``masses``) replacing the
@@ -492,20 +512,19 @@ def h2_absorbers(
 
     Examples
     --------
-    >>> from busctrl.design.h2 import h2_absorbers
-    >>> result = h2_absorbers(seats=["p1"], masses={"p1": 10.0}, n_starts=0)
+    >>> from busctrl import Bus, h2_absorbers
+    >>> result = h2_absorbers(Bus(), seats=["p1"], masses={"p1": 10.0}, n_starts=0)
     >>> result.after["p1"] < 0.9 * result.before["p1"]
     True
     """
     objective = check_quantity(objective)
     check_n_starts(n_starts, seed)
-    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    v = evaluator.vehicle if evaluator is not None else design_bus(bus).vehicle
     weights = seat_weights(seats, v)
     masses = absorber_masses(masses, list(weights), v)
     if max_stroke_rms_m is not None and not (np.isfinite(max_stroke_rms_m) and max_stroke_rms_m > 0):
         raise ParameterError(f"max_stroke_rms_m = {max_stroke_rms_m!r} m: must be a positive finite number")
-    ev = design_evaluator(v, evaluator, [*weights, *masses], road=road, suspension_damping=suspension_damping,
-                          n_freq=n_freq)
+    ev = design_evaluator(bus, evaluator, [*weights, *masses], road=road, n_freq=n_freq)
     ports = ev.model.ports
     key = QUANTITIES[objective]
     base_chains = {s: c for s, c in seat_elements(v, None).items() if s in ports}

@@ -41,17 +41,17 @@ from busctrl.design.h2 import (
     absorber_masses,
     check_design_vehicle,
     check_n_starts,
+    design_bus,
     latin_starts,
     multistart,
     seat_weights,
 )
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.matrices import assemble
-from busctrl.model.parameters import BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import check_speed
 
 __all__ = ["hinf_absorbers", "seat_peaks", "design_poles", "HINF_QUANTITIES"]
@@ -66,10 +66,14 @@ def _amplitude(model: SeatPortModel, chains: Mapping[str, SeatElements], quantit
     return z * model._w2 if quantity == "acceleration" else z
 
 
-def design_poles(vehicle: Vehicle | BusParameters | None, absorbers: Mapping[str, Absorber] | None, *,
-                 suspension_damping: bool = True) -> np.ndarray:
-    """Poles ``λ`` (upper half-plane) of the vehicle with ``absorbers``, from the assembled M, C, K [rad/s]."""
-    m = assemble(as_vehicle(vehicle), absorbers, suspension_damping=suspension_damping)
+def design_poles(bus: BusLike = None) -> np.ndarray:
+    """Poles ``λ`` (upper half-plane) of the bus with its absorbers, from the assembled M, C, K [rad/s]."""
+    b = as_bus(bus)
+    return _design_poles(b.vehicle, b.absorbers, b.suspension_damping)
+
+
+def _design_poles(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None, suspension_damping: bool) -> np.ndarray:
+    m = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
     n = m.mass.shape[0]
     m_inv = np.linalg.inv(m.mass)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ m.stiffness, -m_inv @ m.damping]])
@@ -149,14 +153,13 @@ def seat_peaks(model: SeatPortModel, chains: Mapping[str, SeatElements], *, quan
 
 
 def hinf_absorbers(
-    vehicle: Vehicle | BusParameters | None = None,
+    bus: BusLike = None,
     *,
     masses: float | Sequence[float] | Mapping[str, float] | None = None,
     objective: str = "displacement",
     seats: Sequence[str] | Mapping[str, float] | None = None,
     band_rad_s: tuple[float, float] = (0.1, 30.0),
     step_rad_s: float = 0.05,
-    suspension_damping: bool = True,
     speed: float | None = None,
     amplitude: float = 0.02,
     n_starts: int = 3,
@@ -167,8 +170,9 @@ def hinf_absorbers(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus to design for, without absorbers, damped or not (``bus.undamped()`` for
+        the paper's undamped model); a vehicle is built into one; the paper's bus by default.
     masses : optional
         Absorber masses [kg] as for :func:`~busctrl.design.h2.h2_absorbers` (default the
         paper's: 15 kg under a seat called ``driver``, 10 kg under any other).
@@ -183,8 +187,6 @@ def hinf_absorbers(
         Uniform grid step [rad/s] before peak refinement; every design's poles add
         points across each resonance (:func:`seat_peaks`), so the step need not resolve
         the sharpest peak.
-    suspension_damping : bool
-        ``False`` for the paper's undamped model.
     speed : float, optional
         Speed [m/s] (the paper's 80 km/h by default); amplitude [m] (2 cm).
     n_starts, seed :
@@ -211,8 +213,9 @@ def hinf_absorbers(
     if speed is not None:
         check_speed(speed)
     check_n_starts(n_starts, seed)
-    v = as_vehicle(vehicle)
-    check_design_vehicle(v, suspension_damping=suspension_damping)
+    b = design_bus(bus)
+    v, suspension_damping = b.vehicle, b.suspension_damping
+    check_design_vehicle(b)
     weights = seat_weights(seats, v)
     masses = absorber_masses(masses, list(weights), v)
     ports = v.check_seats([*weights, *masses])
@@ -229,7 +232,7 @@ def hinf_absorbers(
     def peaks_of(absorbers: Mapping[str, Absorber], weights: np.ndarray | None = None) -> np.ndarray:
         count[0] += 1
         chains = {s: SeatElements(c.mass, c.stiffness, c.damping, absorbers.get(s)) for s, c in base.items()}
-        poles = design_poles(v, absorbers, suspension_damping=suspension_damping)
+        poles = _design_poles(v, absorbers, suspension_damping)
         return seat_peaks(model, chains, quantity=objective, amplitude=amplitude, weights=weights,
                           zoom_fraction=0.1 if weights is None else 0.5, poles=poles)
 

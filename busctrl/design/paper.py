@@ -77,10 +77,11 @@ from typing import Any
 import numpy as np
 
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, HarmonicRoadResponse
-from busctrl.design.h2 import check_design_vehicle
+from busctrl.design.h2 import check_design_vehicle, design_bus
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
@@ -257,10 +258,8 @@ def _check_band(band: Sequence[float]) -> tuple[float, float]:
 
 
 def peak_seat_amplitude(
-    vehicle: Vehicle | BusParameters | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
+    bus: BusLike = None,
     *,
-    suspension_damping: bool = False,
     band: Sequence[float] = PAPER_BAND_RAD_S,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
@@ -271,12 +270,10 @@ def peak_seat_amplitude(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default); it must have the seats driver, p1, p2.
-    absorbers : mapping of str to Absorber, optional
-        Seat absorbers (none by default).
-    suspension_damping : bool
-        ``False`` (default) for the paper's undamped model, ``True`` for the real bus.
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not: ``bus.undamped()`` is the paper's
+        undamped model (its Figs 6, 7, 10, 11). A vehicle is built into one (no absorbers);
+        the paper's (damped) bus by default. It must have the seats driver, p1, p2.
     band : (float, float)
         Frequency band [rad/s].
     speed : float
@@ -300,13 +297,14 @@ def peak_seat_amplitude(
 
     Examples
     --------
-    >>> from busctrl.design.paper import peak_seat_amplitude
-    >>> peaks = peak_seat_amplitude()  # undamped bus, no absorbers, 0-30 rad/s
+    >>> from busctrl import Bus, peak_seat_amplitude
+    >>> peaks = peak_seat_amplitude(Bus().undamped())  # the undamped model, no absorbers, 0-30 rad/s
     >>> round(peaks["p1"].omega_rad_s, 2)
     7.88
     """
 
-    v = paper_vehicle(vehicle)
+    b = as_bus(bus)
+    v = paper_vehicle(b.vehicle)
     lo_hi = _check_band(band)
     if isinstance(coarse_step, bool) or not (isinstance(coarse_step, (int, float, np.floating))
                                              and np.isfinite(coarse_step) and coarse_step > 0):
@@ -318,16 +316,17 @@ def peak_seat_amplitude(
             or not 1 <= pole_points <= 10_000):
         raise ParameterError(f"pole_points = {pole_points!r}: must be a whole number from 1 to 10000")
     _check_harmonic_road(speed, amplitude)
-    absorbers = v.check_absorbers(absorbers)
-    check_design_vehicle(v, suspension_damping=suspension_damping, absorbers=absorbers)
-    resp = _SeatResponse(v, absorbers, suspension_damping, speed, amplitude)
+    absorbers = dict(b.absorbers)
+    check_design_vehicle(b)
+    resp = _SeatResponse(v, absorbers, b.suspension_damping, speed, amplitude)
     amp, w = _peaks(resp, lo_hi, coarse_step, pole_points)
     return {s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(PAPER_SEATS)}
 
 
 def _peak_array(v: Vehicle, absorbers: dict[str, Absorber], band, speed, amplitude,
-                coarse_step: float = 0.05, pole_points: int = 17) -> np.ndarray:
-    return _peaks(_SeatResponse(v, absorbers, False, speed, amplitude), band, coarse_step, pole_points)[0]
+                coarse_step: float = 0.05, pole_points: int = 17, suspension_damping: bool = False) -> np.ndarray:
+    return _peaks(_SeatResponse(v, absorbers, suspension_damping, speed, amplitude), band, coarse_step,
+                  pole_points)[0]
 
 
 @dataclass(frozen=True)
@@ -405,7 +404,7 @@ def _grid(values: Sequence[float] | np.ndarray, name: str, unit: str) -> np.ndar
 
 
 def paper_optimization(
-    vehicle: Vehicle | BusParameters | None = None,
+    bus: BusLike = None,
     *,
     initial_mass: float = 10.0,
     damping: float = 10.0,
@@ -421,9 +420,11 @@ def paper_optimization(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default); it must have the seats driver, p1 and
-        p2 (the seats the method designs).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus to design for, without absorbers, damped or not: the paper's protocol is
+        ``Bus().undamped()`` (its undamped model). A vehicle is built into one; the paper's
+        (damped) bus by default. It must have the seats driver, p1 and p2 (the seats the
+        method designs).
     initial_mass : float
         Absorber mass during the stiffness sweep [kg] (the paper's 10 kg).
     damping : float
@@ -454,18 +455,19 @@ def paper_optimization(
 
     Examples
     --------
-    >>> from busctrl.design.paper import paper_optimization
-    >>> r = paper_optimization(stiffness_grid=range(400, 701, 10), mass_grid=[9, 10, 11])
+    >>> from busctrl import Bus, paper_optimization
+    >>> r = paper_optimization(Bus().undamped(), stiffness_grid=range(400, 701, 10), mass_grid=[9, 10, 11])
     >>> r.optimum_mass["p1"]
     10.0
     """
 
-    p = paper_vehicle(vehicle)
+    b = design_bus(bus)
+    p, damped = paper_vehicle(b.vehicle), b.suspension_damping
     k_grid = _grid(stiffness_grid, "stiffness_grid", "N/m")
     m_grid = _grid(mass_grid, "mass_grid", "kg")
     lo_hi = _check_band(band)
     _check_harmonic_road(speed, amplitude)
-    check_design_vehicle(p, suspension_damping=False)  # the paper's undamped model must still settle
+    check_design_vehicle(b)  # the model (the paper's: undamped) must still settle
     if protocol not in ("simultaneous", "in_turn"):
         raise ParameterError(f"protocol = {protocol!r}: expected 'simultaneous' or 'in_turn'")
     Absorber(initial_mass, 1.0, damping)  # validates mass [kg] and damping [N·s/m]
@@ -473,7 +475,7 @@ def paper_optimization(
 
     def evaluate(designs: dict[str, Absorber]) -> np.ndarray:
         tick(1)
-        return _peak_array(p, designs, lo_hi, speed, amplitude)
+        return _peak_array(p, designs, lo_hi, speed, amplitude, suspension_damping=damped)
 
     def same_for_all(mass: Callable[[str], float], stiffness: Callable[[str], float]) -> dict[str, Absorber]:
         return {s: Absorber(mass(s), stiffness(s), damping) for s in PAPER_SEATS}
@@ -511,8 +513,9 @@ def paper_optimization(
             m_grid, lambda seat, m: {**same_for_all(m_opt.get, k_opt.get), seat: Absorber(m, k_opt[seat], damping)},
             m_opt)
     optimum = same_for_all(m_opt.get, k_opt.get)
-    fine = _peak_array(p, optimum, lo_hi, speed, amplitude, coarse_step=0.025, pole_points=33)
-    base = _peak_array(p, optimum, lo_hi, speed, amplitude)
+    fine = _peak_array(p, optimum, lo_hi, speed, amplitude, coarse_step=0.025, pole_points=33,
+                       suspension_damping=damped)
+    base = _peak_array(p, optimum, lo_hi, speed, amplitude, suspension_damping=damped)
     return PaperDesignResult(
         absorbers=optimum,
         paper=dict(PAPER_ABSORBERS),

@@ -28,6 +28,7 @@ from busctrl.design.h2 import (
     absorber_masses,
     check_n_starts,
     check_quantity,
+    design_bus,
     design_evaluator,
     h2_absorbers,
     latin_starts,
@@ -37,10 +38,9 @@ from busctrl.design.h2 import (
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
-from busctrl.model.parameters import BusParameters
+from busctrl.model.bus import BusLike
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["seat_design", "seat_versus_absorber", "STIFFNESS_FACTORS", "DAMPING_FACTORS"]
 
@@ -65,7 +65,7 @@ def _bounds(vehicle: Vehicle, seat: str, stiffness_bounds: Any, damping_bounds: 
 
 
 def seat_design(
-    vehicle: Vehicle | BusParameters | None = None,
+    bus: BusLike = None,
     *,
     design_seats: Sequence[str] | None = None,
     stiffness_bounds: tuple[float, float] | Mapping[str, tuple[float, float]] | None = None,
@@ -76,7 +76,6 @@ def seat_design(
     seats: Sequence[str] | Mapping[str, float] | None = None,
     max_stroke_rms_m: float | None = None,
     road: Any = None,
-    suspension_damping: bool = True,
     n_starts: int = 4,
     seed: int = 0,
     n_freq: int | None = None,
@@ -87,8 +86,9 @@ def seat_design(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default); its seats are the reference ("before").
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus without absorbers, damped or not; a vehicle is built into one; the paper's
+        bus by default. Its seats are the reference ("before").
     design_seats : sequence of str, optional
         Seats whose cushion is designed, by name (default: those in the objective).
     stiffness_bounds, damping_bounds : (low, high) or mapping seat -> (low, high), optional
@@ -99,7 +99,7 @@ def seat_design(
         ``with_absorbers``; default the paper's).
     with_absorbers : bool
         Also design absorbers of ``masses`` jointly with the seats.
-    objective, seats, max_stroke_rms_m, road, suspension_damping, n_starts, seed, n_freq, evaluator, progress :
+    objective, seats, max_stroke_rms_m, road, n_starts, seed, n_freq, evaluator, progress :
         As for :func:`~busctrl.design.h2.h2_absorbers`.
 
     Returns
@@ -110,7 +110,7 @@ def seat_design(
     """
     objective = check_quantity(objective)
     check_n_starts(n_starts, seed)
-    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
+    v = evaluator.vehicle if evaluator is not None else design_bus(bus).vehicle
     weights = seat_weights(seats, v)
     key = QUANTITIES[objective]
     design_seats = list(weights) if design_seats is None else list(v.check_seats(design_seats, what="design_seats"))
@@ -119,8 +119,7 @@ def seat_design(
     masses_ = absorber_masses(masses, list(weights), v) if with_absorbers else {}
     if max_stroke_rms_m is not None and not masses_:
         raise ParameterError("max_stroke_rms_m: a stroke bound needs absorbers (with_absorbers=True)")
-    ev = design_evaluator(v, evaluator, [*weights, *design_seats, *masses_], road=road,
-                          suspension_damping=suspension_damping, n_freq=n_freq)
+    ev = design_evaluator(bus, evaluator, [*weights, *design_seats, *masses_], road=road, n_freq=n_freq)
     ports = ev.model.ports
     base = {s: c for s, c in seat_elements(v, None).items() if s in ports}
     n_seat = 2 * len(design_seats)
@@ -162,7 +161,7 @@ def seat_design(
     )
 
 
-def seat_versus_absorber(vehicle: Vehicle | BusParameters | None = None, *,
+def seat_versus_absorber(bus: BusLike = None, *,
                          objective: str = "weighted_acceleration", masses: Any = None, n_starts: int = 2,
                          evaluator: SpectralEvaluator | None = None, seats: Any = None,
                          **kwargs: Any) -> dict[str, DesignResult]:
@@ -170,8 +169,8 @@ def seat_versus_absorber(vehicle: Vehicle | BusParameters | None = None, *,
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus without absorbers, damped or not (the paper's bus by default).
     objective, masses, n_starts :
         As for :func:`seat_design`.
     evaluator : SpectralEvaluator, optional
@@ -186,8 +185,8 @@ def seat_versus_absorber(vehicle: Vehicle | BusParameters | None = None, *,
     dict
         ``{"seat": ..., "absorber": ..., "seat_and_absorber": ...}`` of :class:`DesignResult`.
     """
-    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
-    ev = design_evaluator(v, evaluator, list(seat_weights(seats, v)))
+    v = evaluator.vehicle if evaluator is not None else design_bus(bus).vehicle
+    ev = design_evaluator(bus, evaluator, list(seat_weights(seats, v)))
     common = {"objective": objective, "n_starts": n_starts, "evaluator": ev, "seats": seats, **kwargs}
     return {
         "seat": seat_design(**common),

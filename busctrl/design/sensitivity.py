@@ -42,6 +42,7 @@ from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.h2 import check_design_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
@@ -219,11 +220,9 @@ def _delay_derivative(vehicle: Vehicle, path: str, r: np.ndarray, omega: np.ndar
 
 
 def weighted_acceleration_sensitivity(
-    vehicle: Vehicle | BusParameters | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
+    bus: BusLike = None,
     *,
     seats: Sequence[str] | None = None,
-    suspension_damping: bool = True,
     road: Any = None,
     n_freq: int | None = None,
     parameters: str | Sequence[str] | None = None,
@@ -233,14 +232,12 @@ def weighted_acceleration_sensitivity(
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default).
-    absorbers : mapping of seat name to Absorber, optional
-        Absorbers fitted (none by default).
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not (``bus.undamped()``: the suspension
+        dampers' sensitivities are then 0); a vehicle is built into one; the paper's bus by
+        default.
     seats : sequence of str, optional
         Seats whose comfort is differentiated, by name (default every seat).
-    suspension_damping : bool
-        ``False`` for the undamped model (the suspension dampers' sensitivities are then 0).
     road : road object, optional
         ``busctrl.road.profiles.paper_road()`` by default.
     n_freq : int, optional
@@ -249,7 +246,8 @@ def weighted_acceleration_sensitivity(
         Parameter paths or patterns to differentiate (:func:`sensitivity_parameters`;
         default every parameter of the model).
     evaluator : SpectralEvaluator, optional
-        Reuse one (its vehicle, road and grid win); only its grid and quadrature are used.
+        Reuse one (its vehicle, damping, road and grid win over the bus's; the bus's absorbers
+        are differentiated); only its grid and quadrature are used.
 
     Returns
     -------
@@ -258,15 +256,15 @@ def weighted_acceleration_sensitivity(
 
     if evaluator is None and road is not None:
         check_road(road)
-    ev = evaluator or SpectralEvaluator(vehicle, road=road, suspension_damping=suspension_damping, n_freq=n_freq,
-                                        ports=())
+    b = as_bus(bus)
+    ev = evaluator or SpectralEvaluator(b.with_absorbers(None), road=road, n_freq=n_freq, ports=())
     v = ev.vehicle
     seats = v.check_seats(seats)
     if not seats:
         raise ParameterError(f"seats: {v.name!r} has no seats to differentiate")
-    absorbers = v.check_absorbers(absorbers)
+    absorbers = v.check_absorbers(b.absorbers)
     # a marginal mode makes a_w infinite and its logarithmic derivative meaningless
-    check_design_vehicle(v, suspension_damping=ev.suspension_damping, absorbers=absorbers)
+    check_design_vehicle(Bus(v, absorbers, suspension_damping=ev.suspension_damping))
     names = sensitivity_parameters(v, parameters)
     omega, dyn, r, force = _prepare(ev, v, absorbers)
     n_dof, n_s = dyn.shape[1], len(seats)

@@ -20,12 +20,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
-from busctrl.design.h2 import DesignResult, design_evaluator, h2_absorbers, seat_weights
+from busctrl.design.h2 import DesignResult, design_bus, design_evaluator, h2_absorbers, seat_weights
 from busctrl.errors import ParameterError
 from busctrl.limits import MAX_DESIGNS, check_count
-from busctrl.model.parameters import BusParameters
-from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
+from busctrl.model.bus import BusLike
 
 __all__ = ["MassTradeStudy", "mass_trade_study"]
 
@@ -68,9 +66,9 @@ class MassTradeStudy:
 
 
 def mass_trade_study(
+    bus: BusLike = None,
     masses_kg: Sequence[float] | np.ndarray | None = None,
     *,
-    vehicle: Vehicle | BusParameters | None = None,
     objective: str = "weighted_acceleration",
     seats: Sequence[str] | Mapping[str, float] | None = None,
     max_stroke_rms_m: float | None = None,
@@ -83,16 +81,17 @@ def mass_trade_study(
 
     Parameters
     ----------
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus without absorbers, damped or not (``bus.undamped()``); a vehicle is built
+        into one; the paper's bus by default; ignored with ``evaluator``.
     masses_kg : sequence of float, optional
         Absorber masses [kg], > 0, the same under every seat of the objective.
-    vehicle : Vehicle or BusParameters, optional
-        The vehicle (the paper's bus by default; ignored with ``evaluator``).
     objective, seats, max_stroke_rms_m :
         As for :func:`~busctrl.design.h2.h2_absorbers` (``seats`` by name, default every
         seat of the vehicle).
     evaluator : SpectralEvaluator, optional
         Shared evaluator (its ports must include ``seats``); otherwise built for ``seats``
-        from ``evaluator_kwargs`` (``road``, ``suspension_damping``, ``n_freq``).
+        from ``evaluator_kwargs`` (``road``, ``n_freq``).
     n_starts : int
         Latin-hypercube starts of the first (heaviest) design, besides the classical tuning.
     progress : bool
@@ -105,12 +104,12 @@ def mass_trade_study(
         raise ParameterError(f"masses_kg = {masses_kg!r} kg: need a non-empty list of positive masses")
 
     check_count("masses_kg", masses.size, MAX_DESIGNS, unit="masses (one H2 design each)")
-    unknown = sorted(set(evaluator_kwargs) - {"road", "suspension_damping", "n_freq"})
+    unknown = sorted(set(evaluator_kwargs) - {"road", "n_freq"})
     if unknown:
-        raise ParameterError(f"mass_trade_study: unknown keyword(s) {unknown}; the evaluator takes road, "
-                             "suspension_damping and n_freq (the vehicle is vehicle=)")
-    v = evaluator.vehicle if evaluator is not None else as_vehicle(vehicle)
-    ev = design_evaluator(v, evaluator, list(seat_weights(seats, v)), **evaluator_kwargs)
+        raise ParameterError(f"mass_trade_study: unknown keyword(s) {unknown}; the evaluator takes road and "
+                             "n_freq (the vehicle, and whether it is damped, is the bus: bus.undamped())")
+    v = evaluator.vehicle if evaluator is not None else design_bus(bus).vehicle
+    ev = design_evaluator(bus, evaluator, list(seat_weights(seats, v)), **evaluator_kwargs)
     found: dict[int, DesignResult] = {}
     previous = None
     # heaviest first: its optimum is broad and easy; lighter absorbers continue from it

@@ -65,7 +65,7 @@ from busctrl.model.matrices import SecondOrderModel, assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 
-__all__ = ["Bus", "as_bus", "build_bus", "bus_blocks", "road_inputs", "force_inputs"]
+__all__ = ["Bus", "BusLike", "as_bus", "bus_system", "build_bus", "bus_blocks", "road_inputs", "force_inputs"]
 
 
 def road_inputs(vehicle: Vehicle | None = None) -> list[str]:
@@ -267,9 +267,13 @@ class Bus:
         object.__setattr__(self, "suspension_damping", bool(self.suspension_damping))
 
     # --- what it is ------------------------------------------------------------------------
-    @property
+    @functools.cached_property
     def system(self) -> ct.StateSpace:
-        """The interconnected python-control system (:func:`build_bus`), with named signals."""
+        """The interconnected python-control system (:func:`build_bus`), with named signals.
+
+        Built on first use and kept: every analysis of this bus shares one system (do not
+        modify it; python-control's operations return new systems).
+        """
         return build_bus(self.vehicle, self.absorbers, suspension_damping=self.suspension_damping)
 
     def matrices(self) -> SecondOrderModel:
@@ -358,6 +362,24 @@ class _FrozenAbsorbers(Mapping[str, Absorber]):
         return repr(dict(self._items))
 
 
+#: What every analysis takes as its bus: a :class:`Bus`, or a vehicle (:class:`~busctrl.Vehicle`,
+#: :class:`~busctrl.BusParameters`, a vehicle file or a shipped example's name) built into one;
+#: ``None`` is the paper's bus without absorbers.
+BusLike = Any
+
+
+def bus_system(bus: Any = None) -> ct.StateSpace:
+    """The system to analyse: a :class:`control.StateSpace` as it is, anything else :func:`as_bus`'s system.
+
+    For the functions that work on any system with the bus's named signals (a closed loop,
+    a sub-system): they take a :class:`Bus` (or a vehicle, built into one) like every analysis,
+    or a python-control system.
+    """
+    if isinstance(bus, ct.StateSpace):
+        return bus
+    return as_bus(bus).system
+
+
 def as_bus(bus: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> Bus:
     """A :class:`Bus` from a bus, or from anything :func:`~busctrl.model.vehicle_io.as_vehicle` takes.
 
@@ -377,4 +399,7 @@ def as_bus(bus: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> 
         if absorbers:
             raise ParameterError("absorbers given with a Bus, which has its own: use bus.with_absorbers(...)")
         return bus
+    if isinstance(bus, ct.StateSpace):
+        raise ParameterError(f"bus = the system {bus.name!r}: this function takes a Bus (busctrl.Bus(vehicle, "
+                             "absorbers)) or a vehicle, not a python-control system")
     return Bus(bus, absorbers or {})

@@ -9,7 +9,7 @@ several configurations can share one figure.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import control as ct
@@ -20,9 +20,7 @@ from busctrl.analysis.psd import response_psd
 from busctrl.errors import ParameterError
 from busctrl.metrics import key_for, output_prefix, psd_unit
 from busctrl.metrics import unit as metric_unit
-from busctrl.model.absorber import Absorber
-from busctrl.model.bus import build_bus
-from busctrl.model.vehicle import Vehicle
+from busctrl.model.bus import BusLike, as_bus
 from busctrl.plots.frequency import add_hz_axis
 from busctrl.road.profiles import paper_road
 from busctrl.road.shaping import check_road
@@ -71,7 +69,7 @@ def draw_psds(f_hz: np.ndarray, names: Sequence[str], values: np.ndarray, *, uni
     return ax
 
 
-def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Any = None,
+def plot_response_psd(sys: BusLike | ct.StateSpace, outputs: Sequence[str], road: object, *, vehicle: Any = None,
                       f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "",
                       unit: str = "unit²/Hz", **line_kw: object):
     """Log-log plot of the one-sided response PSD of ``outputs`` (:func:`busctrl.analysis.psd.response_psd`).
@@ -81,8 +79,9 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
 
     Parameters
     ----------
-    sys : control.StateSpace
-        The bus, or any system with its road inputs.
+    sys : Bus, Vehicle, BusParameters, file or example name, control.StateSpace, optional
+        The bus (a vehicle is built into one, ``None`` is the paper's), or any system with
+        its road inputs.
     outputs : sequence of str
         Output names (``aw_<seat>`` for Wk-weighted seat accelerations).
     road : road object
@@ -110,16 +109,16 @@ def plot_response_psd(sys: ct.StateSpace, outputs: Sequence[str], road: object, 
     return draw_psds(f, list(outputs), S, unit=unit, ax=ax, label_prefix=label_prefix, **line_kw)
 
 
-def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None, *,
-                  suspension_damping: bool = True, road: object | None = None,
+def plot_seat_psd(bus: BusLike = None, road: object | None = None, *,
                   quantity: str = "weighted_acceleration", seats: Sequence[str] | None = None,
                   f_hz: np.ndarray | None = None, ax=None, label_prefix: str = "", **line_kw: object):
     """PSD of one seat quantity for the seats of the bus as configured, on the random road.
 
     Parameters
     ----------
-    vehicle, absorbers, suspension_damping :
-        As :func:`busctrl.build_bus`.
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus with its absorbers, damped or not; a vehicle is built into one; the paper's
+        bus by default.
     road : road object, optional
         :func:`busctrl.road.profiles.paper_road` by default.
     quantity : {"displacement", "acceleration", "weighted_acceleration", "travel"}
@@ -135,17 +134,17 @@ def plot_seat_psd(vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorb
 
     Examples
     --------
-    >>> from busctrl import PAPER_ABSORBERS
+    >>> from busctrl import Bus, PAPER_ABSORBERS
     >>> from busctrl.plots.psd import plot_seat_psd
-    >>> ax = plot_seat_psd(label_prefix="no absorbers: ")
-    >>> ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
+    >>> ax = plot_seat_psd(Bus(), label_prefix="no absorbers: ")
+    >>> ax = plot_seat_psd(Bus(absorbers=PAPER_ABSORBERS), ax=ax, label_prefix="eq. 24: ", linestyle="--")
     """
 
     if quantity not in SEAT_QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r}: expected one of {list(SEAT_QUANTITIES)}")
     road = paper_road() if road is None else road
     prefix, unit = SEAT_QUANTITIES[quantity]
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    bus = as_bus(bus).system
     seats = bus.vehicle.check_seats(seats)
     ax = plot_response_psd(bus, [f"{prefix}_{s}" for s in seats], road, f_hz=f_hz,
                            ax=ax, label_prefix=label_prefix, unit=unit, **line_kw)
