@@ -22,7 +22,7 @@ from busctrl.analysis.covariance import check_stable
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, BYTES_PER_SAMPLE, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import Bus
 from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
@@ -194,22 +194,27 @@ def _plot_type(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--plot {text!r}: ")) from None
 
 
-def check_stable_vehicle(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True) -> None:
-    """Refuse a vehicle whose model is not strictly stable (no stationary response to report).
+def bus_for(args: argparse.Namespace, vehicle: Vehicle) -> Bus:
+    """The :class:`~busctrl.Bus` of a command: the vehicle, ``--absorbers`` and, where offered, ``--undamped``."""
+    bus = Bus(vehicle, load_absorbers_for(args, vehicle))
+    return bus.undamped() if getattr(args, "undamped", False) else bus
+
+
+def check_stable_vehicle(bus: Bus) -> None:
+    """Refuse a bus whose model is not strictly stable (no stationary response to report).
 
     Raises
     ------
     ParameterError
         Naming the vehicle and the least damped pole (e.g. every damping zero).
     """
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     try:
-        check_stable(bus)
+        check_stable(bus.system)
     except ParameterError as exc:
         found = re.search(r"is (marginally stable|unstable) \(pole [^)]*\)", str(exc))
         what = found.group(0) if found else "is not strictly stable"
-        model = " (undamped model)" if not suspension_damping else ""
-        raise ParameterError(f"vehicle {vehicle.name!r}{model} {what}: its response to the road never settles "
+        model = " (undamped model)" if not bus.suspension_damping else ""
+        raise ParameterError(f"vehicle {bus.vehicle.name!r}{model} {what}: its response to the road never settles "
                              "and every statistic would be infinite; give the suspension, tyres or seats some "
                              "damping") from None
 

@@ -23,6 +23,7 @@ from busctrl.design.hinf import hinf_absorbers
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
 from busctrl.metrics import STROKE_RMS
+from busctrl.model.bus import Bus
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["beyond_methods"]
@@ -93,14 +94,19 @@ def _progress(total: int, desc: str):
     return tqdm(total=total, desc=desc, unit="start", disable=None, leave=False)
 
 
+def _bus(args: argparse.Namespace, vehicle: Vehicle) -> Bus:
+    """The bus a design starts from: the vehicle without absorbers, ``--undamped`` or not."""
+    return Bus(vehicle).undamped() if args.undamped else Bus(vehicle)
+
+
 def _h2_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     n = _starts(args)
     with _progress(n + 1, "h2 design") as bar:
-        result = h2_absorbers(vehicle, masses=_masses(args.mass_kg),
+        result = h2_absorbers(_bus(args, vehicle), masses=_masses(args.mass_kg),
                               objective=args.objective or "weighted_acceleration",
                               seats=parse_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
-                              road=make_road(args.road, args.speed_kmh), suspension_damping=not args.undamped,
-                              n_starts=n, seed=args.seed, progress=bar.update)
+                              road=make_road(args.road, args.speed_kmh), n_starts=n, seed=args.seed,
+                              progress=bar.update)
     return result.as_json()
 
 
@@ -112,9 +118,8 @@ def _hinf_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
         raise ParameterError("--method hinf: --max-stroke-rms-m applies to the random-road methods h2 and seat")
     n = _starts(args, default=2)
     with _progress(n + 1, "hinf design") as bar:
-        result = hinf_absorbers(vehicle, masses=_masses(args.mass_kg), objective=objective,
-                                seats=parse_seats(args.seats, vehicle),
-                                band_rad_s=_band(args.band_rad_s), suspension_damping=not args.undamped,
+        result = hinf_absorbers(_bus(args, vehicle), masses=_masses(args.mass_kg), objective=objective,
+                                seats=parse_seats(args.seats, vehicle), band_rad_s=_band(args.band_rad_s),
                                 speed=args.speed_kmh / 3.6, n_starts=n, seed=args.seed, progress=bar.update)
     return result.as_json()
 
@@ -122,11 +127,10 @@ def _hinf_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
 def _seat_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     n = _starts(args)
     with _progress(n + 1, "seat design") as bar:
-        result = seat_design(vehicle, masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
+        result = seat_design(_bus(args, vehicle), masses=_masses(args.mass_kg), with_absorbers=args.with_absorbers,
                              objective=args.objective or "weighted_acceleration",
                              seats=parse_seats(args.seats, vehicle), max_stroke_rms_m=args.max_stroke_rms_m,
-                             road=make_road(args.road, args.speed_kmh),
-                             suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
+                             road=make_road(args.road, args.speed_kmh), n_starts=n, seed=args.seed,
                              progress=bar.update)
     if args.save_params is not None:
         result.vehicle.to_toml(args.save_params)

@@ -15,8 +15,8 @@ from busctrl.cli._common import (
     add_params_argument,
     add_plot_argument,
     add_undamped_argument,
+    bus_for,
     check_stable_vehicle,
-    load_absorbers_for,
     load_params,
     parse_omega,
     print_json,
@@ -51,16 +51,14 @@ def run(args: argparse.Namespace) -> int:
     speed = args.speed_kmh / 3.6
     if not (math.isfinite(speed) and speed > 0):
         raise ParameterError(f"--speed-kmh {args.speed_kmh!r} km/h: must be a positive finite number")
-    params = load_params(args)
-    absorbers = load_absorbers_for(args, params)
-    check_stable_vehicle(params, absorbers, suspension_damping=not args.undamped)
-    amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
-                                      speed=speed, amplitude=HARMONIC_AMPLITUDE)
-    peaks = _peaks(omega, params, absorbers, suspension_damping=not args.undamped, speed=speed)
+    bus = bus_for(args, load_params(args))
+    check_stable_vehicle(bus)
+    amp = seat_displacement_amplitude(bus, omega, speed=speed, amplitude=HARMONIC_AMPLITUDE)
+    peaks = _peaks(omega, bus, speed=speed)
     if args.plot:
-        label = ("undamped" if args.undamped else "damped") + (", with absorbers" if absorbers else "")
+        label = ("undamped" if args.undamped else "damped") + (", with absorbers" if bus.absorbers else "")
         fig = plot_seat_amplitude(omega, {label: amp}, hz=args.hz,
-                                  natural_frequencies=modal_analysis(params, absorbers).omega_rad_s,
+                                  natural_frequencies=modal_analysis(bus).omega_rad_s,
                                   title=f"Seat displacement amplitude, 2 cm harmonic road, {args.speed_kmh:g} km/h")
         fig.savefig(args.plot, dpi=120)
     if args.json:
@@ -82,13 +80,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float) -> dict[str, dict[str, float]]:
+def _peaks(omega, bus, *, speed: float) -> dict[str, dict[str, float]]:
     """Each seat's largest amplitude within the range of ``omega`` [rad/s], on a pole-resolving grid."""
     lo, hi = float(omega.min()), float(omega.max())
-    poles = modal_analysis(vehicle, absorbers, suspension_damping=suspension_damping).poles
+    poles = modal_analysis(bus).poles
     fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega
-    amp = seat_displacement_amplitude(fine, vehicle, absorbers, suspension_damping=suspension_damping,
-                                      speed=speed, amplitude=HARMONIC_AMPLITUDE)
+    amp = seat_displacement_amplitude(bus, fine, speed=speed, amplitude=HARMONIC_AMPLITUDE)
     out = {}
     for seat, a in amp.items():
         k = int(np.argmax(a))

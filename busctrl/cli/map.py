@@ -16,8 +16,8 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
+    bus_for,
     check_plot_path,
-    load_absorbers_for,
     load_params,
     make_road,
     print_json,
@@ -44,10 +44,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     vehicle = load_params(args)
-    absorbers = load_absorbers_for(args, vehicle)
     road = make_road(args.road, args.speed_kmh)
-    result = comfort_map(vehicle, absorbers, road=road, suspension_damping=not args.undamped,
-                         nx=args.nx, ny=args.ny)
+    result = comfort_map(bus_for(args, vehicle), road, nx=args.nx, ny=args.ny)
     if args.plot:
         path = check_plot_path(args.plot)
         matplotlib.use("Agg")  # drawn into a file: no display needed
@@ -58,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(result.as_json())
         return 0
     print(f"{vehicle.name}: {len(result.seats)} seats, road {args.road} at {args.speed_kmh:g} km/h"
-          + (", with absorbers" if absorbers else ""))
+          + (", with absorbers" if result.absorbers else ""))
     print(f"{'seat':>8} {'a_w [m/s²]':>11} {'a RMS [m/s²]':>13} {'z RMS [mm]':>11} {'travel RMS [mm]':>16}  comfort")
     ranked = sorted(result.seats.items(), key=lambda kv: -kv[1][WEIGHTED_ACCELERATION_RMS])
     for seat, s in ranked:

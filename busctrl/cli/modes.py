@@ -9,7 +9,7 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
-    load_absorbers_for,
+    bus_for,
     load_params,
     print_json,
 )
@@ -29,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     vehicle = load_params(args)
-    modes = modal_analysis(vehicle, load_absorbers_for(args, vehicle))
+    modes = modal_analysis(bus_for(args, vehicle))
     if args.json:
         print_json({
             "omega_rad_s": modes.omega_rad_s,

@@ -34,6 +34,7 @@ from busctrl.cli._design_methods import beyond_methods
 from busctrl.design.paper import paper_optimization, paper_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, save_absorbers
+from busctrl.model.bus import Bus
 from busctrl.model.vehicle import Vehicle
 
 __all__ = ["METHODS", "METHOD_CHOICES", "Method", "absorbers_json", "register", "run"]
@@ -74,7 +75,8 @@ def _paper_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
                              "and takes no --seats (use --method h2, hinf or seat to choose seats)")
     paper_vehicle(vehicle)  # refuse a vehicle without the paper's seats before the sweep starts
     with tqdm(desc="paper sweep", unit="design", disable=None, leave=False) as bar:
-        result = paper_optimization(vehicle, protocol=args.protocol, progress=bar.update)
+        # the paper's protocol scores its undamped model
+        result = paper_optimization(Bus(vehicle).undamped(), protocol=args.protocol, progress=bar.update)
     return {"absorbers": absorbers_json(result.absorbers), "paper": absorbers_json(PAPER_ABSORBERS)}
 
 

@@ -18,7 +18,7 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
-    load_absorbers_for,
+    bus_for,
     load_params,
     make_road,
     print_json,
@@ -56,11 +56,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
+def _plot(path: str, bus, road) -> None:
     matplotlib.use("Agg")  # drawn into a file: no display needed
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for ax, quantity in zip(axes, ("weighted_acceleration", "displacement"), strict=True):
-        plot_seat_psd(params, absorbers, suspension_damping=not undamped, road=road, quantity=quantity, ax=ax)
+        plot_seat_psd(bus, road, quantity=quantity, ax=ax)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -68,16 +68,15 @@ def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
-    absorbers = load_absorbers_for(args, params)
+    bus = bus_for(args, params)
     road = make_road(args.road, args.speed_kmh)
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
     if args.plot:
-        _plot(args.plot, params, absorbers, args.undamped, road)
+        _plot(args.plot, bus, road)
     if args.compare:
-        cmp = compare_methods(params, absorbers, suspension_damping=not args.undamped, road=road,
-                              methods=METHODS, **sim)
+        cmp = compare_methods(bus, road, methods=METHODS, **sim)
         model = covariance_model_summary(road, vehicle=params)
         model["simulation_duration_s"] = args.duration
         model["simulation_sample_rate_hz"] = args.sample_rate_hz
@@ -96,8 +95,7 @@ def run(args: argparse.Namespace) -> int:
                   f"{args.sample_rate_hz:g} Hz after 20 s settling, seed {args.seed}")
         return 0
     kwargs = sim if args.method == "simulation" else {}
-    result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
-                      **kwargs)
+    result = seat_rms(bus, road, method=args.method, **kwargs)
     if args.json:
         print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result})
         return 0

@@ -18,7 +18,7 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
-    load_absorbers_for,
+    bus_for,
     load_params,
     make_road,
     parse_seats,
@@ -62,10 +62,8 @@ def run(args: argparse.Namespace) -> int:
         parameters = [q.strip() for q in args.parameters.split(",") if q.strip()]
         if not parameters:
             raise ParameterError(f"--parameters {args.parameters!r}: give at least one path such as body.mass")
-    result = weighted_acceleration_sensitivity(vehicle, load_absorbers_for(args, vehicle),
-                                               seats=parse_seats(args.seats, vehicle), parameters=parameters,
-                                               suspension_damping=not args.undamped,
-                                               road=make_road(args.road, args.speed_kmh))
+    result = weighted_acceleration_sensitivity(bus_for(args, vehicle), seats=parse_seats(args.seats, vehicle),
+                                               parameters=parameters, road=make_road(args.road, args.speed_kmh))
     if args.plot is not None:
         fig = result.plot(top=args.top or 15)
         fig.savefig(args.plot, dpi=120, bbox_inches="tight")

@@ -18,8 +18,8 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
+    bus_for,
     check_stable_vehicle,
-    load_absorbers_for,
     load_params,
     make_road,
     print_json,
@@ -28,7 +28,7 @@ from busctrl.cli._common import (
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import Bus
 from busctrl.plots.road import plot_seat_time_histories
 from busctrl.road.profiles import synthesize
 
@@ -68,10 +68,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed: int, progress: bool = False):
-    """Simulate the seat outputs of one configuration; returns ``(profile, TimeResponseData)``."""
-    profile = synthesize(road, t, vehicle=params, rng=seed)
-    bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
+def simulate_seats(bus: Bus, *, road, t, seed: int, progress: bool = False):
+    """Simulate the seat outputs of one bus; returns ``(profile, TimeResponseData)``."""
+    profile = synthesize(road, t, vehicle=bus.vehicle, rng=seed)
     outputs = [f"{q}_{s}" for s in bus.vehicle.seat_names for q in ("z", "a", "travel")]
     return profile, simulate(bus, profile, outputs=outputs, progress=progress)
 
@@ -85,8 +84,8 @@ def _after(resp, settle_s: float):
 
 
 def run(args: argparse.Namespace) -> int:
-    params = load_params(args)
-    absorbers = load_absorbers_for(args, params)
+    bus = bus_for(args, load_params(args))
+    absorbers = bus.absorbers
     road = make_road(args.road, args.speed_kmh)
     if not (math.isfinite(args.settle) and args.settle >= 0):
         raise ParameterError(f"--settle {args.settle!r} s: must be a finite number >= 0")
@@ -99,15 +98,13 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--duration {args.duration:g} s at {args.sample_rate_hz:g} Hz: the analysed record "
                              f"must hold at least {_MIN_ANALYSED_SAMPLES} samples")
     progress = t.size >= _PROGRESS_SAMPLES
-    damping = not args.undamped
-    check_stable_vehicle(params, absorbers, suspension_damping=damping)
+    check_stable_vehicle(bus)
     settle = float(t[round(args.settle * args.sample_rate_hz)])
-    _, resp = simulate_seats(params, absorbers, suspension_damping=damping, road=road, t=t, seed=args.seed,
-                             progress=progress)
+    _, resp = simulate_seats(bus, road=road, t=t, seed=args.seed, progress=progress)
     runs = {("with absorbers" if absorbers else "without absorbers"): resp}
     if args.compare and absorbers:
-        _, runs["without absorbers"] = simulate_seats(params, {}, suspension_damping=damping, road=road, t=t,
-                                                      seed=args.seed, progress=progress)
+        _, runs["without absorbers"] = simulate_seats(bus.with_absorbers(None), road=road, t=t, seed=args.seed,
+                                                      progress=progress)
     stats = {label: seat_statistics(r, settle_s=settle) for label, r in runs.items()}
     if args.plot:
         matplotlib.use("Agg")  # drawn into a file: no display needed

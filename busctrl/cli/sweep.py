@@ -18,8 +18,8 @@ from busctrl.cli._common import (
     add_absorbers_argument,
     add_json_argument,
     add_params_argument,
+    bus_for,
     check_plot_path,
-    load_absorbers_for,
     load_params,
     print_json,
 )
@@ -96,8 +96,7 @@ def _speeds(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    vehicle = load_params(args)
-    absorbers = load_absorbers_for(args, vehicle)
+    bus = bus_for(args, load_params(args))
     if args.out is not None:
         check_table_path(args.out, what="--out")
     if args.plot is not None:
@@ -105,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     seats = None if args.seats is None else _split(args.seats)
     try:
         result = analysis_sweep.comfort_sweep(
-            vehicle, absorbers, seats=seats, speeds_kmh=_speeds(args.speeds_kmh), roads=_split(args.roads),
+            bus, seats=seats, speeds_kmh=_speeds(args.speeds_kmh), roads=_split(args.roads),
             loads=_split(args.loads), vary=args.vary, samples=args.samples, seed=args.seed,
             executor=args.executor, workers=args.workers, batch_size=args.batch_size, progress=None)
     except SweepInterrupted as stop:
@@ -130,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     summary = result.summary()
     who = "the nominal vehicle" if result.samples == 0 else f"{result.samples} samples"
-    print(f"{vehicle.name}: {result.n_points} points ({len(result.speeds_kmh)} speeds x {len(result.roads)} roads "
+    print(f"{bus.vehicle.name}: {result.n_points} points ({len(result.speeds_kmh)} speeds x {len(result.roads)} roads "
           f"x {len(result.loads)} loads x {result.samples + 1} vehicles), {len(result.seats)} seats; "
           f"statistics over {who}")
     key = STATISTICS[0]

@@ -22,6 +22,7 @@ from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.trade import mass_trade_study
 from busctrl.errors import ParameterError
 from busctrl.limits import MAX_DESIGNS, check_count
+from busctrl.model.bus import Bus
 
 __all__ = ["register", "run"]
 
@@ -76,9 +77,9 @@ def run(args: argparse.Namespace) -> int:
     masses = _masses(args.masses_kg)
     vehicle = load_params(args)
     seats = parse_seats(args.seats, vehicle)
-    evaluator = SpectralEvaluator(vehicle, road=make_road(args.road, args.speed_kmh),
-                                  suspension_damping=not args.undamped, ports=seats)
-    study = mass_trade_study(masses, objective=args.objective, seats=seats,
+    bus = Bus(vehicle).undamped() if args.undamped else Bus(vehicle)
+    evaluator = SpectralEvaluator(bus, road=make_road(args.road, args.speed_kmh), ports=seats)
+    study = mass_trade_study(bus, masses, objective=args.objective, seats=seats,
                              max_stroke_rms_m=args.max_stroke_rms_m, evaluator=evaluator, progress=True)
     names = list(study.reduction_percent)
     if args.plot is not None:

@@ -27,6 +27,7 @@ from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
 from busctrl.metrics import ACCELERATION_RMS, STROKE_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.seat_chain import seat_elements
 from busctrl.model.vehicle_io import as_vehicle
@@ -97,7 +98,7 @@ def damping_sweep(vehicle=None, absorber_sets=None, fractions=DAMPING_FRACTIONS)
         vv = v.without_suspension_damping() if frac == 0 else v.with_values({p: frac * v.value(p) for p in paths})
         bare = seat_rms(vv)
         for name, ab in absorber_sets.items():
-            with_ab = seat_rms(vv, ab)
+            with_ab = seat_rms(Bus(vv, ab))
             for s in out[name]:
                 out[name][s].append(100.0 * (1.0 - with_ab[s][_ACC] / bare[s][_ACC]))
     return out

@@ -6,6 +6,7 @@ from busctrl.analysis.frequency import seat_displacement_amplitude
 from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import peak_seat_amplitude
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import add_hz_axis, mark_frequencies, seat_figure
 from busctrl.report.sections.paper_design import paper_design
@@ -25,15 +26,18 @@ def _figure(ctx, damped: bool, fig_no: int) -> str:
     # each curve on a grid that resolves its own poles: the 10-DOF peaks lie between the 13-DOF ones
     w_bare = response_grid(p, None, (0.0, 30.0), fast=ctx.fast)
     w_abs = response_grid(p, PAPER_ABSORBERS, (0.0, 30.0), fast=ctx.fast)
-    bare = seat_displacement_amplitude(w_bare, p, None, suspension_damping=damped)
-    with_abs = seat_displacement_amplitude(w_abs, p, PAPER_ABSORBERS, suspension_damping=damped)
+    bare_bus, abs_bus = Bus(p), Bus(p, PAPER_ABSORBERS)
+    if not damped:
+        bare_bus, abs_bus = bare_bus.undamped(), abs_bus.undamped()
+    bare = seat_displacement_amplitude(bare_bus, w_bare)
+    with_abs = seat_displacement_amplitude(abs_bus, w_abs)
     for seat in SEAT_NAMES:  # what the figure draws, checked against the peak table in the tests
         ctx.record(f"harmonic.fig{fig_no:02d}.drawn_peak.none.{seat}_m", float(bare[seat].max()))
         ctx.record(f"harmonic.fig{fig_no:02d}.drawn_peak.eq24.{seat}_m", float(with_abs[seat].max()))
     fig, axes = seat_figure(f"Fig. {fig_no} — seat displacement amplitude, {label} model, without and with the "
                             "eq. 24 absorbers (harmonic road, 2 cm, 80 km/h)")
-    w10 = [x for x in modal_analysis(p).omega_rad_s if x <= 30]
-    w13 = [x for x in modal_analysis(p, PAPER_ABSORBERS).omega_rad_s if x <= 30]
+    w10 = [x for x in modal_analysis(Bus(p)).omega_rad_s if x <= 30]
+    w13 = [x for x in modal_analysis(Bus(p, PAPER_ABSORBERS)).omega_rad_s if x <= 30]
     for seat, ax in axes.items():
         ax.semilogy(w_bare, bare[seat], color="C0", lw=1.0, label="10-DOF, no absorber")
         ax.semilogy(w_abs, with_abs[seat], color="C3", lw=1.2, ls="--", label="13-DOF, eq. 24 absorbers")
@@ -58,8 +62,8 @@ def build(ctx) -> str:
     fig11 = _figure(ctx, True, 11)
     rows = []
     for label, damped in MODELS:
-        peaks = {name: peak_seat_amplitude(p, ab, suspension_damping=damped)
-                 for name, ab in (("none", None), ("eq24", PAPER_ABSORBERS), ("busctrl", ours))}
+        buses = {name: Bus(p, ab or {}) for name, ab in (("none", None), ("eq24", PAPER_ABSORBERS), ("busctrl", ours))}
+        peaks = {name: peak_seat_amplitude(bus if damped else bus.undamped()) for name, bus in buses.items()}
         for seat in SEAT_NAMES:
             vals = {name: ctx.record(f"harmonic.peak.{label}.{name}.{seat}_m", peaks[name][seat].amplitude_m)
                     for name in peaks}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from busctrl.design.paper import DEFAULT_MASS_GRID, DEFAULT_STIFFNESS_GRID, paper_optimization
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 
@@ -24,15 +25,15 @@ def grids(fast: bool) -> tuple[np.ndarray, np.ndarray]:
 def paper_design(ctx):
     """The reproduced design (default protocol), shared through ``ctx.cached("paper_design", ...)``."""
     k_grid, m_grid = grids(ctx.fast)
-    return ctx.cached("paper_design", lambda: paper_optimization(ctx.params, stiffness_grid=k_grid,
-                                                                 mass_grid=m_grid))
+    return ctx.cached("paper_design", lambda: paper_optimization(Bus(ctx.params).undamped(),
+                                                                 stiffness_grid=k_grid, mass_grid=m_grid))
 
 
 def simultaneous_design(ctx):
     """The design by the alternative, simultaneous reading of the protocol (cached)."""
     k_grid, m_grid = grids(ctx.fast)
     return ctx.cached("paper_design_simultaneous", lambda: paper_optimization(
-        ctx.params, stiffness_grid=k_grid, mass_grid=m_grid, protocol="simultaneous"))
+        Bus(ctx.params).undamped(), stiffness_grid=k_grid, mass_grid=m_grid, protocol="simultaneous"))
 
 
 def _sweep_figure(ctx, result, which: str):

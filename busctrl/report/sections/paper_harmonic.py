@@ -7,6 +7,7 @@ import numpy as np
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, seat_displacement_amplitude
 from busctrl.analysis.modes import modal_analysis
 from busctrl.design.paper import peak_seat_amplitude, resonance_grid
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import add_hz_axis, mark_frequencies, seat_figure
 from busctrl.road.profiles import PAPER_SPEED
@@ -19,16 +20,18 @@ GROUP = "paper"
 
 def response_grid(params, absorbers, band, *, fast: bool) -> np.ndarray:
     """A grid resolving the peaks of both the undamped and the damped model in ``band`` [rad/s]."""
-    poles = np.concatenate([modal_analysis(params, absorbers, suspension_damping=d).poles for d in (False, True)])
+    bus = Bus(params, absorbers or {})
+    poles = np.concatenate([modal_analysis(b).poles for b in (bus.undamped(), bus)])
     return resonance_grid(poles, band, coarse_step=0.2 if fast else 0.05, pole_points=9 if fast else 17)
 
 
 def build(ctx) -> str:
     p = ctx.params
-    modes = modal_analysis(p)
+    bus = Bus(p)
+    modes = modal_analysis(bus)
     # Fig. 6: undamped model over 0-100 rad/s, natural frequencies marked
     w6 = response_grid(p, None, (0.0, 100.0), fast=ctx.fast)
-    undamped = seat_displacement_amplitude(w6, p, None, suspension_damping=False)
+    undamped = seat_displacement_amplitude(bus.undamped(), w6)
     fig, axes = seat_figure("Fig. 6 — seat displacement amplitude, undamped 10-DOF model, harmonic road "
                             f"({100 * HARMONIC_AMPLITUDE:.0f} cm, {3.6 * PAPER_SPEED:.0f} km/h)")
     for seat, ax in axes.items():
@@ -44,7 +47,7 @@ def build(ctx) -> str:
                            "road, 0-100 rad/s (log scale); dotted lines are the natural frequencies of Table 4.")
     # Fig. 7: undamped vs damped, 0-30 rad/s
     w7 = response_grid(p, None, (0.0, 30.0), fast=ctx.fast)
-    curves = {d: seat_displacement_amplitude(w7, p, None, suspension_damping=d) for d in (False, True)}
+    curves = {d: seat_displacement_amplitude(bus if d else bus.undamped(), w7) for d in (False, True)}
     fig, axes = seat_figure("Fig. 7 — seat displacement amplitude, 10-DOF model, undamped vs damped suspension")
     for seat, ax in axes.items():
         ax.semilogy(w7, curves[False][seat], color="C0", lw=1.0, label="undamped (suspension dampers zero)")
@@ -59,7 +62,7 @@ def build(ctx) -> str:
                            "(dashed) 10-DOF bus, 2 cm harmonic road at 80 km/h (log scale).")
     rows = []
     for seat in SEAT_NAMES:
-        pk = {d: peak_seat_amplitude(p, None, suspension_damping=d)[seat] for d in (False, True)}
+        pk = {d: peak_seat_amplitude(bus if d else bus.undamped())[seat] for d in (False, True)}
         for d, label in ((False, "undamped"), (True, "damped")):
             ctx.record(f"harmonic.peak_10dof.{label}.{seat}.amplitude_m", pk[d].amplitude_m)
             ctx.record(f"harmonic.peak_10dof.{label}.{seat}.omega_rad_s", pk[d].omega_rad_s)

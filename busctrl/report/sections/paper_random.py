@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.analysis.simulation import simulate
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 from busctrl.road.profiles import PAPER_SPEED, paper_road, synthesize
@@ -36,7 +36,8 @@ def seat_time_response(ctx, absorbers, *, suspension_damping: bool):
     key = f"paper_random_response.{suspension_damping}.{sorted((absorbers or {}).items())}"
 
     def make():
-        bus = build_bus(ctx.params, absorbers, suspension_damping=suspension_damping)
+        bus = Bus(ctx.params, absorbers or {})
+        bus = bus if suspension_damping else bus.undamped()
         outputs = [f"{q}_{s}" for s in SEAT_NAMES for q in ("z", "a")]
         resp = simulate(bus, road_profile(ctx), outputs=outputs)
         return {name: resp.outputs[resp.output_labels.index(name)] for name in outputs}

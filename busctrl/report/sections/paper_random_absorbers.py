@@ -5,6 +5,7 @@ from __future__ import annotations
 from busctrl.analysis.seatrms import seat_rms
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.plots.seats import seat_figure
 from busctrl.report.sections.paper_design import paper_design
@@ -27,8 +28,8 @@ MODELS = (("undamped", False), ("damped", True))
 def rms_statistics(ctx, name: str, absorbers, damped: bool) -> dict:
     """``busctrl.analysis.seatrms.seat_rms`` of one configuration, cached under ``random.rms.<name>.<damped>``."""
 
-    return ctx.cached(f"random.rms.{name}.{damped}",
-                      lambda: seat_rms(ctx.params, absorbers, suspension_damping=damped))
+    bus = Bus(ctx.params, absorbers or {})
+    return ctx.cached(f"random.rms.{name}.{damped}", lambda: seat_rms(bus if damped else bus.undamped()))
 
 
 def _time_figure(ctx, quantity: str, fig_no: int) -> str:
@@ -71,7 +72,7 @@ def build(ctx) -> str:
             ["model", "seat", f"no absorber [{unit}]", f"eq. 24 [{unit}]", "change [%]",
              f"busctrl optimum [{unit}]", "change [%]"], rows, formats=[None, None, None, None, "+.1f", None, "+.1f"]))
     # a second, independent method on the configuration the conclusions rest on
-    cov = seat_rms(ctx.params, dict(PAPER_ABSORBERS), suspension_damping=True, method="covariance")
+    cov = seat_rms(Bus(ctx.params, PAPER_ABSORBERS), method="covariance")
     check_rows = []
     for seat in SEAT_NAMES:
         a = stats[("damped", "eq24")][seat][WEIGHTED_ACCELERATION_RMS]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 
 ORDER = 10
 TITLE = "Natural frequencies (Table 4)"
@@ -21,7 +22,7 @@ def build(ctx) -> str:
     ctx.record("table4.paper_printed", list(PAPER_TABLE4_RAD_S))
     worst = max(abs(r[4]) for r in rows)
     ctx.record("table4.max_abs_diff_percent", worst)
-    with_abs = modal_analysis(ctx.params, PAPER_ABSORBERS)
+    with_abs = modal_analysis(Bus(ctx.params, PAPER_ABSORBERS))
     rows13 = [[i, dof, float(w), float(f)] for i, (w, f, dof) in
               enumerate(zip(with_abs.omega_rad_s, with_abs.f_hz, with_abs.dominant_dof, strict=True), start=1)]
     ctx.record("table4.omega_13dof_eq24_rad_s", with_abs.omega_rad_s)
