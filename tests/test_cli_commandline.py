@@ -52,10 +52,10 @@ def test_frf_speed_sets_the_delay(capsys):
 
     assert main(["frf", "--omega", "2,5,9", "--speed-kmh", "40", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    lib = seat_displacement_amplitude(np.array([2.0, 5.0, 9.0]), speed=40 / 3.6)
+    lib = seat_displacement_amplitude(None, np.array([2.0, 5.0, 9.0]), speed=40 / 3.6)
     for seat, amp in lib.items():
         np.testing.assert_allclose(out["seats"][seat]["displacement_m"], amp, rtol=1e-12)
-    at_80 = seat_displacement_amplitude(np.array([5.0]))["p1"][0]
+    at_80 = seat_displacement_amplitude(None, np.array([5.0]))["p1"][0]
     assert abs(out["seats"]["p1"]["displacement_m"][1] - at_80) > 1e-4  # the speed matters
 
 
@@ -99,12 +99,13 @@ def test_frf_summarises_the_true_peaks(capsys, tmp_path):
     import json
 
     from busctrl.cli import main
+    from busctrl import Bus
     from busctrl.design.paper import peak_seat_amplitude
 
     png = tmp_path / "frf.png"
     assert main(["frf", "--omega", "0:30:0.5", "--undamped", "--json", "--plot", str(png)]) == 0
     peaks = json.loads(capsys.readouterr().out)["peaks"]
-    ref = peak_seat_amplitude(suspension_damping=False, band=(0.0, 30.0))
+    ref = peak_seat_amplitude(Bus().undamped(), band=(0.0, 30.0))
     for seat, pk in ref.items():
         assert peaks[seat]["displacement_m"] == pytest.approx(pk.amplitude_m, rel=1e-3)
         assert peaks[seat]["omega_rad_s"] == pytest.approx(pk.omega_rad_s, rel=1e-3)

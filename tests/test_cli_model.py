@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, BusParameters, modal_analysis, seat_displacement_amplitude
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, modal_analysis, seat_displacement_amplitude
 from busctrl.cli import main
 
 
@@ -20,7 +20,7 @@ def _json(capsys, argv):
 
 def test_modes_json_matches_library(capsys):
     data = _json(capsys, ["modes", "--json", "--absorbers", "paper"])
-    modes = modal_analysis(absorbers=PAPER_ABSORBERS)
+    modes = modal_analysis(Bus(absorbers=PAPER_ABSORBERS))
     # the command's eigen-decomposition (its own vehicle and absorbers) and the library's, again: round-off, 1e-12
     np.testing.assert_allclose(data["omega_rad_s"], modes.omega_rad_s, rtol=1e-12, atol=0)
     np.testing.assert_allclose(data["f_hz"], modes.f_hz, rtol=1e-12, atol=0)
@@ -40,7 +40,7 @@ def test_frf_json_matches_library(capsys, tmp_path):
                           "--plot", str(plot)])
     omega = np.arange(61) * 0.5
     np.testing.assert_allclose(data["omega_rad_s"], omega, rtol=1e-15)
-    amp = seat_displacement_amplitude(omega, absorbers=PAPER_ABSORBERS, suspension_damping=False)
+    amp = seat_displacement_amplitude(Bus(absorbers=PAPER_ABSORBERS).undamped(), omega)
     for seat in ("driver", "p1", "p2"):
         # the command's modal response (its own vehicle, absorbers and speed) and the library's: round-off, 1e-12
         np.testing.assert_allclose(data["seats"][seat]["displacement_m"], amp[seat], rtol=1e-12, atol=0)
@@ -54,7 +54,7 @@ def test_frf_hz_and_params_file(capsys, tmp_path):
     data = _json(capsys, ["frf", "--omega", "0.5,1", "--hz", "--params", str(path), "--json"])
     omega = 2 * np.pi * np.array([0.5, 1.0])
     np.testing.assert_allclose(data["omega_rad_s"], omega, rtol=1e-15)
-    amp = seat_displacement_amplitude(omega, p)
+    amp = seat_displacement_amplitude(p, omega)
     # the bus read back from the file by the command, the test's from BusParameters: round-off, 1e-12
     np.testing.assert_allclose(data["seats"]["driver"]["displacement_m"], amp["driver"], rtol=1e-12, atol=0)
 

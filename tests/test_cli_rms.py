@@ -7,7 +7,7 @@ import json
 import pytest
 from _cli import assert_same_json
 
-from busctrl import PAPER_ABSORBERS, BusParameters, save_absorbers
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, save_absorbers
 from busctrl.analysis.seatrms import METHODS, SEAT_STATISTICS, seat_rms
 from busctrl.cli import main
 from busctrl.road.profiles import iso8608_road, paper_road
@@ -28,7 +28,7 @@ def test_json_spectral_matches_library(capsys):
 def test_json_covariance_with_paper_absorbers_matches_library(capsys):
     out = _run_json(capsys, ["--method", "covariance", "--absorbers", "paper"])
     assert out["method"] == "covariance"
-    assert_same_json(out["seats"], dict(seat_rms(absorbers=PAPER_ABSORBERS, method="covariance")))
+    assert_same_json(out["seats"], dict(seat_rms(Bus(absorbers=PAPER_ABSORBERS), method="covariance")))
 
 
 def test_json_simulation_has_vdv_and_matches_library(capsys):
@@ -47,8 +47,8 @@ def test_undamped_iso_road_speed_and_files(capsys, tmp_path):
     save_absorbers(PAPER_ABSORBERS, absorbers_file)
     out = _run_json(capsys, ["--undamped", "--road", "iso-C", "--speed-kmh", "60", "--params", str(params_file),
                              "--absorbers", str(absorbers_file)])
-    expected = seat_rms(BusParameters.from_toml(params_file), PAPER_ABSORBERS, suspension_damping=False,
-                        road=iso8608_road("C", 60 / 3.6))
+    expected = seat_rms(Bus(BusParameters.from_toml(params_file), PAPER_ABSORBERS).undamped(),
+                        iso8608_road("C", 60 / 3.6))
     # the vehicle and absorbers read from files by the command, the test's built directly: round-off, 1e-12
     assert_same_json(out["seats"], dict(expected), rel=1e-12)
 
@@ -70,7 +70,7 @@ def test_table_and_plot(capsys, tmp_path):
     assert main(["rms", "--road", "johannesson", "--speed-kmh", "100", "--plot", str(path)]) == 0
     text = capsys.readouterr().out
     assert "weighted_acceleration_rms_m_s2" in text
-    driver = seat_rms(road=paper_road(100 / 3.6))["driver"]["weighted_acceleration_rms_m_s2"]
+    driver = seat_rms(None, paper_road(100 / 3.6))["driver"]["weighted_acceleration_rms_m_s2"]
     assert f"{driver:.5g}" in text
     assert path.stat().st_size > 0
 

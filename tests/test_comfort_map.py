@@ -10,7 +10,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, seat_rms
+from busctrl import PAPER_ABSORBERS, Bus, seat_rms
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.comfortmap import comfort_map
 from busctrl.analysis.quadrature import frequency_grid
@@ -22,8 +22,8 @@ from busctrl.road.profiles import iso8608_road, paper_road
 def test_seats_equal_seat_rms_of_the_full_model():
     # seat_rms integrates the seat outputs of build_bus; the map derives seats from the body response.
     # Both converge to rtol 1e-3 on grids of their own, so they agree to well within 0.1 %.
-    m = comfort_map(absorbers=PAPER_ABSORBERS)
-    ref = seat_rms(absorbers=PAPER_ABSORBERS)
+    m = comfort_map(Bus(absorbers=PAPER_ABSORBERS))
+    ref = seat_rms(Bus(absorbers=PAPER_ABSORBERS))
     for seat, stats in ref.items():
         for key, value in stats.items():
             assert m.seats[seat][key] == pytest.approx(value, rel=5e-4)
@@ -33,7 +33,7 @@ def test_floor_point_at_a_seat_base_equals_the_base_output():
     # A floor point is z + yφ − xθ of the body; at a seat's body point it is the a_base_<seat> output.
     coach = example_vehicle("coach-3axle")
     road = iso8608_road("B", 60 / 3.6)
-    m = comfort_map(coach, road=road, nx=2, ny=2)
+    m = comfort_map(coach, road, nx=2, ny=2)
     from busctrl import build_bus
 
     bus = build_bus(coach)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.integrate
 
-from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, ParameterError, build_bus
 from busctrl.analysis.covariance import (
     NOISE_INPUTS,
     check_stable,
@@ -101,7 +101,7 @@ def test_road_outputs_reproduce_the_shaping_spectrum(road_bus):
 
 @pytest.mark.parametrize("absorbers", [None, PAPER_ABSORBERS], ids=["no_absorbers", "paper_absorbers"])
 def test_covariance_agrees_with_spectral_integral(absorbers):
-    cmp = compare_methods(BusParameters(), absorbers, methods=("spectral", "covariance"))
+    cmp = compare_methods(Bus(BusParameters(), absorbers or {}), methods=("spectral", "covariance"))
     for seat in SEAT_NAMES:
         for stat in SEAT_STATISTICS:
             diff = abs(cmp.relative_difference("covariance", seat, stat))

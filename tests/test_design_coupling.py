@@ -7,6 +7,7 @@ import pytest
 from oracles import rebuilt_seat_rms
 
 from busctrl.design.coupling import SeatPortModel, SpectralEvaluator, _solve3
+from busctrl.model.bus import Bus
 from busctrl.design.sensitivity import full_model_weighted_rms
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
@@ -70,7 +71,7 @@ def test_fast_equals_spectral_seat_rms(absorbers):
 
     ev = SpectralEvaluator()  # the default 2001-point grid
     fast = ev.rms(absorbers)
-    reference = seat_rms(absorbers=absorbers)
+    reference = seat_rms(Bus(absorbers=absorbers))
     for s in SEAT_NAMES:
         for q, v in reference[s].items():
             # busctrl.analysis.spectral states its integral converged to 0.1 %; ours to ~1e-9 (grid study)
@@ -133,10 +134,10 @@ def test_undamped_model_default_grid_resolves_body_modes():
 
     # the undamped model's body modes have damping ratios ~5e-4: the default grid is 32001
     # points there, and agrees with busctrl.analysis.spectral (converged to 0.1 %) to that tolerance
-    ev = SpectralEvaluator(suspension_damping=False)
+    ev = SpectralEvaluator(Bus().undamped())
     assert ev.f_hz.size == 32001
     fast = ev.rms(PAPER_ABSORBERS)
-    reference = seat_rms(absorbers=PAPER_ABSORBERS, suspension_damping=False)
+    reference = seat_rms(Bus(absorbers=PAPER_ABSORBERS).undamped())
     for s in SEAT_NAMES:
         for q, v in reference[s].items():
             assert fast[s][q] == pytest.approx(v, rel=1e-3)

@@ -98,7 +98,7 @@ def test_single_seat_objective_and_weights(evaluator):
 
 
 def test_mass_trade_study_monotone(evaluator):
-    study = mass_trade_study([4.0, 10.0], objective="acceleration", evaluator=evaluator,
+    study = mass_trade_study(None, [4.0, 10.0], objective="acceleration", evaluator=evaluator,
                              n_starts=0, progress=False)
     for seat in SEAT_NAMES:  # more mass, more reduction (the optimum at m also exists at m' > m, nearly)
         assert np.all(np.diff(study.reduction_percent[seat]) > 0), seat

@@ -10,6 +10,7 @@ from busctrl.design.hinf import design_poles, hinf_absorbers, seat_peaks
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.model.seat_chain import seat_elements
 
@@ -19,11 +20,12 @@ def test_seat_peaks_equal_paper_module(damped):
     from busctrl.design.paper import peak_seat_amplitude
 
     # an independent peak finder (modal responses, pole-sampled grid, zoom) (busctrl.design.paper)
-    reference = peak_seat_amplitude(absorbers=PAPER_ABSORBERS, suspension_damping=damped, band=(0.1, 30.0))
+    bus = Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+    reference = peak_seat_amplitude(bus, band=(0.1, 30.0))
     # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
     # design's poles add points across each resonance, the zoom does the rest
     model = SeatPortModel(omega=np.linspace(0.1, 30.0, 300), suspension_damping=damped)
-    poles = design_poles(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped)
+    poles = design_poles(Bus(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped))
     ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS), poles=poles)
     for i, s in enumerate(SEAT_NAMES):
         # both refine to < 1e-6 of the bracket; the peaks' curvature makes the heights agree closer
@@ -87,7 +89,7 @@ def test_hinf_result_is_a_local_optimum():
         chains = dict(base)
         c = base["p1"]
         chains["p1"] = type(c)(c.mass, c.stiffness, c.damping, absorber)
-        poles = design_poles(BusParameters(), {"p1": absorber})
+        poles = design_poles(Bus(BusParameters(), {"p1": absorber}))
         return seat_peaks(model, chains, poles=poles)[SEAT_NAMES.index("p1")]
 
     best = peak(d.absorbers["p1"])

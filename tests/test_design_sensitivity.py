@@ -7,6 +7,7 @@ import pytest
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.sensitivity import finite_difference_sensitivity, weighted_acceleration_sensitivity
+from busctrl.model.bus import Bus
 from busctrl.model.absorber import PAPER_ABSORBERS
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.vehicle_io import example_vehicle, paper_bus
@@ -19,7 +20,7 @@ def evaluator() -> SpectralEvaluator:
 
 @pytest.mark.parametrize("absorbers", [None, PAPER_ABSORBERS])
 def test_analytic_equals_finite_differences(evaluator, absorbers):
-    result = weighted_acceleration_sensitivity(absorbers=absorbers, evaluator=evaluator)
+    result = weighted_acceleration_sensitivity(Bus(absorbers=absorbers or {}), evaluator=evaluator)
     scale = np.abs(result.sensitivity).max()
     for i, name in enumerate(result.parameters):
         fd = finite_difference_sensitivity(evaluator, name, absorbers)
@@ -58,7 +59,7 @@ def test_coach_paths_equal_finite_differences():
     seats = ["driver", "r5c", "r13e"]
     paths = ["body.mass", "body.pitch_inertia", "axles.steer.x", "axles.tag.x", "axles.drive.suspension_damping",
              "axles.tag.tyre_stiffness", "seats.r5c.damping", "seats.r5c.x", "seats.r13e.y", "seats.r6a.mass"]
-    result = weighted_acceleration_sensitivity(absorbers={"r5c": PAPER_ABSORBERS["p1"]}, seats=seats,
+    result = weighted_acceleration_sensitivity(Bus(coach, {"r5c": PAPER_ABSORBERS["p1"]}), seats=seats,
                                                parameters=paths, evaluator=ev)
     assert result.seats == tuple(seats) and set(result.parameters) == set(paths)
     scale = np.abs(result.sensitivity).max()

@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, ParameterError, build_bus, seat_displacement_amplitude
 from busctrl.analysis.frequency import (
     HARMONIC_ROAD_INPUT,
     ModalResponse,
@@ -52,7 +52,7 @@ def test_harmonic_road_delay_is_exact():
 
 
 def test_zero_frequency_response_is_the_road_amplitude():
-    amp = seat_displacement_amplitude([0.0], absorbers=PAPER_ABSORBERS)
+    amp = seat_displacement_amplitude(Bus(absorbers=PAPER_ABSORBERS), [0.0])
     for seat in ("driver", "p1", "p2"):
         assert amp[seat][0] == pytest.approx(0.02, rel=1e-12)  # rigid lift by 2 cm
 
@@ -105,7 +105,7 @@ def test_bode_and_amplitude_plots_draw_what_was_asked():
                 natural_frequencies=[10.0, 21.2])
     assert cplt.axes.shape == (2, 2)
     omega = np.linspace(0.1, 30, 100)
-    fig = plot_seat_amplitude(omega, {"damped": seat_displacement_amplitude(omega)})
+    fig = plot_seat_amplitude(omega, {"damped": seat_displacement_amplitude(None, omega)})
     assert len(fig.axes) == 3
 
 

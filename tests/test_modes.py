@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, build_bus, modal_analysis
+from busctrl import PAPER_ABSORBERS, Bus, build_bus, modal_analysis
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S
 
 
@@ -18,7 +18,7 @@ def test_table4_to_the_printed_digit_in_rad_s():
 
 def test_13dof_has_13_modes_and_keeps_the_axle_modes():
     base = modal_analysis()
-    modes = modal_analysis(absorbers=PAPER_ABSORBERS)
+    modes = modal_analysis(Bus(absorbers=PAPER_ABSORBERS))
     assert modes.omega_rad_s.size == 13 and len(modes.dofs) == 13
     # The axle modes (56-86 rad/s) are far from the ~5-8 rad/s absorbers: unchanged to 0.1%.
     np.testing.assert_allclose(modes.omega_rad_s[-4:], base.omega_rad_s[-4:], rtol=1e-3)
@@ -32,7 +32,7 @@ def test_dominant_dofs_are_physical():
 
 
 def test_mode_shapes_are_mass_normalised_and_energy_fractions_sum_to_one():
-    modes = modal_analysis(absorbers=PAPER_ABSORBERS)
+    modes = modal_analysis(Bus(absorbers=PAPER_ABSORBERS))
     from busctrl import assemble
 
     m = assemble(absorbers=PAPER_ABSORBERS)
@@ -44,7 +44,7 @@ def test_mode_shapes_are_mass_normalised_and_energy_fractions_sum_to_one():
 
 @pytest.mark.parametrize("damped", [True, False])
 def test_damped_poles_match_the_interconnected_system(damped):
-    modes = modal_analysis(suspension_damping=damped)
+    modes = modal_analysis(Bus(suspension_damping=damped))
     poles = np.sort_complex(build_bus(suspension_damping=damped).poles())
     np.testing.assert_allclose(np.sort_complex(modes.poles), poles, rtol=1e-9)
     assert np.all(modes.poles.real < 0)  # stable
@@ -53,7 +53,7 @@ def test_damped_poles_match_the_interconnected_system(damped):
 
 def test_undamped_model_poles_approach_natural_frequencies():
     """With only seat and tyre damping left, each pole sits close to an undamped frequency."""
-    modes = modal_analysis(suspension_damping=False)
+    modes = modal_analysis(Bus().undamped())
     wd = np.sort(np.unique(np.round(modes.damped_frequency_rad_s, 6)))
     # Body modes and passenger seats are lightly damped (ζ < 0.1), so |Im λ| is within 1% of ω_n.
     # (The driver's seat, ζ = 750 / (2·sqrt(10⁴·100)) = 0.375, is not.)

@@ -19,6 +19,7 @@ from busctrl.design.paper import (
 )
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
+from busctrl.model.bus import Bus
 from busctrl.model.matrices import assemble
 from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.road.profiles import PAPER_SPEED
@@ -26,7 +27,7 @@ from busctrl.road.profiles import PAPER_SPEED
 
 @pytest.fixture(scope="module")
 def result():
-    return paper_optimization()
+    return paper_optimization(Bus().undamped())
 
 
 def _direct_amplitude(params, absorbers, omega, *, suspension_damping=False):
@@ -79,15 +80,15 @@ def test_in_turn_optimum_is_a_fixed_point(result):
     p = BusParameters()
     assert all(a.mass == result.initial_mass for a in result.absorbers.values())  # stage 2 kept m0
     for seat in SEAT_NAMES:
-        here = peak_seat_amplitude(p, result.absorbers, suspension_damping=False)[seat].amplitude_m
+        here = peak_seat_amplitude(Bus(p, result.absorbers).undamped())[seat].amplitude_m
         for dk in (-10.0, 10.0):
             a = result.absorbers[seat]
             moved = {**result.absorbers, seat: Absorber(result.initial_mass, a.stiffness + dk, a.damping)}
-            assert peak_seat_amplitude(p, moved, suspension_damping=False)[seat].amplitude_m >= here, (seat, dk)
+            assert peak_seat_amplitude(Bus(p, moved).undamped())[seat].amplitude_m >= here, (seat, dk)
 
 
 def test_simultaneous_protocol_differs_for_the_driver_only():
-    r = paper_optimization(stiffness_grid=np.arange(300.0, 801.0, 10.0), mass_grid=np.arange(5.0, 20.5, 0.5),
+    r = paper_optimization(Bus().undamped(), stiffness_grid=np.arange(300.0, 801.0, 10.0), mass_grid=np.arange(5.0, 20.5, 0.5),
                            protocol="simultaneous")
     # passengers: the same values as the in-turn protocol to one grid step (the body couples seats weakly)
     assert abs(r.absorbers["p1"].stiffness - 620.0) <= 20.0
@@ -105,7 +106,7 @@ def test_resolution_check_far_below_0p1_percent(result):
 @pytest.mark.parametrize("absorbers", [None, dict(PAPER_ABSORBERS)], ids=["10dof", "eq24"])
 def test_peak_matches_brute_force_dense_grid(absorbers):
     p = BusParameters()
-    peaks = peak_seat_amplitude(p, absorbers, suspension_damping=False)
+    peaks = peak_seat_amplitude(Bus(p, absorbers or {}).undamped())
     # brute force: uniform 1e-3 rad/s over the band, then 1e-6 rad/s within ±0.01 rad/s of each sampled maximum
     coarse = np.arange(0.0, 30.0 + 1e-12, 1e-3)
     amp = _direct_amplitude(p, absorbers, coarse)
@@ -121,10 +122,10 @@ def test_peak_matches_brute_force_dense_grid(absorbers):
 def test_peak_agrees_with_the_interconnected_model():
     # second model path: build_bus (control.interconnect) at the frequency the search found
     p = BusParameters()
-    peaks = peak_seat_amplitude(p, PAPER_ABSORBERS, suspension_damping=True)
+    peaks = peak_seat_amplitude(Bus(p, PAPER_ABSORBERS))
     for seat in SEAT_NAMES:
         w = np.array([peaks[seat].omega_rad_s])
-        ic = seat_displacement_amplitude(w, p, PAPER_ABSORBERS, suspension_damping=True)[seat][0]
+        ic = seat_displacement_amplitude(Bus(p, PAPER_ABSORBERS), w)[seat][0]
         assert ic == pytest.approx(peaks[seat].amplitude_m, rel=1e-9)  # both exact up to rounding
 
 
@@ -133,12 +134,12 @@ def test_uniform_grid_would_miss_the_undamped_peak():
     p = BusParameters()
     uniform = np.arange(0.0, 30.0, 0.01)
     amp = _direct_amplitude(p, None, uniform)
-    peaks = peak_seat_amplitude(p, None, suspension_damping=False)
+    peaks = peak_seat_amplitude(Bus(p).undamped())
     assert amp["p2"].max() < 0.9 * peaks["p2"].amplitude_m
 
 
 def test_resonance_grid_contains_every_damped_frequency_in_band():
-    poles = modal_analysis(suspension_damping=False).poles
+    poles = modal_analysis(Bus().undamped()).poles
     grid = resonance_grid(poles, (0.0, 30.0))
     for w in np.abs(poles.imag):
         if w <= 30.0:
@@ -160,7 +161,7 @@ def test_resonance_grid_contains_every_damped_frequency_in_band():
 )
 def test_bad_input_rejected(kwargs, match):
     with pytest.raises(ParameterError, match=match):
-        paper_optimization(**kwargs)
+        paper_optimization(Bus().undamped(), **kwargs)
 
 
 def test_paper_method_refuses_a_vehicle_without_its_three_seats():
@@ -177,8 +178,8 @@ def test_paper_method_runs_on_the_paper_bus_as_a_vehicle_file_gives_it():
     from busctrl.model.vehicle_io import paper_bus
 
     # the same bus as the legacy flat parameters: the same peaks to round-off
-    a = peak_seat_amplitude(paper_bus(), PAPER_ABSORBERS)
-    b = peak_seat_amplitude(BusParameters(), PAPER_ABSORBERS)
+    a = peak_seat_amplitude(Bus(paper_bus(), PAPER_ABSORBERS))
+    b = peak_seat_amplitude(Bus(BusParameters(), PAPER_ABSORBERS))
     for seat in SEAT_NAMES:
         assert a[seat].amplitude_m == pytest.approx(b[seat].amplitude_m, rel=1e-12)
 

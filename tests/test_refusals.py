@@ -56,7 +56,7 @@ def test_api_refuses_a_bus_without_damping(undamped_file):
     v = BusParameters.from_toml(undamped_file).to_vehicle()
     for method in ("spectral", "covariance", "simulation"):
         with pytest.raises(ParameterError, match="marginally stable"):
-            seat_rms(v, method=method, road=paper_road())
+            seat_rms(v, paper_road(), method=method)
     with pytest.raises(ParameterError, match="marginally stable"):
         weighted_acceleration_sensitivity(v)
     with pytest.raises(ParameterError, match="marginally stable"):
@@ -121,10 +121,10 @@ def test_a_hopelessly_conditioned_vehicle_is_refused():
     soft = v.with_values({"axles.front.tyre_stiffness": 1e-9, "axles.rear.tyre_stiffness": 1e-9})
     # at omega = 0 every seat moves with the road (0.02 m); this tyre once gave 0.0235 m
     with pytest.raises(ParameterError, match="natural frequencies span"):
-        seat_displacement_amplitude([0.0], soft)
+        seat_displacement_amplitude(soft, [0.0])
     with pytest.raises(ParameterError, match="masses and inertias span"):
         modal_analysis(v.with_values({"body.mass": 1e-300}))  # once: a mode at 1.1e153 rad/s
-    assert seat_displacement_amplitude([0.0], v)["p1"][0] == pytest.approx(0.02, rel=1e-9)
+    assert seat_displacement_amplitude(v, [0.0])["p1"][0] == pytest.approx(0.02, rel=1e-9)
 
 
 @pytest.mark.parametrize("text, needle", [

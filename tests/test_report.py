@@ -13,6 +13,7 @@ from busctrl.analysis.modes import PAPER_TABLE4_RAD_S, modal_analysis
 from busctrl.cli import main
 from busctrl.design.paper import paper_optimization, peak_seat_amplitude
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.report.build import build_report
 from busctrl.report.context import ReportContext
@@ -94,7 +95,7 @@ def test_table4_numbers_equal_the_library(report):
 
 def test_optimum_equals_the_library(report):
     k_grid, m_grid = paper_design.grids(True)
-    lib = paper_optimization(stiffness_grid=k_grid, mass_grid=m_grid)
+    lib = paper_optimization(Bus().undamped(), stiffness_grid=k_grid, mass_grid=m_grid)
     for seat in SEAT_NAMES:
         assert report.records[f"design.optimum.{seat}.stiffness_N_m"] == lib.absorbers[seat].stiffness
         assert report.records[f"design.optimum.{seat}.mass_kg"] == lib.absorbers[seat].mass
@@ -104,8 +105,8 @@ def test_optimum_equals_the_library(report):
 
 def test_peak_table_equals_the_library(report):
     for label, damped in (("undamped", False), ("damped", True)):
-        none = peak_seat_amplitude(suspension_damping=damped)
-        eq24 = peak_seat_amplitude(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+        none = peak_seat_amplitude(Bus(suspension_damping=damped))
+        eq24 = peak_seat_amplitude(Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped))
         for seat in SEAT_NAMES:
             assert report.records[f"harmonic.peak.{label}.none.{seat}_m"] == none[seat].amplitude_m
             assert report.records[f"harmonic.peak.{label}.eq24.{seat}_m"] == eq24[seat].amplitude_m
@@ -132,7 +133,7 @@ def test_rms_tables_equal_the_library(report):
     from busctrl.analysis.seatrms import seat_rms
 
     for label, damped in (("undamped", False), ("damped", True)):
-        lib = seat_rms(absorbers=dict(PAPER_ABSORBERS), suspension_damping=damped)
+        lib = seat_rms(Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped))
         for seat in SEAT_NAMES:
             for key, value in lib[seat].items():
                 if key == "travel_rms_m":

@@ -11,7 +11,7 @@ import pytest
 import scipy.integrate
 from _cli import assert_same_json
 
-from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, build_bus
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, ParameterError, build_bus
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.frequency import harmonic_road_phasors
 from busctrl.analysis.methodcomparison import compare_methods
@@ -188,7 +188,7 @@ def test_simulation_agrees_with_spectral(rng):
     at most 4.7 % for any statistic, so 5 % is a > 3σ bound that a correct simulation meets.
     """
     seed = int(rng.integers(2**31))
-    cmp = compare_methods(methods=("spectral", "simulation"), duration_s=400.0, sample_rate_hz=200.0, seed=seed)
+    cmp = compare_methods(Bus(), ROAD, methods=("spectral", "simulation"), duration_s=400.0, sample_rate_hz=200.0, seed=seed)
     for seat in SEAT_NAMES:
         for stat in SEAT_STATISTICS:
             assert abs(cmp.relative_difference("simulation", seat, stat)) < 0.05, (seat, stat)
@@ -198,7 +198,7 @@ def test_simulation_agrees_with_spectral(rng):
 def test_seat_rms_is_the_spectral_integral():
     bus = build_bus(absorbers=PAPER_ABSORBERS)
     direct = spectral_rms(bus, ["z_p2", "a_p2", "aw_p2", "travel_p2"], ROAD)
-    table = seat_rms(absorbers=PAPER_ABSORBERS)
+    table = seat_rms(Bus(absorbers=PAPER_ABSORBERS), ROAD)
     assert set(table) == set(SEAT_NAMES)
     # the same integral, the table's over every seat's outputs, this one over p2's only (other matrix
     # shapes for the BLAS products): round-off, 1e-12
@@ -211,7 +211,7 @@ def test_paper_absorbers_change_damped_bus_only_a_little():
     # Where the paper stops: on the damped bus the eq. 24 absorbers cut seat acceleration by a
     # few per cent only. Measured: -3.5 % driver, -3.3 % p1, -4.2 % p2 (Wk-weighted -2.6 to -3.8 %).
     without = seat_rms()
-    with_abs = seat_rms(absorbers=PAPER_ABSORBERS)
+    with_abs = seat_rms(Bus(absorbers=PAPER_ABSORBERS))
     for seat in SEAT_NAMES:
         ratio = with_abs[seat]["acceleration_rms_m_s2"] / without[seat]["acceleration_rms_m_s2"]
         assert 0.9 < ratio < 1.0, (seat, ratio)
@@ -221,11 +221,11 @@ def test_paper_absorbers_change_damped_bus_only_a_little():
     ("kwargs", "match"),
     [
         ({"method": "monte-carlo"}, "method = 'monte-carlo'"),
-        ({"vehicle": 3.0}, "expected a busctrl.Vehicle"),
+        ({"bus": 3.0}, "expected a busctrl.Vehicle"),
         ({"road": object()}, "missing .psd"),
         ({"method": "simulation", "duration_s": -1.0}, "duration_s = -1.0 s"),
         ({"method": "simulation", "sample_rate_hz": 60.0}, "twice the road's upper band edge"),
-        ({"absorbers": {"driver": 3}}, "expected an Absorber"),
+        ({"road": dict(PAPER_ABSORBERS)}, "takes the absorbers in the bus"),  # the old seat_rms(v, absorbers)
     ],
 )
 def test_bad_input_rejected(kwargs, match):
@@ -251,8 +251,8 @@ def test_bad_outputs_and_frequencies_rejected():
 
 
 def test_seat_psd_plot(tmp_path):
-    ax = plot_seat_psd(label_prefix="none: ")
-    ax = plot_seat_psd(absorbers=PAPER_ABSORBERS, ax=ax, label_prefix="eq. 24: ", linestyle="--")
+    ax = plot_seat_psd(Bus(), label_prefix="none: ")
+    ax = plot_seat_psd(Bus(absorbers=PAPER_ABSORBERS), ax=ax, label_prefix="eq. 24: ", linestyle="--")
     assert len(ax.get_lines()) == 6
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
     path = tmp_path / "psd.png"

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from busctrl import PAPER_ABSORBERS, paper_bus, seat_rms
+from busctrl import PAPER_ABSORBERS, Bus, paper_bus, seat_rms
 from busctrl.analysis.bodyseat import STATISTICS
 from busctrl.analysis.sweep import comfort_sweep
 from busctrl.analysis.sweepgrid import sweep_samples
@@ -38,8 +38,9 @@ def _stats(result):
 @pytest.fixture(scope="module")
 def sampled():
     """A small sampled sweep, serially, one batch."""
-    return comfort_sweep(_with_empty_masses(), PAPER_ABSORBERS, speeds_kmh=[50, 100], roads=["johannesson", "iso-B"],
-                         loads=["full", "empty"], vary="body.mass=0.1,seats.*.damping=0.3", samples=4, seed=7,
+    return comfort_sweep(Bus(_with_empty_masses(), PAPER_ABSORBERS), speeds_kmh=[50, 100],
+                         roads=["johannesson", "iso-B"], loads=["full", "empty"],
+                         vary="body.mass=0.1,seats.*.damping=0.3", samples=4, seed=7,
                          executor="serial")
 
 
@@ -57,7 +58,7 @@ def test_points_agree_with_seat_rms(sampled):
         values = {p: float(part[p].iloc[0]) for p in sampled.vary}  # the row alone rebuilds its vehicle
         vehicle = nominal.with_values(values).with_load(load)
         r = paper_road(speed / 3.6) if road == "johannesson" else iso8608_road(road, speed / 3.6)
-        ref = seat_rms(vehicle, PAPER_ABSORBERS, road=r)
+        ref = seat_rms(Bus(vehicle, PAPER_ABSORBERS), r)
         for _, row in part.iterrows():
             for key in STATISTICS:
                 assert row[key] == pytest.approx(ref[row["seat"]][key], rel=2e-3)
@@ -73,7 +74,7 @@ def test_three_axle_coach_agrees_with_seat_rms():
     small = dataclasses.replace(coach, seats=(coach.seats[0], coach.seats[5], coach.seats[-1]))
     r = comfort_sweep(small, speeds_kmh=[90], roads=["iso-C"], loads=["full", "empty"], executor="serial")
     for load in ("full", "empty"):
-        ref = seat_rms(small.with_load(load), road=iso8608_road("C", 90 / 3.6))
+        ref = seat_rms(small.with_load(load), iso8608_road("C", 90 / 3.6))
         for _, row in r.rows[r.rows["load"] == load].iterrows():
             for key in STATISTICS:
                 assert row[key] == pytest.approx(ref[row["seat"]][key], rel=2e-3)
@@ -81,8 +82,8 @@ def test_three_axle_coach_agrees_with_seat_rms():
 
 def test_fixed_grid_is_converged():
     kw = dict(speeds_kmh=[30, 120], roads=["johannesson"], executor="serial")
-    coarse = comfort_sweep(None, PAPER_ABSORBERS, density=4, **kw)
-    fine = comfort_sweep(None, PAPER_ABSORBERS, density=8, **kw)
+    coarse = comfort_sweep(Bus(absorbers=PAPER_ABSORBERS), density=4, **kw)
+    fine = comfort_sweep(Bus(absorbers=PAPER_ABSORBERS), density=8, **kw)
     np.testing.assert_allclose(_stats(coarse), _stats(fine), rtol=1e-4)
 
 
@@ -137,7 +138,7 @@ def test_rows_record_the_varied_values(sampled):
 
 
 # --- executors: identical results whatever runs them ---------------------------------------------
-EQUIV = dict(vehicle=None, absorbers=PAPER_ABSORBERS, speeds_kmh=[40, 90], roads=["johannesson", "iso-C"],
+EQUIV = dict(bus=Bus(absorbers=PAPER_ABSORBERS), speeds_kmh=[40, 90], roads=["johannesson", "iso-C"],
              loads=["full"], vary="body.mass=0.15,axles.*.suspension_damping=0.2", samples=5, seed=1)
 
 

@@ -253,8 +253,8 @@ def design_evaluator(bus: BusLike, evaluator: SpectralEvaluator | None,
     ParameterError
         If ``evaluator`` does not couple a needed seat.
     """
+    b = design_bus(bus)  # checked even beside an evaluator: a stray argument is refused, not ignored
     if evaluator is None:
-        b = design_bus(bus)
         if kwargs.get("road") is not None:
             check_road(kwargs["road"])
         check_design_vehicle(b)

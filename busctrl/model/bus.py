@@ -377,6 +377,9 @@ def bus_system(bus: Any = None) -> ct.StateSpace:
     """
     if isinstance(bus, ct.StateSpace):
         return bus
+    if isinstance(bus, ct.InputOutputSystem):
+        raise ParameterError(f"bus = {type(bus).__name__} {getattr(bus, 'name', '?')!r}: expected a continuous-time "
+                             "control.StateSpace, a Bus or a vehicle")
     return as_bus(bus).system
 
 

@@ -222,7 +222,7 @@ def _seat_section(ctx, ev, absorber) -> str:
 
 def _trade_section(ctx, ev) -> str:
     masses = np.array([2.0, 10.0, 30.0]) if ctx.fast else np.array([1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0])
-    study = mass_trade_study(masses, objective="acceleration", evaluator=ev, n_starts=0, progress=False)
+    study = mass_trade_study(None, masses, objective="acceleration", evaluator=ev, n_starts=0, progress=False)
     ctx.record("beyond.trade.masses_kg", masses)
     for s in SEAT_NAMES:
         ctx.record(f"beyond.trade.{s}.reduction_percent", study.reduction_percent[s])
