@@ -5,10 +5,15 @@ a TOML file) is built from physical blocks joined by :func:`control.interconnect
 result is an ordinary :class:`control.StateSpace` with named signals. The default vehicle
 is the paper's 10-DOF intercity bus (13-DOF with seat absorbers).
 
+A :class:`Bus` is the vehicle with its absorbers, damped or not; every analysis and design
+takes one first (a vehicle, a vehicle file or ``None`` for the paper's bus is built into one):
+
 >>> import busctrl
->>> bus = busctrl.build_bus(absorbers=busctrl.PAPER_ABSORBERS)
->>> bus.nstates
+>>> bus = busctrl.Bus(busctrl.paper_bus(), busctrl.PAPER_ABSORBERS)
+>>> bus.system.nstates
 26
+>>> rms = busctrl.seat_rms(bus, busctrl.paper_road())              # random road, every seat
+>>> peaks = busctrl.peak_seat_amplitude(bus.undamped())            # harmonic road, the undamped model
 
 Subpackages, in layers (each uses only the ones above it), one job per module:
 
@@ -35,7 +40,6 @@ limits), :mod:`busctrl.parallel` (process pools, BLAS threads, SIGTERM),
 
 from busctrl.analysis.comfort import comfort_reaction, vdv, weighted_rms, wk_filter, wk_weighting
 from busctrl.analysis.comfortmap import ComfortMap, comfort_map
-from busctrl.analysis.covariance import h2_norm, output_rms, road_driven_system, stationary_covariance
 from busctrl.analysis.frequency import frequency_response, harmonic_road_response, seat_displacement_amplitude
 from busctrl.analysis.methodcomparison import compare_methods
 from busctrl.analysis.modes import ModalAnalysis, modal_analysis
@@ -116,17 +120,13 @@ __all__ = [
     "SweepInterrupted",
     "comfort_sweep",
     "compare_methods",
-    "h2_norm",
     "iso8608_road",
-    "output_rms",
     "paper_road",
     "response_psd",
-    "road_driven_system",
     "road_shaping_filter",
     "seat_rms",
     "simulate",
     "spectral_rms",
-    "stationary_covariance",
     "synthesize",
     "wheelbase_delay",
     # design
