@@ -8,11 +8,18 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+import busctrl
 from busctrl import PAPER_ABSORBERS, Bus, build_bus
+from busctrl.analysis.bodyseat import STATISTICS
+from busctrl.analysis.covariance import road_driven_system
+from busctrl.design.h2 import check_design_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.bus import as_bus
-from busctrl.model.vehicle_io import example_vehicle
+from busctrl.model.vehicle_io import example_vehicle, paper_bus
+from busctrl.plain import plain
+from busctrl.plots.psd import plot_seat_psd
+from busctrl.road.profiles import paper_road, synthesize
 
 
 def test_the_system_is_build_bus_of_the_same_arguments():
@@ -90,3 +97,143 @@ def test_any_vehicle_and_clear_refusals():
         Bus(absorbers={"p7": Absorber(10.0, 600.0, 10.0)})
     with pytest.raises(ParameterError, match="suspension_damping"):
         Bus(suspension_damping="yes")  # type: ignore[arg-type]
+
+
+# --- every entry point takes a Bus, a vehicle or None ----------------------------------------------
+# Each call below is one public analysis or design on the paper's bus without absorbers, given three
+# ways: Bus(), the Vehicle, None. The bus is built from the argument before any arithmetic, so the three
+# answers are one computation; 1e-12 relative allows only for BLAS scheduling in the last bits.
+_ROAD = paper_road()
+_W = np.array([1.0, 7.88, 21.0])  # rad/s: below, at and above the body and seat resonances
+
+
+def _frd(r):
+    return np.asarray(r.frdata)
+
+
+ENTRY_POINTS = {
+    "modal_analysis": (lambda b: busctrl.modal_analysis(b), lambda r: np.concatenate([r.omega_rad_s, np.abs(r.poles)])),
+    "frequency_response": (lambda b: busctrl.frequency_response(b, _W, inputs=["road_front_left"],
+                                                                outputs=["z_p1"]), _frd),
+    "harmonic_road_response": (lambda b: busctrl.harmonic_road_response(b, _W, ["z_p1", "a_driver"]), _frd),
+    "seat_displacement_amplitude": (lambda b: busctrl.seat_displacement_amplitude(b, _W), None),
+    "peak_seat_amplitude": (lambda b: busctrl.peak_seat_amplitude(b, coarse_step=0.5, pole_points=5),
+                            lambda r: {s: [p.amplitude_m, p.omega_rad_s] for s, p in r.items()}),
+    "seat_rms": (lambda b: busctrl.seat_rms(b, _ROAD), dict),
+    "compare_methods": (lambda b: busctrl.compare_methods(b, _ROAD, methods=("spectral",)), lambda r: r.rows()),
+    "spectral_rms": (lambda b: busctrl.spectral_rms(b, ["aw_p1", "z_driver"], _ROAD), None),
+    "response_psd": (lambda b: busctrl.response_psd(b, [1.0, 3.4], ["a_p1", "aw_p1"], _ROAD), lambda r: r.values),
+    "road_driven_system": (lambda b: road_driven_system(b, _ROAD, pade_order=2), lambda r: r.A),
+    "comfort_map": (lambda b: busctrl.comfort_map(b, _ROAD, nx=2, ny=2), lambda r: r.as_json()),
+    "comfort_sweep": (lambda b: busctrl.comfort_sweep(b, speeds_kmh=[80], roads=["iso-B"], executor="serial"),
+                      lambda r: r.rows[list(STATISTICS)].to_numpy(dtype=float)),
+    "simulate": (lambda b: busctrl.simulate(b, synthesize(_ROAD, np.arange(0.0, 0.5, 1e-3), rng=0,
+                                                          n_harmonics=50), outputs=["a_p1"]),
+                 lambda r: r.outputs),
+    "h2_absorbers": (lambda b: busctrl.h2_absorbers(b, seats=["p1"], masses={"p1": 10.0}, n_starts=0, n_freq=201),
+                     lambda r: r.as_json()),
+    "hinf_absorbers": (lambda b: busctrl.hinf_absorbers(b, seats=["p1"], masses={"p1": 10.0}, n_starts=0,
+                                                        step_rad_s=1.0, band_rad_s=(1.0, 30.0)), lambda r: r.as_json()),
+    "paper_optimization": (lambda b: busctrl.paper_optimization(b, stiffness_grid=[500.0, 600.0],
+                                                        mass_grid=[9.0, 10.0]),
+                           lambda r: {s: [a.mass, a.stiffness] for s, a in r.absorbers.items()}),
+    "seat_design": (lambda b: busctrl.seat_design(b, seats=["p1"], n_starts=0, n_freq=201), lambda r: r.as_json()),
+    "weighted_acceleration_sensitivity": (lambda b: busctrl.weighted_acceleration_sensitivity(
+        b, parameters=["seats.p1.damping", "body.mass"], n_freq=201), lambda r: r.sensitivity),
+    "mass_trade_study": (lambda b: busctrl.mass_trade_study(b, [10.0], seats=["p1"], n_starts=0, progress=False,
+                                                            n_freq=201), lambda r: r.reduction_percent),
+    "check_design_vehicle": (lambda b: check_design_vehicle(b), lambda r: [r is None]),
+    "plot_seat_psd": (lambda b: plot_seat_psd(b, _ROAD, f_hz=np.array([1.0, 3.4])),
+                      lambda ax: [line.get_ydata() for line in ax.get_lines()]),
+}
+
+
+def _numbers(x):
+    """Every number in a result, flattened in a fixed order (dicts by key, sequences in order)."""
+    x = plain(x)
+    if isinstance(x, dict):
+        return [v for k in sorted(x) for v in _numbers(x[k])]
+    if isinstance(x, (list, tuple)):
+        return [v for item in x for v in _numbers(item)]
+    if isinstance(x, complex):
+        return [x.real, x.imag]
+    return [float(x)] if isinstance(x, (int, float)) else []
+
+
+@pytest.mark.parametrize("name", list(ENTRY_POINTS))
+def test_every_entry_point_takes_a_bus_a_vehicle_or_none(name):
+    call, pick = ENTRY_POINTS[name]
+    pick = pick or (lambda r: r)
+    by_bus, by_vehicle, by_none = (_numbers(pick(call(b))) for b in (Bus(), paper_bus(), None))
+    assert by_bus, name  # something was compared
+    np.testing.assert_allclose(by_vehicle, by_bus, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(by_none, by_bus, rtol=1e-12, atol=0)
+
+
+def test_the_bus_carries_its_absorbers_into_every_analysis():
+    # the same numbers as the absorbers on the vehicle built by hand: seat_rms of Bus(v, absorbers) is the
+    # spectral integral of build_bus(v, absorbers)'s seat outputs (a second route to the same system)
+    bus = Bus(paper_bus(), PAPER_ABSORBERS)
+    rms = busctrl.seat_rms(bus, _ROAD)
+    direct = busctrl.spectral_rms(build_bus(paper_bus(), PAPER_ABSORBERS), ["aw_p1", "z_driver"], _ROAD)
+    # one integral, over other sets of outputs (other BLAS shapes): round-off, 1e-12
+    assert rms["p1"]["weighted_acceleration_rms_m_s2"] == pytest.approx(direct["aw_p1"], rel=1e-12)
+    assert rms["driver"]["displacement_rms_m"] == pytest.approx(direct["z_driver"], rel=1e-12)
+    assert busctrl.modal_analysis(bus).omega_rad_s.size == 13  # 10 DOF + three absorbers
+
+
+def test_a_conservative_bus_has_undamped_modes():
+    # Physical law: with every damper removed (suspension by bus.undamped(), seats and tyres by their values)
+    # the system is conservative; its poles are ±jω at exactly the undamped natural frequencies, ζ = 0.
+    v = paper_bus()
+    paths = [*v.expand_path("seats.*.damping"), *v.expand_path("axles.*.tyre_damping")]
+    bus = Bus(v.with_values(dict.fromkeys(paths, 0.0)), PAPER_ABSORBERS).with_values(
+        {f"absorbers.{s}.damping": 0.0 for s in PAPER_ABSORBERS}).undamped()
+    m = busctrl.modal_analysis(bus)
+    # eigenvalues of a real matrix whose exact ones are imaginary: round-off of order 1e-14·|λ|
+    np.testing.assert_allclose(m.damping_ratio, 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.sort(m.damped_frequency_rad_s)[::2], m.omega_rad_s, rtol=1e-9)
+    # and the damped paper bus is not conservative: every pole strictly in the left half-plane
+    assert np.all(busctrl.modal_analysis(Bus()).damping_ratio > 1e-4)
+
+
+def test_undamped_bus_poles_are_the_quadratic_eigenvalues_of_its_m_c_k():
+    # an independent path: the QZ eigenvalues of the pencil of λ²M + λC + K with the suspension
+    # dampers zeroed in the vehicle itself (Vehicle.without_suspension_damping), against the poles of
+    # bus.undamped() (the flag); and the damped bus's against its own M, C, K
+    for bus, vehicle in ((Bus().undamped(), paper_bus().without_suspension_damping()), (Bus(), paper_bus())):
+        m = Bus(vehicle).matrices()
+        n = m.mass.shape[0]
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-m.stiffness, -m.damping]])
+        b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), m.mass]])
+        expected = scipy.linalg.eig(a, b, right=False)
+        poles = busctrl.modal_analysis(bus).poles
+        assert poles.size == expected.size
+        # two eigen-solvers (QZ on the pencil, QR on the state matrix) of one spectrum: each pole has its
+        # match within round-off, 1e-9 relative (matched by distance: sorting would split conjugate pairs)
+        gap = np.min(np.abs(poles[:, None] - expected[None, :]), axis=1) / np.abs(poles)
+        assert gap.max() < 1e-9, gap.max()
+    # the undamped model's seat response is that of the vehicle with zero suspension dampers
+    w = np.array([7.88, 10.0])
+    flag = busctrl.seat_displacement_amplitude(Bus().undamped(), w)
+    zeroed = busctrl.seat_displacement_amplitude(paper_bus().without_suspension_damping(), w)
+    for seat in flag:
+        np.testing.assert_allclose(flag[seat], zeroed[seat], rtol=1e-12)  # one system built two ways
+
+
+def test_repeated_analyses_share_one_system():
+    bus = Bus(absorbers=PAPER_ABSORBERS)
+    assert bus.system is bus.system  # built once per bus
+    assert as_bus(bus) is bus  # an analysis takes the bus as it is, builds nothing new
+    assert busctrl.frequency_response(bus.system, _W).frdata.shape[2] == _W.size  # a system works as well
+
+
+def test_old_call_styles_are_refused_clearly():
+    with pytest.raises(ParameterError, match="absorbers in the bus"):
+        busctrl.seat_rms(paper_bus(), dict(PAPER_ABSORBERS))  # the old seat_rms(vehicle, absorbers)
+    with pytest.raises(ParameterError, match="chooses the absorbers"):
+        busctrl.h2_absorbers(Bus(absorbers=PAPER_ABSORBERS), n_starts=0)
+    with pytest.raises(ParameterError, match="not a python-control system"):
+        busctrl.modal_analysis(build_bus())
+    with pytest.raises(TypeError):
+        busctrl.modal_analysis(None, suspension_damping=False)  # type: ignore[call-arg]
