@@ -70,7 +70,7 @@ def run() -> dict:
     road = paper_road()
     coach = example_vehicle("coach-3axle")
     bus = build_bus(coach)  # built (and cached) outside the timing, for both
-    t_ours, m = best_time(lambda: comfort_map(coach, road=road), repeat=3)
+    t_ours, m = best_time(lambda: comfort_map(coach, road), repeat=3)
     t_ref, ref = best_time(lambda: _reference(bus, coach, road), repeat=1, min_total=0.0)
     ours = np.concatenate([m.floor_weighted_acceleration_rms_m_s2.ravel()]
                           + [np.array([m.seats[s][k] for s in coach.seat_names])
@@ -80,7 +80,7 @@ def run() -> dict:
     for n in (3, 13, 49, 100):
         v = _with_seats(n)
         build_bus(v)
-        seconds[str(n)] = best_time(lambda v=v: comfort_map(v, road=road), repeat=3)[0]
+        seconds[str(n)] = best_time(lambda v=v: comfort_map(v, road), repeat=3)[0]
     return {"ratio": t_ref / t_ours, "baseline": "control.frequency_response of the whole bus, same integration",
             "max_rel_diff": float(np.max(np.abs(ours - ref) / np.abs(ref))), "seats": len(coach.seats),
             "floor_points": int(m.floor_weighted_acceleration_rms_m_s2.size), "busctrl_s": t_ours,

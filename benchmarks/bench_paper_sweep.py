@@ -29,6 +29,7 @@ from busctrl.design.paper import (
 )
 from busctrl.model import bus as model
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import Bus
 from busctrl.model.vehicle_io import paper_bus
 from busctrl.road.inputs import harmonic_road_input, road_inputs
 from busctrl.road.profiles import PAPER_SPEED
@@ -43,14 +44,14 @@ def run() -> dict:
 
     def ours():
         count[0] = 0
-        paper_optimization(p, stiffness_grid=np.arange(400.0, 700.0, 30.0), mass_grid=[9.0, 10.0, 11.0],
+        paper_optimization(Bus(p).undamped(), stiffness_grid=np.arange(400.0, 700.0, 30.0), mass_grid=[9.0, 10.0, 11.0],
                            progress=lambda n: count.__setitem__(0, count[0] + n))
         return count[0]
 
     t_sweep, n_designs = best_time(ours, repeat=5)
-    peaks = peak_seat_amplitude(p, absorbers, suspension_damping=False)
+    peaks = peak_seat_amplitude(Bus(p, absorbers).undamped())
     # the baseline samples the resonance grid plus the frequencies where busctrl found the peaks
-    grid = resonance_grid(modal_analysis(p, absorbers, suspension_damping=False).poles, PAPER_BAND_RAD_S)
+    grid = resonance_grid(modal_analysis(Bus(p, absorbers).undamped()).poles, PAPER_BAND_RAD_S)
     omega = np.unique(np.concatenate([grid, [pk.omega_rad_s for pk in peaks.values()]]))
 
     def baseline():

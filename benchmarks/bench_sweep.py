@@ -4,7 +4,7 @@ The sweep: the paper's bus with its absorbers, 5 speeds × 4 roads × 102 vehicl
 and 101 Latin-hypercube samples of 6 parameters), every seat's four statistics. It is timed with
 local worker processes (as many as CPUs) and serially.
 
-Baseline: ``busctrl.seat_rms(vehicle, absorbers, road=road)`` (spectral) for each point. It takes
+Baseline: ``busctrl.seat_rms(Bus(vehicle, absorbers), road)`` (spectral) for each point. It takes
 about 0.1-0.2 s a point, so it is timed on 24 points spread over the grid and extrapolated per
 point to the whole sweep.
 
@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from busctrl import PAPER_ABSORBERS, build_bus, paper_bus, seat_rms
+from busctrl import PAPER_ABSORBERS, Bus, build_bus, paper_bus, seat_rms
 from busctrl.analysis.bodyseat import STATISTICS
 from busctrl.analysis.psd import response_psd
 from busctrl.analysis.quadrature import frequency_grid
@@ -56,10 +56,10 @@ def _obvious(vehicle, road):
 def run() -> dict:
     nominal = paper_bus()
     start = time.perf_counter()
-    local = comfort_sweep(nominal, PAPER_ABSORBERS, executor="local", **_GRID)
+    local = comfort_sweep(Bus(nominal, PAPER_ABSORBERS), executor="local", **_GRID)
     t_local = time.perf_counter() - start
     start = time.perf_counter()
-    serial = comfort_sweep(nominal, PAPER_ABSORBERS, executor="serial", **_GRID)
+    serial = comfort_sweep(Bus(nominal, PAPER_ABSORBERS), executor="serial", **_GRID)
     t_serial = time.perf_counter() - start
     n_points = local.n_points
     rows = local.rows
@@ -75,7 +75,7 @@ def run() -> dict:
         vehicle = nominal.with_values({k: float(row[k]) for k in local.vary}).with_load(row["load"])
         points.append((p, vehicle, make_sweep_road(row["road"], row["speed_kmh"] / 3.6)))
     start = time.perf_counter()
-    reference = [seat_rms(v, PAPER_ABSORBERS, road=road) for _, v, road in points]
+    reference = [seat_rms(Bus(v, PAPER_ABSORBERS), road) for _, v, road in points]
     t_baseline_point = (time.perf_counter() - start) / len(points)
     worst_obvious, worst_seat_rms = 0.0, 0.0
     for (p, vehicle, road), ref in zip(points, reference):

@@ -265,7 +265,7 @@ def tables(out: Path) -> None:
     (out / "blocks.md").write_text(_md_table(["block", "states", "inputs", "outputs"], rows), "utf-8")
 
     m10 = busctrl.modal_analysis()
-    m13 = busctrl.modal_analysis(absorbers=busctrl.PAPER_ABSORBERS)
+    m13 = busctrl.modal_analysis(busctrl.Bus(absorbers=busctrl.PAPER_ABSORBERS))
     rows = []
     for n, (paper, w, f, d) in enumerate(zip(PAPER_TABLE4_RAD_S, m10.omega_rad_s, m10.f_hz, m10.dominant_dof,
                                              strict=True), start=1):
@@ -292,7 +292,7 @@ def reproduction_tables(out: Path) -> None:
     from busctrl.analysis.seatrms import seat_rms
     from busctrl.design.paper import paper_optimization
 
-    result = paper_optimization()
+    result = paper_optimization(busctrl.Bus().undamped())  # the paper's protocol, on its undamped model
     rows = []
     for seat in busctrl.SEAT_NAMES:
         a, b = result.absorbers[seat], result.paper[seat]
@@ -305,8 +305,9 @@ def reproduction_tables(out: Path) -> None:
 
     rows = []
     for damped in (False, True):
-        before = seat_rms(suspension_damping=damped)
-        after = seat_rms(absorbers=busctrl.PAPER_ABSORBERS, suspension_damping=damped)
+        bus = busctrl.Bus(suspension_damping=damped)
+        before = seat_rms(bus)
+        after = seat_rms(bus.with_absorbers(busctrl.PAPER_ABSORBERS))
         for seat in busctrl.SEAT_NAMES:
             cells = ["damped" if damped else "undamped", seat]
             for key in ("displacement_rms_m", "acceleration_rms_m_s2", "weighted_acceleration_rms_m_s2"):
