@@ -98,8 +98,8 @@ def test_frf_summarises_the_true_peaks(capsys, tmp_path):
     # resonance and must equal the paper method's zoomed peak search (an independent peak finder).
     import json
 
-    from busctrl.cli import main
     from busctrl import Bus
+    from busctrl.cli import main
     from busctrl.design.paper import peak_seat_amplitude
 
     png = tmp_path / "frf.png"

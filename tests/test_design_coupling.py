@@ -7,10 +7,10 @@ import pytest
 from oracles import rebuilt_seat_rms
 
 from busctrl.design.coupling import SeatPortModel, SpectralEvaluator, _solve3
-from busctrl.model.bus import Bus
 from busctrl.design.sensitivity import full_model_weighted_rms
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.model.seat_chain import SeatElements, seat_elements
 

@@ -7,8 +7,8 @@ import pytest
 
 from busctrl.design.coupling import SpectralEvaluator
 from busctrl.design.sensitivity import finite_difference_sensitivity, weighted_acceleration_sensitivity
-from busctrl.model.bus import Bus
 from busctrl.model.absorber import PAPER_ABSORBERS
+from busctrl.model.bus import Bus
 from busctrl.model.parameters import SEAT_NAMES
 from busctrl.model.vehicle_io import example_vehicle, paper_bus
 

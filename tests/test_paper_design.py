@@ -88,8 +88,8 @@ def test_in_turn_optimum_is_a_fixed_point(result):
 
 
 def test_simultaneous_protocol_differs_for_the_driver_only():
-    r = paper_optimization(Bus().undamped(), stiffness_grid=np.arange(300.0, 801.0, 10.0), mass_grid=np.arange(5.0, 20.5, 0.5),
-                           protocol="simultaneous")
+    r = paper_optimization(Bus().undamped(), stiffness_grid=np.arange(300.0, 801.0, 10.0),
+                           mass_grid=np.arange(5.0, 20.5, 0.5), protocol="simultaneous")
     # passengers: the same values as the in-turn protocol to one grid step (the body couples seats weakly)
     assert abs(r.absorbers["p1"].stiffness - 620.0) <= 20.0
     assert abs(r.absorbers["p2"].stiffness - 620.0) <= 20.0

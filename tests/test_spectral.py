@@ -188,7 +188,8 @@ def test_simulation_agrees_with_spectral(rng):
     at most 4.7 % for any statistic, so 5 % is a > 3σ bound that a correct simulation meets.
     """
     seed = int(rng.integers(2**31))
-    cmp = compare_methods(Bus(), ROAD, methods=("spectral", "simulation"), duration_s=400.0, sample_rate_hz=200.0, seed=seed)
+    cmp = compare_methods(Bus(), ROAD, methods=("spectral", "simulation"), duration_s=400.0, sample_rate_hz=200.0,
+                          seed=seed)
     for seat in SEAT_NAMES:
         for stat in SEAT_STATISTICS:
             assert abs(cmp.relative_difference("simulation", seat, stat)) < 0.05, (seat, stat)

@@ -1,5 +1,12 @@
 """Analyses of a built bus: modes, frequency response, random-road statistics, comfort.
 
+Every analysis takes a :class:`busctrl.Bus` first (the vehicle, its absorbers, damped or not; a
+vehicle or ``None`` is built into one): :func:`~busctrl.modal_analysis`, :func:`~busctrl.seat_rms`
+(the one random-road seat RMS), :func:`~busctrl.harmonic_road_response` (the one harmonic-road
+amplitude), :func:`~busctrl.simulate` (the one simulation), :func:`~busctrl.comfort_map`,
+:func:`~busctrl.comfort_sweep`. The functions that work on any system with the bus's signals
+also take a python-control system, e.g. a closed loop.
+
 =========================================  ==================================================
 :mod:`busctrl.analysis.modes`              natural frequencies, mode shapes, damped poles
 :mod:`busctrl.analysis.frequency`          fast frequency response, the harmonic road
