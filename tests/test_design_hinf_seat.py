@@ -24,7 +24,7 @@ def test_seat_peaks_equal_paper_module(damped):
     reference = peak_seat_amplitude(bus, band=(0.1, 30.0))
     # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
     # design's poles add points across each resonance, the zoom does the rest
-    model = SeatPortModel(omega=np.linspace(0.1, 30.0, 300), suspension_damping=damped)
+    model = SeatPortModel(Bus(suspension_damping=damped), np.linspace(0.1, 30.0, 300))
     poles = design_poles(Bus(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped))
     ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS), poles=poles)
     for i, s in enumerate(SEAT_NAMES):

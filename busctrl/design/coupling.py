@@ -53,11 +53,9 @@ from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.absorber import Absorber
-from busctrl.model.bus import BusLike, as_bus
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
-from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import track_phasors
 from busctrl.road.profiles import PAPER_SPEED, paper_road
 
@@ -97,19 +95,27 @@ class PortResponse:
     absorber: np.ndarray
 
 
+def _bare(bus: BusLike) -> Bus:
+    """:func:`~busctrl.model.bus.as_bus`, refused with absorbers: the models here couple the absorbers given later."""
+    b = as_bus(bus)
+    if b.absorbers:
+        raise ParameterError(f"bus = {b!r}: the coupled model scores the absorbers given to each evaluation; "
+                             "build it on the bus without them (bus.with_absorbers(None))")
+    return b
+
+
 class SeatPortModel:
     """The base structure's seat-port response on a frequency grid, for fast coupling.
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The vehicle (the paper's bus by default). The body, axles, suspensions, tyres,
-        the seats that are not ported and the ported seats' positions enter; the ported
-        seats' masses, cushions and absorbers are coupled later.
+    bus : Bus, Vehicle, BusParameters, file or example name, optional
+        The bus without absorbers, damped or not (``bus.undamped()``: the paper's undamped
+        model); a vehicle is built into one; the paper's bus by default. The body, axles,
+        suspensions, tyres, the seats that are not ported and the ported seats' positions
+        enter; the ported seats' masses, cushions and absorbers are coupled later.
     omega : array_like, shape (n_freq,)
         Frequencies [rad/s], > 0.
-    suspension_damping : bool
-        ``False`` for the paper's undamped model.
     speed : float
         Forward speed [m/s] (sets the axles' delays).
     ports : sequence of str, optional
@@ -125,13 +131,13 @@ class SeatPortModel:
         ``G``: seat-base displacement [m] per newton up at each seat-base point.
     """
 
-    def __init__(self, vehicle: Vehicle | None = None, omega: Any = None, *,
-                 suspension_damping: bool = True, speed: float | None = None,
+    def __init__(self, bus: BusLike = None, omega: Any = None, *, speed: float | None = None,
                  ports: Any = None) -> None:
-        self.vehicle = as_vehicle(vehicle)
+        b = _bare(bus)
+        self.vehicle = b.vehicle
         self.ports = self.vehicle.check_seats(ports, what="ports")
         self.speed = PAPER_SPEED if speed is None else float(speed)
-        self.suspension_damping = bool(suspension_damping)
+        self.suspension_damping = b.suspension_damping
         self._base = self._base_structure()
         self._setup(np.atleast_1d(np.asarray(omega, dtype=float)))
 
@@ -271,10 +277,7 @@ class SpectralEvaluator:
 
     def __init__(self, bus: BusLike = None, *, road: Any = None, n_freq: int | None = None,
                  ports: Any = None) -> None:
-        b = as_bus(bus)
-        if b.absorbers:
-            raise ParameterError(f"bus = {b!r}: an evaluator scores the absorbers given to each call; "
-                                 "build it on the bus without them (bus.with_absorbers(None))")
+        b = _bare(bus)
         self.vehicle = b.vehicle
         self.road = paper_road() if road is None else road
         self.suspension_damping = b.suspension_damping
@@ -286,8 +289,7 @@ class SpectralEvaluator:
         self.psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
         self.acceleration = -(omega**2)
         self.weighted_acceleration = np.asarray(wk_weighting(self.f_hz)) * self.acceleration
-        self.model = SeatPortModel(self.vehicle, omega, suspension_damping=self.suspension_damping,
-                                   speed=self.road.speed, ports=ports)
+        self.model = SeatPortModel(b, omega, speed=self.road.speed, ports=ports)
         self.evaluations = 0
 
     def variance(self, gain2: np.ndarray) -> np.ndarray:

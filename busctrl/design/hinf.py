@@ -220,7 +220,7 @@ def hinf_absorbers(
     masses = absorber_masses(masses, list(weights), v)
     ports = v.check_seats([*weights, *masses])
     grid = np.linspace(lo, hi, int(np.ceil((hi - lo) / step_rad_s)) + 1)
-    model = SeatPortModel(v, grid, suspension_damping=suspension_damping, speed=speed, ports=ports)
+    model = SeatPortModel(b, grid, speed=speed, ports=ports)
     base = {s: c for s, c in seat_elements(v, None).items() if s in ports}
     order = list(masses)
     w_vec = np.array([weights.get(s, 0.0) for s in ports])
