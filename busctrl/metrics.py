@@ -58,7 +58,6 @@ __all__ = [
     "band_description",
     "psd_unit",
     "StationaryRMS",
-    "SeatStatistics",
 ]
 
 #: RMS of the Wk-weighted seat acceleration ``a_w`` [m/s²] (ISO 2631-1).
@@ -249,24 +248,3 @@ class StationaryRMS(dict):
 
     def __repr__(self) -> str:
         return f"StationaryRMS({dict.__repr__(self)}, band {self.band}, inputs {list(self.inputs)})"
-
-
-class SeatStatistics(dict):
-    """``{seat: {statistic: value}}`` of :func:`busctrl.seat_rms`, stating the method and the band.
-
-    A plain dict (JSON-ready) with the attributes ``method`` (``"spectral"``, ``"covariance"``
-    or ``"simulation"``) and ``band_hz`` (the road band every statistic covers [Hz]).
-    """
-
-    def __init__(self, values: dict[str, dict[str, float]], *, method: str, band_hz: Sequence[float]) -> None:
-        super().__init__(values)
-        self.method = str(method)
-        self.band_hz: tuple[float, float] = (float(band_hz[0]), float(band_hz[1]))
-
-    @property
-    def band(self) -> str:
-        """The band in words, e.g. ``"0.5-50 Hz"``."""
-        return band_description(self.band_hz)
-
-    def __repr__(self) -> str:
-        return f"SeatStatistics({dict.__repr__(self)}, method {self.method}, band {self.band})"

@@ -3,7 +3,7 @@
 :func:`plain` turns results into what :func:`json.dump` takes: numpy scalars become
 Python numbers and booleans, arrays and tuples become lists, mapping keys become strings,
 and any object with an ``as_json()`` method (an :class:`~busctrl.model.absorber.Absorber`,
-a result) is replaced by what that method returns. The command line's ``--json``, the
+a result, even one that is also a mapping) is replaced by what that method returns. The command line's ``--json``, the
 comparison's JSON and the report's ``numbers.json`` all go through it.
 """
 
@@ -37,6 +37,8 @@ def plain(obj: Any) -> Any:
     >>> plain({"f_hz": np.array([0.5, 1.0]), 3: (np.float64(2.0), np.bool_(True))})
     {'f_hz': [0.5, 1.0], '3': [2.0, True]}
     """
+    if callable(getattr(obj, "as_json", None)):  # before Mapping: a result that is a mapping says its own JSON
+        return plain(obj.as_json())
     if isinstance(obj, Mapping):
         return {str(k): plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -45,6 +47,4 @@ def plain(obj: Any) -> Any:
         return plain(obj.tolist())
     if isinstance(obj, (np.bool_, np.integer, np.floating)):
         return obj.item()
-    if callable(getattr(obj, "as_json", None)):
-        return plain(obj.as_json())
     return obj

@@ -27,6 +27,7 @@ import numpy as np
 from busctrl.analysis.bodyseat import BODY_DOFS, STATISTICS, BodyToSeat, body_points
 from busctrl.analysis.frequency import ModalResponse
 from busctrl.analysis.quadrature import integrate_psd
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.errors import ParameterError
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import Absorber
@@ -53,9 +54,10 @@ class ComfortMap:
         As analysed (undamped if so).
     absorbers : dict of str to Absorber
     road : road object
-    seats : dict
+    seats : SeatStatistics
         ``{seat: {"weighted_acceleration_rms_m_s2", "acceleration_rms_m_s2",
-        "displacement_rms_m", "travel_rms_m"}}`` [m/s², m/s², m, m].
+        "displacement_rms_m", "travel_rms_m"}}`` [m/s², m/s², m, m], method ``"spectral"``
+        (its own ``.to_frame()`` and ``.plot()``).
     x_m : ndarray, shape (nx,)
         Floor grid positions forward of the centre of gravity [m].
     y_m : ndarray, shape (ny,)
@@ -71,7 +73,7 @@ class ComfortMap:
     vehicle: Vehicle
     absorbers: dict[str, Absorber]
     road: Any
-    seats: dict[str, dict[str, float]]
+    seats: SeatStatistics
     x_m: np.ndarray
     y_m: np.ndarray
     floor_weighted_acceleration_rms_m_s2: np.ndarray
@@ -86,7 +88,7 @@ class ComfortMap:
     def as_json(self) -> dict[str, Any]:
         """What ``busctrl map --json`` prints."""
         return {
-            "seats": {s: dict(v) for s, v in self.seats.items()},
+            "seats": self.seats.as_dict(),
             "floor": {"x_m": self.x_m.tolist(), "y_m": self.y_m.tolist(),
                       WEIGHTED_ACCELERATION_RMS: self.floor_weighted_acceleration_rms_m_s2.tolist()},
         }
@@ -187,5 +189,6 @@ def comfort_map(
     floor_aw = rms[:n_floor].reshape(fx.shape)
     stats = rms[n_floor:].reshape(4, n_s) if n_s else np.zeros((4, 0))
     table = {s: {key: float(stats[k, i]) for k, key in enumerate(STATISTICS)} for i, s in enumerate(seats)}
-    return ComfortMap(vehicle=v, absorbers=dict(fitted), road=road, seats=table, x_m=x_m, y_m=y_m,
+    return ComfortMap(vehicle=v, absorbers=dict(fitted), road=road,
+                      seats=SeatStatistics(table, method="spectral", band_hz=band, road=road), x_m=x_m, y_m=y_m,
                       floor_weighted_acceleration_rms_m_s2=floor_aw, band_hz=band, n_points=n_points)

@@ -52,6 +52,7 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.analysis.comfort import wk_filter
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
     ACCELERATION_RMS,
@@ -494,7 +495,7 @@ def covariance_seat_rms(
     pade_order: int | None = None,
     shaping_order: int = DEFAULT_SHAPING_ORDER,
     band_limited: bool = True,
-) -> dict[str, dict[str, float]]:
+) -> SeatStatistics:
     """Seat RMS values from the stationary covariance of :func:`road_driven_system`.
 
     Parameters
@@ -513,18 +514,20 @@ def covariance_seat_rms(
 
     Returns
     -------
-    dict
+    SeatStatistics
         ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
-        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for each seat of the bus.
+        "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for each seat of the bus,
+        ``method="covariance"``, ``band_hz`` the road's band (``None`` when not
+        ``band_limited``).
     """
     sys = road_driven_system(bus, road, vehicle=vehicle, pade_order=pade_order, shaping_order=shaping_order)
     seats = [s for s in sys.vehicle.seat_names if f"aw_{s}" in sys.output_labels]
     names = [f"{q}_{s}" for s in seats for q in ("z", "a", "aw", "travel")]
     band = sys.band_hz if band_limited else None
     rms = output_rms(sys, names, band_hz=band)
-    return {s: {DISPLACEMENT_RMS: rms[f"z_{s}"], ACCELERATION_RMS: rms[f"a_{s}"],
-                WEIGHTED_ACCELERATION_RMS: rms[f"aw_{s}"], TRAVEL_RMS: rms[f"travel_{s}"]}
-            for s in seats}
+    table = {s: {DISPLACEMENT_RMS: rms[f"z_{s}"], ACCELERATION_RMS: rms[f"a_{s}"],
+                 WEIGHTED_ACCELERATION_RMS: rms[f"aw_{s}"], TRAVEL_RMS: rms[f"travel_{s}"]} for s in seats}
+    return SeatStatistics(table, method="covariance", band_hz=band, road=road)
 
 
 def covariance_model_summary(road: object, *, vehicle: Vehicle | None = None, pade_order: int | None = None,

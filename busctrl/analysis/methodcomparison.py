@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from busctrl.analysis.seatrms import SEAT_STATISTICS, check_method, seat_rms
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.errors import ParameterError
+from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.model.absorber import Absorber
 from busctrl.model.vehicle import Vehicle
 
@@ -25,12 +28,12 @@ class MethodComparison:
     ----------
     methods : tuple of str
         The methods, reference first.
-    results : dict
-        ``{method: {seat: {statistic: value}}}`` as :func:`seat_rms`.
+    results : dict of str to SeatStatistics
+        ``{method: seat_rms(..., method=method)}``.
     """
 
     methods: tuple[str, ...]
-    results: dict[str, dict[str, dict[str, float]]]
+    results: dict[str, SeatStatistics]
 
     def relative_difference(self, method: str, seat: str, statistic: str) -> float:
         """``value(method) / value(reference) − 1`` [-]."""
@@ -55,6 +58,28 @@ class MethodComparison:
                     row[f"{m}_vs_{ref}_percent"] = 100.0 * self.relative_difference(m, seat, stat)
                 out.append(row)
         return out
+
+    def as_json(self) -> dict[str, Any]:
+        """``{"reference", "methods", "rows"}`` (:meth:`rows`), what ``busctrl rms --compare --json`` prints."""
+        return {"reference": self.methods[0], "methods": list(self.methods), "rows": self.rows()}
+
+    def to_frame(self) -> Any:
+        """Every method's :meth:`SeatStatistics.to_frame` stacked: columns ``seat, metric, value, unit, method``."""
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        return pd.concat([self.results[m].to_frame() for m in self.methods], ignore_index=True)
+
+    def plot(self, ax: Any = None, *, metric: str = WEIGHTED_ACCELERATION_RMS) -> Any:
+        """Bars of ``metric`` per seat, one per method (:func:`busctrl.plots.seatstats.plot_seat_statistics`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        # a result's .plot(): busctrl.plots is the layer above, imported when a figure is asked for
+        from busctrl.plots.seatstats import plot_seat_statistics
+
+        return plot_seat_statistics({m: self.results[m] for m in self.methods}, ax, metric=metric)
 
     def table(self) -> str:
         """The comparison as a fixed-width text table."""

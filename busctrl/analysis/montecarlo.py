@@ -19,6 +19,7 @@ import numpy as np
 
 from busctrl.analysis.comfort import vdv, weight_signal
 from busctrl.analysis.covariance import check_stable
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.analysis.simulation import simulate
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_SAMPLE, check_memory
@@ -65,7 +66,7 @@ def harmonics_for(duration_s: float, band_hz: Sequence[float]) -> int:
 def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Vehicle | None = None,
                                duration_s: float = DEFAULT_DURATION_S, sample_rate_hz: float = 200.0,
                                seed: int | np.random.Generator = 0, n_harmonics: int | None = None,
-                               progress: bool = False) -> dict[str, dict[str, float]]:
+                               progress: bool = False) -> SeatStatistics:
     """Seat statistics from a time simulation on a synthesized road.
 
     The road (:func:`busctrl.road.profiles.synthesize`, seeded random phases) drives the bus from
@@ -99,9 +100,10 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
 
     Returns
     -------
-    dict
+    SeatStatistics
         As :func:`busctrl.seat_rms`, plus ``"vdv_m_s1_75"`` (VDV of the analysed record
-        [m/s^1.75]) per seat.
+        [m/s^1.75]) per seat; ``method="simulation"``, ``band_hz`` the road's band (the
+        synthesized road holds that band only).
     """
     band = check_road(road)
     if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
@@ -136,4 +138,4 @@ def simulation_seat_statistics(bus: ct.StateSpace, road: object, *, vehicle: Veh
             TRAVEL_RMS: float(np.sqrt(np.mean(keep["travel"] ** 2))),
             VDV: float(vdv(aw, fs, weighting=None)),
         }
-    return out
+    return SeatStatistics(out, method="simulation", band_hz=band, road=road)

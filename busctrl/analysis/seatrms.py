@@ -21,6 +21,7 @@ import numpy as np
 
 from busctrl.analysis.covariance import covariance_seat_rms
 from busctrl.analysis.montecarlo import DEFAULT_DURATION_S, simulation_seat_statistics
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.analysis.spectral import spectral_rms
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
@@ -28,7 +29,6 @@ from busctrl.metrics import (
     DISPLACEMENT_RMS,
     TRAVEL_RMS,
     WEIGHTED_ACCELERATION_RMS,
-    SeatStatistics,
     output_prefix,
 )
 from busctrl.model.absorber import Absorber
@@ -88,7 +88,7 @@ def seat_rms(
     sample_rate_hz: float = 200.0,
     seed: int | np.random.Generator = 0,
     pade_order: int | None = None,
-) -> dict[str, dict[str, float]]:
+) -> SeatStatistics:
     """RMS seat response of the bus on a random road, by one of three methods.
 
     Parameters
@@ -120,11 +120,12 @@ def seat_rms(
     Returns
     -------
     SeatStatistics
-        A dict ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
+        An immutable mapping ``{seat: {"displacement_rms_m", "acceleration_rms_m_s2",
         "weighted_acceleration_rms_m_s2", "travel_rms_m"}}`` for every seat of the vehicle
         [m, m/s², m/s², m]; the simulation method adds ``"vdv_m_s1_75"`` [m/s^1.75]. Its
-        ``method`` and ``band_hz`` (the road's band, which every method integrates) state
-        how it was obtained.
+        ``method``, ``band_hz`` (the road's band, which every method integrates), ``road``
+        and ``speed_m_s`` state how it was obtained; ``.as_json()``, ``.to_frame()`` and
+        ``.plot()`` (:class:`busctrl.analysis.seatstats.SeatStatistics`).
 
     Examples
     --------
@@ -140,8 +141,7 @@ def seat_rms(
     seats = list(bus.vehicle.seat_names)
     if method == "spectral":
         rms = spectral_rms(bus, _seat_outputs(seats), road)
-        return SeatStatistics(_seat_table(rms, seats), method=method, band_hz=band)
+        return SeatStatistics(_seat_table(rms, seats), method=method, band_hz=band, road=road)
     if method == "covariance":
-        return SeatStatistics(covariance_seat_rms(bus, road, pade_order=pade_order), method=method, band_hz=band)
-    return SeatStatistics(simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz,
-                                                     seed=seed), method=method, band_hz=band)
+        return covariance_seat_rms(bus, road, pade_order=pade_order)
+    return simulation_seat_statistics(bus, road, duration_s=duration_s, sample_rate_hz=sample_rate_hz, seed=seed)

@@ -53,10 +53,13 @@ import numpy as np
 import scipy.signal
 
 from busctrl.analysis.comfort import comfort_reaction, crest_factor, mtvv, vdv, weight_signal
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
     ACCELERATION_PEAK,
     ACCELERATION_RMS,
+    COMFORT_REACTION,
+    CREST_FACTOR,
     DISPLACEMENT_PEAK,
     DISPLACEMENT_RMS,
     MTVV,
@@ -455,20 +458,21 @@ def simulate(
 
 
 def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None = None, *,
-                    settle_s: float = 0.0) -> dict[str, dict[str, float | str | None]]:
+                    settle_s: float = 0.0) -> SeatStatistics:
     """Per-seat statistics of a simulated record (from ``t0 + settle_s`` on).
 
     Needs the outputs ``z_<seat>`` and ``a_<seat>`` (and uses ``travel_<seat>`` if present).
 
     Returns
     -------
-    dict
+    SeatStatistics
         ``{seat: {"displacement_rms_m", "displacement_peak_m", "acceleration_rms_m_s2",
         "acceleration_peak_m_s2", "weighted_acceleration_rms_m_s2" (Wk), "vdv_m_s1_75" (Wk),
         "mtvv_m_s2" (Wk, 1 s), "crest_factor" (Wk), "comfort_reaction", ["travel_rms_m"]}}``.
         Peaks are of ``|signal|``; MTVV is None for a record shorter than 1 s and the crest
         factor None for a zero signal. The Wk weighting is applied to the whole record (from rest)
-        before the settling time is cut off.
+        before the settling time is cut off. ``method="record"``, ``band_hz`` ``(0, fs/2)``
+        (what a record sampled at ``fs`` holds), no road.
     """
     labels = list(response.output_labels)
     if seats is None:  # every seat with z_<seat> and a_<seat> outputs (seat names have no "_")
@@ -503,10 +507,10 @@ def seat_statistics(response: ct.TimeResponseData, seats: Sequence[str] | None =
             WEIGHTED_ACCELERATION_RMS: a_w,
             VDV: float(vdv(aw, fs, None)),
             MTVV: float(mtvv(aw, fs, None)) if aw.size >= round(fs) else None,
-            "crest_factor": float(crest_factor(aw, fs, None)) if a_w > 0 else None,
-            "comfort_reaction": comfort_reaction(a_w),
+            CREST_FACTOR: float(crest_factor(aw, fs, None)) if a_w > 0 else None,
+            COMFORT_REACTION: comfort_reaction(a_w),
         }
         if f"travel_{seat}" in labels:
             entry[TRAVEL_RMS] = float(np.sqrt(np.mean(signal(f"travel_{seat}")[keep] ** 2)))
         stats[seat] = entry
-    return stats
+    return SeatStatistics(stats, method="record", band_hz=(0.0, fs / 2))

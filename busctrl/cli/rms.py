@@ -82,8 +82,7 @@ def run(args: argparse.Namespace) -> int:
         model["simulation_duration_s"] = args.duration
         model["simulation_sample_rate_hz"] = args.sample_rate_hz
         if args.json:
-            print_json({"reference": cmp.methods[0], "methods": list(cmp.methods), "rows": cmp.rows(),
-                        "covariance_model": model})
+            print_json({**cmp.as_json(), "covariance_model": model})
         else:
             print(cmp.table())
             print(f"covariance: shaping filter of order {model['shaping_order']} per track, fit error "
@@ -99,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
     result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
                       **kwargs)
     if args.json:
-        print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result})
+        print_json(result)  # method, band_hz, band, road, speed_m_s and seats (SeatStatistics.as_json)
         return 0
     keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
     print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")

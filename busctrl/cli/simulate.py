@@ -122,9 +122,9 @@ def run(args: argparse.Namespace) -> int:
         out = {"absorbers": args.absorbers, "undamped": bool(args.undamped), "road": args.road,
                "speed_m_s": road.speed, "seed": args.seed, "duration_s": float(t[-1] - settle),
                "sample_rate_hz": args.sample_rate_hz, "settle_s": settle, "band_hz": list(road.band_hz),
-               "seats": stats[main_label]}
+               "seats": stats[main_label].as_dict()}
         if len(stats) > 1:
-            out["seats_without_absorbers"] = stats["without absorbers"]
+            out["seats_without_absorbers"] = stats["without absorbers"].as_dict()
         print_json(out)
         return 0
     for label, st in stats.items():
