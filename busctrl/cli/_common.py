@@ -102,8 +102,21 @@ def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0
     return np.arange(n) / sample_rate_hz if allocate else None
 
 
-def parse_seats(text: str | None, vehicle: Vehicle) -> list[str] | None:
-    """``--seats`` checked against the vehicle's seats (``None``: every seat).
+def parse_seats(text: str | None, vehicle: Vehicle, option: str = "--seats") -> tuple[str, ...] | None:
+    """A comma-separated list of seats (``--seats``, ``--sensors``) checked against the vehicle's seats.
+
+    Parameters
+    ----------
+    text : str or None
+        The option's value; ``None`` (the option not given) means every seat.
+    vehicle : Vehicle
+    option : str
+        The option's name, for the messages.
+
+    Returns
+    -------
+    tuple of str or None
+        The seats in the vehicle's order, or ``None``.
 
     Raises
     ------
@@ -114,13 +127,13 @@ def parse_seats(text: str | None, vehicle: Vehicle) -> list[str] | None:
         return None
     names = [s.strip() for s in text.split(",") if s.strip()]
     if not names:
-        raise ParameterError(f"--seats {text!r}: give at least one seat of {vehicle.name!r} "
+        raise ParameterError(f"{option} {text!r}: give at least one seat of {vehicle.name!r} "
                              f"({', '.join(vehicle.seat_names[:6])}{', ...' if len(vehicle.seats) > 6 else ''})")
     unknown = [s for s in names if s not in vehicle.seat_names]
     if unknown:
         shown = ", ".join(vehicle.seat_names[:8]) + (", ..." if len(vehicle.seats) > 8 else "")
-        raise ParameterError(f"--seats {text!r}: {vehicle.name!r} has no seat {unknown[0]!r} (its seats: {shown})")
-    return list(vehicle.check_seats(names, what="--seats"))
+        raise ParameterError(f"{option} {text!r}: {vehicle.name!r} has no seat {unknown[0]!r} (its seats: {shown})")
+    return vehicle.check_seats(names, what=option)
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

@@ -12,6 +12,7 @@ from busctrl.cli._common import (
     add_road_arguments,
     load_params,
     make_road,
+    parse_seats,
     print_json,
 )
 from busctrl.controllers.compare import format_table
@@ -23,16 +24,6 @@ from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.profiles import paper_road
 
 __all__ = ["register"]
-
-
-def _seats(text: str | None, vehicle, option: str = "--seats") -> tuple[str, ...] | None:
-    if text is None:
-        return None
-    seats = tuple(s.strip() for s in text.split(",") if s.strip())
-    if not seats:
-        raise ParameterError(f"{option} {text!r}: expected a comma-separated list of seats of "
-                             f"{vehicle.name!r}: {', '.join(vehicle.seat_names)}")
-    return vehicle.check_seats(seats, what=option)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -61,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     vehicle = as_vehicle(load_params(args))
-    seats = _seats(args.seats, vehicle)
+    seats = parse_seats(args.seats, vehicle)
     if args.seeds < 1:
         raise ParameterError(f"--seeds {args.seeds}: need at least 1")
     if not (math.isfinite(args.duration) and args.duration > 4.0):
@@ -82,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         if not strategies:
             raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
                                  f"list of {', '.join(REGISTRY)}")
-    sensors = None if args.sensors is None else _seats(args.sensors, vehicle, "--sensors")
+    sensors = None if args.sensors is None else parse_seats(args.sensors, vehicle, "--sensors")
     comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
                               strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
                               duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,

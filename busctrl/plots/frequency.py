@@ -15,16 +15,13 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from busctrl.analysis.frequency import ModalResponse, check_omega
+from busctrl.analysis.frequency import HARMONIC_ROAD_INPUT, ModalResponse, check_omega
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
 from busctrl.road.profiles import PAPER_SPEED
 from busctrl.signals import signal_unit
 
 __all__ = ["physical_response", "bode", "plot_seat_amplitude", "add_hz_axis"]
-
-HARMONIC_ROAD = "harmonic_road"
-
 
 def _ratio_unit(output: str, input_: str) -> str:
     out, inp = signal_unit(output), signal_unit(input_)
@@ -90,7 +87,7 @@ def physical_response(
         outputs = [outputs]
     columns = []
     for name in inputs:
-        if name == HARMONIC_ROAD:
+        if name == HARMONIC_ROAD_INPUT:
             v = vehicle_of(sys, vehicle)
             H = ModalResponse(sys, inputs=road_inputs(v), outputs=outputs)(w)
             u = harmonic_road_input(w, v, speed=speed, amplitude=1.0)
