@@ -27,6 +27,7 @@ from collections.abc import Mapping, Sequence
 import control as ct
 import numpy as np
 
+from busctrl.analysis.seatamplitude import SeatAmplitudes
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.bus import build_bus
@@ -379,7 +380,7 @@ def seat_displacement_amplitude(
     suspension_damping: bool = True,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
-) -> dict[str, np.ndarray]:
+) -> SeatAmplitudes:
     """Seat displacement amplitude [m] under the harmonic road, keyed by seat name.
 
     The data behind the paper's Figs 6, 7, 10 and 11. Parameters are as for
@@ -387,11 +388,16 @@ def seat_displacement_amplitude(
 
     Returns
     -------
-    dict of str to ndarray, shape (n_freq,)
-        ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
+    SeatAmplitudes
+        An immutable mapping ``{seat: |z_seat|}`` [m], read-only arrays of shape (n_freq,),
+        for every seat of the vehicle, with ``omega_rad_s``, ``speed_m_s``,
+        ``road_amplitude_m``, ``.as_json()``, ``.to_frame()`` and ``.plot()``
+        (:class:`busctrl.analysis.seatamplitude.SeatAmplitudes`).
     """
     bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
     assemble(bus.vehicle, bus.absorbers, suspension_damping=suspension_damping)  # refuses a hopeless conditioning
     seats = bus.vehicle.seat_names
-    z = harmonic_road_phasors(bus, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
-    return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}
+    w = check_omega(omega)
+    z = harmonic_road_phasors(bus, w, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
+    return SeatAmplitudes(w, {seat: np.abs(z[i]) for i, seat in enumerate(seats)}, speed_m_s=speed,
+                          road_amplitude_m=amplitude)

@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
     result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
                       **kwargs)
     if args.json:
-        print_json(result)  # method, band_hz, band, road, speed_m_s and seats (SeatStatistics.as_json)
+        print_json({"method": result.method, "band_hz": result.band_hz, "seats": result.as_dict()})
         return 0
     keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
     print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")

@@ -78,6 +78,7 @@ import numpy as np
 
 from busctrl.analysis.frequency import HARMONIC_AMPLITUDE, HarmonicRoadResponse
 from busctrl.design.h2 import check_design_vehicle
+from busctrl.design.peaks import SeatPeak, SeatPeaks
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
@@ -94,6 +95,7 @@ __all__ = [
     "PAPER_SEATS",
     "PaperDesignResult",
     "SeatPeak",
+    "SeatPeaks",
     "paper_optimization",
     "paper_vehicle",
     "peak_seat_amplitude",
@@ -113,22 +115,6 @@ _ZOOM_ROUNDS = 4
 _ZOOM_POINTS = 21
 _CANDIDATE_FRACTION = 0.9
 _MAX_PASSES = 6
-
-
-@dataclass(frozen=True)
-class SeatPeak:
-    """The largest displacement amplitude of one seat over a band.
-
-    Attributes
-    ----------
-    amplitude_m : float
-        ``max |z_seat(jω)|`` over the band [m].
-    omega_rad_s : float
-        Where it occurs [rad/s].
-    """
-
-    amplitude_m: float
-    omega_rad_s: float
 
 
 def paper_vehicle(vehicle: Vehicle | BusParameters | None = None) -> Vehicle:
@@ -266,7 +252,7 @@ def peak_seat_amplitude(
     amplitude: float = HARMONIC_AMPLITUDE,
     coarse_step: float = 0.05,
     pole_points: int = 17,
-) -> dict[str, SeatPeak]:
+) -> SeatPeaks:
     """Largest seat displacement amplitude under the harmonic road, resolved at every resonance.
 
     Parameters
@@ -290,8 +276,10 @@ def peak_seat_amplitude(
 
     Returns
     -------
-    dict of str to SeatPeak
-        Keyed by seat name (driver, p1, p2).
+    SeatPeaks
+        An immutable mapping seat name (driver, p1, p2) to :class:`SeatPeak`
+        (``amplitude_m``, ``omega_rad_s``), stating the band, speed and road amplitude;
+        ``.as_json()``, ``.to_frame()``, ``.plot()`` (:mod:`busctrl.design.peaks`).
 
     Raises
     ------
@@ -322,7 +310,8 @@ def peak_seat_amplitude(
     check_design_vehicle(v, suspension_damping=suspension_damping, absorbers=absorbers)
     resp = _SeatResponse(v, absorbers, suspension_damping, speed, amplitude)
     amp, w = _peaks(resp, lo_hi, coarse_step, pole_points)
-    return {s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(PAPER_SEATS)}
+    return SeatPeaks({s: SeatPeak(float(amp[i]), float(w[i])) for i, s in enumerate(PAPER_SEATS)}, band_rad_s=lo_hi,
+                     speed_m_s=speed, road_amplitude_m=amplitude, suspension_damping=suspension_damping)
 
 
 def _peak_array(v: Vehicle, absorbers: dict[str, Absorber], band, speed, amplitude,

@@ -16,10 +16,11 @@ import numpy as np
 
 from busctrl.analysis.comfort import COMFORT_REACTIONS
 from busctrl.analysis.seatstats import SeatStatistics
+from busctrl.design.peaks import SeatPeaks
 from busctrl.errors import ParameterError
 from busctrl.metrics import METRICS, WEIGHTED_ACCELERATION_RMS
 
-__all__ = ["plot_seat_statistics", "draw_comfort_ranges"]
+__all__ = ["plot_seat_statistics", "plot_seat_peaks", "draw_comfort_ranges"]
 
 _RANGE_COLOURS = ("#2ca02c", "#9acd32", "#ffd700", "#ff8c00", "#e4572e", "#8b0000")
 
@@ -86,4 +87,39 @@ def plot_seat_statistics(results: SeatStatistics | Mapping[str, SeatStatistics],
     ax.set_ylim(0.0, top)
     ax.grid(True, axis="y", alpha=0.3, zorder=1)
     ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def plot_seat_peaks(result: SeatPeaks, ax: Any = None) -> Any:
+    """Bars of each seat's largest displacement amplitude under the harmonic road [mm], marked with ω [rad/s].
+
+    Parameters
+    ----------
+    result : SeatPeaks
+        From :func:`busctrl.peak_seat_amplitude`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(max(5.0, 0.8 * len(result) + 2.0), 3.8), constrained_layout=True)
+    else:
+        fig = ax.figure
+    seats = list(result.seats)
+    x = np.arange(len(seats))
+    mm = np.array([1e3 * result[s].amplitude_m for s in seats])
+    bars = ax.bar(x, mm, width=0.6, zorder=2)
+    ax.bar_label(bars, labels=[f"{result[s].omega_rad_s:.2f} rad/s" for s in seats], fontsize=8, padding=2)
+    ax.set_xticks(x, seats)
+    ax.set_xlabel("seat")
+    ax.set_ylabel("largest displacement amplitude [mm]")
+    lo, hi = result.band_rad_s
+    ax.set_title(f"Harmonic road ({1e3 * result.road_amplitude_m:g} mm, {3.6 * result.speed_m_s:g} km/h), "
+                 f"peak over {lo:g}-{hi:g} rad/s, {'damped' if result.suspension_damping else 'undamped'} model",
+                 fontsize=9)
+    ax.set_ylim(0.0, 1.2 * float(mm.max()) if mm.size and mm.max() > 0 else 1.0)
+    ax.grid(True, axis="y", alpha=0.3, zorder=1)
     return fig
