@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -25,6 +26,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.layout import dof_label
 from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
+from busctrl.plain import plain
 
 __all__ = ["ModalAnalysis", "modal_analysis", "PAPER_TABLE4_RAD_S"]
 
@@ -76,6 +78,36 @@ class ModalAnalysis:
     def damped_frequency_rad_s(self) -> np.ndarray:
         """Damped natural frequency ``|Im λ|`` of each pole [rad/s]."""
         return np.abs(self.poles.imag)
+
+    def as_json(self) -> dict[str, Any]:
+        """The modes in plain JSON types.
+
+        ``{"omega_rad_s", "f_hz", "modes": [{"omega_rad_s", "f_hz", "dominant_dof"}, ...] (what
+        ``busctrl modes --json`` prints), "dofs", "energy_fraction" (rows: coordinates, columns:
+        modes), "shapes" (likewise, mass-normalised), "poles": {"real", "imag"} [rad/s],
+        "damping_ratio"}``.
+        """
+        return plain({
+            "omega_rad_s": self.omega_rad_s, "f_hz": self.f_hz,
+            "modes": [{"omega_rad_s": w, "f_hz": f, "dominant_dof": d}
+                      for w, f, d in zip(self.omega_rad_s, self.f_hz, self.dominant_dof)],
+            "dofs": self.dofs, "energy_fraction": self.energy_fraction, "shapes": self.shapes,
+            "poles": {"real": self.poles.real, "imag": self.poles.imag}, "damping_ratio": self.damping_ratio,
+        })
+
+    def to_frame(self) -> Any:
+        """The undamped modes as a :class:`pandas.DataFrame`, one row per mode.
+
+        Columns ``mode`` (1, 2, ... in ascending frequency), ``omega_rad_s``, ``f_hz``,
+        ``dominant_dof`` (readable) and one column per coordinate with its share of the
+        mode's kinetic energy [-] (the rows sum to 1).
+        """
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        frame = pd.DataFrame({"mode": np.arange(1, self.omega_rad_s.size + 1), "omega_rad_s": self.omega_rad_s,
+                              "f_hz": self.f_hz, "dominant_dof": self.dominant_dof})
+        energy = pd.DataFrame(self.energy_fraction.T, columns=[f"energy_{d}" for d in self.dofs])
+        return pd.concat([frame, energy], axis=1)
 
     def table(self) -> str:
         """A plain-text table of the undamped modes."""
