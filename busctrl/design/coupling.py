@@ -49,6 +49,7 @@ import numpy as np
 
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.quadrature import Quadrature
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
@@ -311,7 +312,7 @@ class SpectralEvaluator:
 
     def rms(self, absorbers: Mapping[str, Absorber] | None = None, *,
             seats: Mapping[str, SeatElements] | None = None,
-            quantities: tuple[str, ...] | None = None) -> dict[str, dict[str, float]]:
+            quantities: tuple[str, ...] | None = None) -> SeatStatistics:
         """RMS responses of one design, keyed by seat then by quantity.
 
         Parameters
@@ -327,8 +328,9 @@ class SpectralEvaluator:
 
         Returns
         -------
-        dict
-            ``{seat: {quantity_key: value}}``, SI units (m, m/s²).
+        SeatStatistics
+            ``{seat: {quantity_key: value}}`` of the ported seats, SI units (m, m/s²);
+            ``method="spectral"`` (this fixed log-Simpson grid), ``band_hz`` the road's.
         """
         if seats is None:
             chains = seat_elements(self.vehicle, absorbers)
@@ -338,7 +340,7 @@ class SpectralEvaluator:
         r = self.response(chains)
         return self.rms_of(r, quantities)
 
-    def rms_of(self, r: PortResponse, quantities: tuple[str, ...] | None = None) -> dict[str, dict[str, float]]:
+    def rms_of(self, r: PortResponse, quantities: tuple[str, ...] | None = None) -> SeatStatistics:
         """RMS values of an already computed :class:`PortResponse` (see :meth:`rms`)."""
         wanted = quantities or (DISPLACEMENT_RMS, ACCELERATION_RMS, WEIGHTED_ACCELERATION_RMS,
                                 TRAVEL_RMS, STROKE_RMS)
@@ -353,4 +355,5 @@ class SpectralEvaluator:
         if unknown:
             raise ParameterError(f"quantities: unknown {unknown}; valid: {list(signal)}")
         values = {q: np.sqrt(self.mean_square(signal[q]())) for q in wanted}
-        return {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(self.model.ports)}
+        table = {seat: {q: float(values[q][i]) for q in wanted} for i, seat in enumerate(self.model.ports)}
+        return SeatStatistics(table, method="spectral", band_hz=self.road.band_hz, road=self.road)

@@ -378,12 +378,12 @@ def latin_starts(bounds: np.ndarray, n: int, seed: int) -> list[np.ndarray]:
 
 
 def weighted_rms_problem(
-    evaluate: Callable[[np.ndarray], dict[str, dict[str, float]]],
+    evaluate: Callable[[np.ndarray], Mapping[str, Mapping[str, float]]],
     weights: Mapping[str, float],
     key: str,
     max_stroke_rms_m: float | None,
     stroke_seats: Sequence[str],
-) -> tuple[Callable[[dict[str, dict[str, float]]], float], Callable[[np.ndarray], float],
+) -> tuple[Callable[[Mapping[str, Mapping[str, float]]], float], Callable[[np.ndarray], float],
            Callable[[np.ndarray], np.ndarray] | None]:
     """Objective and stroke constraint of a weighted seat-RMS design problem.
 
@@ -405,9 +405,9 @@ def weighted_rms_problem(
         ``total(values) = J``; ``fun(x) = ln J(x)`` (the minimised quantity); ``constraints(x)``
         ``= 1 − stroke/bound >= 0`` per seat, or None without a bound.
     """
-    cache: dict[bytes, dict[str, dict[str, float]]] = {}
+    cache: dict[bytes, Mapping[str, Mapping[str, float]]] = {}
 
-    def values(x: np.ndarray) -> dict[str, dict[str, float]]:
+    def values(x: np.ndarray) -> Mapping[str, Mapping[str, float]]:
         k = np.asarray(x, dtype=float).tobytes()
         if k not in cache:
             if len(cache) > 64:
@@ -415,7 +415,7 @@ def weighted_rms_problem(
             cache[k] = evaluate(x)
         return cache[k]
 
-    def total(v: dict[str, dict[str, float]]) -> float:
+    def total(v: Mapping[str, Mapping[str, float]]) -> float:
         return sum(w * v[s][key] for s, w in weights.items())
 
     def fun(x: np.ndarray) -> float:
@@ -514,7 +514,7 @@ def h2_absorbers(
     def design(x: np.ndarray) -> dict[str, Absorber]:
         return {s: _absorber_from(masses[s], x[2 * i], x[2 * i + 1]) for i, s in enumerate(order)}
 
-    def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
+    def evaluate(x: np.ndarray) -> Mapping[str, Mapping[str, float]]:
         chains = {s: SeatElements(c.mass, c.stiffness, c.damping, design(x).get(s)) for s, c in base_chains.items()}
         return ev.rms(seats=chains, quantities=(key, STROKE_RMS))
 

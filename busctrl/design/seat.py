@@ -134,7 +134,7 @@ def seat_design(
             out[s] = SeatElements(out[s].mass, out[s].stiffness, out[s].damping, ab)
         return out
 
-    def evaluate(x: np.ndarray) -> dict[str, dict[str, float]]:
+    def evaluate(x: np.ndarray) -> Mapping[str, Mapping[str, float]]:
         return ev.rms(seats=chains(x), quantities=(key, STROKE_RMS))
 
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, list(masses_))
