@@ -49,7 +49,7 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
     (('driver', 'p1', 'p2'), (2,), 22.22222222222222)
     """
 
-    __slots__ = ("_omega", "_amplitudes", "_speed_m_s", "_road_amplitude_m")
+    __slots__ = ("_amplitudes", "_omega", "_road_amplitude_m", "_speed_m_s")
 
     def __init__(self, omega_rad_s: Sequence[float] | np.ndarray, amplitudes: Mapping[str, Any], *,
                  speed_m_s: float, road_amplitude_m: float) -> None:

@@ -140,7 +140,7 @@ class SeatStatistics(Mapping[str, SeatValues]):
     1.93
     """
 
-    __slots__ = ("_seats", "_method", "_band_hz", "_road", "_speed_m_s")
+    __slots__ = ("_band_hz", "_method", "_road", "_seats", "_speed_m_s")
 
     def __init__(self, values: Mapping[str, Mapping[str, Value]], *, method: str,
                  band_hz: Sequence[float] | None, road: Any = None, speed_m_s: float | None = None) -> None:

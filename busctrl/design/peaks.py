@@ -1,4 +1,4 @@
-"""The largest seat displacement amplitude under the harmonic road, per seat: what :func:`busctrl.peak_seat_amplitude` returns.
+"""Each seat's largest displacement amplitude under the harmonic road: :func:`busctrl.peak_seat_amplitude`'s result.
 
 :class:`SeatPeak` is one seat's peak (its height and where it is); :class:`SeatPeaks` the
 peaks of every seat as an immutable mapping, stating the band, the speed and the road
@@ -52,7 +52,7 @@ class SeatPeaks(Mapping[str, SeatPeak]):
         Whether the suspension dampers were in the model.
     """
 
-    __slots__ = ("_peaks", "_band_rad_s", "_speed_m_s", "_road_amplitude_m", "_suspension_damping")
+    __slots__ = ("_band_rad_s", "_peaks", "_road_amplitude_m", "_speed_m_s", "_suspension_damping")
 
     def __init__(self, peaks: Mapping[str, SeatPeak], *, band_rad_s: Sequence[float], speed_m_s: float,
                  road_amplitude_m: float, suspension_damping: bool) -> None:
@@ -109,7 +109,11 @@ class SeatPeaks(Mapping[str, SeatPeak]):
                 f"{self._speed_m_s:g} m/s, {'damped' if self._suspension_damping else 'undamped'})")
 
     def as_json(self) -> dict[str, Any]:
-        """``{"band_rad_s", "speed_m_s", "road_amplitude_m", "suspension_damping", "seats": {seat: {"amplitude_m", "omega_rad_s"}}}``."""
+        """The result in plain JSON types.
+
+        ``{"band_rad_s", "speed_m_s", "road_amplitude_m", "suspension_damping",
+        "seats": {seat: {"amplitude_m", "omega_rad_s"}}}``.
+        """
         return plain({"band_rad_s": self._band_rad_s, "speed_m_s": self._speed_m_s,
                       "road_amplitude_m": self._road_amplitude_m, "suspension_damping": self._suspension_damping,
                       "seats": self._peaks})
