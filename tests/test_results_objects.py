@@ -259,3 +259,38 @@ def test_modal_analysis_faces():
     doc = m.as_json()
     _json_round_trip(doc)
     assert len(doc["poles"]["real"]) == 2 * len(m.dofs)
+
+
+class _Design:
+    """Stands in for a DesignResult in the trade study's faces (only what they read)."""
+
+    objective = "weighted_acceleration"
+    vehicle = paper_bus()
+
+    def as_json(self) -> dict:
+        return {"method": "h2"}
+
+
+def test_design_results_frames_and_figures():
+    from busctrl.design.sensitivity import SensitivityResult
+    from busctrl.design.trade import MassTradeStudy
+
+    sens = SensitivityResult(parameters=("seats.p1.damping", "seats.p1.stiffness"),
+                             values={"seats.p1.damping": 220.0, "seats.p1.stiffness": 5.0e4},
+                             units={"seats.p1.damping": "N·s/m", "seats.p1.stiffness": "N/m"},
+                             sensitivity=np.array([[0.1, -0.3], [0.5, 0.2]]),
+                             weighted_rms_m_s2={"p1": 1.9, "p2": 2.0})
+    frame = sens.to_frame()
+    for row in frame.itertuples(index=False):
+        assert row.value == sens.sensitivity[sens.parameters.index(row.parameter), sens.seats.index(row.seat)]
+    assert len(frame) == sens.sensitivity.size
+    fig = sens.plot()
+    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["p1", "p2"]
+    trade = MassTradeStudy(masses_kg=np.array([5.0, 10.0]), designs=[_Design(), _Design()],  # type: ignore[list-item]
+                           reduction_percent={"p1": np.array([3.0, 6.0]), "p2": np.array([2.0, 4.5])})
+    frame = trade.to_frame()
+    for row in frame.itertuples(index=False):
+        assert row.value == trade.reduction_percent[row.seat][list(trade.masses_kg).index(row.mass_kg)]
+    _json_round_trip(trade.as_json())
+    fig = trade.plot()
+    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["p1", "p2"]

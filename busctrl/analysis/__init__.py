@@ -3,12 +3,14 @@
 =========================================  ==================================================
 :mod:`busctrl.analysis.modes`              natural frequencies, mode shapes, damped poles
 :mod:`busctrl.analysis.frequency`          fast frequency response, the harmonic road
+:mod:`busctrl.analysis.seatamplitude`      seat amplitudes on the harmonic road as a result
 :mod:`busctrl.analysis.quadrature`         the spectral integrator: nodes, weights, refinement
 :mod:`busctrl.analysis.psd`                response PSDs on the random road (``ResponsePSD``)
 :mod:`busctrl.analysis.spectral`           RMS by the spectral method (PSD over the band)
 :mod:`busctrl.analysis.covariance`         road-driven state space, Lyapunov covariance, H2
 :mod:`busctrl.analysis.simulation`         fast exact time simulation on synthesized roads
 :mod:`busctrl.analysis.montecarlo`         seat statistics from a simulated random road
+:mod:`busctrl.analysis.seatstats`          per-seat statistics as a result (``SeatStatistics``)
 :mod:`busctrl.analysis.seatrms`            seat RMS by one of the three methods
 :mod:`busctrl.analysis.methodcomparison`   the three methods side by side
 :mod:`busctrl.analysis.comfort`            ISO 2631-1 weightings and comfort metrics

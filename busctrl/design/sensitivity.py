@@ -35,7 +35,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
@@ -108,27 +107,29 @@ class SensitivityResult:
                 "sensitivity": [{"parameter": n, "value": self.values[n], "unit": self.units[n], **s}
                                 for n, s in self.sorted_rows()]}
 
-    def plot(self, ax: Any = None, *, top: int = 15) -> Any:
-        """Grouped horizontal bar chart of the ``top`` parameters; returns the figure."""
+    def to_frame(self) -> Any:
+        """A tidy :class:`pandas.DataFrame`: ``parameter, seat, metric, value, unit``, one row per parameter and seat.
 
-        rows = self.sorted_rows()[:top][::-1]
-        if ax is None:
-            fig, ax = plt.subplots(figsize=(7.5, 0.35 * len(rows) + 1.5))
-        else:
-            fig = ax.figure
-        y = np.arange(len(rows))
-        n = len(self.seats)
-        height = 0.8 / n
-        for j, seat in enumerate(self.seats):
-            ax.barh(y + (j - (n - 1) / 2) * height, [r[1][seat] for r in rows], height=height, label=seat)
-        ax.set_yticks(y, [r[0] for r in rows], fontsize=8)
-        ax.axvline(0.0, color="k", lw=0.6)
-        ax.set_xlabel("normalised sensitivity d ln(a_w) / d ln(p) [-]")
-        ax.set_title("Sensitivity of Wk-weighted RMS seat acceleration (random road)")
-        if n <= 12:
-            ax.legend(title="seat", fontsize=8)
-        fig.tight_layout()
-        return fig
+        ``metric`` is ``"d_ln_aw_d_ln_p"`` (the normalised sensitivity), ``unit`` ``"-"``; in the
+        order of :meth:`sorted_rows`.
+        """
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        rows = [(name, seat, "d_ln_aw_d_ln_p", float(value), "-") for name, s in self.sorted_rows()
+                for seat, value in s.items()]
+        return pd.DataFrame(rows, columns=["parameter", "seat", "metric", "value", "unit"])
+
+    def plot(self, ax: Any = None, *, top: int = 15) -> Any:
+        """Grouped horizontal bars of the ``top`` parameters (:func:`busctrl.plots.design.plot_sensitivity`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        # a result's .plot(): busctrl.plots is the layer above, imported when a figure is asked for
+        from busctrl.plots.design import plot_sensitivity
+
+        return plot_sensitivity(self, ax, top=top)
 
 
 def sensitivity_parameters(vehicle: Vehicle | BusParameters | None = None,

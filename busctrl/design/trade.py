@@ -16,7 +16,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from busctrl.design.coupling import SpectralEvaluator
@@ -26,6 +25,7 @@ from busctrl.limits import MAX_DESIGNS, check_count
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.plain import plain
 
 __all__ = ["MassTradeStudy", "mass_trade_study"]
 
@@ -48,23 +48,33 @@ class MassTradeStudy:
     reduction_percent: dict[str, np.ndarray]
     designs: list[DesignResult]
 
-    def plot(self, ax: Any = None) -> Any:
-        """Reduction against mass, one line per seat; returns the figure."""
+    def as_json(self) -> dict[str, Any]:
+        """``{"masses_kg": [...], "reduction_percent": {seat: [...]}, "designs": [DesignResult.as_json(), ...]}``."""
+        return plain({"masses_kg": self.masses_kg, "reduction_percent": self.reduction_percent,
+                      "designs": self.designs})
 
-        if ax is None:
-            fig, ax = plt.subplots(figsize=(6.5, 4.0))
-        else:
-            fig = ax.figure
-        for seat in self.reduction_percent:
-            ax.plot(self.masses_kg, self.reduction_percent[seat], marker=".", label=seat)
-        d = self.designs[0]
-        ax.set_xlabel("absorber mass under each seat [kg]")
-        ax.set_ylabel(f"reduction of RMS {d.objective.replace('_', ' ')} [%]")
-        ax.set_title(f"H2-optimal absorbers: reduction against mass ({d.vehicle.name}, random road)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(title="seat")
-        fig.tight_layout()
-        return fig
+    def to_frame(self) -> Any:
+        """A tidy :class:`pandas.DataFrame`: ``mass_kg, seat, metric, value, unit``, one row per mass and seat.
+
+        ``metric`` is ``"reduction_percent"`` (of the designs' objective), ``unit`` ``"%"``.
+        """
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        rows = [(float(m), seat, "reduction_percent", float(r[i]), "%")
+                for seat, r in self.reduction_percent.items() for i, m in enumerate(self.masses_kg)]
+        return pd.DataFrame(rows, columns=["mass_kg", "seat", "metric", "value", "unit"])
+
+    def plot(self, ax: Any = None) -> Any:
+        """Reduction against mass, one line per seat (:func:`busctrl.plots.design.plot_mass_trade`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        # a result's .plot(): busctrl.plots is the layer above, imported when a figure is asked for
+        from busctrl.plots.design import plot_mass_trade
+
+        return plot_mass_trade(self, ax)
 
 
 def mass_trade_study(
