@@ -89,8 +89,4 @@ def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float)
     fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega
     amp = seat_displacement_amplitude(fine, vehicle, absorbers, suspension_damping=suspension_damping,
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
-    out = {}
-    for seat, a in amp.items():
-        k = int(np.argmax(a))
-        out[seat] = {"displacement_m": float(a[k]), "omega_rad_s": float(fine[k])}
-    return out
+    return {seat: dict(zip(("displacement_m", "omega_rad_s"), amp.peak(seat), strict=True)) for seat in amp}
