@@ -105,7 +105,7 @@ def plot_seat_peaks(result: SeatPeaks, ax: Any = None) -> Any:
     matplotlib.figure.Figure
     """
     if ax is None:
-        fig, ax = plt.subplots(figsize=(max(5.0, 0.8 * len(result) + 2.0), 3.8), constrained_layout=True)
+        fig, ax = plt.subplots(figsize=(max(6.0, 0.8 * len(result) + 2.0), 4.0), constrained_layout=True)
     else:
         fig = ax.figure
     seats = list(result.seats)
@@ -117,9 +117,9 @@ def plot_seat_peaks(result: SeatPeaks, ax: Any = None) -> Any:
     ax.set_xlabel("seat")
     ax.set_ylabel("largest displacement amplitude [mm]")
     lo, hi = result.band_rad_s
-    ax.set_title(f"Harmonic road ({1e3 * result.road_amplitude_m:g} mm, {3.6 * result.speed_m_s:g} km/h), "
-                 f"peak over {lo:g}-{hi:g} rad/s, {'damped' if result.suspension_damping else 'undamped'} model",
-                 fontsize=9)
+    ax.set_title(textwrap.fill(f"Harmonic road ({1e3 * result.road_amplitude_m:g} mm, {3.6 * result.speed_m_s:g} "
+                               f"km/h): peak over {lo:g}-{hi:g} rad/s, "
+                               f"{'damped' if result.suspension_damping else 'undamped'} model", 60), fontsize=9)
     ax.set_ylim(0.0, 1.2 * float(mm.max()) if mm.size and mm.max() > 0 else 1.0)
     ax.grid(True, axis="y", alpha=0.3, zorder=1)
     return fig
