@@ -9,18 +9,19 @@ amplitude) it was computed for, with ``.as_json()``, ``.to_frame()`` and ``.plot
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from busctrl.analysis.seatstats import SeatMapping
 from busctrl.errors import ParameterError
 from busctrl.plain import plain
 
 __all__ = ["SeatAmplitudes"]
 
 
-class SeatAmplitudes(Mapping[str, np.ndarray]):
+class SeatAmplitudes(SeatMapping[np.ndarray]):
     """Seat displacement amplitude [m] under the harmonic road, per seat, on one frequency grid.
 
     Parameters
@@ -49,20 +50,20 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
     (('driver', 'p1', 'p2'), (2,), 22.22222222222222)
     """
 
-    __slots__ = ("_amplitudes", "_omega", "_road_amplitude_m", "_speed_m_s")
+    __slots__ = ("_by_seat", "_omega", "_road_amplitude_m", "_speed_m_s")
 
     def __init__(self, omega_rad_s: Sequence[float] | np.ndarray, amplitudes: Mapping[str, Any], *,
                  speed_m_s: float, road_amplitude_m: float) -> None:
         w = np.array(omega_rad_s, dtype=float).ravel()
         w.setflags(write=False)
         self._omega = w
-        self._amplitudes: dict[str, np.ndarray] = {}
+        self._by_seat: dict[str, np.ndarray] = {}
         for seat, a in amplitudes.items():
             arr = np.array(a, dtype=float).ravel()
             if arr.shape != w.shape:
                 raise ParameterError(f"amplitudes[{seat!r}]: shape {arr.shape}, expected {w.shape} (one per omega)")
             arr.setflags(write=False)
-            self._amplitudes[str(seat)] = arr
+            self._by_seat[str(seat)] = arr
         self._speed_m_s = float(speed_m_s)
         self._road_amplitude_m = float(road_amplitude_m)
 
@@ -70,11 +71,6 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
     def omega_rad_s(self) -> np.ndarray:
         """The frequency grid [rad/s] (read-only)."""
         return self._omega
-
-    @property
-    def seats(self) -> tuple[str, ...]:
-        """The seats, in the vehicle's order."""
-        return tuple(self._amplitudes)
 
     @property
     def speed_m_s(self) -> float:
@@ -86,23 +82,11 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
         """Road amplitude at every wheel [m]."""
         return self._road_amplitude_m
 
-    def __getitem__(self, seat: str) -> np.ndarray:
-        try:
-            return self._amplitudes[seat]
-        except KeyError:
-            raise KeyError(f"{seat!r}: not a seat of this result; seats are {list(self._amplitudes)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._amplitudes)
-
-    def __len__(self) -> int:
-        return len(self._amplitudes)
-
     def __reduce__(self) -> tuple[Any, ...]:
-        return (_rebuild, (self._omega, self._amplitudes, self._speed_m_s, self._road_amplitude_m))
+        return (_rebuild, (self._omega, self._by_seat, self._speed_m_s, self._road_amplitude_m))
 
     def __repr__(self) -> str:
-        return (f"SeatAmplitudes(seats {list(self._amplitudes)}, {self._omega.size} frequencies "
+        return (f"SeatAmplitudes(seats {list(self._by_seat)}, {self._omega.size} frequencies "
                 f"{self._omega[0]:g}-{self._omega[-1]:g} rad/s, {self._speed_m_s:g} m/s, "
                 f"road amplitude {self._road_amplitude_m:g} m)")
 
@@ -118,7 +102,7 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
     def as_json(self) -> dict[str, Any]:
         """``{"omega_rad_s": [...], "speed_m_s", "road_amplitude_m", "seats": {seat: [amplitude [m], ...]}}``."""
         return plain({"omega_rad_s": self._omega, "speed_m_s": self._speed_m_s,
-                      "road_amplitude_m": self._road_amplitude_m, "seats": self._amplitudes})
+                      "road_amplitude_m": self._road_amplitude_m, "seats": self._by_seat})
 
     def to_frame(self) -> Any:
         """A tidy :class:`pandas.DataFrame`: ``seat, omega_rad_s, metric, value, unit, method``, one row per point.
@@ -133,7 +117,7 @@ class SeatAmplitudes(Mapping[str, np.ndarray]):
             "seat": np.repeat(np.array(self.seats, dtype=object), n),
             "omega_rad_s": np.tile(self._omega, len(self)),
             "metric": "displacement_amplitude_m",
-            "value": np.concatenate([self._amplitudes[s] for s in self.seats]) if self._amplitudes else [],
+            "value": np.concatenate([self._by_seat[s] for s in self.seats]) if self._by_seat else [],
             "unit": "m",
             "method": "harmonic road",
         })

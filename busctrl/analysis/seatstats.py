@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any
+from typing import Any, TypeVar
 
 from busctrl.errors import ParameterError
 from busctrl.metrics import METRICS, WEIGHTED_ACCELERATION_RMS, band_description
 from busctrl.plain import plain
 
-__all__ = ["SeatValues", "SeatStatistics", "road_description"]
+__all__ = ["SeatMapping", "SeatValues", "SeatStatistics", "road_description"]
 
 #: A statistic's value: a number, a text label (``comfort_reaction``) or ``None`` (not defined).
 Value = float | str | None
@@ -59,6 +59,37 @@ def road_description(road: Any) -> dict[str, Any] | None:
     if dataclasses.is_dataclass(road) and not isinstance(road, type):
         out.update({f.name: getattr(road, f.name) for f in dataclasses.fields(road) if f.repr})
     return plain(out)
+
+
+V = TypeVar("V")
+
+
+class SeatMapping(Mapping[str, V]):
+    """An immutable mapping keyed by seat name, in the vehicle's seat order: the shape of every per-seat result.
+
+    A subclass stores its ``{seat: value}`` in the slot ``_by_seat``; reading an unknown seat
+    raises a :class:`KeyError` that lists the seats.
+    """
+
+    __slots__ = ()
+    _by_seat: dict[str, V]
+
+    @property
+    def seats(self) -> tuple[str, ...]:
+        """The seats, in order."""
+        return tuple(self._by_seat)
+
+    def __getitem__(self, seat: str) -> V:
+        try:
+            return self._by_seat[seat]
+        except KeyError:
+            raise KeyError(f"{seat!r}: not a seat of this result; seats are {list(self._by_seat)}") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._by_seat)
+
+    def __len__(self) -> int:
+        return len(self._by_seat)
 
 
 class SeatValues(Mapping[str, Value]):
@@ -101,7 +132,7 @@ class SeatValues(Mapping[str, Value]):
         return f"SeatValues({self._seat!r}, {self._values!r})"
 
 
-class SeatStatistics(Mapping[str, SeatValues]):
+class SeatStatistics(SeatMapping[SeatValues]):
     """Statistics of every seat from one analysis, stating the method, the band and the road.
 
     An immutable mapping from seat name to :class:`SeatValues`, in the vehicle's seat order.
@@ -140,13 +171,13 @@ class SeatStatistics(Mapping[str, SeatValues]):
     1.93
     """
 
-    __slots__ = ("_band_hz", "_method", "_road", "_seats", "_speed_m_s")
+    __slots__ = ("_band_hz", "_by_seat", "_method", "_road", "_speed_m_s")
 
     def __init__(self, values: Mapping[str, Mapping[str, Value]], *, method: str,
                  band_hz: Sequence[float] | None, road: Any = None, speed_m_s: float | None = None) -> None:
         if band_hz is not None and len(band_hz) != 2:
             raise ParameterError(f"band_hz = {band_hz!r} Hz: expected (low, high) or None")
-        self._seats: dict[str, SeatValues] = {str(s): SeatValues(s, v) for s, v in values.items()}
+        self._by_seat: dict[str, SeatValues] = {str(s): SeatValues(s, v) for s, v in values.items()}
         self._method = str(method)
         self._band_hz = None if band_hz is None else (float(band_hz[0]), float(band_hz[1]))
         self._road = road
@@ -181,27 +212,9 @@ class SeatStatistics(Mapping[str, SeatValues]):
         return self._speed_m_s
 
     @property
-    def seats(self) -> tuple[str, ...]:
-        """The seats, in order."""
-        return tuple(self._seats)
-
-    @property
     def statistics(self) -> tuple[str, ...]:
         """Every metric key of any seat, in first-seen order."""
-        return tuple(dict.fromkeys(k for v in self._seats.values() for k in v))
-
-    # -- the mapping ---------------------------------------------------------------------------
-    def __getitem__(self, seat: str) -> SeatValues:
-        try:
-            return self._seats[seat]
-        except KeyError:
-            raise KeyError(f"{seat!r}: not a seat of this result; seats are {list(self._seats)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._seats)
-
-    def __len__(self) -> int:
-        return len(self._seats)
+        return tuple(dict.fromkeys(k for v in self._by_seat.values() for k in v))
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_rebuild, (self.as_dict(), self._method, self._band_hz, self._road, self._speed_m_s))
@@ -217,7 +230,7 @@ class SeatStatistics(Mapping[str, SeatValues]):
 
     def as_dict(self) -> dict[str, dict[str, Value]]:
         """The values alone as plain nested dicts ``{seat: {metric key: value}}`` (a copy)."""
-        return {s: dict(v) for s, v in self._seats.items()}
+        return {s: dict(v) for s, v in self._by_seat.items()}
 
     def as_json(self) -> dict[str, Any]:
         """The result in plain JSON types.
@@ -240,7 +253,7 @@ class SeatStatistics(Mapping[str, SeatValues]):
         import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
 
         rows = [(s, k, float("nan") if v is None else v, _unit(k), self._method)
-                for s, vals in self._seats.items() for k, v in vals.items() if not isinstance(v, str)]
+                for s, vals in self._by_seat.items() for k, v in vals.items() if not isinstance(v, str)]
         frame = pd.DataFrame(rows, columns=["seat", "metric", "value", "unit", "method"])
         return frame.astype({"value": float})
 

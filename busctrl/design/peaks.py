@@ -7,10 +7,11 @@ amplitude, with ``.as_json()``, ``.to_frame()`` and ``.plot()``.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from busctrl.analysis.seatstats import SeatMapping
 from busctrl.plain import plain
 
 __all__ = ["SeatPeak", "SeatPeaks"]
@@ -36,7 +37,7 @@ class SeatPeak:
         return {"amplitude_m": float(self.amplitude_m), "omega_rad_s": float(self.omega_rad_s)}
 
 
-class SeatPeaks(Mapping[str, SeatPeak]):
+class SeatPeaks(SeatMapping[SeatPeak]):
     """Every seat's :class:`SeatPeak` under the harmonic road, as an immutable mapping.
 
     Parameters
@@ -52,20 +53,15 @@ class SeatPeaks(Mapping[str, SeatPeak]):
         Whether the suspension dampers were in the model.
     """
 
-    __slots__ = ("_band_rad_s", "_peaks", "_road_amplitude_m", "_speed_m_s", "_suspension_damping")
+    __slots__ = ("_band_rad_s", "_by_seat", "_road_amplitude_m", "_speed_m_s", "_suspension_damping")
 
     def __init__(self, peaks: Mapping[str, SeatPeak], *, band_rad_s: Sequence[float], speed_m_s: float,
                  road_amplitude_m: float, suspension_damping: bool) -> None:
-        self._peaks = {str(s): SeatPeak(float(p.amplitude_m), float(p.omega_rad_s)) for s, p in peaks.items()}
+        self._by_seat = {str(s): SeatPeak(float(p.amplitude_m), float(p.omega_rad_s)) for s, p in peaks.items()}
         self._band_rad_s = (float(band_rad_s[0]), float(band_rad_s[1]))
         self._speed_m_s = float(speed_m_s)
         self._road_amplitude_m = float(road_amplitude_m)
         self._suspension_damping = bool(suspension_damping)
-
-    @property
-    def seats(self) -> tuple[str, ...]:
-        """The seats, in order."""
-        return tuple(self._peaks)
 
     @property
     def band_rad_s(self) -> tuple[float, float]:
@@ -87,24 +83,12 @@ class SeatPeaks(Mapping[str, SeatPeak]):
         """Whether the suspension dampers were in the model."""
         return self._suspension_damping
 
-    def __getitem__(self, seat: str) -> SeatPeak:
-        try:
-            return self._peaks[seat]
-        except KeyError:
-            raise KeyError(f"{seat!r}: not a seat of this result; seats are {list(self._peaks)}") from None
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._peaks)
-
-    def __len__(self) -> int:
-        return len(self._peaks)
-
     def __reduce__(self) -> tuple[Any, ...]:
-        return (_rebuild, (self._peaks, self._band_rad_s, self._speed_m_s, self._road_amplitude_m,
+        return (_rebuild, (self._by_seat, self._band_rad_s, self._speed_m_s, self._road_amplitude_m,
                            self._suspension_damping))
 
     def __repr__(self) -> str:
-        body = ", ".join(f"{s}: {p.amplitude_m:.4g} m at {p.omega_rad_s:.4g} rad/s" for s, p in self._peaks.items())
+        body = ", ".join(f"{s}: {p.amplitude_m:.4g} m at {p.omega_rad_s:.4g} rad/s" for s, p in self._by_seat.items())
         return (f"SeatPeaks({body}; band {self._band_rad_s[0]:g}-{self._band_rad_s[1]:g} rad/s, "
                 f"{self._speed_m_s:g} m/s, {'damped' if self._suspension_damping else 'undamped'})")
 
@@ -116,7 +100,7 @@ class SeatPeaks(Mapping[str, SeatPeak]):
         """
         return plain({"band_rad_s": self._band_rad_s, "speed_m_s": self._speed_m_s,
                       "road_amplitude_m": self._road_amplitude_m, "suspension_damping": self._suspension_damping,
-                      "seats": self._peaks})
+                      "seats": self._by_seat})
 
     def to_frame(self) -> Any:
         """A tidy :class:`pandas.DataFrame`: ``seat, metric, value, unit, method``, two rows per seat.
@@ -126,7 +110,7 @@ class SeatPeaks(Mapping[str, SeatPeak]):
         """
         import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
 
-        rows = [(s, key, getattr(p, key), unit, "harmonic road peak") for s, p in self._peaks.items()
+        rows = [(s, key, getattr(p, key), unit, "harmonic road peak") for s, p in self._by_seat.items()
                 for key, unit in (("amplitude_m", "m"), ("omega_rad_s", "rad/s"))]
         return pd.DataFrame(rows, columns=["seat", "metric", "value", "unit", "method"]).astype({"value": float})
 
