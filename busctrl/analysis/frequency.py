@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import control as ct
 import numpy as np
 
+from busctrl.analysis.seatamplitude import SeatAmplitudes
 from busctrl.errors import ParameterError
 from busctrl.model.bus import BusLike, as_bus, bus_system
 from busctrl.model.vehicle import Vehicle
@@ -375,7 +376,7 @@ def seat_displacement_amplitude(
     *,
     speed: float = PAPER_SPEED,
     amplitude: float = HARMONIC_AMPLITUDE,
-) -> dict[str, np.ndarray]:
+) -> SeatAmplitudes:
     """Seat displacement amplitude [m] under the harmonic road, keyed by seat name.
 
     A convenience over :func:`harmonic_road_response`: ``|z_<seat>|`` of every seat, the
@@ -394,10 +395,15 @@ def seat_displacement_amplitude(
 
     Returns
     -------
-    dict of str to ndarray, shape (n_freq,)
-        ``{seat: |z_seat|}`` [m] for every seat of the vehicle.
+    SeatAmplitudes
+        An immutable mapping ``{seat: |z_seat|}`` [m], read-only arrays of shape (n_freq,),
+        for every seat of the vehicle, with ``omega_rad_s``, ``speed_m_s``,
+        ``road_amplitude_m``, ``.as_json()``, ``.to_frame()`` and ``.plot()``
+        (:class:`busctrl.analysis.seatamplitude.SeatAmplitudes`).
     """
     b = as_bus(bus)
     seats = b.vehicle.seat_names
-    z = harmonic_road_phasors(b.system, omega, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
-    return {seat: np.abs(z[i]) for i, seat in enumerate(seats)}
+    w = check_omega(omega)
+    z = harmonic_road_phasors(b.system, w, [f"z_{s}" for s in seats], speed=speed, amplitude=amplitude)
+    return SeatAmplitudes(w, {seat: np.abs(z[i]) for i, seat in enumerate(seats)}, speed_m_s=speed,
+                          road_amplitude_m=amplitude)

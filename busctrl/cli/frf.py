@@ -86,8 +86,4 @@ def _peaks(omega, bus, *, speed: float) -> dict[str, dict[str, float]]:
     poles = modal_analysis(bus).poles
     fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega
     amp = seat_displacement_amplitude(bus, fine, speed=speed, amplitude=HARMONIC_AMPLITUDE)
-    out = {}
-    for seat, a in amp.items():
-        k = int(np.argmax(a))
-        out[seat] = {"displacement_m": float(a[k]), "omega_rad_s": float(fine[k])}
-    return out
+    return {seat: dict(zip(("displacement_m", "omega_rad_s"), amp.peak(seat), strict=True)) for seat in amp}

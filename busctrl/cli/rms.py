@@ -81,8 +81,7 @@ def run(args: argparse.Namespace) -> int:
         model["simulation_duration_s"] = args.duration
         model["simulation_sample_rate_hz"] = args.sample_rate_hz
         if args.json:
-            print_json({"reference": cmp.methods[0], "methods": list(cmp.methods), "rows": cmp.rows(),
-                        "covariance_model": model})
+            print_json({**cmp.as_json(), "covariance_model": model})
         else:
             print(cmp.table())
             print(f"covariance: shaping filter of order {model['shaping_order']} per track, fit error "
@@ -97,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     kwargs = sim if args.method == "simulation" else {}
     result = seat_rms(bus, road, method=args.method, **kwargs)
     if args.json:
-        print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result})
+        print_json({"method": result.method, "band_hz": result.band_hz, "seats": result.as_dict()})
         return 0
     keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
     print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")
