@@ -207,7 +207,7 @@ def test_seat_amplitudes_faces_and_physics():
     # displacement and rate input driven by the 2 cm harmonic road delayed by its axle; same formula on
     # a different solver, so agreement to 1e-9 (both are direct solves of the same 20-state system)
     omega = np.array([2.0, 6.4, 7.9, 12.0, 60.0])
-    amp = busctrl.seat_displacement_amplitude(omega)
+    amp = busctrl.seat_displacement_amplitude(None, omega)
     assert amp.seats == SEATS and amp.speed_m_s == pytest.approx(80 / 3.6) and amp.road_amplitude_m == 0.02
     assert not amp["p1"].flags.writeable
     v, bus = paper_bus(), build_bus()
@@ -230,13 +230,13 @@ def test_seat_amplitudes_faces_and_physics():
 
 
 def test_seat_peaks_faces_and_physics():
-    peaks = busctrl.peak_seat_amplitude(None, PAPER_ABSORBERS, suspension_damping=True)
+    peaks = busctrl.peak_seat_amplitude(busctrl.Bus(absorbers=PAPER_ABSORBERS))
     assert isinstance(peaks, SeatPeaks) and peaks.seats == SEATS
     assert peaks.band_rad_s == (0.0, 30.0) and peaks.suspension_damping is True
     # a peak is a maximum: no point of a uniform 0.01 rad/s grid over the band lies above it (up to the
     # 1e-12 round-off between two evaluations of the same response)
     grid = np.arange(0.0, 30.0 + 1e-9, 0.01)
-    curve = busctrl.seat_displacement_amplitude(grid, None, PAPER_ABSORBERS)
+    curve = busctrl.seat_displacement_amplitude(busctrl.Bus(absorbers=PAPER_ABSORBERS), grid)
     for seat in SEATS:
         assert peaks[seat].amplitude_m >= curve[seat].max() * (1 - 1e-12)
         # and the grid's best point is within the grid's resolution of it (a resonance 0.01 rad/s
