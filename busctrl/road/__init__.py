@@ -4,5 +4,6 @@
 :mod:`busctrl.road.profiles`           random roads (the paper's eq. 23, ISO 8608), synthesis
 :mod:`busctrl.road.inputs`             wheels, tracks, axle delays, harmonic road inputs
 :mod:`busctrl.road.shaping`            road shaping filters, Padé axle delays
+:mod:`busctrl.road.measured`           measured profiles per wheel track, read from and written to files
 =====================================  ==================================================
 """
