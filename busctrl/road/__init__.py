@@ -5,5 +5,6 @@
 :mod:`busctrl.road.inputs`             wheels, tracks, axle delays, harmonic road inputs
 :mod:`busctrl.road.shaping`            road shaping filters, Padé axle delays
 :mod:`busctrl.road.measured`           measured profiles per wheel track, read from and written to files
+:mod:`busctrl.road.iri`                the International Roughness Index (ASTM E1926)
 =====================================  ==================================================
 """
