@@ -59,6 +59,12 @@ __all__ = [
     "psd_unit",
     "StationaryRMS",
     "SeatStatistics",
+    "IRI",
+    "MRI",
+    "ELEVATION_RMS",
+    "GD_N0",
+    "WAVINESS",
+    "ROAD_CLASS",
 ]
 
 #: RMS of the Wk-weighted seat acceleration ``a_w`` [m/s²] (ISO 2631-1).
@@ -87,6 +93,19 @@ MTVV = "mtvv_m_s2"
 CREST_FACTOR = "crest_factor"
 #: ISO 2631-1 Annex C comfort label of ``a_w`` (text).
 COMFORT_REACTION = "comfort_reaction"
+
+#: International Roughness Index of a wheel track [m/km] (ASTM E1926).
+IRI = "iri_m_km"
+#: Mean Roughness Index, the mean of the two tracks' IRI [m/km].
+MRI = "mri_m_km"
+#: RMS of a road profile's elevation over a stated band of spatial frequency [m].
+ELEVATION_RMS = "elevation_rms_m"
+#: Fitted displacement PSD at n0 = 0.1 cycle/m [m³] (ISO 8608).
+GD_N0 = "gd_n0_m3"
+#: Fitted waviness w of the displacement PSD [-] (ISO 8608).
+WAVINESS = "waviness"
+#: ISO 8608 class letter of a road (text).
+ROAD_CLASS = "road_class"
 
 #: The default band of stationary statistics: the road's own band (``road.band_hz``).
 ROAD_BAND = "road"
@@ -133,6 +152,13 @@ METRICS: dict[str, Metric] = {m.key: m for m in (
     Metric(MTVV, "mtvv", "m/s²", "largest 1 s running RMS of the Wk-weighted seat acceleration", "aw"),
     Metric(CREST_FACTOR, "crest_factor", "-", "peak over RMS of the Wk-weighted seat acceleration", "aw"),
     Metric(COMFORT_REACTION, "comfort_reaction", "", "ISO 2631-1 comfort label of a_w"),
+    # a road's own statistics (busctrl road FILE)
+    Metric(IRI, "iri", "m/km", "International Roughness Index of a wheel track (ASTM E1926)"),
+    Metric(MRI, "mri", "m/km", "Mean Roughness Index, the mean of the left and right tracks' IRI"),
+    Metric(ELEVATION_RMS, "elevation", "m", "RMS of the road elevation over the stated band of spatial frequency"),
+    Metric(GD_N0, "gd_n0", "m³", "fitted displacement PSD at n0 = 0.1 cycle/m (ISO 8608)"),
+    Metric(WAVINESS, "waviness", "-", "fitted waviness w of the displacement PSD (ISO 8608)"),
+    Metric(ROAD_CLASS, "road_class", "", "ISO 8608 class of the road (A-H)"),
 )}
 
 #: The four stationary seat statistics of :func:`busctrl.seat_rms` (and of the sweep and the

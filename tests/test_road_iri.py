@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 
 from busctrl.errors import ParameterError
 from busctrl.road.iri import iri, iri_segments, rectified_slope
@@ -159,3 +159,24 @@ def test_refusals():
         iri(np.zeros(2000), 0.05, segment_m=0)
     with pytest.raises(ParameterError, match="finite"):
         iri(np.r_[np.zeros(2000), np.nan], 0.05)
+
+
+def test_gaussian_road_matches_its_psd():
+    # a Gaussian profile drives the linear car to a Gaussian Z1 − Z3, whose mean magnitude is √(2/π)·σ, with
+    # σ² = ∫ G_d(n)·|κ·sinc(κB/2)·H(jκV)|² dn (κ = 2πn): the IRI of an ISO 8608 class C road (w = 2) from its PSD
+    a, b = _golden_car_state_space()
+
+    def gain2(n):
+        kappa = 2 * np.pi * n
+        h = np.array([1.0, 0, -1, 0]) @ np.linalg.solve(1j * kappa * V * np.eye(4) - a, b)
+        return abs(kappa * np.sinc(n * BASE) * h) ** 2
+
+    var, _ = quad(lambda n: 256e-6 * (n / 0.1) ** -2 * gain2(n), 1e-4, 10.0, limit=500, points=[0.05, 0.5, 3.0])
+    expected = 1000 * np.sqrt(2 / np.pi * var)  # 8.69 m/km
+    rng = np.random.default_rng(4)
+    n_samples, dx = 80000, 0.05  # 4 km
+    n = np.fft.rfftfreq(n_samples, dx)
+    g = np.r_[0.0, 256e-6 * (n[1:] / 0.1) ** -2]
+    y = np.fft.irfft((rng.normal(size=n.size) + 1j * rng.normal(size=n.size)) * np.sqrt(g * n[1] / 4), n_samples)
+    # 4 %: the IRI of 4 km of a random road scatters by 1.1 % (20 seeded roads); ~3.5 σ
+    assert iri(y * n_samples, dx) == pytest.approx(expected, rel=0.04)

@@ -1,8 +1,15 @@
-"""``busctrl road``: a random road profile pair (front and rear, left and right) and its PSD (Fig. 4)."""
+"""``busctrl road``: a random road profile pair and its PSD (Fig. 4), or, given FILE, what a measured road is.
+
+``busctrl road FILE`` reads a profile file (:func:`busctrl.road.measured.read_profile`) and prints, per
+track and per segment, the IRI (ASTM E1926), the RMS elevation and the ISO 8608 class
+(:func:`busctrl.road.assessment.analyze_road`); ``--json`` gives the same numbers, ``--plot`` the figure.
+Without FILE it synthesizes a random road as before.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
 
 import matplotlib
 import matplotlib.pyplot as plt
@@ -20,10 +27,13 @@ from busctrl.cli._common import (
     time_grid,
 )
 from busctrl.limits import BYTES_PER_HARMONIC, check_memory
+from busctrl.metrics import IRI, MRI
 from busctrl.plots.road import plot_road_profile, profile_psd
+from busctrl.road.assessment import RoadAnalysis, analyze_road
+from busctrl.road.measured import EXAMPLE_PROFILES, example_profile_path, read_profile
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, synthesize
 
-__all__ = ["register", "run", "road_summary"]
+__all__ = ["register", "run", "road_summary", "run_file", "print_analysis"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,7 +41,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "road", help="synthesize a random road profile and compare its PSD with eq. 23 (Fig. 4)",
         description="Random road by eqs 19-22: N harmonics with random phases, independent left and right "
                     "tracks, rear wheels l/V later (exact phase shift). Prints the profile RMS and peaks and "
-                    "the model's RMS; --plot draws the profile pair and the PSD against eq. 23.")
+                    "the model's RMS; --plot draws the profile pair and the PSD against eq. 23. "
+                    "Given a profile FILE instead, prints what the measured road is: per track and per segment "
+                    "its IRI (ASTM E1926), RMS elevation and ISO 8608 class; --plot draws the profile, its PSD "
+                    "against the ISO 8608 classes and the IRI per segment.")
+    parser.add_argument("file", nargs="?", default=None, metavar="FILE",
+                        help="a measured profile (delimited text with a header: x_m and left_m, right_m or z_m; "
+                             "units such as _mm, _in, _ft are converted) or a shipped example "
+                             f"({', '.join(EXAMPLE_PROFILES)}): analyse it instead of synthesizing a road")
+    parser.add_argument("--segment-m", type=float, default=100.0, metavar="M",
+                        help="with FILE: segment length for the IRI and the class per segment [m] (default 100)")
     add_road_arguments(parser)
     parser.add_argument("--seed", type=seed_type, default=0, help="random-phase seed (default 0)")
     parser.add_argument("--duration", type=float, default=120.0, metavar="S", help="record length [s] (default 120)")
@@ -78,6 +97,8 @@ def road_summary(profile) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.file is not None:
+        return run_file(args)
     road = make_road(args.road, args.speed_kmh)
     params = load_params(args)
     check_memory(f"--n-harmonics {args.n_harmonics}", args.n_harmonics, BYTES_PER_HARMONIC,
@@ -104,3 +125,55 @@ def run(args: argparse.Namespace) -> int:
     g = summary["psd_ratio_mean"]
     print(f"Welch PSD / eq. 23 (mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
     return 0
+
+
+def run_file(args: argparse.Namespace) -> int:
+    """``busctrl road FILE``: the analysis of a measured profile."""
+    path = args.file
+    if not os.path.exists(path) and path.removesuffix(".csv") in EXAMPLE_PROFILES:  # a shipped example by name
+        path = example_profile_path(path)
+    analysis = analyze_road(read_profile(path), segment_m=args.segment_m)
+    if args.plot:
+        matplotlib.use("Agg")  # drawn into a file: no display needed
+        fig = analysis.plot()
+        fig.savefig(args.plot, dpi=120)
+        plt.close(fig)
+    if args.json:
+        print_json(analysis.as_json())
+        return 0
+    print_analysis(analysis)
+    return 0
+
+
+def _fit_text(fit) -> str:
+    if fit is None:
+        return "no ISO 8608 fit (too short)"
+    return (f"class {fit.road_class}  G_d(n0) {1e6 * fit.gd_n0_m3:8.2f}e-6 m³ (±{100 * fit.gd_n0_rel_std:.0f} %)  "
+            f"w {fit.waviness:.2f} ± {fit.waviness_std:.2f}  band {fit.band_cpm[0]:.3g}-{fit.band_cpm[1]:.3g} "
+            f"cycle/m  departure {fit.departure_log10:.3f} (scatter alone {fit.departure_expected_log10:.3f}) in log10")
+
+
+def print_analysis(analysis: RoadAnalysis) -> None:
+    """The table that ``busctrl road FILE`` prints."""
+    data = analysis.as_json()
+    p = analysis.profile
+    print(f"road profile {p.source}: {p.length_m:g} m at {1e3 * p.dx_m:g} mm spacing")
+    for note in p.notes:
+        print(f"  note: {note}")
+    print(f"IRI by ASTM E1926 (golden car at 80 km/h, 250 mm moving average): MRI {data[MRI]:.3f} m/km")
+    for name, t in analysis.tracks.items():
+        lo, hi = t.rms_band_cpm
+        print(f"{name:>6} track: IRI {t.iri_m_km:.3f} m/km, RMS elevation {1e3 * t.rms_m:.2f} mm "
+              f"({lo:.3g}-{hi:.3g} cycle/m, a linear trend removed)")
+        print(f"{'':>8}ISO 8608: {_fit_text(t.iso8608)}")
+        if t.iso8608 is not None:
+            print(f"{'':>8}RMS elevation over the fit band {1e3 * t.iso8608.band_rms_m:.2f} mm")
+    names = list(analysis.tracks)
+    print(f"per {analysis.segment_m:g} m segment:")
+    print(f"{'from [m]':>10} {'to [m]':>10} " + " ".join(f"{n + ' ' + IRI:>18} {'RMS [mm]':>9} {'class':>5}"
+                                                         for n in names))
+    for k in range(len(analysis.tracks[names[0]].segments)):
+        segs = [analysis.tracks[n].segments[k] for n in names]
+        cells = " ".join(f"{s.iri_m_km:>18.3f} {1e3 * s.rms_m:>9.2f} "
+                         f"{s.iso8608.road_class if s.iso8608 else '-':>5}" for s in segs)
+        print(f"{segs[0].start_m:>10.1f} {segs[0].end_m:>10.1f} {cells}")

@@ -6,6 +6,7 @@ matplotlib is imported lazily.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 
 import control as ct
@@ -15,9 +16,10 @@ import scipy.signal
 
 from busctrl.errors import ParameterError
 from busctrl.plots.frequency import add_hz_axis
-from busctrl.road.profiles import RoadProfile
+from busctrl.road.iso8608_fit import class_limits
+from busctrl.road.profiles import ISO8608_N0, RoadProfile
 
-__all__ = ["plot_road_profile", "plot_seat_time_histories", "profile_psd"]
+__all__ = ["plot_road_profile", "plot_seat_time_histories", "profile_psd", "plot_road_analysis"]
 
 
 def profile_psd(profile: RoadProfile, *, segment_s: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
@@ -158,5 +160,72 @@ def plot_seat_time_histories(responses: Mapping[str, ct.TimeResponseData], seats
     axes[0, 0].set_title("seat displacement")
     axes[0, 1].set_title("seat absolute acceleration")
     axes[0, 1].legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+#: Samples drawn per track at the most in the profile panel of :func:`plot_road_analysis` (every k-th).
+MAX_PROFILE_POINTS = 20000
+
+
+def plot_road_analysis(analysis):
+    """A measured road: its profile, its PSD against the ISO 8608 classes, and its IRI per segment.
+
+    Parameters
+    ----------
+    analysis : busctrl.road.assessment.RoadAnalysis
+        The result of :func:`busctrl.road.assessment.analyze_road`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three panels: the elevation of each track [mm] against distance [m]; the displacement PSD
+        ``G_d(n)`` [m³] of each track (Welch) and its power-law fit, over the ISO 8608 classes A-H
+        (log-log, cycle/m, the wavelength on a top axis; class boundaries at half and twice each
+        class's mean, waviness 2); the IRI [m/km] of every segment, per track.
+    """
+    profile = analysis.profile
+    fig, axes = plt.subplots(3, 1, figsize=(9, 10))
+    step = max(1, profile.n_samples // MAX_PROFILE_POINTS)
+    for name in profile.tracks:
+        axes[0].plot(profile.x_m[::step], 1e3 * profile.track(name)[::step], lw=0.7, label=f"{name} track")
+    axes[0].set_xlabel("distance [m]")
+    axes[0].set_ylabel("elevation [mm]")
+    axes[0].set_title(f"{profile.source}: {profile.length_m:g} m at {1e3 * profile.dx_m:g} mm spacing")
+    axes[0].legend(fontsize=8)
+    ax = axes[1]
+    n_all = np.concatenate([t.psd_n_cpm[1:] for t in analysis.tracks.values()] or [np.array([0.01, 10.0])])
+    n = np.geomspace(max(n_all.min(), 1e-3), n_all.max(), 100)
+    edges = [lo for lo, _ in class_limits().values()][1:]
+    for edge in edges:
+        ax.loglog(n, edge * (n / ISO8608_N0) ** -2.0, color="0.6", lw=0.6)
+    for letter, (lo, hi) in class_limits().items():
+        mid = math.sqrt(lo * hi) if lo > 0 and math.isfinite(hi) else (hi / 2 if lo == 0 else lo * 2)
+        ax.text(n[-1], mid * (n[-1] / ISO8608_N0) ** -2.0, f" {letter}", fontsize=8, va="center", color="0.4")
+    for name, t in analysis.tracks.items():
+        line, = ax.loglog(t.psd_n_cpm[1:], t.psd_gd_m3[1:], lw=0.7, label=f"{name} (Welch)")
+        if t.iso8608 is not None:
+            f = t.iso8608
+            band = np.geomspace(*f.band_cpm, 50)
+            ax.loglog(band, f.psd(band), "--", color=line.get_color(), lw=1.5,
+                      label=f"{name} fit: class {f.road_class}, G_d(n0) = {1e6 * f.gd_n0_m3:.3g}e-6 m³, w = "
+                            f"{f.waviness:.2f}")
+    ax.set_xlabel("spatial frequency n [cycle/m]")
+    ax.set_ylabel("G_d(n) [m³]")
+    inverse = (lambda x: 1.0 / np.maximum(x, 1e-12), lambda x: 1.0 / np.maximum(x, 1e-12))  # n ↔ wavelength
+    top = ax.secondary_xaxis("top", functions=inverse)
+    top.set_xlabel("wavelength [m]", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    ax = axes[2]
+    for name, t in analysis.tracks.items():
+        edges_m = [s.start_m for s in t.segments] + [t.segments[-1].end_m]
+        ax.stairs([s.iri_m_km for s in t.segments], edges_m, lw=1.2, label=f"{name}: IRI {t.iri_m_km:.2f} m/km")
+    ax.set_xlabel("distance [m]")
+    ax.set_ylabel("IRI [m/km]")
+    ax.set_title(f"IRI per {analysis.segment_m:g} m segment (ASTM E1926); MRI {analysis.mri_m_km:.2f} m/km")
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

@@ -179,6 +179,8 @@ class ISO8608Fit:
         Welch segment length [m]; ``n_averages`` segments (50 % overlap).
     band_n_cpm, band_gd_m3 : numpy.ndarray
         The third-octave bands' abscissae [cycle/m] and mean PSD [m³], shape ``(n_bands,)``.
+    band_rms_m : float
+        RMS elevation over ``band_cpm`` [m], the Welch PSD integrated over its bins.
     """
 
     gd_n0_m3: float
@@ -193,6 +195,7 @@ class ISO8608Fit:
     n_averages: int
     band_n_cpm: np.ndarray
     band_gd_m3: np.ndarray
+    band_rms_m: float
 
     def psd(self, n_cpm) -> np.ndarray:
         """The fitted ``G_d(n)`` [m³] at ``n_cpm`` [cycle/m]."""
@@ -204,7 +207,8 @@ class ISO8608Fit:
                 "band_cpm": list(self.band_cpm), "gd_n0_rel_std": self.gd_n0_rel_std,
                 "waviness_std": self.waviness_std, "departure_log10": self.departure_log10,
                 "departure_expected_log10": self.departure_expected_log10, "segment_m": self.segment_m,
-                "n_averages": self.n_averages, "n_bands": int(self.band_n_cpm.size)}
+                "n_averages": self.n_averages, "n_bands": int(self.band_n_cpm.size),
+                "band_rms_m": self.band_rms_m}
 
 
 def _bands(n: np.ndarray, lo: float, hi: float) -> list[np.ndarray]:
@@ -297,4 +301,4 @@ def fit_iso8608(elevation_m, dx_m: float, *, segment_m: float | None = None,
                       departure_log10=float(np.sqrt(np.mean(resid**2)) / math.log(10)),
                       departure_expected_log10=float(np.sqrt(np.mean(var) * (x.size - 2) / x.size) / math.log(10)),
                       segment_m=nper * dx_m, n_averages=int(n_avg), band_n_cpm=ISO8608_N0 * np.exp(x),
-                      band_gd_m3=means)
+                      band_gd_m3=means, band_rms_m=float(math.sqrt(np.sum(g[(n >= lo) & (n <= hi)]) * n[1])))

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,8 @@ import numpy as np
 from busctrl.errors import ParameterError
 from busctrl.road.inputs import TRACKS
 
-__all__ = ["LENGTH_UNITS", "MeasuredProfile", "read_profile", "write_profile"]
+__all__ = ["LENGTH_UNITS", "EXAMPLE_PROFILES", "MeasuredProfile", "read_profile", "write_profile",
+           "example_profile", "example_profile_path"]
 
 #: Length units a column name may end with, and their value in metres.
 LENGTH_UNITS: dict[str, float] = {
@@ -47,6 +49,9 @@ LENGTH_UNITS: dict[str, float] = {
 _UNIFORM_TOL = 1e-3
 
 _QUANTITIES = ("x", "left", "right", "z")
+
+#: The example profiles shipped in :mod:`busctrl.roads` (synthetic, labelled so in their headers).
+EXAMPLE_PROFILES: tuple[str, ...] = ("iso_c_200m", "city_street_300m")
 
 
 @dataclass(frozen=True)
@@ -321,3 +326,16 @@ def write_profile(profile: MeasuredProfile, path: str | os.PathLike, *, unit: st
     data = np.column_stack([profile.x_m, profile.left_m / scale, profile.right_m / scale])
     lines += [f"{x!r},{left!r},{right!r}" for x, left, right in data.tolist()]
     Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def example_profile_path(name: str) -> Path:
+    """The file of a shipped example profile, ``name`` one of :data:`EXAMPLE_PROFILES` (``.csv`` optional)."""
+    stem = str(name).removesuffix(".csv")
+    if stem not in EXAMPLE_PROFILES:
+        raise ParameterError(f"example profile = {name!r}: expected one of {', '.join(EXAMPLE_PROFILES)}")
+    return Path(str(resources.files("busctrl.roads") / f"{stem}.csv"))
+
+
+def example_profile(name: str) -> MeasuredProfile:
+    """A shipped example profile (synthetic; see :mod:`busctrl.roads`), read by :func:`read_profile`."""
+    return read_profile(example_profile_path(name))
