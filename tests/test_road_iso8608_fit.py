@@ -97,7 +97,9 @@ def test_busctrls_own_synthesis_is_classed_c():
 
 def test_refusals():
     with pytest.raises(ParameterError, match="fewer than 3 third-octave bands"):
-        fit_iso8608(np.random.default_rng(0).normal(size=100), 0.5)
+        fit_iso8608(np.random.default_rng(0).normal(size=100), 2.0)  # 198 m at 2 m: 0.08-0.125 cycle/m
+    with pytest.raises(ParameterError, match="more than an octave above n0"):
+        fit_iso8608(np.random.default_rng(0).normal(size=100), 0.5)  # 49.5 m: segments of 12 m, from 0.32
     with pytest.raises(ParameterError, match="PSD is zero"):
         fit_iso8608(0.01 * np.arange(4000.0), 0.05)
     with pytest.raises(ParameterError, match="segment_m"):

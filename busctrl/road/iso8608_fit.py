@@ -18,7 +18,8 @@ The estimate, step by step (:func:`fit_iso8608`):
    and a long one resolves 0.011 cycle/m).
 2. **Band of the fit**: ``n_lo = max(0.011, 4/L_seg)`` (the first bins carry the detrending and the
    window's leakage) to ``n_hi = min(2.83, 1/(4·dx))`` (half the Nyquist frequency: a profilometer's
-   anti-alias filter and any resampling act above it).
+   anti-alias filter and any resampling act above it). ``n_lo`` must lie within an octave of ``n0``
+   (segments of 20 m or more, a profile of about 80 m or more): ``G_d(n0)`` is not extrapolated further.
 3. **Third-octave bands** centred on ``n0·2^(j/3)``, inside that band: the mean PSD of the Welch bins
    in each.
 4. **Generalised least squares in log-log.** A band mean over ``m`` bins of ``K`` overlapping
@@ -62,6 +63,7 @@ __all__ = [
 ISO8608_FIT_BAND_CPM: tuple[float, float] = (0.011, 2.83)
 _MIN_BANDS = 3  # two parameters and at least one degree of freedom left for the departure
 _FLAT_RMS_M = 1e-9  # [m] detrended RMS below any profilometer's resolution: the profile is flat or a ramp
+_MAX_LOW_END = 2.0  # the fit's band must start within an octave of n0: G_d(n0) is never extrapolated further
 _LOW_BINS = 4  # the fit starts this many Welch bins above zero: below, the detrending and the leakage dominate
 _KERNEL_BINS, _KERNEL_STEPS = 8, 8  # the spectral window's extent [bins] and quadrature points per bin
 
@@ -279,6 +281,11 @@ def fit_iso8608(elevation_m, dx_m: float, *, segment_m: float | None = None,
     n_avg = 1 + (np.size(elevation_m) - nper) // (nper - nper // 2)
     lo = max(band_cpm[0], _LOW_BINS / (nper * dx_m))
     hi = min(band_cpm[1], 1.0 / (4.0 * dx_m))
+    if lo > _MAX_LOW_END * ISO8608_N0:
+        raise ParameterError(f"profile of {length:g} m: its PSD resolves from {lo:.3g} cycle/m, more than an octave "
+                             f"above n0 = {ISO8608_N0:g} cycle/m where ISO 8608 classes a road; the fit needs Welch "
+                             f"segments of {_LOW_BINS / (_MAX_LOW_END * ISO8608_N0):g} m or more (a profile of about "
+                             "4 times that)")
     groups = _bands(n, lo, hi) if hi > lo else []
     if len(groups) < _MIN_BANDS:
         raise ParameterError(f"profile of {length:g} m at {dx_m:g} m spacing: its PSD resolves {lo:.3g}–{hi:.3g} "
