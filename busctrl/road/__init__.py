@@ -6,5 +6,7 @@
 :mod:`busctrl.road.shaping`            road shaping filters, Padé axle delays
 :mod:`busctrl.road.measured`           measured profiles per wheel track, read from and written to files
 :mod:`busctrl.road.iri`                the International Roughness Index (ASTM E1926)
+:mod:`busctrl.road.iso8608_fit`        the ISO 8608 class of a profile: its PSD fitted by a power law
+:mod:`busctrl.road.assessment`         what a measured road is: IRI, RMS, class per track and segment
 =====================================  ==================================================
 """

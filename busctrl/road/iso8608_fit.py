@@ -1,6 +1,6 @@
 """The ISO 8608 class of a measured profile: its displacement PSD fitted by a power law.
 
-ISO 8608 (clause 5 and Annex C) describes a road by its one-sided spatial displacement PSD
+ISO 8608 describes a road by its one-sided spatial displacement PSD
 ``G_d(n)`` [m³] at spatial frequency ``n`` [cycle/m], fitted by a straight line in log-log,
 
 .. math::
