@@ -110,3 +110,15 @@ def test_cli_refuses_bad_files_in_one_line(tmp_path, capsys, text, message):
     assert main(["road", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{path}, {message}" in err
+
+
+def test_a_synthesized_class_c_road_is_classed_c(capsys):
+    # busctrl's own synthesis (eqs 19-22) read along the road: 60 s at 80 km/h is 1.3 km
+    assert main(["road", "--road", "iso-C", "--duration", "60", "--json", "--seed", "4"]) == 0
+    out = json.loads(capsys.readouterr().out)["iso8608"]
+    for side in ("left", "right"):
+        fit = out[side]
+        assert fit["road_class"] == "C"
+        # within the stated scatter (3 σ of ln G_d(n0); the band stays inside the road's 0.0225-2.25 cycle/m)
+        assert abs(np.log(fit["gd_n0_m3"] / 256e-6)) < 3 * fit["gd_n0_rel_std"]
+        assert fit["band_cpm"][1] <= 2.25

@@ -26,10 +26,12 @@ from busctrl.cli._common import (
     seed_type,
     time_grid,
 )
+from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_HARMONIC, check_memory
 from busctrl.metrics import IRI, MRI
 from busctrl.plots.road import plot_road_profile, profile_psd
 from busctrl.road.assessment import RoadAnalysis, analyze_road
+from busctrl.road.iso8608_fit import ISO8608_FIT_BAND_CPM, fit_iso8608
 from busctrl.road.measured import EXAMPLE_PROFILES, example_profile_path, read_profile
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, synthesize
 
@@ -93,7 +95,28 @@ def road_summary(profile) -> dict:
         # Welch estimate over eq. 23, averaged over the band's frequency bins, per track (1 = perfect;
         # the arithmetic mean, because the periodogram's log is biased low)
         "psd_ratio_mean": {"left": float(np.mean(ratio[0])), "right": float(np.mean(ratio[1]))},
+        "iso8608": _synthetic_class(profile),
     }
+
+
+def _synthetic_class(profile) -> dict:
+    """The ISO 8608 fit of the synthesized front-left track, read along the road (``x = V t``), per track.
+
+    The fit's band is kept inside the road's own band (``band_hz / V`` in cycle/m); a record too short for the
+    fit says why instead.
+    """
+    road = profile.road
+    dx = road.speed * (profile.t[-1] - profile.t[0]) / (profile.t.size - 1)
+    band = (max(ISO8608_FIT_BAND_CPM[0], road.band_hz[0] / road.speed),
+            min(ISO8608_FIT_BAND_CPM[1], road.band_hz[1] / road.speed))
+    out = {}
+    for side in ("left", "right"):
+        wheel = min((w for w in profile.wheels if w.endswith(f"_{side}")), key=profile.delays.__getitem__)
+        try:
+            out[side] = fit_iso8608(profile.wheel(wheel), dx, band_cpm=band).as_json()
+        except ParameterError as exc:
+            out[side] = {"note": str(exc)}
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -124,6 +147,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{w:>12} {1e3 * s['rms_m']:>10.3f} {1e3 * s['peak_m']:>10.3f} {s['velocity_rms_m_s']:>15.4f}")
     g = summary["psd_ratio_mean"]
     print(f"Welch PSD / eq. 23 (mean over the band): left {g['left']:.3f}, right {g['right']:.3f}")
+    for side, fit in summary["iso8608"].items():
+        if "road_class" in fit:
+            print(f"ISO 8608 fit of the {side} track along the road: class {fit['road_class']}, G_d(n0) "
+                  f"{1e6 * fit['gd_n0_m3']:.2f}e-6 m³ (±{100 * fit['gd_n0_rel_std']:.0f} %), w {fit['waviness']:.2f}")
     return 0
 
 
