@@ -223,6 +223,17 @@ def iri(profile: MeasuredProfile | np.ndarray, dx_m: float | None = None, *,
     float or numpy.ndarray or dict
         For an array: the IRI (a float, or one per segment with ``segment_m``). For a profile: that,
         per track name.
+
+    Examples
+    --------
+    A ramp has no roughness (rounding only); a 5 m wave of 2 mm amplitude, 800 m long:
+
+    >>> import numpy as np
+    >>> x = np.arange(16001) * 0.05
+    >>> round(iri(0.02 * x, 0.05), 9)
+    0.0
+    >>> round(iri(0.002 * np.sin(2 * np.pi * x / 5.0), 0.05), 2)
+    1.86
     """
     if isinstance(profile, MeasuredProfile):
         return {t: iri(profile.track(t), profile.dx_m, segment_m=segment_m) for t in profile.tracks}

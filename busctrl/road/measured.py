@@ -54,7 +54,7 @@ _QUANTITIES = ("x", "left", "right", "z")
 EXAMPLE_PROFILES: tuple[str, ...] = ("iso_c_200m", "city_street_300m")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared by identity: == on arrays has no single truth value
 class MeasuredProfile:
     """A longitudinal road profile per wheel track, uniformly spaced from distance 0.
 
@@ -69,6 +69,13 @@ class MeasuredProfile:
         The file name or a description.
     notes : tuple of str
         What was done to the data on the way in (resampling, a shifted origin, ...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = MeasuredProfile(dx_m=0.25, left_m=np.zeros(5), right_m=np.ones(5), source="example")
+    >>> p.length_m, p.n_samples, float(p.track("right")[0])
+    (1.0, 5, 1.0)
     """
 
     dx_m: float
