@@ -218,20 +218,51 @@ def _parse_cell(text: str, delimiter: str | None, where: str) -> float:
     return value
 
 
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8-sig")  # -sig: a byte-order mark is dropped
+    except FileNotFoundError:
+        raise ParameterError(f"{path}: no such profile file") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read the profile file ({exc.strerror})") from None
+
+
+def _parse_rows(name: str, header: list[str], delimiter: str | None, data: list[tuple[int, str]]) -> np.ndarray:
+    """The data rows, cell by cell: the first bad cell is refused with its line and column."""
+    ncol = len(header)
+    rows = []
+    for number, line in data:
+        cells = _split(line, delimiter)
+        if len(cells) < ncol:
+            raise ParameterError(f"{name}, line {number}, column {len(cells) + 1} ({header[len(cells)]}): missing "
+                                 f"cell ({len(cells)} cells, the header has {ncol} columns)")
+        if len(cells) > ncol:
+            raise ParameterError(f"{name}, line {number}, column {ncol + 1}: {len(cells)} cells, the header "
+                                 f"has {ncol} columns")
+        rows.append([_parse_cell(c, delimiter, f"{name}, line {number}, column {j} ({header[j - 1]})")
+                     for j, c in enumerate(cells, start=1)])
+    return np.asarray(rows, dtype=float).reshape(len(rows), ncol)
+
+
+def _fast_rows(delimiter: str | None, ncol: int, data: list[tuple[int, str]]) -> np.ndarray | None:
+    """The data rows by :func:`numpy.loadtxt` when every cell is a finite number, else ``None``."""
+    try:
+        table = np.loadtxt([line for _, line in data], delimiter=delimiter, ndmin=2, dtype=float)
+    except ValueError:
+        return None
+    if table.shape != (len(data), ncol) or not np.all(np.isfinite(table)):
+        return None
+    return table
+
+
 def _read_rows(path: Path) -> tuple[list[str], list[tuple[str, float]], np.ndarray, list[int]]:
     """Header cells, columns, the table (rows × columns, SI) and each row's line number."""
     name = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # -sig: a byte-order mark is dropped
-    except FileNotFoundError:
-        raise ParameterError(f"{name}: no such profile file") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"{name}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise ParameterError(f"{name}: cannot read the profile file ({exc.strerror})") from None
+    text = _read_text(path)
     header = None
-    rows: list[list[float]] = []
-    line_numbers: list[int] = []
+    data: list[tuple[int, str]] = []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -240,25 +271,19 @@ def _read_rows(path: Path) -> tuple[list[str], list[tuple[str, float]], np.ndarr
             delimiter = _sniff_delimiter(line)
             header = _split(line, delimiter)
             columns = _parse_header(header, f"{name}, line {number}")
-            continue
-        cells = _split(line, delimiter)
-        if len(cells) < len(columns):
-            raise ParameterError(f"{name}, line {number}, column {len(cells) + 1} ({header[len(cells)]}): missing "
-                                 f"cell ({len(cells)} cells, the header has {len(columns)} columns)")
-        if len(cells) > len(columns):
-            raise ParameterError(f"{name}, line {number}, column {len(columns) + 1}: {len(cells)} cells, the header "
-                                 f"has {len(columns)} columns")
-        rows.append([_parse_cell(c, delimiter, f"{name}, line {number}, column {j} ({header[j - 1]})")
-                     for j, c in enumerate(cells, start=1)])
-        line_numbers.append(number)
+        else:
+            data.append((number, line))
     if header is None:
         raise ParameterError(f"{name}, line 1: no header (the file is empty or has only # comments); expected "
                              "a header such as x_m,left_m,right_m")
-    if len(rows) < 2:
-        where = f"line {line_numbers[0]}" if rows else f"line {len(text.splitlines()) or 1}"
-        raise ParameterError(f"{name}, {where}: {len(rows)} sample(s); a profile needs at least 2")
-    table = np.asarray(rows) * np.array([scale for _, scale in columns])
-    return header, columns, table, line_numbers
+    # numpy reads a clean file fast; any file it cannot read is read again cell by cell to name the bad one
+    table = _fast_rows(delimiter, len(columns), data) if len(data) >= 2 else None
+    if table is None:
+        table = _parse_rows(name, header, delimiter, data)
+    if len(data) < 2:
+        where = f"line {data[0][0]}" if data else f"line {len(text.splitlines()) or 1}"
+        raise ParameterError(f"{name}, {where}: {len(data)} sample(s); a profile needs at least 2")
+    return header, columns, table * np.array([scale for _, scale in columns]), [n for n, _ in data]
 
 
 def read_profile(path: str | os.PathLike) -> MeasuredProfile:
