@@ -29,9 +29,10 @@ Speed: the recursion is linear and time-invariant, so it is diagonalised once,
 ``A = W Λ W⁻¹``: each mode ``q_m`` obeys ``q_{m,i+1} = e^{λ_m dt} q_{m,i} + β_m u_i`` with
 ``β_m = (e^{λ_m dt} − 1)/λ_m · (W⁻¹B)_m``, a first-order recursive filter run by
 :func:`scipy.signal.lfilter` in compiled code, its initial state the modal coordinates of the
-standard's initial state. The four one-pole filters are exact (no polynomial of the poles is
-formed, whose coefficients would be ill-conditioned at fine spacing); against the standard's
-per-sample recursion they agree to about 1e-12 relative (benchmark ``iri``).
+standard's initial state; each complex pair of modes runs as one real second-order filter. No
+polynomial of all four poles is formed (its coefficients would be ill-conditioned at fine spacing,
+the poles crowding near 1); against the standard's per-sample recursion the IRI agrees to about
+1e-14 relative (benchmark ``iri``).
 
 Segments (``segment_m``): the filter runs once over the whole profile; step ``i`` (from ``x_i`` to
 ``x_{i+1}`` on the smoothed profile) belongs to the segment that holds its middle, and a segment's
