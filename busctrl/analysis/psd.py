@@ -36,7 +36,7 @@ from busctrl.analysis.quadrature import Quadrature
 from busctrl.errors import ParameterError
 from busctrl.metrics import psd_unit
 from busctrl.model.vehicle import Vehicle
-from busctrl.road.inputs import road_inputs, track_phasors, vehicle_of
+from busctrl.road.inputs import road_inputs, track_phasors, track_power, vehicle_of
 from busctrl.road.inputs import track_transfer as _combine_tracks
 from busctrl.road.shaping import check_road
 from busctrl.signals import signal_unit
@@ -252,7 +252,7 @@ def psd_values(sys: ct.StateSpace, f_hz: Sequence[float] | np.ndarray, outputs: 
     f = _check_f(f_hz)
     needed, weighted = _split_outputs(sys, outputs)
     H = track_transfer(sys, f, needed, speed=float(road.speed), vehicle=vehicle)  # type: ignore[attr-defined]
-    S = np.sum(np.abs(H) ** 2, axis=1) * np.asarray(road.psd(f), dtype=float)[None, :]  # type: ignore[attr-defined]
+    S = track_power(H, road, f)
     if any(seat is not None for seat in weighted):
         wk2 = np.abs(wk_weighting(f)) ** 2
         for k, seat in enumerate(weighted):

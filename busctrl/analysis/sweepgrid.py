@@ -20,7 +20,7 @@ from scipy.stats import qmc
 
 from busctrl.errors import ParameterError
 from busctrl.model.vehicle import Vehicle
-from busctrl.road.profiles import iso8608_road, paper_road
+from busctrl.road.spec import is_road_name, make_road
 
 __all__ = [
     "ROADS",
@@ -65,12 +65,9 @@ def make_sweep_road(name: str, speed: float, *, what: str = "roads") -> Any:
     road object
         :func:`busctrl.road.profiles.paper_road` or :func:`busctrl.road.profiles.iso8608_road`.
     """
-    if name == "johannesson":
-        return paper_road(speed)
-    if isinstance(name, str) and name.lower().startswith("iso-") and name[4:].upper() in "ABCDEFGH" \
-            and len(name) == 5:
-        return iso8608_road(name[4:].upper(), speed)
-    raise ParameterError(f"{what} = {name!r}: unknown road; expected one of {', '.join(ROADS)}")
+    if not (isinstance(name, str) and is_road_name(name)):  # the sweep's engine takes stationary random roads
+        raise ParameterError(f"{what} = {name!r}: unknown road; expected one of {', '.join(ROADS)}")
+    return make_road(name, speed, what=what)
 
 
 def _canonical_road(name: Any, what: str) -> str:

@@ -27,16 +27,14 @@ from busctrl.model.matrices import assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
 from busctrl.plain import plain
-from busctrl.road.profiles import ISO8608Road, JohannessonRoad, iso8608_road, paper_road
+from busctrl.road.driven import EventRoad, MeasuredRoad
+from busctrl.road.profiles import PowerLawRoad
+from busctrl.road.spec import make_road as make_spec_road
 
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
            "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
            "check_stable_vehicle", "make_road", "time_grid"]
-
-#: What ``--road`` accepts.
-_ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
-
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE.toml", default=None,
@@ -55,28 +53,31 @@ def add_undamped_argument(parser: argparse.ArgumentParser | argparse._ArgumentGr
 
 
 def add_road_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
-    """``--road johannesson|iso-A..iso-H`` and ``--speed-kmh`` (read by :func:`make_road`)."""
-    parser.add_argument("--road", default="johannesson", metavar="johannesson|iso-A..iso-H",
-                        help="road PSD: the paper's eq. 23 (default) or an ISO 8608 class")
+    """``--road ROAD`` (a name, a file, an event or BASE+EVENT) and ``--speed-kmh`` (read by :func:`make_road`)."""
+    parser.add_argument("--road", default="johannesson", metavar="ROAD",
+                        help="the road: johannesson (the paper's eq. 23, default) or iso-A..iso-H (ISO 8608); a "
+                             "profile file (.csv, .txt, .dat, or .crg for OpenCRG); an event such as "
+                             "hump:shape=circular,length=3.7,height=0.075,at=20 (also table:, pothole:, step:, "
+                             "cleat:); or BASE+EVENT, e.g. iso-C+pothole:length=0.5,depth=0.04,at=30")
     parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
 
 
-def make_road(name: str, speed_kmh: float) -> JohannessonRoad | ISO8608Road:
-    """The road of ``--road`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed_kmh`` [km/h].
+def make_road(name: str, speed_kmh: float, vehicle: Vehicle | None = None,
+              seed: int = 0) -> PowerLawRoad | MeasuredRoad | EventRoad:
+    """The road of ``--road`` at ``speed_kmh`` [km/h] (:func:`busctrl.road.spec.make_road`).
+
+    ``vehicle`` places the wheel tracks on an OpenCRG surface (its front tyres' half-track);
+    ``seed`` draws a random base road under events.
 
     Raises
     ------
     ParameterError
-        An unknown road or a speed that is not positive.
+        An unknown road, a bad file or event, or a speed that is not positive.
     """
     speed = float(speed_kmh) / 3.6
     if not speed > 0:
         raise ParameterError(f"--speed-kmh = {speed_kmh!r} km/h: must be positive")
-    if name == "johannesson":
-        return paper_road(speed)
-    if name.lower().startswith("iso-"):
-        return iso8608_road(name, speed)
-    raise ParameterError(f"--road = {name!r}: expected one of {', '.join(_ROADS)}")
+    return make_spec_road(name, speed, vehicle=vehicle, seed=seed, what="--road")
 
 
 def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0,

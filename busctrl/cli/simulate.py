@@ -30,6 +30,7 @@ from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
 from busctrl.model.bus import build_bus
 from busctrl.plots.road import plot_seat_time_histories
+from busctrl.road.driven import ProfileRoad
 from busctrl.road.profiles import synthesize
 
 __all__ = ["register", "run", "simulate_seats"]
@@ -54,13 +55,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_undamped_argument(parser)
     add_road_arguments(parser)
     parser.add_argument("--seed", type=seed_type, default=0, help="random-phase seed (default 0)")
-    parser.add_argument("--duration", type=float, default=20.0, metavar="S",
-                        help="analysed record length [s] (default 20)")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="analysed record length [s] (default 20; on a profile file the whole profile)")
     parser.add_argument("--sample-rate-hz", type=float, default=1000.0,
                         help="sampling rate [Hz], more than twice the road's upper band edge (default 1000)")
-    parser.add_argument("--settle", type=float, default=DEFAULT_SETTLE_S, metavar="S",
+    parser.add_argument("--settle", type=float, default=None, metavar="S",
                         help="simulate S seconds before the analysed record and leave them out of the statistics "
-                             f"and the plot (default {DEFAULT_SETTLE_S:g}; 0 analyses the start from rest)")
+                             f"and the plot (default {DEFAULT_SETTLE_S:g} on a random road, 0 on a file or an "
+                             "event, which start from rest at the profile's first sample)")
     parser.add_argument("--compare", action="store_true",
                         help="also simulate without absorbers on the same road and plot both (Figs 12, 13)")
     add_plot_argument(parser, help="save the seat time histories (the analysed record)")
@@ -70,7 +72,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def simulate_seats(params, absorbers, *, suspension_damping: bool, road, t, seed: int, progress: bool = False):
     """Simulate the seat outputs of one configuration; returns ``(profile, TimeResponseData)``."""
-    profile = synthesize(road, t, vehicle=params, rng=seed)
+    profile = road.drive(t, params) if isinstance(road, ProfileRoad) else synthesize(road, t, vehicle=params, rng=seed)
     bus = build_bus(params, absorbers, suspension_damping=suspension_damping)
     outputs = [f"{q}_{s}" for s in bus.vehicle.seat_names for q in ("z", "a", "travel")]
     return profile, simulate(bus, profile, outputs=outputs, progress=progress)
@@ -84,14 +86,30 @@ def _after(resp, settle_s: float):
                                sysname=resp.sysname, issiso=False)
 
 
+def _run_defaults(args: argparse.Namespace, road) -> None:
+    """``--duration`` and ``--settle`` left out: 20 s after 20 s of settling on a random road; from rest on a
+    file or an event, over the whole of a file's profile (20 s on an event)."""
+    profile_road = isinstance(road, ProfileRoad)
+    if args.settle is None:
+        args.settle = 0.0 if profile_road else DEFAULT_SETTLE_S
+    if args.duration is None:
+        args.duration = 20.0
+        if profile_road and math.isfinite(road.length_m):
+            # the whole samples that fit on the profile (time_grid rounds the record to the sampling rate)
+            whole = math.floor((road.max_duration_s - args.settle) * args.sample_rate_hz * (1 - 1e-12))
+            args.duration = whole / args.sample_rate_hz
+
+
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
-    road = make_road(args.road, args.speed_kmh)
+    road = make_road(args.road, args.speed_kmh, params, args.seed)
+    _run_defaults(args, road)
     if not (math.isfinite(args.settle) and args.settle >= 0):
         raise ParameterError(f"--settle {args.settle!r} s: must be a finite number >= 0")
-    nyquist = 2 * road.band_hz[1]
-    if not args.sample_rate_hz > nyquist:
+    if isinstance(road, ProfileRoad):  # a file or an event: its length, not a band, limits the run
+        road.check_run(args.settle + args.duration)
+    elif not args.sample_rate_hz > (nyquist := 2 * road.band_hz[1]):
         raise ParameterError(f"--sample-rate-hz {args.sample_rate_hz:g} Hz: must exceed twice the road's upper band "
                              f"edge ({nyquist:g} Hz), or the road and the seat response are aliased")
     t = time_grid(args.duration, args.sample_rate_hz, settle_s=args.settle)
@@ -113,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")  # drawn into a file: no display needed
         fig = plot_seat_time_histories({label: _after(r, settle) for label, r in reversed(list(runs.items()))})
         model = "undamped" if args.undamped else "damped"
-        fig.suptitle(f"Seats on the random road ({args.road}, {args.speed_kmh:g} km/h, seed {args.seed}), "
+        fig.suptitle(f"Seats on the road {args.road} ({args.speed_kmh:g} km/h, seed {args.seed}), "
                      f"{model} model", y=1.02)
         fig.savefig(args.plot, dpi=120, bbox_inches="tight")
         plt.close(fig)
@@ -121,14 +139,18 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         out = {"absorbers": args.absorbers, "undamped": bool(args.undamped), "road": args.road,
                "speed_m_s": road.speed, "seed": args.seed, "duration_s": float(t[-1] - settle),
-               "sample_rate_hz": args.sample_rate_hz, "settle_s": settle, "band_hz": list(road.band_hz),
+               "sample_rate_hz": args.sample_rate_hz, "settle_s": settle,
+               "band_hz": None if isinstance(road, ProfileRoad) else list(road.band_hz),
                "seats": stats[main_label]}
         if len(stats) > 1:
             out["seats_without_absorbers"] = stats["without absorbers"]
         print_json(out)
         return 0
+    if isinstance(road, ProfileRoad):
+        print(f"road: {road.describe()}, at {args.speed_kmh:g} km/h")
     for label, st in stats.items():
         start = f"after {settle:g} s of settling (left out)" if settle else "from rest (start-up transient included)"
+        start = "from rest at the road's start" if isinstance(road, ProfileRoad) and not settle else start
         print(f"{label} ({'undamped' if args.undamped else 'damped'} model), {t[-1] - settle:g} s at "
               f"{args.sample_rate_hz:g} Hz {start}, seed {args.seed}:")
         print(f"{'seat':>7} {'z RMS [mm]':>11} {'z peak [mm]':>12} {'a RMS':>8} {'a peak':>8} {'a_w RMS':>8} "

@@ -12,7 +12,9 @@ the frequency domain ``road_rate = jω·road``.
 a unit sinusoid on each track, delays exact; any transfer matrix over the road inputs
 times it is the transfer from that track's profile (:func:`track_transfer`). The
 harmonic road (the same amplitude at every wheel, left and right in phase) is the sum of
-the two tracks (:func:`harmonic_road_input`).
+the two tracks (:func:`harmonic_road_input`). :func:`track_power` turns the per-track transfer
+into an output PSD on a random road: two independent tracks of one PSD each, or a measured road's
+2×2 spectral matrix with the cross-spectrum between its tracks.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ __all__ = [
     "check_speed",
     "harmonic_road_input",
     "track_phasors",
+    "track_power",
     "track_transfer",
     "vehicle_of",
 ]
@@ -163,3 +166,35 @@ def harmonic_road_input(
     if not (np.isfinite(a) and a >= 0):
         raise ParameterError(f"amplitude = {amplitude!r} m: must be a finite number >= 0")
     return a * track_phasors(omega, vehicle, speed).sum(axis=0)
+
+
+def track_power(H_tracks: np.ndarray, road: Any, f_hz: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Output PSD on a random road from the transfer per track: ``S = Σ_ij H_i Φ_ij H_j*``.
+
+    A road with a track spectral matrix (``road.track_psd_matrix(f_hz)``, shape (2, 2, n_f), e.g. a
+    :class:`~busctrl.road.driven.MeasuredRoad`) gives the full sum, cross-spectrum included; any
+    other road (:class:`~busctrl.road.profiles.PowerLawRoad`) has two independent tracks of one PSD
+    ``road.psd(f_hz)`` each, ``Φ = psd·I``, so ``S = (|H_left|² + |H_right|²)·psd`` (computed as
+    exactly that).
+
+    Parameters
+    ----------
+    H_tracks : ndarray of complex, shape (n_out, 2, n_f)
+        Transfer from each track's profile (:func:`track_transfer`) [output unit per m].
+    road : road object
+        ``.psd(f_hz)`` [m²/Hz, per track], or ``.track_psd_matrix(f_hz)`` [m²/Hz].
+    f_hz : array_like, shape (n_f,)
+        Frequencies [Hz].
+
+    Returns
+    -------
+    ndarray of float, shape (n_out, n_f)
+        One-sided output PSD [output unit²/Hz].
+    """
+    H = np.asarray(H_tracks)
+    f = np.asarray(f_hz, dtype=float)
+    matrix = getattr(road, "track_psd_matrix", None)
+    if matrix is None:
+        return np.sum(np.abs(H) ** 2, axis=1) * np.asarray(road.psd(f), dtype=float)[None, :]
+    G = np.asarray(matrix(f))  # (2, 2, n_f)
+    return np.einsum("oif,ijf,ojf->of", H, G, H.conj()).real

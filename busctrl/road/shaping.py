@@ -93,7 +93,11 @@ def check_road(road: object) -> tuple[float, float]:
     speed = road.speed  # type: ignore[attr-defined]
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
         raise ParameterError(f"road.speed = {speed!r} m/s: must be a positive finite number")
-    probe = np.asarray(road.psd(np.geomspace(f_min, f_max, 7)), dtype=float)  # type: ignore[attr-defined]
+    f_probe = np.geomspace(f_min, f_max, 7)
+    if hasattr(road, "track_psd_matrix"):  # a measured road: the tracks' own PSDs, the matrix's diagonal
+        probe = np.diagonal(np.asarray(road.track_psd_matrix(f_probe)), axis1=0, axis2=1).real.min(axis=1)
+    else:
+        probe = np.asarray(road.psd(f_probe), dtype=float)  # type: ignore[attr-defined]
     if probe.shape != (7,) or not np.all(np.isfinite(probe)) or np.any(probe <= 0):
         raise ParameterError(f"road.psd on the band {f_min}-{f_max} Hz gave {probe!r}: must be finite and > 0")
     return f_min, f_max
