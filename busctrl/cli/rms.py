@@ -25,8 +25,10 @@ from busctrl.cli._common import (
     seed_type,
     time_grid,
 )
+from busctrl.errors import ParameterError
 from busctrl.metrics import VDV, band_description
 from busctrl.plots.psd import plot_seat_psd
+from busctrl.road.driven import ProfileRoad
 
 __all__ = ["register", "run"]
 
@@ -69,7 +71,10 @@ def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
-    road = make_road(args.road, args.speed_kmh)
+    road = make_road(args.road, args.speed_kmh, params, args.seed)
+    if isinstance(road, ProfileRoad) and (args.compare or args.method != "spectral"):
+        raise ParameterError(f"--road {args.road}: a road from a file or an event takes --method spectral only (its "
+                             "estimated track spectrum); simulate the road itself with busctrl simulate --road ...")
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front

@@ -32,10 +32,14 @@ from busctrl.errors import ParameterError
 from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.measured import MeasuredProfile
 
-__all__ = ["DEFAULT_HALF_TRACK_M", "read_crg", "write_crg", "half_track_of"]
+__all__ = ["DEFAULT_HALF_TRACK_M", "EXAMPLE_CRG", "read_crg", "write_crg", "half_track_of"]
 
 #: Half-track used when no vehicle is given [m]: the paper's bus (tyres 1.0 m either side).
 DEFAULT_HALF_TRACK_M: float = 1.0
+
+#: The shipped example (synthetic, labelled so in its comment block): 80 m of an ISO 8608 class B road at
+#: 0.1 m spacing, tracks at v = ±1 m, with a 75 mm TRL circular hump from 30 m.
+EXAMPLE_CRG: Path = Path(__file__).resolve().parent.parent / "roads" / "synthetic_street_hump.crg"
 
 _FORMATS = ("LDFI", "LRFI", "KDBI", "KRBI")
 
