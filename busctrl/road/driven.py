@@ -219,12 +219,12 @@ class MeasuredRoad(ProfileRoad):
         p = self.profile
         kw = {"fs": 1.0 / p.dx_m, "window": "hann", "nperseg": self.segment_samples, "detrend": "linear"}
         z = p.elevation_m
-        n, _ = scipy.signal.welch(z[0], **kw)
+        n, G_ll = scipy.signal.welch(z[0], **kw)
         G = np.empty((2, 2, n.size), dtype=complex)
-        for i in range(2):
-            for j in range(2):
-                # scipy's csd(x, y) is E[X* Y]; G_ij = E[Z_i Z_j*] is csd(z_j, z_i)
-                G[i, j] = scipy.signal.csd(z[j], z[i], **kw)[1]
+        G[0, 0], G[1, 1] = G_ll, scipy.signal.welch(z[1], **kw)[1]
+        # scipy's csd(x, y) is E[X* Y], so G_lr = E[Z_l Z_r*] is csd(z_r, z_l); G_rl its conjugate (Hermitian)
+        G[0, 1] = scipy.signal.csd(z[1], z[0], **kw)[1]
+        G[1, 0] = np.conj(G[0, 1])
         return n, G
 
     @property
