@@ -62,12 +62,13 @@ def add_road_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup
     parser.add_argument("--speed-kmh", type=float, default=80.0, help="forward speed [km/h] (default 80)")
 
 
-def make_road(name: str, speed_kmh: float, vehicle: Vehicle | None = None,
-              seed: int = 0) -> PowerLawRoad | MeasuredRoad | EventRoad:
+def make_road(name: str, speed_kmh: float, vehicle: Vehicle | None = None, seed: int = 0, *,
+              stationary: bool = False) -> PowerLawRoad | MeasuredRoad | EventRoad:
     """The road of ``--road`` at ``speed_kmh`` [km/h] (:func:`busctrl.road.spec.make_road`).
 
     ``vehicle`` places the wheel tracks on an OpenCRG surface (its front tyres' half-track);
-    ``seed`` draws a random base road under events.
+    ``seed`` draws a random base road under events; ``stationary`` refuses anything but a random
+    road by name (for a command whose engine synthesizes its own random roads).
 
     Raises
     ------
@@ -77,7 +78,12 @@ def make_road(name: str, speed_kmh: float, vehicle: Vehicle | None = None,
     speed = float(speed_kmh) / 3.6
     if not speed > 0:
         raise ParameterError(f"--speed-kmh = {speed_kmh!r} km/h: must be positive")
-    return make_spec_road(name, speed, vehicle=vehicle, seed=seed, what="--road")
+    road = make_spec_road(name, speed, vehicle=vehicle, seed=seed, what="--road")
+    if stationary and not isinstance(road, PowerLawRoad):
+        raise ParameterError(f"--road {name!r}: this command works on a stationary random road (johannesson, "
+                             "iso-A..iso-H) that it synthesizes itself; drive a file or an event road with "
+                             "busctrl simulate --road ...")
+    return road
 
 
 def time_grid(duration_s: float, sample_rate_hz: float, *, settle_s: float = 0.0,

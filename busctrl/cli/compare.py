@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
                                  f"list of {', '.join(REGISTRY)}")
     sensors = None if args.sensors is None else _seats(args.sensors, vehicle, "--sensors")
-    comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
+    comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh, stationary=True),
                               strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
                               duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,
                               progress=True)

@@ -6,5 +6,9 @@
 :mod:`busctrl.road.shaping`            road shaping filters, Padé axle delays
 :mod:`busctrl.road.measured`           measured profiles per wheel track, read from and written to files
 :mod:`busctrl.road.iri`                the International Roughness Index (ASTM E1926)
+:mod:`busctrl.road.events`             road events: speed humps and tables, potholes, steps, cleats
+:mod:`busctrl.road.driven`             driving a measured profile or events; a measured road's track spectrum
+:mod:`busctrl.road.crg`                OpenCRG files (``.crg``), read and written
+:mod:`busctrl.road.spec`               one road by name or spec (``--road``)
 =====================================  ==================================================
 """

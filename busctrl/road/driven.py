@@ -93,6 +93,9 @@ class ProfileRoad:
         """One line for the user."""
         raise NotImplementedError
 
+    def __repr__(self) -> str:  # short: a profile's samples do not belong in a message
+        return f"{type(self).__name__}({self.describe()}, speed={self.speed:g} m/s)"
+
     def at_speed(self, speed: float) -> ProfileRoad:
         """The same road driven at ``speed`` [m/s]."""
         return replace(self, speed=speed)
@@ -165,7 +168,7 @@ def _profile_track(profile: MeasuredProfile, track: str) -> tuple[_Track, _Track
     return z, dz
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class MeasuredRoad(ProfileRoad):
     """A measured profile driven at ``speed`` [m/s]: time-domain inputs and an estimated track spectrum.
 
@@ -275,7 +278,7 @@ class MeasuredRoad(ProfileRoad):
             "busctrl simulate over this road")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class EventRoad(ProfileRoad):
     """Road events, on a flat road or on top of a measured profile or a random road, at ``speed`` [m/s].
 
