@@ -16,6 +16,7 @@ from busctrl.road.crg import EXAMPLE_CRG, half_track_of, read_crg, write_crg
 from busctrl.road.events import Hump
 from busctrl.road.measured import MeasuredProfile, read_profile, write_profile
 from busctrl.road.spec import make_road
+from busctrl.roads._make_crg import example_street
 
 
 def _profile(n: int = 600, dx: float = 0.05) -> MeasuredProfile:
@@ -91,6 +92,16 @@ def test_shipped_example():
         assert 0.060 < rise < 0.090
     hump = Hump(length=3.7, height=0.075, at=30.0)
     assert float(hump.elevation(x[crown]).mean()) == pytest.approx(0.0743, abs=5e-4)
+
+
+def test_shipped_example_is_its_recipe():
+    """busctrl.roads._make_crg writes the file again: the file holds the recipe's profile in single precision
+    (LRFI: 7 significant digits, so 1e-8 m on elevations below 0.1 m; bound 1e-7 m)."""
+    recipe = example_street()
+    shipped = read_crg(EXAMPLE_CRG)
+    assert shipped.n_samples == recipe.n_samples
+    assert np.max(np.abs(shipped.left_m - recipe.left_m)) < 1e-7
+    assert np.max(np.abs(shipped.right_m - recipe.right_m)) < 1e-7
 
 
 def test_simulate_over_the_shipped_crg(capsys):
