@@ -8,5 +8,9 @@
 :mod:`busctrl.road.iri`                the International Roughness Index (ASTM E1926)
 :mod:`busctrl.road.iso8608_fit`        the ISO 8608 class of a profile: its PSD fitted by a power law
 :mod:`busctrl.road.assessment`         what a measured road is: IRI, RMS, class per track and segment
+:mod:`busctrl.road.events`             road events: speed humps and tables, potholes, steps, cleats
+:mod:`busctrl.road.driven`             driving a measured profile or events; a measured road's track spectrum
+:mod:`busctrl.road.crg`                OpenCRG files (``.crg``), read and written
+:mod:`busctrl.road.spec`               one road by name or spec (``--road``)
 =====================================  ==================================================
 """
