@@ -32,6 +32,7 @@ from typing import Any
 
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
+from busctrl.model.nonlinear import NonlinearElements
 from busctrl.model.quantities import FINITE, NONNEGATIVE, POSITIVE, Validated, check_number, quantity
 from busctrl.model.toml_files import toml_string, write_atomic
 
@@ -246,6 +247,8 @@ class Vehicle:
     seats: tuple[Seat, ...] = ()
     name: str = "vehicle"
     description: str = ""
+    #: Optional end stops, curves and tyre lift-off (:mod:`busctrl.model.nonlinear`); empty: linear.
+    nonlinear: NonlinearElements = NonlinearElements()
 
     def __post_init__(self) -> None:
         if not isinstance(self.body, Body):
@@ -278,6 +281,21 @@ class Vehicle:
                 raise ParameterError(f"seats[{i}] ({seat.name}).x, y = ({seat.x!r}, {seat.y!r}) m: the same body "
                                      f"point as seat {points[(seat.x, seat.y)]!r}; seats need distinct positions")
             points[(seat.x, seat.y)] = seat.name
+        self._check_nonlinear()
+
+    def _check_nonlinear(self) -> None:
+        if not isinstance(self.nonlinear, NonlinearElements):
+            raise ParameterError(f"nonlinear = {self.nonlinear!r}: expected a busctrl.model.nonlinear.NonlinearElements")
+        for kind, names, parts in (("axles", self.axle_names, self.nonlinear.axles),
+                                   ("seats", self.seat_names, self.nonlinear.seats)):
+            for name, _ in parts:
+                if name not in names:
+                    raise ParameterError(f"nonlinear {kind}: {name!r} is not one of the vehicle's {kind} {list(names)}")
+
+    @property
+    def is_linear(self) -> bool:
+        """True when the vehicle has no nonlinear element (stops, curves, tyre lift-off)."""
+        return not self.nonlinear
 
     # --- names and geometry ------------------------------------------------------------
     @property
@@ -491,8 +509,8 @@ class Vehicle:
         if self.description:
             out["description"] = self.description
         out["body"] = part(self.body)
-        out["axles"] = [part(a) for a in self.axles]
-        out["seats"] = [part(s) for s in self.seats]
+        out["axles"] = [part(a) | self.nonlinear.axle(a.name).to_dict() for a in self.axles]
+        out["seats"] = [part(s) | self.nonlinear.seat(s.name).to_dict() for s in self.seats]
         return out
 
     def to_toml(self, path: str | os.PathLike[str]) -> None:
@@ -521,4 +539,15 @@ class Vehicle:
                 lines += ["", f"[[{table}]]", f"name = {fmt(p.name)}"]
                 lines += [f"{k} = {fmt(getattr(p, k))}  # {u}" for k, u in type(p).units().items()
                           if getattr(p, k) is not None]
+                extra = (self.nonlinear.axle(p.name) if table == "axles" else self.nonlinear.seat(p.name)).to_dict()
+                lines += [f"{k} = {_toml_value(v)}" for k, v in extra.items()]
         write_atomic(path, "\n".join(lines) + "\n")
+
+
+def _toml_value(value: Any) -> str:
+    """A nonlinear element's value as TOML: a boolean, an inline table or an array of rows."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, Mapping):
+        return "{ " + ", ".join(f"{k} = {float(v)!r}" for k, v in value.items()) + " }"
+    return "[" + ", ".join(f"[{float(a)!r}, {float(b)!r}]" for a, b in value) + "]"

@@ -55,6 +55,7 @@ from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters, iter_fields
 from busctrl.model.quantities import check_number
 from busctrl.model.toml_files import MAX_FILE_BYTES, read_toml
+from busctrl.model.nonlinear import AXLE_KEYS, SEAT_KEYS, NonlinearElements, axle_elements, seat_elements
 from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, check_part_name
 
 __all__ = [
@@ -116,6 +117,7 @@ def vehicle_from_dict(data: Mapping[str, Any], *, source: str = "vehicle") -> Ve
             label[key] = data[key]
     body = _make_part(Body, data["body"], "body")
     parts: dict[str, list[Any]] = {}
+    nonlinear: dict[str, list[Any]] = {"axles": [], "seats": []}
     for kind in ("axles", "seats"):
         entries = data.get(kind, [])
         if not isinstance(entries, list):
@@ -125,13 +127,28 @@ def vehicle_from_dict(data: Mapping[str, Any], *, source: str = "vehicle") -> Ve
             where = f"{kind}[{i}]"
             if isinstance(entry, Mapping) and isinstance(entry.get("name"), str):
                 where += f" ({entry['name']})"
+            entry, elements = _split_nonlinear(kind, entry, where)
             made.append(_make_part(_PART_TYPES[kind], entry, where))
+            if elements is not None:
+                nonlinear[kind].append((made[-1].name, elements))
         parts[kind] = made
     try:
         return Vehicle(body=body, axles=tuple(parts["axles"]), seats=tuple(parts["seats"]),
-                       name=label.get("name", "vehicle"), description=label.get("description", ""))
+                       name=label.get("name", "vehicle"), description=label.get("description", ""),
+                       nonlinear=NonlinearElements(tuple(nonlinear["axles"]), tuple(nonlinear["seats"])))
     except ParameterError as exc:
         raise ParameterError(f"{exc}") from None
+
+
+def _split_nonlinear(kind: str, entry: Any, where: str) -> tuple[Any, Any]:
+    """An axle or seat table without its optional nonlinear keys, and those elements (None if none)."""
+    if not isinstance(entry, Mapping):
+        return entry, None
+    keys = AXLE_KEYS if kind == "axles" else SEAT_KEYS
+    linear = {k: v for k, v in entry.items() if k not in keys}
+    if len(linear) == len(entry):
+        return entry, None
+    return linear, (axle_elements if kind == "axles" else seat_elements)(where, entry)
 
 
 def _refuse_unknown(source: str, where: str, table: Mapping[str, Any], allowed: Iterable[str]) -> None:
