@@ -20,8 +20,8 @@ points (``B_f = −M⁻¹ ∂d/∂q`` in the rate rows: a tension pulls the two 
     z_k+1 = Φ z_k + G0 f_k + G1 f_k+1,
 
 which is implicit in ``f_k+1`` through the element coordinates; it is solved at each step
-by fixed-point iteration (the coupling ``∂f/∂d · C_d G1`` is ~1e-3 for a 5e5 N/m stop on an
-80 kg seat at 1 kHz), with Newton's method as fallback. A step in which any element
+by Newton's method on the acting elements only (the laws are piecewise linear, so one or
+two iterations). A step in which any element
 changes state (a stop's contact starts or ends, a curve passes a row, a tyre lifts or
 lands) is redone in ``substeps`` equal sub-steps (default 16; the road's part of the
 coordinates is interpolated linearly inside the step), so that the kink of the force at
@@ -57,8 +57,8 @@ from busctrl.road.profiles import _uniform_step
 __all__ = ["ElementSet", "bus_elements", "nonlinear_response", "simulate_transient", "static_wheel_loads"]
 
 _G = 9.80665  # m/s², standard gravity (ISO 80000-3)
-_MAX_FIXED_POINT = 12
 _TOL = 1e-12  # relative change of the element forces at which an iteration has converged
+_TOL_N = 1e-9  # and absolute [N]: round-off of a curve's force minus its linear part is ~1e-11 N
 
 
 @dataclass(frozen=True)
@@ -125,7 +125,7 @@ class _Tables:
 
     def segment(self, v: np.ndarray) -> np.ndarray:
         """Segment index of every curve at its value ``v``."""
-        return np.count_nonzero(self.inner <= v[:, None], axis=1)
+        return np.count_nonzero(self.inner <= v[..., None], axis=-1)
 
     def extra(self, v: np.ndarray, seg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Curve force minus preload minus linear part, and its slope minus the linear coefficient."""
@@ -151,35 +151,38 @@ class _Forces:
         """Which piece of every element's law applies (changes mark a kink inside a step)."""
         parts = [(d > self.cr).astype(np.int64) + 2 * (-d > self.cb)]
         if self.spring.rows.size:
-            parts.append(self.spring.segment(d[self.spring.rows]))
+            parts.append(self.spring.segment(d[..., self.spring.rows]))
         if self.damper.rows.size:
-            parts.append(self.damper.segment(v[self.damper.rows]))
+            parts.append(self.damper.segment(v[..., self.damper.rows]))
         if self.tyre_rows.size:
             r = self.tyre_rows
-            parts.append((self.kt * d[r] + self.ct * v[r] > self.load).astype(np.int64))
-        return np.concatenate(parts)
+            parts.append((self.kt * d[..., r] + self.ct * v[..., r] > self.load).astype(np.int64))
+        return np.concatenate(parts, axis=-1)
 
     def __call__(self, d: np.ndarray, v: np.ndarray, jac: bool = False
                  ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-        """Forces and (``jac=True``) their derivatives by ``d`` and ``ḋ`` (diagonal)."""
+        """Forces and (``jac=True``) their derivatives by ``d`` and ``ḋ`` (diagonal).
+
+        ``d`` and ``v`` have the elements along their last axis (one step, or time-major records).
+        """
         over, under = d - self.cr, -d - self.cb
         f = self.kr * np.maximum(over, 0.0) - self.kb * np.maximum(under, 0.0)
         fd = self.kr * (over > 0) + self.kb * (under > 0) if jac else None
         fv = np.zeros_like(d) if jac else None
         for tab, x, deriv in ((self.spring, d, fd), (self.damper, v, fv)):
-            if tab.rows.size:
-                e, s = tab.extra(x[tab.rows], tab.segment(x[tab.rows]))
-                np.add.at(f, tab.rows, e)
+            if tab.rows.size:  # a coordinate has at most one curve of each kind: the rows are distinct
+                e, s = tab.extra(x[..., tab.rows], tab.segment(x[..., tab.rows]))
+                f[..., tab.rows] += e
                 if deriv is not None:
-                    np.add.at(deriv, tab.rows, s)
+                    deriv[..., tab.rows] += s
         if self.tyre_rows.size:
             r = self.tyre_rows
-            lin = self.kt * d[r] + self.ct * v[r]
+            lin = self.kt * d[..., r] + self.ct * v[..., r]
             lifted = lin > self.load
-            np.add.at(f, r, np.where(lifted, self.load - lin, 0.0))
+            f[..., r] += np.where(lifted, self.load - lin, 0.0)
             if jac:
-                np.add.at(fd, r, np.where(lifted, -self.kt, 0.0))
-                np.add.at(fv, r, np.where(lifted, -self.ct, 0.0))
+                fd[..., r] += np.where(lifted, -self.kt, 0.0)
+                fv[..., r] += np.where(lifted, -self.ct, 0.0)
         return f, fd, fv
 
 
@@ -195,20 +198,28 @@ def _foh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray
 
 def _solve_forces(forces: _Forces, d_free: np.ndarray, v_free: np.ndarray, S_d: np.ndarray, S_v: np.ndarray,
                   guess: np.ndarray) -> np.ndarray:
-    """``f = forces(d_free + S_d f, v_free + S_v f)``: fixed-point iteration, then Newton if that is slow."""
+    """``f = forces(d_free + S_d f, v_free + S_v f)`` by Newton's method.
+
+    The laws are piecewise linear, so a Newton step is exact once the pieces are right: usually
+    one or two steps. Only the rows of elements that act enter the linear solve (the others'
+    derivatives are zero: their rows of the Jacobian are the identity's).
+    """
     f = guess
-    for _ in range(_MAX_FIXED_POINT):
-        new = forces(d_free + S_d @ f, v_free + S_v @ f)[0]
-        if np.max(np.abs(new - f), initial=0.0) <= _TOL * (1.0 + np.max(np.abs(new), initial=0.0)):
-            return new
-        f = new
-    eye = np.eye(f.size)
-    for _ in range(50):  # piecewise-linear laws: Newton ends in a few iterations once the pieces settle
+    for _ in range(50):
         new, fd, fv = forces(d_free + S_d @ f, v_free + S_v @ f, jac=True)
-        step = np.linalg.solve(eye - fd[:, None] * S_d - fv[:, None] * S_v, new - f)
+        r = new - f
+        if np.max(np.abs(r), initial=0.0) <= _TOL_N + _TOL * np.max(np.abs(new), initial=0.0):
+            return new
+        act = np.flatnonzero((fd != 0) | (fv != 0))
+        step = r.copy()
+        if act.size:
+            # J = I − diag(fd) S_d − diag(fv) S_v; rows outside `act` are the identity's, so their step is r
+            J = -(fd[act, None] * S_d[act] + fv[act, None] * S_v[act])
+            rhs = r[act] - J @ r + J[:, act] @ r[act]
+            J_aa = J[:, act]
+            J_aa[np.diag_indices(act.size)] += 1.0
+            step[act] = np.linalg.solve(J_aa, rhs)
         f = f + step
-        if np.max(np.abs(step), initial=0.0) <= _TOL * (1.0 + np.max(np.abs(f), initial=0.0)):
-            return forces(d_free + S_d @ f, v_free + S_v @ f)[0]
     raise ParameterError("the element forces do not converge within a time step; the stops or curves are too "
                          "stiff for this step: use a shorter time step (a higher sample rate)")
 
