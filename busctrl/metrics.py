@@ -270,3 +270,23 @@ class SeatStatistics(dict):
 
     def __repr__(self) -> str:
         return f"SeatStatistics({dict.__repr__(self)}, method {self.method}, band {self.band})"
+
+
+# --- shock and transient metrics (appended; see busctrl.analysis.shock) ------------------------
+#: Acceleration dose ``D_z = (Σ A_i⁶)^(1/6)`` of the counted vertical peaks [m/s²] (ISO 2631-5 dose chain).
+ACCELERATION_DOSE = "acceleration_dose_m_s2"
+#: Daily equivalent static compression dose ``S_ed`` [MPa] (ISO 2631-5 dose chain).
+COMPRESSION_DOSE = "compression_dose_MPa"
+#: Risk factor ``R`` of the compression dose against the spine's ultimate strength [-] (ISO 2631-5 dose chain).
+RISK_FACTOR = "risk_factor"
+#: Whether ISO 2631-1 asks for VDV or MTVV alongside a_w (crest factor above 9).
+CREST_FACTOR_ABOVE_9 = "crest_factor_above_9"
+
+METRICS.update({m.key: m for m in (
+    Metric(ACCELERATION_DOSE, "acceleration_dose", "m/s²", "sixth-power sum of the counted vertical shock peaks"),
+    Metric(COMPRESSION_DOSE, "compression_dose", "MPa", "daily equivalent static compression dose S_ed"),
+    Metric(RISK_FACTOR, "risk_factor", "-", "ISO 2631-5 risk factor R of S_ed against the spine's strength"),
+    Metric(CREST_FACTOR_ABOVE_9, "crest_factor_above_9", "",
+           "crest factor above 9: ISO 2631-1 requires VDV or MTVV alongside a_w"),
+)})
+__all__ += ["ACCELERATION_DOSE", "COMPRESSION_DOSE", "RISK_FACTOR", "CREST_FACTOR_ABOVE_9"]
