@@ -28,7 +28,7 @@ from busctrl.metrics import (
 from busctrl.road.profiles import paper_road
 
 # the unit each key spells out at its end, written independently of busctrl.metrics
-_SUFFIX_UNITS = {"_m_s2": "m/s²", "_m": "m", "_N": "N", "_W": "W", "_m_s1_75": "m/s^1.75"}
+_SUFFIX_UNITS = {"_m_s2": "m/s²", "_m": "m", "_N": "N", "_W": "W", "_m_s1_75": "m/s^1.75", "_MPa": "MPa"}
 
 
 @pytest.fixture(scope="module")
