@@ -173,7 +173,8 @@ def crest_factor_note(crest: float | None) -> str | None:
     return None
 
 
-def transient_metrics(response: object, seats: Sequence[str] | None = None, **dose: float) -> dict[str, dict]:
+def transient_metrics(response: object, seats: Sequence[str] | None = None, *, settle_s: float = 0.0,
+                      **dose: float) -> dict[str, dict]:
     """Per seat: peak, RMS, a_w, VDV, MTVV, crest factor (:func:`~busctrl.analysis.simulation.seat_statistics`)
     and the dose chain of :func:`shock_dose`, with the crest-factor flag.
 
@@ -183,15 +184,18 @@ def transient_metrics(response: object, seats: Sequence[str] | None = None, **do
         With the outputs ``z_<seat>`` and ``a_<seat>``.
     seats : sequence of str, optional
         All seats in the response by default.
+    settle_s : float
+        Leave the first ``settle_s`` seconds out [s].
     **dose
         Keyword arguments of :func:`shock_dose` (``daily_exposure_s`` ...).
     """
-    stats = seat_statistics(response, seats)  # type: ignore[arg-type]
+    stats = seat_statistics(response, seats, settle_s=settle_s)  # type: ignore[arg-type]
     labels = list(response.output_labels)  # type: ignore[attr-defined]
     t = np.asarray(response.time)  # type: ignore[attr-defined]
     fs = (t.size - 1) / (t[-1] - t[0])
+    keep = t >= t[0] + settle_s - 1e-9 / fs
     for seat, entry in stats.items():
-        a = np.asarray(response.outputs)[labels.index(f"a_{seat}")]  # type: ignore[attr-defined]
+        a = np.asarray(response.outputs)[labels.index(f"a_{seat}")][keep]  # type: ignore[attr-defined]
         d = shock_dose(a, fs, **dose)
         entry[ACCELERATION_DOSE] = d.acceleration_dose_m_s2
         entry[COMPRESSION_DOSE] = d.compression_dose_MPa

@@ -26,6 +26,7 @@ from busctrl.cli._common import (
     seed_type,
     time_grid,
 )
+from busctrl.cli._transient import add_transient_arguments, run_transient, wants_transient
 from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
 from busctrl.model.bus import build_bus
@@ -65,6 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="also simulate without absorbers on the same road and plot both (Figs 12, 13)")
     add_plot_argument(parser, help="save the seat time histories (the analysed record)")
     add_json_argument(parser)
+    add_transient_arguments(parser)  # --linear, --speeds-kmh: nonlinear elements and speed lists
     parser.set_defaults(func=run)
 
 
@@ -102,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
     damping = not args.undamped
     check_stable_vehicle(params, absorbers, suspension_damping=damping)
     settle = float(t[round(args.settle * args.sample_rate_hz)])
+    if wants_transient(args, params):  # nonlinear elements in the vehicle, or a list of speeds
+        return run_transient(args, params, absorbers, t=t, settle=settle, damping=damping, progress=progress)
     _, resp = simulate_seats(params, absorbers, suspension_damping=damping, road=road, t=t, seed=args.seed,
                              progress=progress)
     runs = {("with absorbers" if absorbers else "without absorbers"): resp}
