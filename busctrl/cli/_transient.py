@@ -28,6 +28,7 @@ from busctrl.metrics import (
 from busctrl.model.bus import Bus, build_bus
 from busctrl.model.vehicle import Vehicle
 from busctrl.plots.transient import plot_metrics_against_speed
+from busctrl.road.driven import ProfileRoad
 from busctrl.road.profiles import synthesize
 
 __all__ = ["add_transient_arguments", "parse_speeds", "run_transient", "wants_transient"]
@@ -63,8 +64,12 @@ def wants_transient(args: argparse.Namespace, vehicle: Vehicle) -> bool:
 
 
 def _run_one(args: argparse.Namespace, bus: Bus, speed_kmh: float, t: np.ndarray, nonlinear: bool, progress: bool):
-    road = make_road(args.road, speed_kmh)
-    profile = synthesize(road, t, vehicle=bus.vehicle, rng=args.seed)
+    road = make_road(args.road, speed_kmh, bus.vehicle, args.seed)
+    if isinstance(road, ProfileRoad):  # a file or an event: driven from rest at its start
+        road.check_run(float(t[-1] - t[0]))
+        profile = road.drive(t, bus.vehicle)
+    else:
+        profile = synthesize(road, t, vehicle=bus.vehicle, rng=args.seed)
     outputs = [f"{q}_{s}" for s in bus.vehicle.seat_names for q in ("z", "a", "travel")]
     if nonlinear:
         return simulate_transient(bus, profile, outputs=outputs, progress=progress)
