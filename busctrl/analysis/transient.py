@@ -58,6 +58,8 @@ __all__ = ["ElementSet", "bus_elements", "nonlinear_response", "simulate_transie
 
 _G = 9.80665  # m/s², standard gravity (ISO 80000-3)
 _TOL = 1e-12  # relative change of the element forces at which an iteration has converged
+_QUIET = 20  # steps without any element force before the free response is computed ahead
+_WINDOW = 1000  # samples of free response computed ahead at first (doubling while nothing acts)
 _TOL_N = 1e-9  # and absolute [N]: round-off of a curve's force minus its linear part is ~1e-11 N
 
 
@@ -250,24 +252,67 @@ class _Stepper:
         return zp + self.G1 @ f1, f1, d_free + self.S_d @ f1, v_free + self.S_v @ f1
 
 
+class _FreeRinging:
+    """``z(t_k + j·dt) = e^{A j dt} z_k`` for many ``j`` at once, by one eigendecomposition of ``A`` (kept)."""
+
+    def __init__(self, A: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, dt: float):
+        lam, V = np.linalg.eig(A)
+        self.ok = bool(np.isfinite(np.linalg.cond(V)) and np.linalg.cond(V) < 1e8)
+        self.E, self.V = np.exp(lam * dt), V
+        self.V_inv = np.linalg.inv(V) if self.ok else V
+        self.C = np.vstack([Cd, Cv]) @ V
+        self.n_e = Cd.shape[0]
+
+    def __call__(self, z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """States (n_states, n) and coordinates, rates (n_e, n) of the free response from ``z0``."""
+        eta = (self.V_inv @ z0)[:, None] * self.E[:, None] ** np.arange(n)
+        y = (self.C @ eta).real
+        return (self.V @ eta).real, y[:self.n_e], y[self.n_e:]
+
+
+def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
+    """The first sample (column) at which any element acts, or None."""
+    hit = np.flatnonzero(np.any(forces(d.T, v.T)[0] != 0.0, axis=1))
+    return int(hit[0]) if hit.size else None
+
+
 def _march(A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, d_road: np.ndarray, v_road: np.ndarray,
            forces: _Forces, dt: float, substeps: int, progress: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The correction ``z`` (n, n_t) and the element forces ``f`` (n_e, n_t), stepping from the first contact on."""
+    """The correction ``z`` (n, n_t) and the element forces ``f`` (n_e, n_t), stepping from the first contact on.
+
+    While no element acts, ``z`` rings freely: after :data:`_QUIET` steps without force, its free
+    response is computed ahead in one exact modal pass (windows of :data:`_WINDOW` samples,
+    doubling) up to the next sample at which an element acts, where stepping resumes.
+    """
     n, (n_e, n_t) = A.shape[0], d_road.shape
     Z, F = np.zeros((n, n_t)), np.zeros((n_e, n_t))
-    active = np.flatnonzero(np.any(forces(d_road.T, v_road.T)[0] != 0.0, axis=1))
-    if active.size == 0:
+    k = _first_active(forces, d_road, v_road)
+    if k is None:
         return Z, F  # no element ever acts: the linear response is the answer
     full = _Stepper.make(A, Bf, Cd, Cv, dt)
     sub = _Stepper.make(A, Bf, Cd, Cv, dt / substeps)
-    k0 = max(int(active[0]) - 1, 0)
-    state = forces.state(d_road[:, k0], v_road[:, k0])
-    steps = range(k0, n_t - 1)
+    ringing = _FreeRinging(A, Cd, Cv, dt)
+    k = max(k - 1, 0)
+    state = forces.state(d_road[:, k], v_road[:, k])
+    bar = None
     if progress:
         from tqdm.auto import tqdm  # start-up time: tqdm only when a bar is asked for
 
-        steps = tqdm(steps, desc="transient", unit="step", leave=False, mininterval=0.5)
-    for k in steps:
+        bar = tqdm(total=n_t - 1, initial=k, desc="transient", unit="step", leave=False, mininterval=0.5)
+    quiet, window = 0, _WINDOW
+    while k < n_t - 1:
+        if quiet >= _QUIET and ringing.ok:
+            stop = min(n_t, k + window)
+            z_free, d_free, v_free = ringing(Z[:, k], stop - k)
+            hit = _first_active(forces, d_road[:, k:stop] + d_free, v_road[:, k:stop] + v_free)
+            end = stop if hit is None else k + hit
+            Z[:, k:end] = z_free[:, :end - k]
+            if bar is not None:
+                bar.update(end - 1 - k)
+            k, window = end - 1, (2 * window if hit is None else _WINDOW)
+            quiet = _QUIET if hit is None else 0
+            state = forces.state(d_road[:, k] + Cd @ Z[:, k], v_road[:, k] + Cv @ Z[:, k])
+            continue
         z, f = Z[:, k], F[:, k]
         z1, f1, d1, v1 = full.step(forces, z, f, d_road[:, k + 1], v_road[:, k + 1])
         new_state = forces.state(d1, v1)
@@ -279,6 +324,12 @@ def _march(A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, d_road
                                           (1 - w) * v_road[:, k] + w * v_road[:, k + 1])
             new_state = forces.state(d1, v1)
         Z[:, k + 1], F[:, k + 1], state = z1, f1, new_state
+        quiet = quiet + 1 if not np.any(f1) else 0
+        k += 1
+        if bar is not None:
+            bar.update()
+    if bar is not None:
+        bar.close()
     return Z, F
 
 
@@ -343,7 +394,8 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
         y, x = result
     d_road, v_road = Cd @ x + Dd @ u, Cv @ x + Dv @ u
     # a tension f pulls the ends together: the input that pushes them apart gets −f
-    Z, F = _march(A, -B[:, cols], Cd, Cv, d_road, v_road, _Forces(elements), dt, int(substeps), progress)
+    with single_threaded_blas():  # small products each step: threads would only contend
+        Z, F = _march(A, -B[:, cols], Cd, Cv, d_road, v_road, _Forces(elements), dt, int(substeps), progress)
     return y + C @ Z - D[:, cols] @ F, x + Z, d_road + Cd @ Z, v_road + Cv @ Z, F
 
 
@@ -360,11 +412,13 @@ def static_wheel_loads(bus: Bus) -> dict[str, float]:
     return {w: float(-model.road_stiffness[:, j] @ q_s) for j, w in enumerate(model.wheels)}
 
 
-def _feedthrough(sys: ct.StateSpace, B_new: np.ndarray) -> np.ndarray:
+def _feedthrough(sys: ct.StateSpace, B_new: np.ndarray, pos: list[int], rate: list[int]) -> np.ndarray:
     """The outputs' direct response to new force inputs with state columns ``B_new``.
 
-    Outputs with a direct term from a force or road rate are accelerations, ``y = L ẋ = L (A x + B u)``: ``L`` solved from
-    ``L [A B] = [C D]`` (exact to round-off, checked) gives ``D_new = L B_new``.
+    Outputs with a direct term from a force or road rate are accelerations, ``y = L ẋ``. With the
+    states ``[q, q̇]`` (rows ``pos``, ``rate``), ``ẋ_q = q̇`` has no input, so ``L = [L_q, L_r]`` with
+    ``L_r A_r[:, pos] = C[:, pos]`` (``A_r[:, pos] = −M⁻¹K`` is invertible) and ``D_new = L_r B_new[rate]``;
+    checked against the existing direct terms, ``L_r B[rate] = D``.
     """
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     # rows with a direct term from a force or a road rate (a road displacement's direct term is a deflection's)
@@ -373,12 +427,11 @@ def _feedthrough(sys: ct.StateSpace, B_new: np.ndarray) -> np.ndarray:
     rows = np.flatnonzero(np.any(D[:, rates] != 0, axis=1))
     D_new = np.zeros((C.shape[0], B_new.shape[1]))
     if rows.size:
-        AB, target = np.hstack([A, B]), np.hstack([C[rows], D[rows]])
-        L = np.linalg.lstsq(AB.T, target.T, rcond=None)[0].T
-        if np.linalg.norm(L @ AB - target) > 1e-8 * np.linalg.norm(target):
+        L_r = np.linalg.solve(A[np.ix_(rate, pos)].T, C[np.ix_(rows, pos)].T).T
+        if np.linalg.norm(L_r @ B[rate] - D[rows]) > 1e-8 * np.linalg.norm(D[rows]):
             raise ParameterError("an output with a direct input term is not an acceleration; cannot place the "
                                  "element forces")
-        D_new[rows] = L @ B_new
+        D_new[rows] = L_r @ B_new[rate]
     return D_new
 
 
@@ -419,7 +472,7 @@ def bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
     for j, r in enumerate(new_ports):
         g = C[outs.index(r["coord"])]
         B_new[rate, j] = m_inv @ g[pos]  # a push apart along d: generalised force +∂d/∂q
-    aug = ct.ss(sys.A, np.hstack([sys.B, B_new]), sys.C, np.hstack([sys.D, _feedthrough(sys, B_new)]),
+    aug = ct.ss(sys.A, np.hstack([sys.B, B_new]), sys.C, np.hstack([sys.D, _feedthrough(sys, B_new, pos, rate)]),
                 inputs=list(sys.input_labels) + [r["port"] for r in new_ports], outputs=outs, states=states,
                 name=sys.name)
     return aug, _element_set(rows)
