@@ -134,9 +134,22 @@ def reference_transient(vehicle: Vehicle, road: Callable[[float], tuple[np.ndarr
                 v[i] -= rd[w]
         return d, v, r, rd
 
+    stops_only = all(e.get("damper") is None and e.get("spring") is None and "tyre" not in e for e in els)
+    kr, cr, kb, cb = (np.array([e[k].stiffness if e.get(k) else 0.0 for e in els]) if s == "k" else
+                      np.array([e[k].clearance if e.get(k) else np.inf for e in els])
+                      for k, s in (("rebound", "k"), ("rebound", "c"), ("bump", "k"), ("bump", "c")))
+
+    def laws(d: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """(n_e, 3): force and derivatives; vectorised when there are only stops."""
+        if stops_only:
+            over, under = d - cr, -d - cb
+            return np.stack([kr * np.maximum(over, 0) - kb * np.maximum(under, 0),
+                             kr * (over > 0) + kb * (under > 0), np.zeros_like(d)], axis=1)
+        return np.array([_law(e, d[i], v[i]) for i, e in enumerate(els)])
+
     def accel(t: float, x: np.ndarray) -> np.ndarray:
         d, v, r, rd = coords(t, x)
-        f = np.array([_law(e, d[i], v[i])[0] for i, e in enumerate(els)])
+        f = laws(d, v)[:, 0]
         rhs = -model.damping @ x[n:] - model.stiffness @ x[:n] + model.road_stiffness @ r + model.road_damping @ rd
         return m_inv @ (rhs - G_mat @ f)
 
@@ -145,9 +158,9 @@ def reference_transient(vehicle: Vehicle, road: Callable[[float], tuple[np.ndarr
 
     def jac(t: float, x: np.ndarray) -> np.ndarray:
         d, v, _, _ = coords(t, x)
-        laws = np.array([_law(e, d[i], v[i]) for i, e in enumerate(els)])
-        Kx = model.stiffness + (G_mat * laws[:, 1]) @ G_mat.T
-        Cx = model.damping + (G_mat * laws[:, 2]) @ G_mat.T
+        lw = laws(d, v)
+        Kx = model.stiffness + (G_mat * lw[:, 1]) @ G_mat.T
+        Cx = model.damping + (G_mat * lw[:, 2]) @ G_mat.T
         return np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ Kx, -m_inv @ Cx]])
 
     y0 = np.zeros(2 * n) if x0 is None else np.asarray(x0, float)

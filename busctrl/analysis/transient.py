@@ -39,6 +39,7 @@ zero and the result is the linear engine's.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -257,15 +258,20 @@ class _FreeRinging:
 
     def __init__(self, A: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, dt: float):
         lam, V = np.linalg.eig(A)
-        self.ok = bool(np.isfinite(np.linalg.cond(V)) and np.linalg.cond(V) < 1e8)
-        self.E, self.V = np.exp(lam * dt), V
-        self.V_inv = np.linalg.inv(V) if self.ok else V
-        self.C = np.vstack([Cd, Cv]) @ V
+        cond = np.linalg.cond(V)
+        self.ok = bool(np.isfinite(cond) and cond < 1e8 and np.count_nonzero(lam.imag > 0)
+                       == np.count_nonzero(lam.imag < 0))
+        keep = lam.imag >= 0  # one mode of each conjugate pair, counted twice
+        weight = np.where(lam.imag[keep] > 0, 2.0, 1.0)
+        self.lam_dt = lam[keep] * dt
+        self.V_inv = np.linalg.inv(V)[keep] if self.ok else V[keep]
+        self.V = V[:, keep] * weight
+        self.C = np.vstack([Cd, Cv]) @ self.V
         self.n_e = Cd.shape[0]
 
     def __call__(self, z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """States (n_states, n) and coordinates, rates (n_e, n) of the free response from ``z0``."""
-        eta = (self.V_inv @ z0)[:, None] * self.E[:, None] ** np.arange(n)
+        eta = (self.V_inv @ z0)[:, None] * np.exp(self.lam_dt[:, None] * np.arange(n))
         y = (self.C @ eta).real
         return (self.V @ eta).real, y[:self.n_e], y[self.n_e:]
 
@@ -276,22 +282,22 @@ def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
     return int(hit[0]) if hit.size else None
 
 
-def _march(A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, d_road: np.ndarray, v_road: np.ndarray,
-           forces: _Forces, dt: float, substeps: int, progress: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The correction ``z`` (n, n_t) and the element forces ``f`` (n_e, n_t), stepping from the first contact on.
+def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The correction ``z`` (n, n_t), the element coordinates, rates and forces (n_e, n_t), from the first contact on.
 
     While no element acts, ``z`` rings freely: after :data:`_QUIET` steps without force, its free
     response is computed ahead in one exact modal pass (windows of :data:`_WINDOW` samples,
     doubling) up to the next sample at which an element acts, where stepping resumes.
     """
-    n, (n_e, n_t) = A.shape[0], d_road.shape
+    forces, Cd, Cv, substeps = plan.forces, plan.Cd, plan.Cv, plan.substeps
+    n, (n_e, n_t) = plan.A.shape[0], d_road.shape
     Z, F = np.zeros((n, n_t)), np.zeros((n_e, n_t))
+    Dh, Vh = d_road.copy(), v_road.copy()
     k = _first_active(forces, d_road, v_road)
     if k is None:
-        return Z, F  # no element ever acts: the linear response is the answer
-    full = _Stepper.make(A, Bf, Cd, Cv, dt)
-    sub = _Stepper.make(A, Bf, Cd, Cv, dt / substeps)
-    ringing = _FreeRinging(A, Cd, Cv, dt)
+        return Z, Dh, Vh, F  # no element ever acts: the linear response is the answer
+    full, sub, ringing = plan.full, plan.sub, plan.ringing
     k = max(k - 1, 0)
     state = forces.state(d_road[:, k], v_road[:, k])
     bar = None
@@ -304,14 +310,16 @@ def _march(A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, d_road
         if quiet >= _QUIET and ringing.ok:
             stop = min(n_t, k + window)
             z_free, d_free, v_free = ringing(Z[:, k], stop - k)
-            hit = _first_active(forces, d_road[:, k:stop] + d_free, v_road[:, k:stop] + v_free)
+            d_free += d_road[:, k:stop]
+            v_free += v_road[:, k:stop]
+            hit = _first_active(forces, d_free, v_free)
             end = stop if hit is None else k + hit
-            Z[:, k:end] = z_free[:, :end - k]
+            Z[:, k:end], Dh[:, k:end], Vh[:, k:end] = z_free[:, :end - k], d_free[:, :end - k], v_free[:, :end - k]
             if bar is not None:
                 bar.update(end - 1 - k)
             k, window = end - 1, (2 * window if hit is None else _WINDOW)
             quiet = _QUIET if hit is None else 0
-            state = forces.state(d_road[:, k] + Cd @ Z[:, k], v_road[:, k] + Cv @ Z[:, k])
+            state = forces.state(Dh[:, k], Vh[:, k])
             continue
         z, f = Z[:, k], F[:, k]
         z1, f1, d1, v1 = full.step(forces, z, f, d_road[:, k + 1], v_road[:, k + 1])
@@ -323,14 +331,14 @@ def _march(A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, d_road
                 z1, f1, d1, v1 = sub.step(forces, z1, f1, (1 - w) * d_road[:, k] + w * d_road[:, k + 1],
                                           (1 - w) * v_road[:, k] + w * v_road[:, k + 1])
             new_state = forces.state(d1, v1)
-        Z[:, k + 1], F[:, k + 1], state = z1, f1, new_state
+        Z[:, k + 1], F[:, k + 1], Dh[:, k + 1], Vh[:, k + 1], state = z1, f1, d1, v1, new_state
         quiet = quiet + 1 if not np.any(f1) else 0
         k += 1
         if bar is not None:
             bar.update()
     if bar is not None:
         bar.close()
-    return Z, F
+    return Z, Dh, Vh, F
 
 
 def _rate_maps(sys: ct.StateSpace, Cd: np.ndarray, Dd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -348,9 +356,47 @@ def _rate_maps(sys: ct.StateSpace, Cd: np.ndarray, Dd: np.ndarray) -> tuple[np.n
     return Cd @ A, Dv
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """Everything about a system and its elements that does not depend on the road, for one time step."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Cd: np.ndarray
+    Dd: np.ndarray
+    Cv: np.ndarray
+    Dv: np.ndarray
+    cols: list[int]
+    forces: _Forces
+    substeps: int
+    full: _Stepper
+    sub: _Stepper
+    ringing: _FreeRinging
+
+
+def _make_plan(sys: ct.StateSpace, elements: ElementSet, dt: float, substeps: int) -> _Plan:
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    outs, ins = list(sys.output_labels), list(sys.input_labels)
+    rows = [outs.index(c) for c in elements.coordinates]
+    cols = [ins.index(c) for c in elements.force_inputs]
+    Cd, Dd = C[rows], D[rows]
+    if np.any(Dd[:, cols] != 0) or np.any(Cd @ B[:, cols] != 0):
+        raise ParameterError("an element's coordinate or its rate depends directly on an element force")
+    Cv, Dv = _rate_maps(sys, Cd, Dd)
+    Bf = -B[:, cols]  # a tension f pulls the ends together: the input that pushes them apart gets −f
+    with single_threaded_blas():
+        return _Plan(A, B, C, D, Cd, Dd, Cv, Dv, cols, _Forces(elements), int(substeps),
+                     _Stepper.make(A, Bf, Cd, Cv, dt), _Stepper.make(A, Bf, Cd, Cv, dt / substeps),
+                     _FreeRinging(A, Cd, Cv, dt))
+
+
 def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: ElementSet, *,
-                       x0: np.ndarray | None = None, substeps: int = 16, progress: bool = False
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                       x0: np.ndarray | None = None, substeps: int = 16, progress: bool = False,
+                       outputs: Sequence[int] | None = None, return_states: bool = True,
+                       _plan: _Plan | None = None,
+                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
     """The response of a linear system with nonlinear elements along some of its outputs.
 
     Parameters
@@ -369,34 +415,36 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
         Sub-steps of a step in which an element changes state.
     progress : bool
         tqdm progress bar over the steps.
+    outputs : sequence of int, optional
+        Rows of the outputs to return (all by default).
+    return_states : bool
+        Return the states (else ``x`` is None).
 
     Returns
     -------
     y, x, d, v, f : ndarray
-        Outputs (n_outputs, n_t), states (n, n_t), element coordinates [m], their rates [m/s]
-        and forces [N, tension positive] (n_e, n_t).
+        Outputs (n_outputs, n_t), states (n, n_t) or None, element coordinates [m], their rates
+        [m/s] and forces [N, tension positive] (n_e, n_t).
     """
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    outs, ins = list(sys.output_labels), list(sys.input_labels)
-    rows = [outs.index(c) for c in elements.coordinates]
-    cols = [ins.index(c) for c in elements.force_inputs]
-    Cd, Dd = C[rows], D[rows]
-    if np.any(Dd[:, cols] != 0) or np.any(Cd @ B[:, cols] != 0):
-        raise ParameterError("an element's coordinate or its rate depends directly on an element force")
-    Cv, Dv = _rate_maps(sys, Cd, Dd)
+    plan = _make_plan(sys, elements, dt, substeps) if _plan is None else _plan
+    rows = list(range(plan.C.shape[0])) if outputs is None else list(outputs)
+    C, D = plan.C[rows], plan.D[rows]
+    n_y, n_e = len(rows), plan.Cd.shape[0]
+    # the linear engine gives the outputs and the elements' coordinates and rates in one pass
+    C_all, D_all = np.vstack([C, plan.Cd, plan.Cv]), np.vstack([D, plan.Dd, plan.Dv])
     with single_threaded_blas():
-        result = modal_foh_response(A, B, C, D, u, dt, x0=x0, return_states=True)
+        result = modal_foh_response(plan.A, plan.B, C_all, D_all, u, dt, x0=x0, return_states=return_states)
     if result is None:  # defective modes: python-control's solver
-        r = ct.forced_response(ct.ss(A, B, C, D), dt * np.arange(u.shape[1]), u,
+        r = ct.forced_response(ct.ss(plan.A, plan.B, C_all, D_all), dt * np.arange(u.shape[1]), u,
                                X0=0.0 if x0 is None else x0, return_x=True)
-        y, x = np.asarray(r.outputs).reshape(C.shape[0], -1), np.asarray(r.states).reshape(A.shape[0], -1)
+        y_all, x = np.asarray(r.outputs).reshape(C_all.shape[0], -1), np.asarray(r.states)
     else:
-        y, x = result
-    d_road, v_road = Cd @ x + Dd @ u, Cv @ x + Dv @ u
-    # a tension f pulls the ends together: the input that pushes them apart gets −f
+        y_all, x = result
+    y, d_road, v_road = y_all[:n_y], y_all[n_y:n_y + n_e], y_all[n_y + n_e:]
     with single_threaded_blas():  # small products each step: threads would only contend
-        Z, F = _march(A, -B[:, cols], Cd, Cv, d_road, v_road, _Forces(elements), dt, int(substeps), progress)
-    return y + C @ Z - D[:, cols] @ F, x + Z, d_road + Cd @ Z, v_road + Cv @ Z, F
+        Z, d, v, F = _march(plan, d_road, v_road, progress)
+        y = y + C @ Z - D[:, plan.cols] @ F
+    return y, (x.reshape(plan.A.shape[0], -1) + Z if return_states else None), d, v, F
 
 
 def static_wheel_loads(bus: Bus) -> dict[str, float]:
@@ -435,13 +483,24 @@ def _feedthrough(sys: ct.StateSpace, B_new: np.ndarray, pos: list[int], rate: li
     return D_new
 
 
+@functools.lru_cache(maxsize=8)
+def _bus_plan(bus: Bus, dt: float, substeps: int) -> _Plan:
+    """The engine's matrices for a bus and a step, cached (the bus is frozen; as :func:`busctrl.build_bus` is)."""
+    return _make_plan(*bus_elements(bus), dt, substeps)
+
+
 def bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
     """The bus's system with a force input at every nonlinear element, and the elements.
 
     Suspension elements get inputs ``force_susp_<wheel>`` and tyres ``force_tyre_<wheel>``
     (pushing the element's ends apart [N]); a seat's end stop acts through ``force_<seat>``.
+    Cached per bus (a frozen, hashable :class:`~busctrl.model.bus.Bus`).
     """
-    bus = as_bus(bus)
+    return _bus_elements(as_bus(bus))
+
+
+@functools.lru_cache(maxsize=8)
+def _bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
     v, sys, model = bus.vehicle, bus.system, bus.matrices()
     states, outs = list(sys.state_labels), list(sys.output_labels)
     C = np.asarray(sys.C, float)
@@ -558,14 +617,16 @@ def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | No
     dt = _uniform_step(t)
     if dt is None:
         raise ParameterError("road.t: the time grid must be uniform and have at least 2 samples")
+    plan = _bus_plan(bus, dt, substeps)
     labels = list(sys.output_labels)
     keep = list(range(len(labels))) if outputs is None else [labels.index(o) for o in outputs if o in labels]
     if outputs is not None and len(keep) != len(outputs):
         raise ParameterError(f"outputs: {sorted(set(outputs) - set(labels))} not among {labels}")
     x0_full = None if x0 is None else np.asarray(x0, dtype=float).reshape(-1)
-    y, x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress)
-    n_base = len(bus.system.input_labels)
-    resp = ct.TimeResponseData(t, y[keep], inputs=u[:n_base], output_labels=[labels[i] for i in keep],
+    y, x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress,
+                                       outputs=keep, return_states=False, _plan=plan)
+    n_base = sum(1 for name in sys.input_labels if not name.startswith(("force_susp_", "force_tyre_")))
+    resp = ct.TimeResponseData(t, y, inputs=u[:n_base], output_labels=[labels[i] for i in keep],
                                input_labels=list(sys.input_labels)[:n_base], issiso=False, squeeze=False,
                                title=f"Transient response of {sys.name}", sysname=sys.name)
     resp.elements = element_report(elements, t, d, v, f)
