@@ -54,7 +54,7 @@ def quarter_reference(el: ElementSet, road, t: np.ndarray, x0=None) -> np.ndarra
     cb, cr = el.bump_clearance[0], el.rebound_clearance[0]
 
     def rhs(tt, x):
-        zr, vr = road(tt)
+        zr, _vr = road(tt)
         d, v = x[0] - x[2], x[1] - x[3]
         f_susp = KS * d + (float(DAMPER(v)) if el.damper else CS * v)
         f_susp += r * max(d - cr, 0.0) - b * max(-d - cb, 0.0)
@@ -82,7 +82,7 @@ def test_quarter_car_over_hump_matches_radau():
     u = np.zeros((4, t.size))
     u[0], u[1] = shape(speed * t), speed * slope(speed * t)
     el = quarter_elements(Stop(0.02, 2.0e5), Stop(0.03, 2.0e5))
-    y, x, d, v, f = nonlinear_response(quarter_car(), u, DT, el)
+    y, _x, d, _v, _f = nonlinear_response(quarter_car(), u, DT, el)
     ref = quarter_reference(el, lambda tt: (float(shape(speed * tt)), float(speed * slope(speed * tt))), t)
     a, a_ref = y[2], ref[4]
     assert np.any(-d[0] > 0.02) and np.any(d[0] > 0.03)  # both stops are hit
@@ -103,7 +103,7 @@ def test_quarter_car_tyre_lift_off_matches_radau():
     u = np.zeros((4, t.size))
     u[0], u[1] = shape(speed * t), speed * slope(speed * t)
     el = quarter_elements(Stop(0.05, 2.0e5), Stop(0.05, 2.0e5), damper=None)
-    y, x, d, v, f = nonlinear_response(quarter_car(), u, DT, el)
+    y, _x, d, _v, f = nonlinear_response(quarter_car(), u, DT, el)
     ref = quarter_reference(el, lambda tt: (float(shape(speed * tt)), float(speed * slope(speed * tt))), t)
     lifted, lifted_ref = KT * d[1] > (MS + MU) * G, KT * (ref[2] - u[0]) > (MS + MU) * G
     assert lifted.any() and lifted_ref.any()
@@ -220,7 +220,7 @@ def test_stops_and_damper_curves_never_add_energy(clearance, stiffness, slopes, 
     el = ElementSet(**{**el.__dict__, "damper": ((0, curve, CS),)})
     t = np.arange(0.0, 0.8, DT)
     x0 = np.array([0.0, kick, 0.0, -kick])  # body up and axle down: the suspension extends into its stop
-    y, x, d, v, f = nonlinear_response(quarter_car(), np.zeros((4, t.size)), DT, el, x0=x0)
+    _y, x, d, _v, _f = nonlinear_response(quarter_car(), np.zeros((4, t.size)), DT, el, x0=x0)
 
     def stop_energy(dd):
         return 0.5 * stiffness * (np.maximum(dd - clearance, 0) ** 2 + np.maximum(-dd - clearance, 0) ** 2)

@@ -48,7 +48,7 @@ import numpy as np
 import scipy.linalg
 
 from busctrl.analysis.simulation import modal_foh_response
-from busctrl.analysis.transient_result import ElementReport, element_report
+from busctrl.analysis.transient_result import element_report
 from busctrl.errors import ParameterError
 from busctrl.model.bus import Bus, as_bus
 from busctrl.model.nonlinear import Curve
@@ -290,7 +290,7 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
     response is computed ahead in one exact modal pass (windows of :data:`_WINDOW` samples,
     doubling) up to the next sample at which an element acts, where stepping resumes.
     """
-    forces, Cd, Cv, substeps = plan.forces, plan.Cd, plan.Cv, plan.substeps
+    forces, _Cd, _Cv, substeps = plan.forces, plan.Cd, plan.Cv, plan.substeps
     n, (n_e, n_t) = plan.A.shape[0], d_road.shape
     Z, F = np.zeros((n, n_t)), np.zeros((n_e, n_t))
     Dh, Vh = d_road.copy(), v_road.copy()
@@ -623,7 +623,7 @@ def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | No
     if outputs is not None and len(keep) != len(outputs):
         raise ParameterError(f"outputs: {sorted(set(outputs) - set(labels))} not among {labels}")
     x0_full = None if x0 is None else np.asarray(x0, dtype=float).reshape(-1)
-    y, x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress,
+    y, _x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress,
                                        outputs=keep, return_states=False, _plan=plan)
     n_base = sum(1 for name in sys.input_labels if not name.startswith(("force_susp_", "force_tyre_")))
     resp = ct.TimeResponseData(t, y, inputs=u[:n_base], output_labels=[labels[i] for i in keep],

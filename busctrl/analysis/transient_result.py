@@ -9,10 +9,8 @@ import numpy as np
 
 from busctrl.plain import plain
 
-if TYPE_CHECKING:  # typing only: the element set lives in the engine module
+if TYPE_CHECKING:  # typing only
     import pandas as pd
-
-    from busctrl.analysis.transient import ElementSet
 
 __all__ = ["ElementEntry", "ElementReport", "element_report"]
 
@@ -27,7 +25,8 @@ class ElementEntry:
         ``bump_stop_<wheel>``, ``rebound_stop_<wheel>``, ``end_stop_<seat>``,
         ``damper_curve_<wheel>``, ``spring_curve_<wheel>`` or ``tyre_<wheel>``.
     kind : str
-        ``"bump_stop"``, ``"rebound_stop"``, ``"end_stop"``, ``"damper_curve"``, ``"spring_curve"``, ``"tyre_lift_off"``.
+        ``"bump_stop"``, ``"rebound_stop"``, ``"end_stop"``, ``"damper_curve"``, ``"spring_curve"``,
+        ``"tyre_lift_off"``.
     part : str
         The wheel or seat.
     contact_s : float
@@ -93,9 +92,12 @@ def _stop_entry(name: str, kind: str, part: str, t: np.ndarray, travel: np.ndarr
                         float(stiffness * max(np.max(margin), 0.0)), float(np.max(travel) / clearance))
 
 
-def element_report(elements: ElementSet, t: np.ndarray, d: np.ndarray, v: np.ndarray, f: np.ndarray
+def element_report(elements: Any, t: np.ndarray, d: np.ndarray, v: np.ndarray, f: np.ndarray
                    ) -> ElementReport:
-    """The report of a run from the element coordinates ``d`` [m], rates ``v`` [m/s] and forces ``f`` [N]."""
+    """The report of a run from the element coordinates ``d`` [m], rates ``v`` [m/s] and forces ``f`` [N].
+
+    ``elements`` is the run's :class:`busctrl.analysis.transient.ElementSet`.
+    """
     entries: list[ElementEntry] = []
     dt = float(t[1] - t[0])
     for i, (label, kind) in enumerate(zip(elements.labels, elements.kinds, strict=True)):

@@ -94,8 +94,8 @@ def run_transient(args: argparse.Namespace, vehicle: Vehicle, absorbers: dict, *
     if args.plot:
         matplotlib.use("Agg")  # drawn into a file: no display needed
         per_seat = {s: [r["seats"][s] for r in runs] for s in vehicle.seat_names}
-        fig = plot_metrics_against_speed(speeds, per_seat, title=f"{vehicle.name} on {args.road}, {engine.split(' ')[0]}"
-                                         " model")
+        model = engine.split(" ")[0]
+        fig = plot_metrics_against_speed(speeds, per_seat, title=f"{vehicle.name} on {args.road}, {model} model")
         fig.savefig(args.plot, dpi=120, bbox_inches="tight")
         plt.close(fig)
     if args.json:

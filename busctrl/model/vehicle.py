@@ -248,7 +248,7 @@ class Vehicle:
     name: str = "vehicle"
     description: str = ""
     #: Optional end stops, curves and tyre lift-off (:mod:`busctrl.model.nonlinear`); empty: linear.
-    nonlinear: NonlinearElements = NonlinearElements()
+    nonlinear: NonlinearElements = dataclasses.field(default_factory=NonlinearElements)
 
     def __post_init__(self) -> None:
         if not isinstance(self.body, Body):
@@ -285,7 +285,8 @@ class Vehicle:
 
     def _check_nonlinear(self) -> None:
         if not isinstance(self.nonlinear, NonlinearElements):
-            raise ParameterError(f"nonlinear = {self.nonlinear!r}: expected a busctrl.model.nonlinear.NonlinearElements")
+            raise ParameterError(f"nonlinear = {self.nonlinear!r}: expected a "
+                                 "busctrl.model.nonlinear.NonlinearElements")
         for kind, names, parts in (("axles", self.axle_names, self.nonlinear.axles),
                                    ("seats", self.seat_names, self.nonlinear.seats)):
             for name, _ in parts:

@@ -52,10 +52,10 @@ from importlib import resources
 from typing import Any
 
 from busctrl.errors import ParameterError
+from busctrl.model.nonlinear import AXLE_KEYS, SEAT_KEYS, NonlinearElements, axle_elements, seat_elements
 from busctrl.model.parameters import BusParameters, iter_fields
 from busctrl.model.quantities import check_number
 from busctrl.model.toml_files import MAX_FILE_BYTES, read_toml
-from busctrl.model.nonlinear import AXLE_KEYS, SEAT_KEYS, NonlinearElements, axle_elements, seat_elements
 from busctrl.model.vehicle import Axle, Body, Seat, Vehicle, check_part_name
 
 __all__ = [
