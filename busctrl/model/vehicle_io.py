@@ -35,6 +35,10 @@ File format (the keys are exact)::
     damping = 750.0           # N·s/m, cushion
     # empty_mass = 15.0       # kg, optional: the seat without its occupant
 
+Optional nonlinear keys of an axle (``bump_stop``, ``rebound_stop``, ``damper_curve``,
+``spring_curve``, ``tyre_lift_off``) and of a seat (``end_stop``) are read by
+:mod:`busctrl.model.nonlinear`; without them the vehicle is linear.
+
 Optional top-level strings ``name`` and ``description`` label the vehicle. Files in the
 flat ``[bus]`` format of :class:`~busctrl.model.parameters.BusParameters` are read too
 (converted by :meth:`~busctrl.model.parameters.BusParameters.to_vehicle`).
