@@ -232,3 +232,35 @@ def test_stops_and_damper_curves_never_add_energy(clearance, stiffness, slopes, 
     # ~(ω·dt)²/12 relative (ω = 66 rad/s for the wheel hop: 4e-4) on the element's work; with no damping
     # left (the curve all zero cancels the linear damper) it drifts by 5e-6 of E0 in 0.8 s
     assert growth <= 1e-4 * energy[0]
+
+
+def test_curves_and_lift_off_on_the_bus_match_radau():
+    """Damper and air-spring curves (with a preload) and tyre lift-off on the paper's bus over a sharp hump.
+
+    The reference (solve_ivp, Radau, rtol 1e-8: these laws are evaluated per element in Python there) writes the
+    laws out itself: curve minus the linear element, spring curve minus its preload F(0).
+    """
+    data = paper_bus().to_dict()
+    for a in data["axles"]:
+        c, k = a["suspension_damping"], a["suspension_stiffness"]
+        a["damper_curve"] = [[-1.0, -0.6 * c], [-0.1, -0.1 * 0.6 * c], [0.0, 0.0], [0.1, 0.1 * 1.5 * c],
+                             [1.0, 1.5 * c]]
+        a["spring_curve"] = [[-0.1, 3.0e4 - 0.1 * 1.4 * k], [0.0, 3.0e4], [0.05, 3.0e4 + 0.05 * 0.8 * k],
+                             [0.2, 3.0e4 + 0.05 * 0.8 * k + 0.15 * 0.5 * k]]
+        a["tyre_lift_off"] = True
+    vehicle = vehicle_from_dict(data)
+    speed = 40 / 3.6
+    t = np.arange(0.0, 1.0 + DT / 2, DT)
+    resp = simulate_transient(vehicle, hump_profile(vehicle, speed, t, length_m=0.5, height_m=0.075, at_m=2.0))
+    shape, slope = hump(0.5, 0.075, 2.0)
+    delays = vehicle.wheel_delays(speed)
+    lag = np.array([delays[w] for w in vehicle.wheel_names])
+    ref = reference_transient(vehicle, lambda tt: (shape(speed * (tt - lag)), speed * slope(speed * (tt - lag))),
+                              t, rtol=1e-8, atol=1e-11)
+    assert resp.elements["tyre_front_left"].contact_s > 0  # the front tyres leave the road
+    labels, dofs = list(resp.output_labels), list(ref["dofs"])
+    for seat in vehicle.seat_names:
+        a, a_ref = resp.outputs[labels.index(f"a_{seat}")], ref["qdd"][dofs.index(f"z_{seat}")]
+        assert abs(np.max(np.abs(a)) / np.max(np.abs(a_ref)) - 1) < 5e-3, seat  # the issue's 0.5 %
+    z, z_ref = resp.outputs[labels.index("z_front_axle")], ref["q"][dofs.index("z_front_axle")]
+    assert np.max(np.abs(z - z_ref)) < 5e-3 * np.max(np.abs(z_ref))  # the wheel's flight, to 0.5 % of its peak
