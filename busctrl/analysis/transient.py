@@ -254,26 +254,40 @@ class _Stepper:
 
 
 class _FreeRinging:
-    """``z(t_k + j·dt) = e^{A j dt} z_k`` for many ``j`` at once, by one eigendecomposition of ``A`` (kept)."""
+    """``z(t_k + j·dt) = e^{A j dt} z_k`` for many ``j`` at once, by one eigendecomposition of ``A`` (kept).
+
+    One mode of each conjugate pair (counted twice); products in real arithmetic on ``[Re η; Im η]``.
+    """
 
     def __init__(self, A: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, dt: float):
         lam, V = np.linalg.eig(A)
         cond = np.linalg.cond(V)
         self.ok = bool(np.isfinite(cond) and cond < 1e8 and np.count_nonzero(lam.imag > 0)
                        == np.count_nonzero(lam.imag < 0))
-        keep = lam.imag >= 0  # one mode of each conjugate pair, counted twice
+        keep = lam.imag >= 0
         weight = np.where(lam.imag[keep] > 0, 2.0, 1.0)
         self.lam_dt = lam[keep] * dt
         self.V_inv = np.linalg.inv(V)[keep] if self.ok else V[keep]
         self.V = V[:, keep] * weight
-        self.C = np.vstack([Cd, Cv]) @ self.V
+        self.C = self._real(np.vstack([Cd, Cv]))
         self.n_e = Cd.shape[0]
 
-    def __call__(self, z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """States (n_states, n) and coordinates, rates (n_e, n) of the free response from ``z0``."""
+    def _real(self, C: np.ndarray) -> np.ndarray:
+        """``[Re(CV), −Im(CV)]``: ``Re(CV η) = that @ [Re η; Im η]``."""
+        cv = C @ self.V
+        return np.hstack([cv.real, -cv.imag])
+
+    def __call__(self, z0: np.ndarray, n: int, C_out: np.ndarray, states: bool
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        """Outputs ``C_out z`` (n_y, n), coordinates and rates (n_e, n), and all ``z`` (n, n) if ``states``."""
         eta = (self.V_inv @ z0)[:, None] * np.exp(self.lam_dt[:, None] * np.arange(n))
-        y = (self.C @ eta).real
-        return (self.V @ eta).real, y[:self.n_e], y[self.n_e:]
+        parts = np.vstack([eta.real, eta.imag])
+        y = self.C @ parts
+        return self._real(C_out) @ parts, y[:self.n_e], y[self.n_e:], (self.V @ eta).real if states else None
+
+    def at(self, z0: np.ndarray, j: int) -> np.ndarray:
+        """``z`` ``j`` samples after ``z0``."""
+        return (self.V @ ((self.V_inv @ z0) * np.exp(self.lam_dt * j))).real
 
 
 def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
@@ -282,9 +296,10 @@ def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
     return int(hit[0]) if hit.size else None
 
 
-def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The correction ``z`` (n, n_t), the element coordinates, rates and forces (n_e, n_t), from the first contact on.
+def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarray, states: bool, progress: bool
+           ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+    """The outputs' correction ``C_out z`` (n_y, n_t), ``z`` (n, n_t; if ``states``), the element coordinates,
+    rates and forces (n_e, n_t), stepping from the first contact on.
 
     While no element acts, ``z`` rings freely: after :data:`_QUIET` steps without force, its free
     response is computed ahead in one exact modal pass (windows of :data:`_WINDOW` samples,
@@ -292,11 +307,11 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
     """
     forces, _Cd, _Cv, substeps = plan.forces, plan.Cd, plan.Cv, plan.substeps
     n, (n_e, n_t) = plan.A.shape[0], d_road.shape
-    Z, F = np.zeros((n, n_t)), np.zeros((n_e, n_t))
+    Z, F, Yc = np.zeros((n, n_t)), np.zeros((n_e, n_t)), np.zeros((C_out.shape[0], n_t))
     Dh, Vh = d_road.copy(), v_road.copy()
     k = _first_active(forces, d_road, v_road)
     if k is None:
-        return Z, Dh, Vh, F  # no element ever acts: the linear response is the answer
+        return Yc, (Z if states else None), Dh, Vh, F  # no element ever acts: the linear response is the answer
     full, sub, ringing = plan.full, plan.sub, plan.ringing
     k = max(k - 1, 0)
     state = forces.state(d_road[:, k], v_road[:, k])
@@ -309,12 +324,16 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
     while k < n_t - 1:
         if quiet >= _QUIET and ringing.ok:
             stop = min(n_t, k + window)
-            z_free, d_free, v_free = ringing(Z[:, k], stop - k)
+            z_at = Z[:, k].copy()
+            y_free, d_free, v_free, z_free = ringing(z_at, stop - k, C_out, states)
             d_free += d_road[:, k:stop]
             v_free += v_road[:, k:stop]
             hit = _first_active(forces, d_free, v_free)
-            end = stop if hit is None else k + hit
-            Z[:, k:end], Dh[:, k:end], Vh[:, k:end] = z_free[:, :end - k], d_free[:, :end - k], v_free[:, :end - k]
+            end = stop if hit is None else k + max(hit, 1)  # column 0 is sample k itself, known quiet
+            Yc[:, k:end], Dh[:, k:end], Vh[:, k:end] = y_free[:, :end - k], d_free[:, :end - k], v_free[:, :end - k]
+            Z[:, end - 1] = ringing.at(z_at, end - 1 - k)  # where stepping resumes
+            if z_free is not None:
+                Z[:, k:end] = z_free[:, :end - k]
             if bar is not None:
                 bar.update(end - 1 - k)
             k, window = end - 1, (2 * window if hit is None else _WINDOW)
@@ -332,13 +351,14 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, progress: bool
                                           (1 - w) * v_road[:, k] + w * v_road[:, k + 1])
             new_state = forces.state(d1, v1)
         Z[:, k + 1], F[:, k + 1], Dh[:, k + 1], Vh[:, k + 1], state = z1, f1, d1, v1, new_state
+        Yc[:, k + 1] = C_out @ z1
         quiet = quiet + 1 if not np.any(f1) else 0
         k += 1
         if bar is not None:
             bar.update()
     if bar is not None:
         bar.close()
-    return Z, Dh, Vh, F
+    return Yc, (Z if states else None), Dh, Vh, F
 
 
 def _rate_maps(sys: ct.StateSpace, Cd: np.ndarray, Dd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -442,8 +462,8 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
         y_all, x = result
     y, d_road, v_road = y_all[:n_y], y_all[n_y:n_y + n_e], y_all[n_y + n_e:]
     with single_threaded_blas():  # small products each step: threads would only contend
-        Z, d, v, F = _march(plan, d_road, v_road, progress)
-        y = y + C @ Z - D[:, plan.cols] @ F
+        Yc, Z, d, v, F = _march(plan, d_road, v_road, C, return_states, progress)
+        y = y + Yc - D[:, plan.cols] @ F
     return y, (x.reshape(plan.A.shape[0], -1) + Z if return_states else None), d, v, F
 
 
