@@ -30,15 +30,19 @@ contact is resolved to ``dt/substeps`` and an impact is not smeared.
 Accuracy: the linear part is exact; the error is that of representing the element force
 by straight lines between (sub-)steps, second order in the step: about
 ``(ω_c·dt)²/12`` relative, ``ω_c`` the contact frequency (``√(k_stop/m)``). Measured
-against :func:`scipy.integrate.solve_ivp` (Radau, rtol 1e-10) at 1 kHz: peak accelerations
-and VDV within 0.5 % on a quarter car and on the paper's bus with bump stops and a seat
-end stop over a 75 mm hump (tests/test_transient.py). With no element active (every
+against :func:`scipy.integrate.solve_ivp` (Radau, rtol 1e-10) at 1 kHz over a 75 mm hump
+(tests/test_transient.py): a quarter car with bump and rebound stops and a damper curve, peak
+body acceleration within 3e-5 and VDV within 2e-5 relative, contacts beginning within 3 µs;
+the paper's bus with bump and rebound stops and a seat end stop, seat peaks within 1.5e-4 and
+VDV within 3e-4. On the coach (54 seats, stops on every axle and seat, 10 s at 1 kHz) it takes
+about 1 s, ten times less than LSODA at rtol 1e-6 (benchmark ``transient``). With no element active (every
 amplitude inside its clearance, curves equal to the linear coefficients) every force is
 zero and the result is the linear engine's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -531,13 +535,14 @@ def _bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
     rows: list[dict] = []
     for axle in v.axles:
         el = v.nonlinear.axle(axle.name)
+        if not bus.suspension_damping:  # the undamped model: no suspension damper, linear or curved
+            el = dataclasses.replace(el, damper_curve=None)
         for w in (f"{axle.name}_left", f"{axle.name}_right"):
             if el.bump_stop or el.rebound_stop or el.damper_curve or el.spring_curve:
                 rows.append(dict(coord=f"deflection_susp_{w}", port=f"force_susp_{w}", label=w, kind="suspension",
                                  bump=el.bump_stop, rebound=el.rebound_stop,
                                  spring=(el.spring_curve, axle.suspension_stiffness) if el.spring_curve else None,
-                                 damper=((el.damper_curve, axle.suspension_damping if bus.suspension_damping else 0.0)
-                                         if el.damper_curve else None)))
+                                 damper=(el.damper_curve, axle.suspension_damping) if el.damper_curve else None))
             if el.tyre_lift_off:
                 rows.append(dict(coord=f"deflection_tyre_{w}", port=f"force_tyre_{w}", label=w, kind="tyre",
                                  tyre=(axle.tyre_stiffness, axle.tyre_damping, loads[w])))
