@@ -13,8 +13,14 @@ from hypothesis import strategies as st
 
 from busctrl.analysis.comfort import vdv
 from busctrl.analysis.simulation import simulate
-from busctrl.analysis.transient import ElementSet, nonlinear_response, simulate_transient, static_wheel_loads
-from busctrl.model.bus import build_bus
+from busctrl.analysis.transient import (
+    ElementSet,
+    bus_elements,
+    nonlinear_response,
+    simulate_transient,
+    static_wheel_loads,
+)
+from busctrl.model.bus import Bus, build_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.nonlinear import Curve, Stop
 from busctrl.model.vehicle_io import paper_bus, vehicle_from_dict
@@ -198,7 +204,7 @@ def test_vehicle_with_elements_has_the_linear_matrices():
 def test_static_wheel_loads_carry_the_weight():
     vehicle = paper_bus()
     total = vehicle.body.mass + sum(a.mass for a in vehicle.axles) + sum(s.mass for s in vehicle.seats)
-    loads = static_wheel_loads(__import__("busctrl").Bus(vehicle))
+    loads = static_wheel_loads(Bus(vehicle))
     assert sum(loads.values()) == pytest.approx(total * G, rel=1e-12)  # vertical equilibrium, round-off only
 
 
@@ -264,3 +270,11 @@ def test_curves_and_lift_off_on_the_bus_match_radau():
         assert abs(np.max(np.abs(a)) / np.max(np.abs(a_ref)) - 1) < 5e-3, seat  # the 0.5 %
     z, z_ref = resp.outputs[labels.index("z_front_axle")], ref["q"][dofs.index("z_front_axle")]
     assert np.max(np.abs(z - z_ref)) < 5e-3 * np.max(np.abs(z_ref))  # the wheel's flight, to 0.5 % of its peak
+
+
+def test_undamped_model_leaves_damper_curves_out():
+    data = paper_bus().to_dict()
+    data["axles"][0]["damper_curve"] = [[-1.0, -1000.0], [0.0, 0.0], [1.0, 3000.0]]
+    bus = Bus(vehicle_from_dict(data))
+    assert len(bus_elements(bus)[1].damper) == 2  # both sides of the front axle
+    assert bus_elements(bus.undamped())[1].damper == ()
