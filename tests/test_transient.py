@@ -278,3 +278,21 @@ def test_undamped_model_leaves_damper_curves_out():
     bus = Bus(vehicle_from_dict(data))
     assert len(bus_elements(bus)[1].damper) == 2  # both sides of the front axle
     assert bus_elements(bus.undamped())[1].damper == ()
+
+
+def test_a_controller_in_the_same_loop_is_the_damper_it_implements():
+    """A per-step law f = −c·travel_rate at the driver's seat (held over each step, read before the command)
+    is, to its one-step delay, the same seat with c more damping: the linear engine on that seat."""
+    vehicle, c_extra = paper_bus(), 800.0
+    t = np.arange(0.0, 5.0, DT)
+    profile = synthesize(paper_road(), t, vehicle=vehicle, rng=3)
+    law = (lambda t_k, m: np.array([-c_extra * m[0]]), ["travel_rate_driver"], ["force_driver"])
+    resp = simulate_transient(vehicle, profile, outputs=["a_driver", "z_driver"], controller=law)
+    stiffer = vehicle.with_values({"seats.driver.damping": vehicle.seat("driver").damping + c_extra})
+    ref = simulate(build_bus(stiffer), profile, outputs=["a_driver", "z_driver"])
+    a, a_ref = resp.outputs[0], ref.outputs[0]
+    # the held, one-step-late force lags the damper by ~1.5 dt: RMS acceleration to 0.5 %, displacement to 1 %
+    assert np.sqrt(np.mean(a**2)) == pytest.approx(np.sqrt(np.mean(a_ref**2)), rel=5e-3)
+    assert np.max(np.abs(resp.outputs[1] - ref.outputs[1])) < 1e-2 * np.max(np.abs(ref.outputs[1]))
+    force = resp.inputs[list(resp.input_labels).index("force_driver")]
+    assert np.max(np.abs(force)) > 0  # the law's forces are in the result's inputs

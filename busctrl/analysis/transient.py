@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import control as ct
@@ -248,10 +248,11 @@ class _Stepper:
         phi, G0, G1 = _foh(A, Bf, h)
         return cls(phi, G0, G1, Cd, Cv, Cd @ G1, Cv @ G1)
 
-    def step(self, forces: _Forces, z: np.ndarray, f: np.ndarray, d_road: np.ndarray, v_road: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """One step from ``(z, f)`` with the road's coordinates ``d_road, v_road`` at its end."""
-        zp = self.phi @ z + self.G0 @ f
+    def step(self, forces: _Forces, z: np.ndarray, f: np.ndarray, d_road: np.ndarray, v_road: np.ndarray,
+             held: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One step from ``(z, f)`` with the road's coordinates ``d_road, v_road`` at its end (``held``: the
+        state increment of the controller's force, held over the step)."""
+        zp = self.phi @ z + self.G0 @ f if held is None else self.phi @ z + self.G0 @ f + held
         d_free, v_free = d_road + self.Cd @ zp, v_road + self.Cv @ zp
         f1 = _solve_forces(forces, d_free, v_free, self.S_d, self.S_v, f)
         return zp + self.G1 @ f1, f1, d_free + self.S_d @ f1, v_free + self.S_v @ f1
@@ -300,8 +301,33 @@ def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
     return int(hit[0]) if hit.size else None
 
 
-def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarray, states: bool, progress: bool
-           ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+class _Controller:
+    """A per-step force law in the loop: ``u_k = law(t_k, m_k)``, held over ``[t_k, t_k+1)`` (zero-order hold).
+
+    ``m_k`` are the measured outputs at ``t_k`` with the forces so far (the previous command), as
+    a sensor reads them before the new command (the convention of the seat-device step loop,
+    :mod:`busctrl.controllers.stepping`).
+    """
+
+    def __init__(self, law, t: np.ndarray, y_road: np.ndarray, Cm: np.ndarray, Dm_f: np.ndarray, Dm_u: np.ndarray,
+                 gamma: np.ndarray, gamma_sub: np.ndarray):
+        self.law, self.t, self.y_road, self.Cm, self.Dm_f, self.Dm_u = law, t, y_road, Cm, Dm_f, Dm_u
+        self.gamma, self.gamma_sub = gamma, gamma_sub
+        self.U = np.zeros((gamma.shape[1], t.size))
+
+    def command(self, k: int, z: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """The force at step ``k`` [N] (stored in :attr:`U`)."""
+        previous = self.U[:, k - 1] if k else np.zeros(self.U.shape[0])
+        m = self.y_road[:, k] + self.Cm @ z + self.Dm_f @ f + self.Dm_u @ previous
+        u = np.asarray(self.law(float(self.t[k]), m), dtype=float).reshape(self.U.shape[0])
+        if not np.all(np.isfinite(u)):
+            raise ParameterError(f"the controller returned {u!r} at t = {self.t[k]:g} s: forces must be finite [N]")
+        self.U[:, k] = u
+        return u
+
+
+def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarray, states: bool, progress: bool,
+           ctrl: _Controller | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
     """The outputs' correction ``C_out z`` (n_y, n_t), ``z`` (n, n_t; if ``states``), the element coordinates,
     rates and forces (n_e, n_t), stepping from the first contact on.
 
@@ -313,7 +339,7 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarra
     n, (n_e, n_t) = plan.A.shape[0], d_road.shape
     Z, F, Yc = np.zeros((n, n_t)), np.zeros((n_e, n_t)), np.zeros((C_out.shape[0], n_t))
     Dh, Vh = d_road.copy(), v_road.copy()
-    k = _first_active(forces, d_road, v_road)
+    k = 0 if ctrl is not None else _first_active(forces, d_road, v_road)  # a controller acts from the start
     if k is None:
         return Yc, (Z if states else None), Dh, Vh, F  # no element ever acts: the linear response is the answer
     full, sub, ringing = plan.full, plan.sub, plan.ringing
@@ -326,7 +352,7 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarra
         bar = tqdm(total=n_t - 1, initial=k, desc="transient", unit="step", leave=False, mininterval=0.5)
     quiet, window = 0, _WINDOW
     while k < n_t - 1:
-        if quiet >= _QUIET and ringing.ok:
+        if quiet >= _QUIET and ringing.ok and ctrl is None:
             stop = min(n_t, k + window)
             z_at = Z[:, k].copy()
             y_free, d_free, v_free, z_free = ringing(z_at, stop - k, C_out, states)
@@ -345,14 +371,18 @@ def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarra
             state = forces.state(Dh[:, k], Vh[:, k])
             continue
         z, f = Z[:, k], F[:, k]
-        z1, f1, d1, v1 = full.step(forces, z, f, d_road[:, k + 1], v_road[:, k + 1])
+        held = held_sub = None
+        if ctrl is not None:  # the controller reads the outputs at t_k (previous force) and holds its new force
+            u_k = ctrl.command(k, z, f)
+            held, held_sub = ctrl.gamma @ u_k, ctrl.gamma_sub @ u_k
+        z1, f1, d1, v1 = full.step(forces, z, f, d_road[:, k + 1], v_road[:, k + 1], held)
         new_state = forces.state(d1, v1)
         if not np.array_equal(new_state, state):  # a kink inside the step: resolve it in sub-steps
             z1, f1 = z, f
             for j in range(1, substeps + 1):
                 w = j / substeps
                 z1, f1, d1, v1 = sub.step(forces, z1, f1, (1 - w) * d_road[:, k] + w * d_road[:, k + 1],
-                                          (1 - w) * v_road[:, k] + w * v_road[:, k + 1])
+                                          (1 - w) * v_road[:, k] + w * v_road[:, k + 1], held_sub)
             new_state = forces.state(d1, v1)
         Z[:, k + 1], F[:, k + 1], Dh[:, k + 1], Vh[:, k + 1], state = z1, f1, d1, v1, new_state
         Yc[:, k + 1] = C_out @ z1
@@ -419,6 +449,7 @@ def _make_plan(sys: ct.StateSpace, elements: ElementSet, dt: float, substeps: in
 def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: ElementSet, *,
                        x0: np.ndarray | None = None, substeps: int = 16, progress: bool = False,
                        outputs: Sequence[int] | None = None, return_states: bool = True,
+                       controller: tuple[Callable, Sequence[str], Sequence[str]] | None = None,
                        _plan: _Plan | None = None,
                        ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
     """The response of a linear system with nonlinear elements along some of its outputs.
@@ -443,6 +474,10 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
         Rows of the outputs to return (all by default).
     return_states : bool
         Return the states (else ``x`` is None).
+    controller : (law, measured, inputs), optional
+        A force law in the same loop (e.g. a semi-active seat damper): ``law(t_k, m)`` returns the
+        forces [N] on the system inputs ``inputs`` from the outputs ``measured`` at ``t_k``; each
+        force is held over its step. Its forces are added into ``u``'s rows of ``inputs``, in place.
 
     Returns
     -------
@@ -455,7 +490,9 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
     C, D = plan.C[rows], plan.D[rows]
     n_y, n_e = len(rows), plan.Cd.shape[0]
     # the linear engine gives the outputs and the elements' coordinates and rates in one pass
-    C_all, D_all = np.vstack([C, plan.Cd, plan.Cv]), np.vstack([D, plan.Dd, plan.Dv])
+    meas = [] if controller is None else [list(sys.output_labels).index(o) for o in controller[1]]
+    C_all = np.vstack([C, plan.Cd, plan.Cv, plan.C[meas]])
+    D_all = np.vstack([D, plan.Dd, plan.Dv, plan.D[meas]])
     with single_threaded_blas():
         result = modal_foh_response(plan.A, plan.B, C_all, D_all, u, dt, x0=x0, return_states=return_states)
     if result is None:  # defective modes: python-control's solver
@@ -464,10 +501,20 @@ def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: E
         y_all, x = np.asarray(r.outputs).reshape(C_all.shape[0], -1), np.asarray(r.states)
     else:
         y_all, x = result
-    y, d_road, v_road = y_all[:n_y], y_all[n_y:n_y + n_e], y_all[n_y + n_e:]
+    y, d_road, v_road = y_all[:n_y], y_all[n_y:n_y + n_e], y_all[n_y + n_e:n_y + 2 * n_e]
+    ctrl = None
+    if controller is not None:
+        ucols = [list(sys.input_labels).index(i) for i in controller[2]]
+        Bu = plan.B[:, ucols]
+        gamma = [sum(_foh(plan.A, Bu, h)[1:]) for h in (dt, dt / plan.substeps)]  # held force: G0 + G1
+        ctrl = _Controller(controller[0], dt * np.arange(u.shape[1]), y_all[n_y + 2 * n_e:], plan.C[meas],
+                           -plan.D[np.ix_(meas, plan.cols)], plan.D[np.ix_(meas, ucols)], *gamma)
     with single_threaded_blas():  # small products each step: threads would only contend
-        Yc, Z, d, v, F = _march(plan, d_road, v_road, C, return_states, progress)
+        Yc, Z, d, v, F = _march(plan, d_road, v_road, C, return_states, progress, ctrl)
         y = y + Yc - D[:, plan.cols] @ F
+        if ctrl is not None:
+            y = y + D[:, ucols] @ ctrl.U
+            u[ucols] += ctrl.U
     return y, (x.reshape(plan.A.shape[0], -1) + Z if return_states else None), d, v, F
 
 
@@ -603,7 +650,9 @@ def _road_inputs(sys: ct.StateSpace, road: object, forces: Mapping[str, np.ndarr
 
 def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | None = None,
                        forces: Mapping[str, np.ndarray] | None = None, x0: np.ndarray | None = None,
-                       substeps: int = 16, progress: bool = False) -> ct.TimeResponseData:
+                       substeps: int = 16, progress: bool = False,
+                       controller: tuple[Callable, Sequence[str], Sequence[str]] | None = None,
+                       ) -> ct.TimeResponseData:
     """Time response of a vehicle with nonlinear elements to a road.
 
     Parameters
@@ -625,6 +674,11 @@ def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | No
         Sub-steps of a step in which an element changes state (contact starts or ends).
     progress : bool
         tqdm progress bar.
+    controller : (law, measured, inputs), optional
+        A per-step force law in the same loop as the elements (e.g. a semi-active seat damper):
+        ``law(t_k, m) -> forces`` [N] on the inputs ``inputs`` (``force_<seat>``) from the outputs
+        ``measured`` at ``t_k`` (read before the new command), each held over its step; see
+        :func:`nonlinear_response`. The result's inputs include its forces.
 
     Returns
     -------
@@ -649,7 +703,7 @@ def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | No
         raise ParameterError(f"outputs: {sorted(set(outputs) - set(labels))} not among {labels}")
     x0_full = None if x0 is None else np.asarray(x0, dtype=float).reshape(-1)
     y, _x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress,
-                                       outputs=keep, return_states=False, _plan=plan)
+                                       outputs=keep, return_states=False, controller=controller, _plan=plan)
     n_base = sum(1 for name in sys.input_labels if not name.startswith(("force_susp_", "force_tyre_")))
     resp = ct.TimeResponseData(t, y, inputs=u[:n_base], output_labels=[labels[i] for i in keep],
                                input_labels=list(sys.input_labels)[:n_base], issiso=False, squeeze=False,
