@@ -34,8 +34,9 @@ against :func:`scipy.integrate.solve_ivp` (Radau, rtol 1e-10) at 1 kHz over a 75
 (tests/test_transient.py): a quarter car with bump and rebound stops and a damper curve, peak
 body acceleration within 3e-5 and VDV within 2e-5 relative, contacts beginning within 3 µs;
 the paper's bus with bump and rebound stops and a seat end stop, seat peaks within 1.5e-4 and
-VDV within 3e-4. On the coach (54 seats, stops on every axle and seat, 10 s at 1 kHz) it takes
-about 1 s, ten times less than LSODA at rtol 1e-6 (benchmark ``transient``). With no element active (every
+VDV within 3e-4. On the coach (54 seats, stops on every axle and seat, 10 s at 1 kHz) it took
+0.6-1 s, 7.5 to 9.6 times less than LSODA at rtol 1e-6 with the same seat peaks to 2e-4
+(benchmark ``transient``, two runs on a loaded two-core machine). With no element active (every
 amplitude inside its clearance, curves equal to the linear coefficients) every force is
 zero and the result is the linear engine's.
 """
