@@ -59,7 +59,7 @@ def test_spectral_route_agrees_with_a_simulation_over_the_same_road(long_road):
     ε = 6.8 %. Both routes use the same profile, so they agree far closer (measured: 1-3 %); the bound is 3ε.
     """
     V = long_road.speed
-    spectral = seat_rms(None, {}, road=long_road, method="spectral")
+    spectral = seat_rms(None, long_road, method="spectral")
     fs = 200.0  # the seats' accelerations are below 30 Hz; 200 Hz sampling resolves them
     t = np.arange(math.floor(long_road.max_duration_s * fs)) / fs
     bus = build_bus()

@@ -26,6 +26,7 @@ from busctrl.cli._common import (
     seed_type,
     time_grid,
 )
+from busctrl.cli._transient import add_transient_arguments, run_transient, wants_transient
 from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
 from busctrl.model.bus import Bus
@@ -67,6 +68,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="also simulate without absorbers on the same road and plot both (Figs 12, 13)")
     add_plot_argument(parser, help="save the seat time histories (the analysed record)")
     add_json_argument(parser)
+    add_transient_arguments(parser)  # --linear, --speeds-kmh: nonlinear elements and speed lists
     parser.set_defaults(func=run)
 
 
@@ -120,6 +122,9 @@ def run(args: argparse.Namespace) -> int:
     progress = t.size >= _PROGRESS_SAMPLES
     check_stable_vehicle(bus)
     settle = float(t[round(args.settle * args.sample_rate_hz)])
+    if wants_transient(args, params):  # nonlinear elements in the vehicle, or a list of speeds
+        return run_transient(args, params, absorbers, t=t, settle=settle, damping=not args.undamped,
+                             progress=progress)
     _, resp = simulate_seats(bus, road=road, t=t, seed=args.seed, progress=progress)
     runs = {("with absorbers" if absorbers else "without absorbers"): resp}
     if args.compare and absorbers:

@@ -1,0 +1,714 @@
+"""Time simulation of a vehicle with nonlinear elements: end stops, damper and spring curves, tyre lift-off.
+
+:func:`simulate_transient` drives a vehicle whose file has nonlinear elements
+(:mod:`busctrl.model.nonlinear`) over a road given as per-wheel displacement and velocity
+records (the inputs ``road_<wheel>`` [m], ``road_rate_<wheel>`` [m/s] of
+:func:`busctrl.build_bus`), and returns a :class:`control.TimeResponseData` with the
+linear simulation's signal names plus an :class:`~busctrl.analysis.transient_result.ElementReport`
+(attribute ``elements``).
+
+Method. Every element acts along one coordinate ``d = C_d x + D_d u`` of the linear model
+(a suspension, tyre deflection or seat travel) with a force ``f(d, ḋ)`` that is the
+*difference* between the element's force and the linear spring and damper already in K
+and C (zero inside a stop's clearance, ``curve(ḋ) − c·ḋ`` for a damper curve). By
+superposition the state is ``x = x_road + z``: ``x_road`` is the linear vehicle's exact
+response to the road (the linear engine, :func:`busctrl.analysis.simulation.modal_foh_response`),
+and ``z`` obeys ``ż = A z + B_f f`` with the element forces as inputs at their attachment
+points (``B_f = −M⁻¹ ∂d/∂q`` in the rate rows: a tension pulls the two ends together).
+``z`` is stepped with the same exact discretisation, first-order hold on ``f``::
+
+    z_k+1 = Φ z_k + G0 f_k + G1 f_k+1,
+
+which is implicit in ``f_k+1`` through the element coordinates; it is solved at each step
+by Newton's method on the acting elements only (the laws are piecewise linear, so one or
+two iterations). A step in which any element
+changes state (a stop's contact starts or ends, a curve passes a row, a tyre lifts or
+lands) is redone in ``substeps`` equal sub-steps (default 16; the road's part of the
+coordinates is interpolated linearly inside the step), so that the kink of the force at
+contact is resolved to ``dt/substeps`` and an impact is not smeared.
+
+Accuracy: the linear part is exact; the error is that of representing the element force
+by straight lines between (sub-)steps, second order in the step: about
+``(ω_c·dt)²/12`` relative, ``ω_c`` the contact frequency (``√(k_stop/m)``). Measured
+against :func:`scipy.integrate.solve_ivp` (Radau, rtol 1e-10) at 1 kHz over a 75 mm hump
+(tests/test_transient.py): a quarter car with bump and rebound stops and a damper curve, peak
+body acceleration within 3e-5 and VDV within 2e-5 relative, contacts beginning within 3 µs;
+the paper's bus with bump and rebound stops and a seat end stop, seat peaks within 1.5e-4 and
+VDV within 3e-4. On the coach (54 seats, stops on every axle and seat, 10 s at 1 kHz) it took
+0.6-1 s, 7.5 to 9.6 times less than LSODA at rtol 1e-6 with the same seat peaks to 2e-4
+(benchmark ``transient``, two runs on a loaded two-core machine). With no element active (every
+amplitude inside its clearance, curves equal to the linear coefficients) every force is
+zero and the result is the linear engine's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+import scipy.linalg
+
+from busctrl.analysis.simulation import modal_foh_response
+from busctrl.analysis.transient_result import element_report
+from busctrl.errors import ParameterError
+from busctrl.model.bus import Bus, as_bus
+from busctrl.model.nonlinear import Curve
+from busctrl.parallel import single_threaded_blas
+from busctrl.road.profiles import _uniform_step
+
+__all__ = ["ElementSet", "bus_elements", "nonlinear_response", "simulate_transient", "static_wheel_loads"]
+
+_G = 9.80665  # m/s², standard gravity (ISO 80000-3)
+_TOL = 1e-12  # relative change of the element forces at which an iteration has converged
+_QUIET = 20  # steps without any element force before the free response is computed ahead
+_WINDOW = 1000  # samples of free response computed ahead at first (doubling while nothing acts)
+_TOL_N = 1e-9  # and absolute [N]: round-off of a curve's force minus its linear part is ~1e-11 N
+
+
+@dataclass(frozen=True)
+class ElementSet:
+    """Nonlinear elements along coordinates of a linear system, as flat arrays (one row per coordinate).
+
+    Attributes
+    ----------
+    coordinates : tuple of str
+        Output names of the coordinates ``d`` [m] (positive in extension).
+    force_inputs : tuple of str
+        Per coordinate, the system input that applies a force pushing its two ends apart [N]
+        (the element's tension enters it with a minus sign).
+    rebound_clearance, rebound_stiffness, bump_clearance, bump_stiffness : ndarray
+        Stops in extension (``d > clearance``) and compression (``−d > clearance``) [m], [N/m];
+        ``inf`` and 0 where there is none.
+    spring, damper : tuple of (int, Curve, float)
+        Curves of ``d`` and of ``ḋ``: (row, curve, linear coefficient already in the model).
+    tyre : tuple of (int, float, float, float)
+        Lift-off: (row, tyre stiffness [N/m], tyre damping [N·s/m], static load [N]).
+    labels : tuple of str
+        Per coordinate, the name of its element group (``front_left``, ``driver``) for reports.
+    kinds : tuple of str
+        Per coordinate: ``"suspension"``, ``"tyre"`` or ``"seat"``.
+    """
+
+    coordinates: tuple[str, ...]
+    force_inputs: tuple[str, ...]
+    rebound_clearance: np.ndarray
+    rebound_stiffness: np.ndarray
+    bump_clearance: np.ndarray
+    bump_stiffness: np.ndarray
+    spring: tuple[tuple[int, Curve, float], ...] = ()
+    damper: tuple[tuple[int, Curve, float], ...] = ()
+    tyre: tuple[tuple[int, float, float, float], ...] = ()
+    labels: tuple[str, ...] = ()
+    kinds: tuple[str, ...] = ()
+
+    @property
+    def size(self) -> int:
+        """Number of coordinates."""
+        return len(self.coordinates)
+
+
+class _Tables:
+    """Several piecewise-linear curves evaluated at once (padded breakpoints, no Python loop per curve)."""
+
+    def __init__(self, rows: Sequence[int], curves: Sequence[Curve], linear: Sequence[float], offset: bool):
+        self.rows = np.asarray(rows, dtype=int)
+        n_pts = max((len(c.x) for c in curves), default=2)
+        n = len(curves)
+        self.x = np.zeros((n, n_pts))
+        self.f = np.zeros((n, n_pts))
+        self.slope = np.zeros((n, n_pts - 1))
+        self.inner = np.full((n, max(n_pts - 2, 1)), np.inf)  # interior breakpoints, padded with +inf
+        for i, c in enumerate(curves):
+            m = len(c.x)
+            self.x[i, :m], self.f[i, :m] = c.x, c.force
+            self.slope[i, :m - 1] = c.slopes
+            self.inner[i, :m - 2] = c.x[1:-1]
+        self.base = np.array([float(c(0.0)) for c in curves]) if offset else np.zeros(n)
+        self.linear = np.asarray(linear, dtype=float)
+        self.index = np.arange(n)
+
+    def segment(self, v: np.ndarray) -> np.ndarray:
+        """Segment index of every curve at its value ``v``."""
+        return np.count_nonzero(self.inner <= v[..., None], axis=-1)
+
+    def extra(self, v: np.ndarray, seg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Curve force minus preload minus linear part, and its slope minus the linear coefficient."""
+        s = self.slope[self.index, seg]
+        return (self.f[self.index, seg] + s * (v - self.x[self.index, seg]) - self.base - self.linear * v,
+                s - self.linear)
+
+
+class _Forces:
+    """The element forces ``f(d, ḋ)`` [N, tension positive] of an :class:`ElementSet`, vectorised."""
+
+    def __init__(self, el: ElementSet):
+        self.cr, self.kr = el.rebound_clearance, el.rebound_stiffness
+        self.cb, self.kb = el.bump_clearance, el.bump_stiffness
+        self.spring = _Tables([r for r, _, _ in el.spring], [c for _, c, _ in el.spring],
+                              [k for _, _, k in el.spring], offset=True)
+        self.damper = _Tables([r for r, _, _ in el.damper], [c for _, c, _ in el.damper],
+                              [k for _, _, k in el.damper], offset=False)
+        self.tyre_rows = np.array([t[0] for t in el.tyre], dtype=int)
+        self.kt, self.ct, self.load = (np.array([t[i] for t in el.tyre], dtype=float) for i in (1, 2, 3))
+
+    def state(self, d: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Which piece of every element's law applies (changes mark a kink inside a step)."""
+        parts = [(d > self.cr).astype(np.int64) + 2 * (-d > self.cb)]
+        if self.spring.rows.size:
+            parts.append(self.spring.segment(d[..., self.spring.rows]))
+        if self.damper.rows.size:
+            parts.append(self.damper.segment(v[..., self.damper.rows]))
+        if self.tyre_rows.size:
+            r = self.tyre_rows
+            parts.append((self.kt * d[..., r] + self.ct * v[..., r] > self.load).astype(np.int64))
+        return np.concatenate(parts, axis=-1)
+
+    def __call__(self, d: np.ndarray, v: np.ndarray, jac: bool = False
+                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """Forces and (``jac=True``) their derivatives by ``d`` and ``ḋ`` (diagonal).
+
+        ``d`` and ``v`` have the elements along their last axis (one step, or time-major records).
+        """
+        over, under = d - self.cr, -d - self.cb
+        f = self.kr * np.maximum(over, 0.0) - self.kb * np.maximum(under, 0.0)
+        fd = self.kr * (over > 0) + self.kb * (under > 0) if jac else None
+        fv = np.zeros_like(d) if jac else None
+        for tab, x, deriv in ((self.spring, d, fd), (self.damper, v, fv)):
+            if tab.rows.size:  # a coordinate has at most one curve of each kind: the rows are distinct
+                e, s = tab.extra(x[..., tab.rows], tab.segment(x[..., tab.rows]))
+                f[..., tab.rows] += e
+                if deriv is not None:
+                    deriv[..., tab.rows] += s
+        if self.tyre_rows.size:
+            r = self.tyre_rows
+            lin = self.kt * d[..., r] + self.ct * v[..., r]
+            lifted = lin > self.load
+            f[..., r] += np.where(lifted, self.load - lin, 0.0)
+            if jac:
+                fd[..., r] += np.where(lifted, -self.kt, 0.0)
+                fv[..., r] += np.where(lifted, -self.ct, 0.0)
+        return f, fd, fv
+
+
+def _foh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``Φ = e^{Ah}``, ``G0``, ``G1`` of ``z+ = Φ z + G0 f_k + G1 f_k+1`` (f linear over the step), exactly."""
+    n, m = B.shape
+    big = np.zeros((n + 2 * m, n + 2 * m))
+    big[:n, :n], big[:n, n:n + m], big[n:n + m, n + m:] = A * h, B * h, np.eye(m)
+    E = scipy.linalg.expm(big)
+    phi, gam1, gam2 = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    return phi, gam1 - gam2, gam2
+
+
+def _solve_forces(forces: _Forces, d_free: np.ndarray, v_free: np.ndarray, S_d: np.ndarray, S_v: np.ndarray,
+                  guess: np.ndarray) -> np.ndarray:
+    """``f = forces(d_free + S_d f, v_free + S_v f)`` by Newton's method.
+
+    The laws are piecewise linear, so a Newton step is exact once the pieces are right: usually
+    one or two steps. Only the rows of elements that act enter the linear solve (the others'
+    derivatives are zero: their rows of the Jacobian are the identity's).
+    """
+    f = guess
+    for _ in range(50):
+        new, fd, fv = forces(d_free + S_d @ f, v_free + S_v @ f, jac=True)
+        r = new - f
+        if np.max(np.abs(r), initial=0.0) <= _TOL_N + _TOL * np.max(np.abs(new), initial=0.0):
+            return new
+        act = np.flatnonzero((fd != 0) | (fv != 0))
+        step = r.copy()
+        if act.size:
+            # J = I − diag(fd) S_d − diag(fv) S_v; rows outside `act` are the identity's, so their step is r
+            J = -(fd[act, None] * S_d[act] + fv[act, None] * S_v[act])
+            rhs = r[act] - J @ r + J[:, act] @ r[act]
+            J_aa = J[:, act]
+            J_aa[np.diag_indices(act.size)] += 1.0
+            step[act] = np.linalg.solve(J_aa, rhs)
+        f = f + step
+    raise ParameterError("the element forces do not converge within a time step; the stops or curves are too "
+                         "stiff for this step: use a shorter time step (a higher sample rate)")
+
+
+@dataclass(frozen=True)
+class _Stepper:
+    """The exact FOH recurrence of ``ż = A z + B_f f`` at the step and at the sub-step, with the coordinates' maps."""
+
+    phi: np.ndarray
+    G0: np.ndarray
+    G1: np.ndarray
+    Cd: np.ndarray
+    Cv: np.ndarray
+    S_d: np.ndarray
+    S_v: np.ndarray
+
+    @classmethod
+    def make(cls, A: np.ndarray, Bf: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, h: float) -> _Stepper:
+        phi, G0, G1 = _foh(A, Bf, h)
+        return cls(phi, G0, G1, Cd, Cv, Cd @ G1, Cv @ G1)
+
+    def step(self, forces: _Forces, z: np.ndarray, f: np.ndarray, d_road: np.ndarray, v_road: np.ndarray,
+             held: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One step from ``(z, f)`` with the road's coordinates ``d_road, v_road`` at its end (``held``: the
+        state increment of the controller's force, held over the step)."""
+        zp = self.phi @ z + self.G0 @ f if held is None else self.phi @ z + self.G0 @ f + held
+        d_free, v_free = d_road + self.Cd @ zp, v_road + self.Cv @ zp
+        f1 = _solve_forces(forces, d_free, v_free, self.S_d, self.S_v, f)
+        return zp + self.G1 @ f1, f1, d_free + self.S_d @ f1, v_free + self.S_v @ f1
+
+
+class _FreeRinging:
+    """``z(t_k + j·dt) = e^{A j dt} z_k`` for many ``j`` at once, by one eigendecomposition of ``A`` (kept).
+
+    One mode of each conjugate pair (counted twice); products in real arithmetic on ``[Re η; Im η]``.
+    """
+
+    def __init__(self, A: np.ndarray, Cd: np.ndarray, Cv: np.ndarray, dt: float):
+        lam, V = np.linalg.eig(A)
+        cond = np.linalg.cond(V)
+        self.ok = bool(np.isfinite(cond) and cond < 1e8 and np.count_nonzero(lam.imag > 0)
+                       == np.count_nonzero(lam.imag < 0))
+        keep = lam.imag >= 0
+        weight = np.where(lam.imag[keep] > 0, 2.0, 1.0)
+        self.lam_dt = lam[keep] * dt
+        self.V_inv = np.linalg.inv(V)[keep] if self.ok else V[keep]
+        self.V = V[:, keep] * weight
+        self.C = self._real(np.vstack([Cd, Cv]))
+        self.n_e = Cd.shape[0]
+
+    def _real(self, C: np.ndarray) -> np.ndarray:
+        """``[Re(CV), −Im(CV)]``: ``Re(CV η) = that @ [Re η; Im η]``."""
+        cv = C @ self.V
+        return np.hstack([cv.real, -cv.imag])
+
+    def __call__(self, z0: np.ndarray, n: int, C_out: np.ndarray, states: bool
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        """Outputs ``C_out z`` (n_y, n), coordinates and rates (n_e, n), and all ``z`` (n, n) if ``states``."""
+        eta = (self.V_inv @ z0)[:, None] * np.exp(self.lam_dt[:, None] * np.arange(n))
+        parts = np.vstack([eta.real, eta.imag])
+        y = self.C @ parts
+        return self._real(C_out) @ parts, y[:self.n_e], y[self.n_e:], (self.V @ eta).real if states else None
+
+    def at(self, z0: np.ndarray, j: int) -> np.ndarray:
+        """``z`` ``j`` samples after ``z0``."""
+        return (self.V @ ((self.V_inv @ z0) * np.exp(self.lam_dt * j))).real
+
+
+def _first_active(forces: _Forces, d: np.ndarray, v: np.ndarray) -> int | None:
+    """The first sample (column) at which any element acts, or None."""
+    hit = np.flatnonzero(np.any(forces(d.T, v.T)[0] != 0.0, axis=1))
+    return int(hit[0]) if hit.size else None
+
+
+class _Controller:
+    """A per-step force law in the loop: ``u_k = law(t_k, m_k)``, held over ``[t_k, t_k+1)`` (zero-order hold).
+
+    ``m_k`` are the measured outputs at ``t_k`` with the forces so far (the previous command), as
+    a sensor reads them before the new command (the convention of the seat-device step loop,
+    :mod:`busctrl.controllers.stepping`).
+    """
+
+    def __init__(self, law, t: np.ndarray, y_road: np.ndarray, Cm: np.ndarray, Dm_f: np.ndarray, Dm_u: np.ndarray,
+                 gamma: np.ndarray, gamma_sub: np.ndarray):
+        self.law, self.t, self.y_road, self.Cm, self.Dm_f, self.Dm_u = law, t, y_road, Cm, Dm_f, Dm_u
+        self.gamma, self.gamma_sub = gamma, gamma_sub
+        self.U = np.zeros((gamma.shape[1], t.size))
+
+    def command(self, k: int, z: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """The force at step ``k`` [N] (stored in :attr:`U`)."""
+        previous = self.U[:, k - 1] if k else np.zeros(self.U.shape[0])
+        m = self.y_road[:, k] + self.Cm @ z + self.Dm_f @ f + self.Dm_u @ previous
+        u = np.asarray(self.law(float(self.t[k]), m), dtype=float).reshape(self.U.shape[0])
+        if not np.all(np.isfinite(u)):
+            raise ParameterError(f"the controller returned {u!r} at t = {self.t[k]:g} s: forces must be finite [N]")
+        self.U[:, k] = u
+        return u
+
+
+def _march(plan: _Plan, d_road: np.ndarray, v_road: np.ndarray, C_out: np.ndarray, states: bool, progress: bool,
+           ctrl: _Controller | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+    """The outputs' correction ``C_out z`` (n_y, n_t), ``z`` (n, n_t; if ``states``), the element coordinates,
+    rates and forces (n_e, n_t), stepping from the first contact on.
+
+    While no element acts, ``z`` rings freely: after :data:`_QUIET` steps without force, its free
+    response is computed ahead in one exact modal pass (windows of :data:`_WINDOW` samples,
+    doubling) up to the next sample at which an element acts, where stepping resumes.
+    """
+    forces, _Cd, _Cv, substeps = plan.forces, plan.Cd, plan.Cv, plan.substeps
+    n, (n_e, n_t) = plan.A.shape[0], d_road.shape
+    Z, F, Yc = np.zeros((n, n_t)), np.zeros((n_e, n_t)), np.zeros((C_out.shape[0], n_t))
+    Dh, Vh = d_road.copy(), v_road.copy()
+    k = 0 if ctrl is not None else _first_active(forces, d_road, v_road)  # a controller acts from the start
+    if k is None:
+        return Yc, (Z if states else None), Dh, Vh, F  # no element ever acts: the linear response is the answer
+    full, sub, ringing = plan.full, plan.sub, plan.ringing
+    k = max(k - 1, 0)
+    state = forces.state(d_road[:, k], v_road[:, k])
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm  # start-up time: tqdm only when a bar is asked for
+
+        bar = tqdm(total=n_t - 1, initial=k, desc="transient", unit="step", leave=False, mininterval=0.5)
+    quiet, window = 0, _WINDOW
+    while k < n_t - 1:
+        if quiet >= _QUIET and ringing.ok and ctrl is None:
+            stop = min(n_t, k + window)
+            z_at = Z[:, k].copy()
+            y_free, d_free, v_free, z_free = ringing(z_at, stop - k, C_out, states)
+            d_free += d_road[:, k:stop]
+            v_free += v_road[:, k:stop]
+            hit = _first_active(forces, d_free, v_free)
+            end = stop if hit is None else k + max(hit, 1)  # column 0 is sample k itself, known quiet
+            Yc[:, k:end], Dh[:, k:end], Vh[:, k:end] = y_free[:, :end - k], d_free[:, :end - k], v_free[:, :end - k]
+            Z[:, end - 1] = ringing.at(z_at, end - 1 - k)  # where stepping resumes
+            if z_free is not None:
+                Z[:, k:end] = z_free[:, :end - k]
+            if bar is not None:
+                bar.update(end - 1 - k)
+            k, window = end - 1, (2 * window if hit is None else _WINDOW)
+            quiet = _QUIET if hit is None else 0
+            state = forces.state(Dh[:, k], Vh[:, k])
+            continue
+        z, f = Z[:, k], F[:, k]
+        held = held_sub = None
+        if ctrl is not None:  # the controller reads the outputs at t_k (previous force) and holds its new force
+            u_k = ctrl.command(k, z, f)
+            held, held_sub = ctrl.gamma @ u_k, ctrl.gamma_sub @ u_k
+        z1, f1, d1, v1 = full.step(forces, z, f, d_road[:, k + 1], v_road[:, k + 1], held)
+        new_state = forces.state(d1, v1)
+        if not np.array_equal(new_state, state):  # a kink inside the step: resolve it in sub-steps
+            z1, f1 = z, f
+            for j in range(1, substeps + 1):
+                w = j / substeps
+                z1, f1, d1, v1 = sub.step(forces, z1, f1, (1 - w) * d_road[:, k] + w * d_road[:, k + 1],
+                                          (1 - w) * v_road[:, k] + w * v_road[:, k + 1], held_sub)
+            new_state = forces.state(d1, v1)
+        Z[:, k + 1], F[:, k + 1], Dh[:, k + 1], Vh[:, k + 1], state = z1, f1, d1, v1, new_state
+        Yc[:, k + 1] = C_out @ z1
+        quiet = quiet + 1 if not np.any(f1) else 0
+        k += 1
+        if bar is not None:
+            bar.update()
+    if bar is not None:
+        bar.close()
+    return Yc, (Z if states else None), Dh, Vh, F
+
+
+def _rate_maps(sys: ct.StateSpace, Cd: np.ndarray, Dd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``ḋ = C_v x + D_v u`` for coordinates ``d = C_d x + D_d u`` whose feedthrough is road displacement only."""
+    A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
+    labels = list(sys.input_labels)
+    Dv = Cd @ B
+    for j in np.flatnonzero(np.any(Dd != 0, axis=0)):
+        name = labels[j]
+        rate = f"road_rate_{name[5:]}" if name.startswith("road_") else None
+        if rate not in labels:
+            raise ParameterError(f"element coordinates depend directly on input {name!r}; only road "
+                                 "displacements (whose rates are road_rate_<wheel>) are supported")
+        Dv[:, labels.index(rate)] += Dd[:, j]
+    return Cd @ A, Dv
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Everything about a system and its elements that does not depend on the road, for one time step."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Cd: np.ndarray
+    Dd: np.ndarray
+    Cv: np.ndarray
+    Dv: np.ndarray
+    cols: list[int]
+    forces: _Forces
+    substeps: int
+    full: _Stepper
+    sub: _Stepper
+    ringing: _FreeRinging
+
+
+def _make_plan(sys: ct.StateSpace, elements: ElementSet, dt: float, substeps: int) -> _Plan:
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    outs, ins = list(sys.output_labels), list(sys.input_labels)
+    rows = [outs.index(c) for c in elements.coordinates]
+    cols = [ins.index(c) for c in elements.force_inputs]
+    Cd, Dd = C[rows], D[rows]
+    if np.any(Dd[:, cols] != 0) or np.any(Cd @ B[:, cols] != 0):
+        raise ParameterError("an element's coordinate or its rate depends directly on an element force")
+    Cv, Dv = _rate_maps(sys, Cd, Dd)
+    Bf = -B[:, cols]  # a tension f pulls the ends together: the input that pushes them apart gets −f
+    with single_threaded_blas():
+        return _Plan(A, B, C, D, Cd, Dd, Cv, Dv, cols, _Forces(elements), int(substeps),
+                     _Stepper.make(A, Bf, Cd, Cv, dt), _Stepper.make(A, Bf, Cd, Cv, dt / substeps),
+                     _FreeRinging(A, Cd, Cv, dt))
+
+
+def nonlinear_response(sys: ct.StateSpace, u: np.ndarray, dt: float, elements: ElementSet, *,
+                       x0: np.ndarray | None = None, substeps: int = 16, progress: bool = False,
+                       outputs: Sequence[int] | None = None, return_states: bool = True,
+                       controller: tuple[Callable, Sequence[str], Sequence[str]] | None = None,
+                       _plan: _Plan | None = None,
+                       ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+    """The response of a linear system with nonlinear elements along some of its outputs.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system with the elements' coordinate outputs and force inputs.
+    u : ndarray, shape (n_inputs, n_t)
+        All inputs at ``t_k = k·dt``, linear in between (the element force inputs 0).
+    dt : float
+        Time step [s].
+    elements : ElementSet
+        The elements.
+    x0 : ndarray, shape (n_states,), optional
+        Initial state (zero by default).
+    substeps : int
+        Sub-steps of a step in which an element changes state.
+    progress : bool
+        tqdm progress bar over the steps.
+    outputs : sequence of int, optional
+        Rows of the outputs to return (all by default).
+    return_states : bool
+        Return the states (else ``x`` is None).
+    controller : (law, measured, inputs), optional
+        A force law in the same loop (e.g. a semi-active seat damper): ``law(t_k, m)`` returns the
+        forces [N] on the system inputs ``inputs`` from the outputs ``measured`` at ``t_k``; each
+        force is held over its step. Its forces are added into ``u``'s rows of ``inputs``, in place.
+
+    Returns
+    -------
+    y, x, d, v, f : ndarray
+        Outputs (n_outputs, n_t), states (n, n_t) or None, element coordinates [m], their rates
+        [m/s] and forces [N, tension positive] (n_e, n_t).
+    """
+    plan = _make_plan(sys, elements, dt, substeps) if _plan is None else _plan
+    rows = list(range(plan.C.shape[0])) if outputs is None else list(outputs)
+    C, D = plan.C[rows], plan.D[rows]
+    n_y, n_e = len(rows), plan.Cd.shape[0]
+    # the linear engine gives the outputs and the elements' coordinates and rates in one pass
+    meas = [] if controller is None else [list(sys.output_labels).index(o) for o in controller[1]]
+    C_all = np.vstack([C, plan.Cd, plan.Cv, plan.C[meas]])
+    D_all = np.vstack([D, plan.Dd, plan.Dv, plan.D[meas]])
+    with single_threaded_blas():
+        result = modal_foh_response(plan.A, plan.B, C_all, D_all, u, dt, x0=x0, return_states=return_states)
+    if result is None:  # defective modes: python-control's solver
+        r = ct.forced_response(ct.ss(plan.A, plan.B, C_all, D_all), dt * np.arange(u.shape[1]), u,
+                               X0=0.0 if x0 is None else x0, return_x=True)
+        y_all, x = np.asarray(r.outputs).reshape(C_all.shape[0], -1), np.asarray(r.states)
+    else:
+        y_all, x = result
+    y, d_road, v_road = y_all[:n_y], y_all[n_y:n_y + n_e], y_all[n_y + n_e:n_y + 2 * n_e]
+    ctrl = None
+    if controller is not None:
+        ucols = [list(sys.input_labels).index(i) for i in controller[2]]
+        Bu = plan.B[:, ucols]
+        gamma = [sum(_foh(plan.A, Bu, h)[1:]) for h in (dt, dt / plan.substeps)]  # held force: G0 + G1
+        ctrl = _Controller(controller[0], dt * np.arange(u.shape[1]), y_all[n_y + 2 * n_e:], plan.C[meas],
+                           -plan.D[np.ix_(meas, plan.cols)], plan.D[np.ix_(meas, ucols)], *gamma)
+    with single_threaded_blas():  # small products each step: threads would only contend
+        Yc, Z, d, v, F = _march(plan, d_road, v_road, C, return_states, progress, ctrl)
+        y = y + Yc - D[:, plan.cols] @ F
+        if ctrl is not None:
+            y = y + D[:, ucols] @ ctrl.U
+            u[ucols] += ctrl.U
+    return y, (x.reshape(plan.A.shape[0], -1) + Z if return_states else None), d, v, F
+
+
+def static_wheel_loads(bus: Bus) -> dict[str, float]:
+    """Each tyre's static load [N] under gravity (g = 9.80665 m/s²), from the linear model's stiffness.
+
+    The static deflection ``q_s = K⁻¹ Q_g`` (``Q_g`` the weight of every mass on its heave
+    coordinate) gives each tyre's compression; on a level road the loads sum to the total weight.
+    """
+    model = bus.matrices()
+    weight = np.array([-_G * model.mass[i, i] if dof.startswith("z_") else 0.0 for i, dof in enumerate(model.dofs)])
+    q_s = np.linalg.solve(model.stiffness, weight)
+    # the road input matrix K_r holds k·v for each tyre: its deflection is vᵀq (road at 0)
+    return {w: float(-model.road_stiffness[:, j] @ q_s) for j, w in enumerate(model.wheels)}
+
+
+def _feedthrough(sys: ct.StateSpace, B_new: np.ndarray, pos: list[int], rate: list[int]) -> np.ndarray:
+    """The outputs' direct response to new force inputs with state columns ``B_new``.
+
+    Outputs with a direct term from a force or road rate are accelerations, ``y = L ẋ``. With the
+    states ``[q, q̇]`` (rows ``pos``, ``rate``), ``ẋ_q = q̇`` has no input, so ``L = [L_q, L_r]`` with
+    ``L_r A_r[:, pos] = C[:, pos]`` (``A_r[:, pos] = −M⁻¹K`` is invertible) and ``D_new = L_r B_new[rate]``;
+    checked against the existing direct terms, ``L_r B[rate] = D``.
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    # rows with a direct term from a force or a road rate (a road displacement's direct term is a deflection's)
+    rates = [j for j, name in enumerate(sys.input_labels) if not (name.startswith("road_")
+                                                                  and not name.startswith("road_rate_"))]
+    rows = np.flatnonzero(np.any(D[:, rates] != 0, axis=1))
+    D_new = np.zeros((C.shape[0], B_new.shape[1]))
+    if rows.size:
+        L_r = np.linalg.solve(A[np.ix_(rate, pos)].T, C[np.ix_(rows, pos)].T).T
+        if np.linalg.norm(L_r @ B[rate] - D[rows]) > 1e-8 * np.linalg.norm(D[rows]):
+            raise ParameterError("an output with a direct input term is not an acceleration; cannot place the "
+                                 "element forces")
+        D_new[rows] = L_r @ B_new[rate]
+    return D_new
+
+
+@functools.lru_cache(maxsize=8)
+def _bus_plan(bus: Bus, dt: float, substeps: int) -> _Plan:
+    """The engine's matrices for a bus and a step, cached (the bus is frozen; as :func:`busctrl.build_bus` is)."""
+    return _make_plan(*bus_elements(bus), dt, substeps)
+
+
+def bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
+    """The bus's system with a force input at every nonlinear element, and the elements.
+
+    Suspension elements get inputs ``force_susp_<wheel>`` and tyres ``force_tyre_<wheel>``
+    (pushing the element's ends apart [N]); a seat's end stop acts through ``force_<seat>``.
+    Cached per bus (a frozen, hashable :class:`~busctrl.model.bus.Bus`).
+    """
+    return _bus_elements(as_bus(bus))
+
+
+@functools.lru_cache(maxsize=8)
+def _bus_elements(bus: Bus) -> tuple[ct.StateSpace, ElementSet]:
+    v, sys, model = bus.vehicle, bus.system, bus.matrices()
+    states, outs = list(sys.state_labels), list(sys.output_labels)
+    C = np.asarray(sys.C, float)
+    pos = [states.index(d) for d in model.dofs]
+    rate = [states.index(f"{d}_rate") for d in model.dofs]
+    m_inv = np.linalg.inv(model.mass)
+    loads = static_wheel_loads(bus)
+    rows: list[dict] = []
+    for axle in v.axles:
+        el = v.nonlinear.axle(axle.name)
+        if not bus.suspension_damping:  # the undamped model: no suspension damper, linear or curved
+            el = dataclasses.replace(el, damper_curve=None)
+        for w in (f"{axle.name}_left", f"{axle.name}_right"):
+            if el.bump_stop or el.rebound_stop or el.damper_curve or el.spring_curve:
+                rows.append(dict(coord=f"deflection_susp_{w}", port=f"force_susp_{w}", label=w, kind="suspension",
+                                 bump=el.bump_stop, rebound=el.rebound_stop,
+                                 spring=(el.spring_curve, axle.suspension_stiffness) if el.spring_curve else None,
+                                 damper=(el.damper_curve, axle.suspension_damping) if el.damper_curve else None))
+            if el.tyre_lift_off:
+                rows.append(dict(coord=f"deflection_tyre_{w}", port=f"force_tyre_{w}", label=w, kind="tyre",
+                                 tyre=(axle.tyre_stiffness, axle.tyre_damping, loads[w])))
+    for seat in v.seats:
+        stop = v.nonlinear.seat(seat.name).end_stop
+        if stop is not None:
+            rows.append(dict(coord=f"travel_{seat.name}", port=f"force_{seat.name}", label=seat.name, kind="seat",
+                             bump=stop, rebound=stop))
+    new_ports = [r for r in rows if r["port"] not in sys.input_labels]
+    B_new = np.zeros((len(states), len(new_ports)))
+    for j, r in enumerate(new_ports):
+        g = C[outs.index(r["coord"])]
+        B_new[rate, j] = m_inv @ g[pos]  # a push apart along d: generalised force +∂d/∂q
+    aug = ct.ss(sys.A, np.hstack([sys.B, B_new]), sys.C, np.hstack([sys.D, _feedthrough(sys, B_new, pos, rate)]),
+                inputs=list(sys.input_labels) + [r["port"] for r in new_ports], outputs=outs, states=states,
+                name=sys.name)
+    return aug, _element_set(rows)
+
+
+def _element_set(rows: list[dict]) -> ElementSet:
+    def stops(key: str) -> tuple[np.ndarray, np.ndarray]:
+        return (np.array([r[key].clearance if r.get(key) else np.inf for r in rows]),
+                np.array([r[key].stiffness if r.get(key) else 0.0 for r in rows]))
+
+    (cr, kr), (cb, kb) = stops("rebound"), stops("bump")
+    return ElementSet(
+        coordinates=tuple(r["coord"] for r in rows), force_inputs=tuple(r["port"] for r in rows),
+        rebound_clearance=cr, rebound_stiffness=kr, bump_clearance=cb, bump_stiffness=kb,
+        spring=tuple((i, *r["spring"]) for i, r in enumerate(rows) if r.get("spring")),
+        damper=tuple((i, *r["damper"]) for i, r in enumerate(rows) if r.get("damper")),
+        tyre=tuple((i, *r["tyre"]) for i, r in enumerate(rows) if r.get("tyre")),
+        labels=tuple(r["label"] for r in rows), kinds=tuple(r["kind"] for r in rows))
+
+
+def _road_inputs(sys: ct.StateSpace, road: object, forces: Mapping[str, np.ndarray] | None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Time grid and input matrix from a road (``t``, ``displacement``, ``velocity``, ``wheels``) and forces."""
+    try:
+        t = np.asarray(road.t, dtype=float)  # type: ignore[attr-defined]
+        disp, vel = np.asarray(road.displacement, float), np.asarray(road.velocity, float)  # type: ignore[attr-defined]
+        wheels = tuple(road.wheels)  # type: ignore[attr-defined]
+    except AttributeError:
+        raise ParameterError(f"road = {road!r}: expected a road profile with t [s], displacement [m], velocity "
+                             "[m/s] and wheels") from None
+    labels = list(sys.input_labels)
+    u = np.zeros((len(labels), t.size))
+    for i, w in enumerate(wheels):
+        for name, row in ((f"road_{w}", disp[i]), (f"road_rate_{w}", vel[i])):
+            if name in labels:
+                u[labels.index(name)] = row
+    for key, value in (forces or {}).items():
+        name = key if key in labels else f"force_{key}"
+        if name not in labels or name.startswith("road"):
+            raise ParameterError(f"forces: {key!r} is not a force input of {sys.name!r}")
+        u[labels.index(name)] = np.broadcast_to(np.asarray(value, dtype=float), (t.size,))
+    return t, u
+
+
+def simulate_transient(bus: object, road: object, *, outputs: Sequence[str] | None = None,
+                       forces: Mapping[str, np.ndarray] | None = None, x0: np.ndarray | None = None,
+                       substeps: int = 16, progress: bool = False,
+                       controller: tuple[Callable, Sequence[str], Sequence[str]] | None = None,
+                       ) -> ct.TimeResponseData:
+    """Time response of a vehicle with nonlinear elements to a road.
+
+    Parameters
+    ----------
+    bus : Bus, Vehicle, vehicle file or example name
+        :func:`~busctrl.model.bus.as_bus`; its vehicle's nonlinear elements act (none: the
+        linear answer).
+    road : road profile
+        Anything with ``t`` (n_t,) [s] on a uniform grid, ``displacement`` and ``velocity``
+        (n_wheels, n_t) [m], [m/s] and ``wheels`` (names), e.g. a
+        :class:`~busctrl.road.profiles.RoadProfile`.
+    outputs : sequence of str, optional
+        Output names (those of :func:`busctrl.build_bus`); all by default.
+    forces : mapping of str to array_like, optional
+        Seat actuator forces ``force_<seat>`` [N], scalars or (n_t,).
+    x0 : ndarray, optional
+        Initial state of :attr:`Bus.system` (zero: static equilibrium).
+    substeps : int
+        Sub-steps of a step in which an element changes state (contact starts or ends).
+    progress : bool
+        tqdm progress bar.
+    controller : (law, measured, inputs), optional
+        A per-step force law in the same loop as the elements (e.g. a semi-active seat damper):
+        ``law(t_k, m) -> forces`` [N] on the inputs ``inputs`` (``force_<seat>``) from the outputs
+        ``measured`` at ``t_k`` (read before the new command), each held over its step; see
+        :func:`nonlinear_response`. The result's inputs include its forces.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Named outputs as :func:`~busctrl.analysis.simulation.simulate` gives them, never
+        squeezed, with the attribute ``elements``: an
+        :class:`~busctrl.analysis.transient_result.ElementReport` (contact time, peak stop
+        force, travel used of each clearance, tyre lift-off duration per element).
+    """
+    bus = as_bus(bus)
+    if not (isinstance(substeps, int) and 1 <= substeps <= 1000):
+        raise ParameterError(f"substeps = {substeps!r}: expected an integer from 1 to 1000")
+    sys, elements = bus_elements(bus)
+    t, u = _road_inputs(sys, road, forces)
+    dt = _uniform_step(t)
+    if dt is None:
+        raise ParameterError("road.t: the time grid must be uniform and have at least 2 samples")
+    plan = _bus_plan(bus, dt, substeps)
+    labels = list(sys.output_labels)
+    keep = list(range(len(labels))) if outputs is None else [labels.index(o) for o in outputs if o in labels]
+    if outputs is not None and len(keep) != len(outputs):
+        raise ParameterError(f"outputs: {sorted(set(outputs) - set(labels))} not among {labels}")
+    x0_full = None if x0 is None else np.asarray(x0, dtype=float).reshape(-1)
+    y, _x, d, v, f = nonlinear_response(sys, u, dt, elements, x0=x0_full, substeps=substeps, progress=progress,
+                                       outputs=keep, return_states=False, controller=controller, _plan=plan)
+    n_base = sum(1 for name in sys.input_labels if not name.startswith(("force_susp_", "force_tyre_")))
+    resp = ct.TimeResponseData(t, y, inputs=u[:n_base], output_labels=[labels[i] for i in keep],
+                               input_labels=list(sys.input_labels)[:n_base], issiso=False, squeeze=False,
+                               title=f"Transient response of {sys.name}", sysname=sys.name)
+    resp.elements = element_report(elements, t, d, v, f)
+    resp.element_forces = f  # (n_e, n_t), tension positive [N], rows as resp.elements.coordinates
+    return resp
