@@ -1,0 +1,83 @@
+"""The ISO 2631-1 evaluation's figure (:meth:`busctrl.recordings.Evaluation.plot`).
+
+Three rows: the weighted time histories with their 1 s running RMS, the one-third-octave
+band spectra (unweighted dashed, weighted solid), and a per-point summary of ``a_w`` per
+axis with the comfort ranges of ISO 2631-1 Annex C marked.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from busctrl.analysis.comfort import COMFORT_REACTIONS, running_rms
+from busctrl.plots.frequency import add_hz_axis
+from busctrl.recordings.evaluate import BAND_CENTRES_HZ, Evaluation
+
+__all__ = ["plot_evaluation"]
+
+_MAX_POINTS_DRAWN = 4_000  # samples per time history drawn (min/max decimated beyond)
+
+
+def _decimated(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    step = max(1, x.size // _MAX_POINTS_DRAWN)
+    return t[::step], x[::step]
+
+
+def _time_panel(ax: Any, ev: Evaluation) -> None:
+    for name, aw in ev.weighted.items():
+        t = np.arange(aw.size) / ev.fs_hz
+        line, = ax.plot(*_decimated(t, aw), lw=0.5, alpha=0.5)
+        if aw.size >= round(ev.fs_hz):
+            rr = running_rms(aw, ev.fs_hz, None)
+            ax.plot(*_decimated(t[round(ev.fs_hz) - 1:], rr), lw=1.5, color=line.get_color(), label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("weighted acceleration [m/s²]")
+    ax.set_title("weighted acceleration and its 1 s running RMS", fontsize=9)
+    ax.legend(fontsize=7, ncol=4)
+
+
+def _band_panel(ax: Any, ev: Evaluation) -> None:
+    omega = 2 * np.pi * BAND_CENTRES_HZ
+    for p in ev.points.values():
+        for a in p.axes.values():
+            line, = ax.loglog(omega, a.bands_weighted_m_s2, "o-", ms=3, label=f"{a.channel} (W{a.weighting})")
+            ax.loglog(omega, a.bands_unweighted_m_s2, "--", color=line.get_color(), lw=0.8)
+    ax.set_xlabel("band centre ω [rad/s]")
+    ax.set_ylabel("band RMS [m/s²]")
+    ax.set_title("one-third-octave bands: weighted (solid), unweighted (dashed)", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    add_hz_axis(ax)
+
+
+def _summary_panel(ax: Any, ev: Evaluation) -> None:
+    labels, values = [], []
+    for p in ev.points.values():
+        for a in p.axes.values():
+            labels.append(a.channel)
+            values.append(a.a_w_m_s2)
+        labels.append(f"{p.point} a_v")
+        values.append(p.a_v_comfort_m_s2)
+    ax.barh(labels, values, color="tab:blue")
+    for lo, _, label in COMFORT_REACTIONS[1:]:
+        if lo <= 1.2 * max(values, default=0.0):
+            ax.axvline(lo, color="grey", lw=0.8, ls=":")
+            ax.text(lo, 1.0, f" {label}", transform=ax.get_xaxis_transform(), fontsize=6, rotation=90, va="top")
+    ax.set_xlabel("weighted RMS a_w, vector sum a_v (k = 1) [m/s²]")
+    ax.set_title("per point (comfort ranges of ISO 2631-1 Annex C dotted)", fontsize=9)
+    ax.invert_yaxis()
+
+
+def plot_evaluation(ev: Evaluation, path: str | None = None) -> Any:
+    """Draw :class:`Evaluation` ``ev``; save to ``path`` (PNG) when given. Returns the figure."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 11))
+    _time_panel(axes[0], ev)
+    _band_panel(axes[1], ev)
+    _summary_panel(axes[2], ev)
+    fig.suptitle(f"ISO 2631-1 evaluation of {ev.source}", fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
