@@ -5,8 +5,10 @@ Per axis (x, y: W_d; z: W_k; band-limited 0.4-100 Hz as part of each weighting,
 unweighted RMS, the crest factor ``max|a_w(t)|/a_w`` (§6.2.1), the VDV (§6.3.2, eq. 8) and
 the MTVV (§6.3.1, 1 s linear running RMS), and one-third-octave band RMS spectra of the
 weighted and unweighted signal (sums of the record's DFT power in each band, so the bands'
-squares add up to the whole record's mean square). Weighting, running RMS and the VDV are
-those of :mod:`busctrl.analysis.comfort`, applied to all channels of one weighting at once.
+squares add up to the whole record's mean square; the weighted bands apply the design-goal
+|W|² to the same DFT power). Weighting and running RMS are those of
+:mod:`busctrl.analysis.comfort` (through :mod:`busctrl.recordings.weighting`), so a record
+simulated by busctrl gets the same values as :func:`busctrl.analysis.simulation.seat_statistics`.
 
 Per point: the vector sums ``a_v = (Σ k²·a_w²)^½`` with the health factors 1.4, 1.4, 1.0
 (§7.2.3) and with the comfort factors 1, 1, 1 on the seat surface (§8.2.3); the comfort
@@ -21,6 +23,7 @@ lists why.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -29,7 +32,7 @@ from typing import Any
 import numpy as np
 import scipy.fft
 
-from busctrl.analysis.comfort import comfort_reaction, running_rms
+from busctrl.analysis.comfort import comfort_reaction, running_rms, weighting
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, CREST_FACTOR, MTVV, VDV, WEIGHTED_ACCELERATION_RMS
 from busctrl.recordings.assess import HEALTH_FACTORS, daily_exposure, health_zone
@@ -42,28 +45,46 @@ __all__ = ["CREST_FACTOR_LIMIT", "AxisResult", "Evaluation", "PointResult", "ban
 CREST_FACTOR_LIMIT = 9.0
 #: Band centres of the spectra [Hz] (one-third octaves 0.5-80 Hz, the weightings' nominal range).
 BAND_CENTRES_HZ = third_octave_centres(0.5, 80.0)
+_BLOCK = 1 << 18  # samples per block of the running RMS
 
 
-def band_spectrum(x: np.ndarray, fs: float, centres_hz: np.ndarray = BAND_CENTRES_HZ) -> np.ndarray:
-    """One-third-octave band RMS [m/s²] of records ``x`` (shape (..., n_t)) at ``centres_hz``.
-
-    The mean square in a band is the sum of the record's one-sided DFT power over the bins
-    in ``[f_c·10^(−1/20), f_c·10^(1/20))`` (Parseval: all bands of a record together give its
-    mean square without DC). Bands above the Nyquist frequency are NaN.
-    """
-    n = x.shape[-1]
-    spec = scipy.fft.rfft(x, axis=-1)
-    power = np.abs(spec) ** 2 / n**2
-    power[..., 1:] *= 2.0
-    if n % 2 == 0:
-        power[..., -1] /= 2.0
-    f = scipy.fft.rfftfreq(n, 1.0 / fs)
-    edges = np.concatenate([centres_hz * 10 ** -0.05, [centres_hz[-1] * 10**0.05]])
-    cum = np.concatenate([np.zeros((*x.shape[:-1], 1)), np.cumsum(power, axis=-1)], axis=-1)
+def _band_powers(power: np.ndarray, f: np.ndarray, centres_hz: np.ndarray, fs: float) -> np.ndarray:
+    edges = np.concatenate([centres_hz * 10**-0.05, [centres_hz[-1] * 10**0.05]])
+    cum = np.concatenate([np.zeros((*power.shape[:-1], 1)), np.cumsum(power, axis=-1)], axis=-1)
     idx = np.searchsorted(f, edges, side="left")
     out = np.sqrt(np.maximum(cum[..., idx[1:]] - cum[..., idx[:-1]], 0.0))
     out[..., centres_hz * 10**0.05 > fs / 2] = np.nan
     return out
+
+
+def band_spectrum(x: np.ndarray, fs: float, centres_hz: np.ndarray = BAND_CENTRES_HZ,
+                  weighting_name: str | None = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """One-third-octave band RMS [m/s²] of records ``x`` (shape (..., n_t)) at ``centres_hz``.
+
+    The mean square in a band is the sum of the record's one-sided DFT power over the bins
+    in ``[f_c·10^(−1/20), f_c·10^(1/20))`` (Parseval: all bands of a record together give its
+    mean square without DC; no zero padding, which would leak a tone's power into its
+    neighbours' bands). Bands above the Nyquist frequency are NaN. With
+    ``weighting_name`` ("k" or "d") the weighted bands come too, as a second array: the same
+    DFT power times the design goal ``|W(f)|²`` at each bin.
+    """
+    n = x.shape[-1]
+    power = np.abs(scipy.fft.rfft(x, axis=-1)) ** 2 / n**2
+    power[..., 1:] *= 2.0
+    if n % 2 == 0:
+        power[..., -1] /= 2.0
+    f = scipy.fft.rfftfreq(n, 1.0 / fs)
+    bands = _band_powers(power, f, centres_hz, fs)
+    if weighting_name is None:
+        return bands
+    power *= _weighting_power(n, fs, weighting_name)
+    return bands, _band_powers(power, f, centres_hz, fs)
+
+
+@functools.lru_cache(maxsize=4)
+def _weighting_power(n: int, fs: float, name: str) -> np.ndarray:
+    """``|W(f)|²`` at the ``rfft`` bins of ``n`` samples at ``fs`` (the same for every channel of a record)."""
+    return np.abs(weighting(scipy.fft.rfftfreq(n, 1.0 / fs), name)) ** 2
 
 
 @dataclass(frozen=True)
@@ -167,32 +188,40 @@ class Evaluation:
 
 
 def _weighted_channels(rec: Recording, names: Sequence[str], realisation: str) -> dict[str, np.ndarray]:
-    """Weighted signals of ``names``, one weighting call per weighting for all its channels."""
-    out: dict[str, np.ndarray] = {}
-    for w in ("k", "d"):
-        group = [n for n in names if AXIS_WEIGHTING[split_channel(n)[1]] == w]
-        if group:
-            aw = weight(np.stack([rec.channels[n] for n in group]), rec.fs_hz, w, realisation)
-            out.update(zip(group, aw))
-    return out
+    """Weighted signals of ``names`` [m/s²], channel by channel (no stacked copy of a long record)."""
+    return {n: weight(rec.channels[n], rec.fs_hz, AXIS_WEIGHTING[split_channel(n)[1]], realisation) for n in names}
+
+
+def _mtvv(aw: np.ndarray, fs: float) -> float:
+    """Largest 1 s running RMS (:func:`busctrl.analysis.comfort.running_rms`), block by block.
+
+    Each block carries the previous second with it, so every window is evaluated once and the
+    cumulative sums stay short (no loss of precision over an hour-long record).
+    """
+    n_tau = round(fs)
+    if aw.size < n_tau:
+        return math.nan
+    best = 0.0
+    for start in range(n_tau - 1, aw.size, _BLOCK):
+        block = aw[start - n_tau + 1:min(start + _BLOCK, aw.size)]
+        best = max(best, float(np.max(running_rms(block, fs, None))))
+    return best
+
+
+def _axis_result(name: str, a: np.ndarray, aw: np.ndarray, fs: float) -> AxisResult:
+    axis = split_channel(name)[1]
+    sq = aw * aw
+    ms = float(np.sum(sq)) / aw.size
+    rms = math.sqrt(ms)
+    peak = max(float(aw.max()), -float(aw.min()))
+    vdv = (float(np.dot(sq, sq)) / fs) ** 0.25
+    bands_u, bands_w = band_spectrum(a, fs, weighting_name=AXIS_WEIGHTING[axis])
+    return AxisResult(name, axis, AXIS_WEIGHTING[axis], rms, float(np.sqrt(np.dot(a, a) / a.size)),
+                      peak / rms if rms > 0 else math.nan, vdv, _mtvv(aw, fs), bands_u, bands_w)
 
 
 def _axis_results(rec: Recording, names: Sequence[str], weighted: dict[str, np.ndarray]) -> dict[str, AxisResult]:
-    fs = rec.fs_hz
-    a = np.stack([rec.channels[n] for n in names])
-    aw = np.stack([weighted[n] for n in names])
-    rms_w = np.sqrt(np.mean(aw**2, axis=-1))
-    peak = np.max(np.abs(aw), axis=-1)
-    vdv4 = (np.sum(aw**4, axis=-1) / fs) ** 0.25
-    mtvv = np.max(running_rms(aw, fs, None), axis=-1) if aw.shape[-1] >= round(fs) else np.full(len(names), np.nan)
-    bands_u, bands_w = band_spectrum(a, fs), band_spectrum(aw, fs)
-    out = {}
-    for i, n in enumerate(names):
-        axis = split_channel(n)[1]
-        out[n] = AxisResult(n, axis, AXIS_WEIGHTING[axis], float(rms_w[i]), float(np.sqrt(np.mean(a[i] ** 2))),
-                            float(peak[i] / rms_w[i]) if rms_w[i] > 0 else math.nan, float(vdv4[i]),
-                            float(mtvv[i]), bands_u[i], bands_w[i])
-    return out
+    return {n: _axis_result(n, rec.channels[n], weighted[n], rec.fs_hz) for n in names}
 
 
 def _point(rec: Recording, point: str, axes: dict[str, AxisResult], by_channel: dict[str, AxisResult],

@@ -62,23 +62,27 @@ def find_problems(name: str, x: np.ndarray, fs: float, t0_s: float = 0.0,
                   range_m_s2: float | None = None) -> list[ChannelProblem]:
     """Gaps (NaN samples) and saturation of one channel [m/s²].
 
-    Saturation is a flat top: :data:`FLAT_TOP_SAMPLES` or more consecutive samples at the
-    channel's largest (or smallest) value, or any sample at 99.9 % of the sensor range
-    ``range_m_s2`` when it is known.
+    Saturation is a flat top: :data:`FLAT_TOP_SAMPLES` or more consecutive samples at exactly
+    the channel's largest (or smallest) value (a clipped or range-limited sensor repeats its
+    full-scale reading), or any sample at 99.9 % of the sensor range ``range_m_s2`` when it is
+    known.
     """
-    problems = [ChannelProblem(name, "gap", t0_s + i / fs, (j - i) / fs, f"{j - i} samples missing")
-                for i, j in _runs(~np.isfinite(x))]
-    finite = x[np.isfinite(x)]
-    if finite.size == 0:
+    complete = math.isfinite(float(np.sum(x)))  # one pass: NaN or inf anywhere makes the sum non-finite
+    problems = [] if complete else [
+        ChannelProblem(name, "gap", t0_s + i / fs, (j - i) / fs, f"{j - i} samples missing")
+        for i, j in _runs(~np.isfinite(x))]
+    if not complete and not np.any(np.isfinite(x)):
         return problems
     flagged = np.zeros(x.shape, bool)
-    for extreme in (finite.max(), finite.min()):
-        at = np.isfinite(x) & (np.abs(x - extreme) <= 1e-12 * max(abs(extreme), 1e-300))
+    for extreme in (np.nanmax(x), np.nanmin(x)):
+        at = x == extreme
+        if np.count_nonzero(at) < FLAT_TOP_SAMPLES:  # too few samples at the extreme for a flat top
+            continue
         for i, j in _runs(at):
             if j - i >= FLAT_TOP_SAMPLES:
                 flagged[i:j] = True
     if range_m_s2 is not None:
-        flagged |= np.isfinite(x) & (np.abs(x) >= 0.999 * range_m_s2)
+        flagged |= np.abs(x) >= 0.999 * range_m_s2
     for i, j in _runs(flagged):
         problems.append(ChannelProblem(name, "saturation", t0_s + i / fs, (j - i) / fs,
                                        f"{j - i} samples at {x[i]:.6g} m/s²"

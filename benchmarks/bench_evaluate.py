@@ -1,0 +1,79 @@
+"""busctrl.recordings.evaluate against a direct implementation: one hour of 12 channels at 1 kHz.
+
+The recording: four seats with x, y and z channels (W_d, W_d, W_k), one hour at 1 kHz
+(43.2 million samples), band-limited random accelerations. busctrl weights every channel of a
+weighting in one call (the recursive realisation, :func:`scipy.signal.sosfilt` over a 2-D
+array) and takes the 1 s running RMS from cumulative sums
+(:func:`busctrl.analysis.comfort.running_rms`); the direct implementation filters channel by
+channel and section by section with :func:`scipy.signal.lfilter` (the same second-order
+sections) and runs the running RMS as a Python loop over the samples. Both give a_w, VDV, MTVV
+and the crest factor of every channel; ``max_rel_diff`` is the largest relative difference of
+any of them (band spectra, health and exposure, which the direct path does not compute, are
+included in busctrl's time).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.signal
+from _timing import best_time
+
+from busctrl.recordings import Recording, evaluate
+from busctrl.recordings.weighting import AXIS_WEIGHTING, weighting_sos
+
+NAME = "evaluate"
+FS = 1000.0
+DURATION_S = 3600.0
+
+
+def _recording() -> Recording:
+    rng = np.random.default_rng(2026)
+    n = round(FS * DURATION_S)
+    b, a = scipy.signal.butter(2, [0.5, 40.0], btype="band", fs=FS)
+    chans = {f"s{i}_{ax}": scipy.signal.lfilter(b, a, rng.standard_normal(n)) for i in range(4) for ax in "xyz"}
+    return Recording(chans, FS)
+
+
+def _direct(rec: Recording) -> dict[str, tuple[float, float, float, float]]:
+    """a_w, VDV, MTVV, crest factor per channel: lfilter per channel and section, a Python running-RMS loop."""
+    n_tau = round(FS)
+    out = {}
+    for name, x in rec.channels.items():
+        aw = x
+        for sec in weighting_sos(AXIS_WEIGHTING[name[-1]], FS):
+            aw = scipy.signal.lfilter(sec[:3], sec[3:], aw)
+        sq = (aw * aw).tolist()
+        acc, best = 0.0, 0.0
+        for k in range(len(sq)):
+            acc += sq[k]
+            if k >= n_tau:
+                acc -= sq[k - n_tau]
+            if k >= n_tau - 1 and acc > best:
+                best = acc
+        a_w = math.sqrt(float(np.mean(aw**2)))
+        out[name] = (a_w, float(np.sum(aw**4) / FS) ** 0.25, math.sqrt(best / n_tau), float(np.max(np.abs(aw))) / a_w)
+    return out
+
+
+def run() -> dict:
+    rec = _recording()
+    t_fast, ev = best_time(lambda: evaluate(rec, realisation="iir"), repeat=2, min_total=0.0)
+    t_ref, ref = best_time(lambda: _direct(rec), repeat=1, min_total=0.0)
+    rel = 0.0
+    for name, values in ref.items():
+        a = ev.points[name[:-2]].axes[name[-1]]
+        mine = (a.a_w_m_s2, a.vdv_m_s1_75, a.mtvv_m_s2, a.crest_factor)
+        rel = max(rel, *(abs(m / r - 1) for m, r in zip(mine, values)))
+    return {
+        "ratio": t_ref / t_fast,
+        "baseline": "scipy.signal.lfilter per channel and a Python running-RMS loop, 12 channels, 1 h at 1 kHz",
+        "max_rel_diff": rel,
+        "seconds": t_fast,
+        "baseline_seconds": t_ref,
+    }
+
+
+if __name__ == "__main__":
+    print(run())
