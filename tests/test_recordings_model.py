@@ -130,3 +130,15 @@ def test_crest_factor_above_9_is_said():
     x[7000:7010] += 20.0  # a shock: weighted peak far above 9 times the RMS
     p = evaluate(Recording({"driver_z": x}, fs)).points["driver"]
     assert p.axes["z"].crest_factor > 9 and p.high_crest_factor
+
+
+def test_shock_dose_of_a_pulse_train():
+    # ISO 2631-5 dose chain on the seat's vertical channel: N positive half-sine peaks of
+    # amplitude A (one per period of a sine) give D_z = (N·A⁶)^(1/6) = A·N^(1/6)
+    fs, f, amp, n_periods = 500.0, 2.0, 3.0, 40
+    t = np.arange(round(n_periods / f * fs)) / fs
+    x = amp * np.sin(2 * np.pi * f * t + 1e-3)  # the phase offset starts the record inside the first peak
+    p = evaluate(Recording({"driver_z": x}, fs), exposure_h=8.0).points["driver"]
+    assert p.shock["peaks"] == n_periods
+    # sampled peaks fall within half a step of the crest: cos(π f/fs) from the true amplitude
+    assert p.shock["acceleration_dose_m_s2"] == pytest.approx(amp * n_periods ** (1 / 6), rel=1e-4)

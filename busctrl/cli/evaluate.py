@@ -68,6 +68,11 @@ def _text(ev: Evaluation) -> str:
                      f"({h['zone_lower_m_s2']:.3g}-{h['zone_upper_m_s2']:.3g} m/s² for {ev.exposure_h:g} h)")
         lines.append(f"  Directive 2002/44/EC: A(8) = {x['a8_m_s2']:.4g} m/s², {x['a8_assessment']}; "
                      f"daily VDV = {x['vdv_m_s1_75']:.4g} m/s^1.75, {x['vdv_assessment']}")
+        if p.shock:
+            d = p.shock
+            lines.append(f"  ISO 2631-5 dose chain (vertical): {d['peaks']} peaks, "
+                         f"D_z = {d['acceleration_dose_m_s2']:.4g} m/s², S_ed = {d['compression_dose_MPa']:.3g} MPa, "
+                         f"R = {d['risk_factor']:.3g} (on the seat acceleration, not the standard's spine model)")
     return "\n".join(lines)
 
 

@@ -15,7 +15,9 @@ Per point: the vector sums ``a_v = (Σ k²·a_w²)^½`` with the health factors 
 reaction (Annex C) of the comfort ``a_v``; the health guidance zone (Annex B) and the Directive
 2002/44/EC daily exposure (:mod:`busctrl.recordings.assess`); where the crest factor of an
 axis exceeds 9 (§6.2.1) the result says so and the VDV-based assessment applies; the SEAT
-value (ISO 10326-1) ``a_w(seat)/a_w(floor under it)`` per recorded axis.
+value (ISO 10326-1) ``a_w(seat)/a_w(floor under it)`` per recorded axis; the ISO 2631-5 dose
+chain of each seat's vertical channel (:func:`busctrl.analysis.shock.shock_dose`: peaks counted
+on the seat acceleration itself, since the standard's spine model is not implemented).
 
 Channels with a gap or saturation (:meth:`Recording.problems`) are not evaluated; the result
 lists why.
@@ -33,6 +35,7 @@ import numpy as np
 import scipy.fft
 
 from busctrl.analysis.comfort import comfort_reaction, running_rms, weighting
+from busctrl.analysis.shock import shock_dose
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, CREST_FACTOR, MTVV, VDV, WEIGHTED_ACCELERATION_RMS
 from busctrl.recordings.assess import HEALTH_FACTORS, daily_exposure, health_zone
@@ -238,12 +241,16 @@ def _point(rec: Recording, point: str, axes: dict[str, AxisResult], by_channel: 
                 seat_values[axis] = a_w[axis] / by_channel[ch].a_w_m_s2
     return PointResult(point, {a.axis: a for a in axes.values()}, a_v_h, a_v_c, comfort_reaction(a_v_c),
                        health_zone(a_w, vdv, exposure_h, rec.duration_s),
-                       daily_exposure(a_w, vdv, exposure_h, rec.duration_s), seat_values, floor, _shock(point, axes))
+                       daily_exposure(a_w, vdv, exposure_h, rec.duration_s), seat_values, floor,
+                       _shock(rec, point, exposure_h))
 
 
-def _shock(point: str, axes: dict[str, AxisResult]) -> dict[str, object] | None:
-    """ISO 2631-5 shock dose of the vertical axis: not available in this version (returns None)."""
-    return None
+def _shock(rec: Recording, point: str, exposure_h: float) -> dict[str, object] | None:
+    """ISO 2631-5 dose chain of a seat's vertical channel (:func:`busctrl.analysis.shock.shock_dose`)."""
+    channel = rec.points.get(point, {}).get("z")
+    if channel is None or point.startswith("floor"):
+        return None
+    return shock_dose(rec.channels[channel], rec.fs_hz, daily_exposure_s=exposure_h * 3600.0).as_json()
 
 
 def evaluate(recording: Recording, *, exposure_h: float = 8.0, realisation: str = "fft",
@@ -288,7 +295,9 @@ def evaluate(recording: Recording, *, exposure_h: float = 8.0, realisation: str 
         if axes:
             results[p] = _point(recording, p, axes, by_channel, exposure_h)
     notes = list(recording.notes)
-    notes.append("ISO 2631-5 shock dose: not computed in this version")
+    if any(r.shock for r in results.values()):
+        notes.append("ISO 2631-5 shock dose: the dose chain (peaks, D_z, S_ed, R) on the seat's vertical "
+                     "acceleration itself, not the standard's spine response model")
     return Evaluation(recording.source, recording.fs_hz, recording.duration_s, exposure_h, realisation, results,
                       problems, tuple(sorted(bad)), tuple(notes), weighted,
                       {n: recording.channels[n] for n in names})
