@@ -1,12 +1,14 @@
-"""The ISO 2631-1 evaluation's figure (:meth:`busctrl.recordings.Evaluation.plot`).
+"""The figures of recordings: the ISO 2631-1 evaluation (:meth:`busctrl.recordings.Evaluation.plot`) and a calibration.
 
-Three rows: the weighted time histories with their 1 s running RMS, the one-third-octave
+The evaluation's figure has three rows: the weighted time histories with their 1 s running RMS, the one-third-octave
 band spectra (unweighted dashed, weighted solid), and a per-point summary of ``a_w`` per
-axis with the comfort ranges of ISO 2631-1 Annex C marked.
+axis with the comfort ranges of ISO 2631-1 Annex C marked. The calibration's has one panel
+per channel: the measured PSD against the model's before and after the fit.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -16,7 +18,7 @@ from busctrl.analysis.comfort import COMFORT_REACTIONS, running_rms
 from busctrl.plots.frequency import add_hz_axis
 from busctrl.recordings.evaluate import BAND_CENTRES_HZ, Evaluation
 
-__all__ = ["plot_evaluation"]
+__all__ = ["plot_calibration", "plot_evaluation"]
 
 _MAX_POINTS_DRAWN = 4_000  # samples per time history drawn (min/max decimated beyond)
 
@@ -77,6 +79,37 @@ def plot_evaluation(ev: Evaluation, path: str | None = None) -> Any:
     _band_panel(axes[1], ev)
     _summary_panel(axes[2], ev)
     fig.suptitle(f"ISO 2631-1 evaluation of {ev.source}", fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def plot_calibration(cal: Any, path: str | None = None) -> Any:
+    """Measured PSDs (Welch) against the model before and after a calibration, one panel per channel.
+
+    ``cal`` is a :class:`busctrl.recordings.calibrate.Calibration`; the fitted band is shaded.
+    """
+    names = list(cal.channels)
+    ncol = 2 if len(names) > 1 else 1
+    nrow = math.ceil(len(names) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6 * ncol, 3.2 * nrow), squeeze=False)
+    f = cal.spectra.f_hz
+    keep = f > 0
+    omega = 2 * np.pi * f[keep]
+    for k, name in enumerate(names):
+        ax = axes.flat[k]
+        ax.loglog(omega, cal.spectra.psd[name][keep], color="k", lw=0.8, label="measured (Welch)")
+        ax.loglog(omega, cal.model_before[k][keep], "--", color="tab:grey", label="model, start")
+        ax.loglog(omega, cal.model_after[k][keep], color="tab:red", label="model, calibrated")
+        ax.axvspan(*(2 * np.pi * b for b in cal.band_hz), color="tab:blue", alpha=0.08)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("ω [rad/s]")
+        ax.set_ylabel("PSD [(m/s²)²/Hz]")
+        add_hz_axis(ax)
+    for ax in axes.flat[len(names):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=7)
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)

@@ -19,7 +19,7 @@ with :func:`scipy.optimize.least_squares`. ``target="transmissibility"`` fits
 ``ln(Ŝ_seat/Ŝ_floor)`` instead: the road's spectrum divides out (exactly for a seat whose
 reaction on the body is negligible; the model ratio is taken on the stated road), so the
 road need not be known. Covariance ``(JᵀJ)⁻¹·max(1, χ²/(m − n))`` from the Jacobian at the
-optimum; 95 % intervals ``p·exp(±1.96 σ_θ)``; correlations; a parameter is called not
+optimum; 95 % intervals ``p·exp(±1.96 σ_θ)`` (cut at the searched range); correlations; a parameter is called not
 identifiable when its relative standard error exceeds :data:`IDENTIFIABLE_REL_STD` or the
 Jacobian is rank deficient (singular values below 1e-8 of the largest).
 """
@@ -159,14 +159,27 @@ class Calibration:
 
     @property
     def condition(self) -> float:
-        """Condition number of the Jacobian (in ``θ = ln p``)."""
+        """Condition number of the Jacobian (in ``θ = ln p``); NaN when nothing was fitted."""
         s = self.singular_values
+        if s.size == 0:
+            return math.nan
         return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+
+    def band_rms(self) -> dict[str, tuple[float, float, float]]:
+        """Per channel: RMS [m/s²] in the fitted band, measured, model at the start and calibrated."""
+        f = self.spectra.f_hz
+        sel = (f >= self.band_hz[0]) & (f <= self.band_hz[1])
+        df = f[1] - f[0]
+        return {c: tuple(float(np.sqrt(np.sum(x[sel]) * df)) for x in
+                         (self.spectra.psd[c], self.model_before[k], self.model_after[k]))
+                for k, c in enumerate(self.channels)}
 
     def as_json(self) -> dict[str, Any]:
         return {"target": self.target, "band_hz": list(self.band_hz), "channels": list(self.channels),
                 "welch_dof": self.spectra.dof, "residual_rms": self.residual_rms,
-                "jacobian_condition": self.condition,
+                "jacobian_condition": None if math.isnan(self.condition) else self.condition,
+                "band_rms_m_s2": {c: dict(zip(("measured", "model_start", "model_calibrated"), v))
+                                  for c, v in self.band_rms().items()},
                 "parameters": {p: {"initial": float(self.initial[i]), "estimate": float(self.estimate[i]),
                                    "relative_std": float(self.rel_std[i]), "ci95": list(self.ci95[i]),
                                    "identifiable": bool(self.identifiable[i]),
@@ -242,7 +255,8 @@ def calibrate(rec: Recording, bus: Bus, road: Any, paths: Sequence[str], *, band
         The road and speed of the recording (:mod:`busctrl.road.profiles`); for
         ``target="transmissibility"`` the ratio is nearly independent of it.
     paths : sequence of str
-        Parameter paths (:meth:`busctrl.Bus.with_values`), e.g. ``"seats.driver.damping"``.
+        Parameter paths (:meth:`busctrl.Bus.with_values`), e.g. ``"seats.driver.damping"``;
+        none: no fit, the start model against the measurement only.
     band_hz : (float, float)
         Band of the residuals [Hz] (within the road's band).
     target : {"psd", "transmissibility"}
@@ -258,8 +272,6 @@ def calibrate(rec: Recording, bus: Bus, road: Any, paths: Sequence[str], *, band
     if target not in ("psd", "transmissibility"):
         raise ParameterError(f"target = {target!r}: expected 'psd' or 'transmissibility'")
     paths = tuple(paths)
-    if not paths:
-        raise ParameterError("paths: give at least one parameter path to fit (e.g. 'seats.driver.damping')")
     p0 = np.array([parameter_value(bus, p) for p in paths])
     if np.any(p0 <= 0):
         raise ParameterError(f"paths: {[p for p, v in zip(paths, p0) if v <= 0]} start at 0; only positive "
@@ -277,8 +289,13 @@ def calibrate(rec: Recording, bus: Bus, road: Any, paths: Sequence[str], *, band
         trial = bus.with_values(dict(zip(paths, p0 * np.exp(theta))))
         return (_model_log(trial, road, f, pairs, outputs) - y) / sigma
 
+    if not paths:  # the overlay only: the model as it is against the measurement
+        r = residuals(np.zeros(0))
+        fit = scipy.optimize.OptimizeResult(x=np.zeros(0), fun=r, jac=np.zeros((r.size, 0)))
+        return _result(fit, bus, road, rec, paths, p0, spec, band, band_used, target, names, pairs, outputs)
     fit = scipy.optimize.least_squares(residuals, np.zeros(len(paths)), bounds=(-_LOG_BOUND, _LOG_BOUND),
-                                       x_scale=1.0, diff_step=1e-4, method="trf")
+                                       x_scale=1.0, diff_step=1e-4, method="trf",
+                                       xtol=1e-6, ftol=1e-6)  # 1e-6 in ln p: far below any standard error
     return _result(fit, bus, road, rec, paths, p0, spec, band, band_used, target, names, pairs, outputs)
 
 
@@ -288,14 +305,15 @@ def _result(fit: Any, bus: Bus, road: Any, rec: Recording, paths: tuple[str, ...
     J = np.asarray(fit.jac)
     m, n = J.shape
     s = np.linalg.svd(J, compute_uv=False)
-    rank_ok = s[-1] > 1e-8 * s[0]
+    rank_ok = bool(s.size == 0 or s[-1] > 1e-8 * s[0])
     chi2_red = float(np.sum(fit.fun**2)) / max(m - n, 1)
     cov = np.linalg.pinv(J.T @ J) * max(1.0, chi2_red)
     std = np.sqrt(np.maximum(np.diag(cov), 0.0))
     corr = cov / np.outer(np.where(std > 0, std, 1.0), np.where(std > 0, std, 1.0))
     estimate = p0 * np.exp(fit.x)
-    ci = np.column_stack([estimate * np.exp(-1.96 * std), estimate * np.exp(1.96 * std)])
-    rel_std = np.expm1(std)  # a factor exp(σ_θ) either way: relative standard error
+    # intervals end at the searched range (p₀/10 to 10·p₀): beyond it the fit says nothing
+    ci = p0[:, None] * np.exp(np.clip(fit.x[:, None] + np.outer(std, [-1.96, 1.96]), -_LOG_BOUND, _LOG_BOUND))
+    rel_std = np.expm1(np.minimum(std, 2 * _LOG_BOUND))  # a factor exp(σ_θ) either way (capped at 100)
     fitted = bus.with_values(dict(zip(paths, estimate)))
     out_names = [outputs[c] for c in names]
     return Calibration(paths, p0, estimate, rel_std, ci, corr, s, (rel_std < IDENTIFIABLE_REL_STD) & rank_ok,
