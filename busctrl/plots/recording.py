@@ -100,8 +100,10 @@ def plot_calibration(cal: Any, path: str | None = None) -> Any:
     for k, name in enumerate(names):
         ax = axes.flat[k]
         ax.loglog(omega, cal.spectra.psd[name][keep], color="k", lw=0.8, label="measured (Welch)")
-        ax.loglog(omega, cal.model_before[k][keep], "--", color="tab:grey", label="model, start")
-        ax.loglog(omega, cal.model_after[k][keep], color="tab:red", label="model, calibrated")
+        for S, style, color, label in ((cal.model_before[k], "--", "tab:grey", "model, start"),
+                                       (cal.model_after[k], "-", "tab:red", "model, calibrated")):
+            S = S[keep]
+            ax.loglog(omega, np.where(S > 0, S, np.nan), style, color=color, label=label)  # zero outside the road band
         ax.axvspan(*(2 * np.pi * b for b in cal.band_hz), color="tab:blue", alpha=0.08)
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("ω [rad/s]")
