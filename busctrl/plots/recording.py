@@ -88,14 +88,15 @@ def plot_evaluation(ev: Evaluation, path: str | None = None) -> Any:
 def plot_calibration(cal: Any, path: str | None = None) -> Any:
     """Measured PSDs (Welch) against the model before and after a calibration, one panel per channel.
 
-    ``cal`` is a :class:`busctrl.recordings.calibrate.Calibration`; the fitted band is shaded.
+    ``cal`` is a :class:`busctrl.recordings.calibrate.Calibration`; the fitted band is shaded, and
+    the frequency axis ends an octave above it.
     """
     names = list(cal.channels)
     ncol = 2 if len(names) > 1 else 1
     nrow = math.ceil(len(names) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(6 * ncol, 3.2 * nrow), squeeze=False)
     f = cal.spectra.f_hz
-    keep = f > 0
+    keep = (f > 0) & (f <= 2 * cal.band_hz[1])  # the fitted band and an octave above it
     omega = 2 * np.pi * f[keep]
     for k, name in enumerate(names):
         ax = axes.flat[k]
@@ -112,7 +113,8 @@ def plot_calibration(cal: Any, path: str | None = None) -> Any:
     for ax in axes.flat[len(names):]:
         ax.set_visible(False)
     axes.flat[0].legend(fontsize=7)
-    fig.tight_layout()
+    # fixed margins: tight_layout's measuring of the log axes and their Hz axes took seconds
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.07, top=0.93, hspace=0.75, wspace=0.25)
     if path is not None:
         fig.savefig(path, dpi=120)
     return fig
