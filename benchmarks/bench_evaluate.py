@@ -8,8 +8,10 @@ array) and takes the 1 s running RMS from cumulative sums
 channel and section by section with :func:`scipy.signal.lfilter` (the same second-order
 sections) and runs the running RMS as a Python loop over the samples. Both give a_w, VDV, MTVV
 and the crest factor of every channel; ``max_rel_diff`` is the largest relative difference of
-any of them (band spectra, health and exposure, which the direct path does not compute, are
-included in busctrl's time).
+any of them (band spectra, health and exposure and the shock dose, which the direct path does
+not compute, are included in busctrl's time). The filtering costs the same in both (sosfilt and
+lfilter run the same sections), which bounds the ratio; ``ratio_running_rms`` is the running RMS
+alone, busctrl's against the Python loop, on one channel.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import scipy.signal
 from _timing import best_time
 
 from busctrl.recordings import Recording, evaluate
+from busctrl.recordings.evaluate import _mtvv
 from busctrl.recordings.weighting import AXIS_WEIGHTING, weighting_sos
 
 NAME = "evaluate"
@@ -57,10 +60,27 @@ def _direct(rec: Recording) -> dict[str, tuple[float, float, float, float]]:
     return out
 
 
+def _python_mtvv(aw: np.ndarray, n_tau: int) -> float:
+    """The direct running RMS alone: a Python loop over the samples."""
+    sq = (aw * aw).tolist()
+    acc, best = 0.0, 0.0
+    for k in range(len(sq)):
+        acc += sq[k]
+        if k >= n_tau:
+            acc -= sq[k - n_tau]
+        if k >= n_tau - 1 and acc > best:
+            best = acc
+    return math.sqrt(best / n_tau)
+
+
 def run() -> dict:
     rec = _recording()
     t_fast, ev = best_time(lambda: evaluate(rec, realisation="iir"), repeat=2, min_total=0.0)
     t_ref, ref = best_time(lambda: _direct(rec), repeat=1, min_total=0.0)
+    # the running RMS alone, on one weighted channel: busctrl's blocked cumulative sums against the loop
+    aw = ev.weighted["s0_z"]
+    t_rr, _ = best_time(lambda: _mtvv(aw, FS), repeat=3, min_total=0.0)
+    t_rr_ref, _ = best_time(lambda: _python_mtvv(aw, round(FS)), repeat=1, min_total=0.0)
     rel = 0.0
     for name, values in ref.items():
         a = ev.points[name[:-2]].axes[name[-1]]
@@ -72,6 +92,7 @@ def run() -> dict:
         "max_rel_diff": rel,
         "seconds": t_fast,
         "baseline_seconds": t_ref,
+        "ratio_running_rms": t_rr_ref / t_rr,
     }
 
 

@@ -72,22 +72,24 @@ def band_spectrum(x: np.ndarray, fs: float, centres_hz: np.ndarray = BAND_CENTRE
     DFT power times the design goal ``|W(f)|²`` at each bin.
     """
     n = x.shape[-1]
-    power = np.abs(scipy.fft.rfft(x, axis=-1)) ** 2 / n**2
-    power[..., 1:] *= 2.0
-    if n % 2 == 0:
-        power[..., -1] /= 2.0
     f = scipy.fft.rfftfreq(n, 1.0 / fs)
+    n_bins = min(f.size, int(np.searchsorted(f, centres_hz[-1] * 10**0.05)) + 1)  # bins up to the top band only
+    f = f[:n_bins]
+    power = np.abs(scipy.fft.rfft(x, axis=-1)[..., :n_bins]) ** 2 / n**2
+    power[..., 1:] *= 2.0
+    if n % 2 == 0 and n_bins == n // 2 + 1:
+        power[..., -1] /= 2.0  # the Nyquist bin is its own mirror
     bands = _band_powers(power, f, centres_hz, fs)
     if weighting_name is None:
         return bands
-    power *= _weighting_power(n, fs, weighting_name)
+    power *= _weighting_power(n, fs, n_bins, weighting_name)
     return bands, _band_powers(power, f, centres_hz, fs)
 
 
 @functools.lru_cache(maxsize=4)
-def _weighting_power(n: int, fs: float, name: str) -> np.ndarray:
-    """``|W(f)|²`` at the ``rfft`` bins of ``n`` samples at ``fs`` (the same for every channel of a record)."""
-    return np.abs(weighting(scipy.fft.rfftfreq(n, 1.0 / fs), name)) ** 2
+def _weighting_power(n: int, fs: float, n_bins: int, name: str) -> np.ndarray:
+    """``|W(f)|²`` at the first ``n_bins`` ``rfft`` bins of ``n`` samples at ``fs`` (the same for every channel)."""
+    return np.abs(weighting(scipy.fft.rfftfreq(n, 1.0 / fs)[:n_bins], name)) ** 2
 
 
 @dataclass(frozen=True)
