@@ -145,3 +145,11 @@ def test_mdf_channels_at_two_rates_resampled(tmp_path):
     # polyphase resampling of a 2 Hz sine, away from the record's ends (the FIR's edge effect)
     np.testing.assert_allclose(rec.channels["floor_driver_z"][200:-200], np.sin(2 * np.pi * f * t1)[200:-200],
                                atol=1e-3)
+
+
+def test_cli_params_names_the_seats(tmp_path, capsys):
+    p = tmp_path / "r.csv"
+    _write_csv(p, "p9_z,driver_z", [_signal(1000), _signal(1000, 1)], comments="# sample_rate_hz = 500\n")
+    assert main(["evaluate", str(p), "--params", "paper"]) == 2  # the paper's bus has no seat p9
+    assert "p9" in capsys.readouterr().err
+    assert main(["evaluate", str(p), "--json"]) == 0  # without a vehicle any seat name is a seat

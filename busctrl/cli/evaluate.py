@@ -9,7 +9,8 @@ import matplotlib
 import matplotlib.pyplot as plt
 
 from busctrl.analysis.tables import check_table_path, write_table
-from busctrl.cli._common import add_json_argument, add_plot_argument, print_json
+from busctrl.cli._common import add_json_argument, add_params_argument, add_plot_argument, load_params, print_json
+from busctrl.errors import ParameterError
 from busctrl.recordings.evaluate import CREST_FACTOR_LIMIT, Evaluation, evaluate
 from busctrl.recordings.read import read_recording
 from busctrl.recordings.weighting import MIN_IIR_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ, REALISATIONS
@@ -31,6 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="channel names, units, sensor ranges and floor points of the logger")
     parser.add_argument("--sample-rate-hz", type=float, default=None,
                         help="sampling rate [Hz] of a CSV without a t_s column")
+    add_params_argument(parser)
     parser.add_argument("--exposure-h", type=float, default=8.0, help="daily exposure [h] (default 8)")
     parser.add_argument("--points", default=None, help="seats / floor points to evaluate, comma-separated")
     parser.add_argument("--weighting-filter", choices=REALISATIONS, default="fft",
@@ -82,6 +84,12 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.exposure_h) and 0 < args.exposure_h <= 24):
         raise ValueError(f"--exposure-h {args.exposure_h:g}: the daily exposure must be in (0, 24] h")
     rec = read_recording(args.recording, mapping=args.mapping, sample_rate_hz=args.sample_rate_hz)
+    if args.params is not None:  # a vehicle given: its seat names are the only seat channels allowed
+        seats = load_params(args).seat_names
+        unknown = [p for p in rec.points if not p.startswith("floor") and p not in seats]
+        if unknown:
+            raise ParameterError(f"{rec.source}: channels of {unknown} name no seat of the vehicle "
+                                 f"(its seats: {', '.join(seats)})")
     points = None if args.points is None else [p.strip() for p in args.points.split(",") if p.strip()]
     ev = evaluate(rec, exposure_h=args.exposure_h, realisation=args.weighting_filter, points=points)
     if args.out is not None:
