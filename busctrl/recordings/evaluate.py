@@ -114,7 +114,8 @@ class AxisResult:
     def as_json(self) -> dict[str, Any]:
         return {"channel": self.channel, "axis": self.axis, "weighting": f"W{self.weighting}",
                 WEIGHTED_ACCELERATION_RMS: self.a_w_m_s2, ACCELERATION_RMS: self.a_rms_m_s2,
-                CREST_FACTOR: self.crest_factor, VDV: self.vdv_m_s1_75, MTVV: self.mtvv_m_s2,
+                CREST_FACTOR: None if math.isnan(self.crest_factor) else self.crest_factor,  # a zero signal
+                VDV: self.vdv_m_s1_75, MTVV: self.mtvv_m_s2,
                 "crest_factor_above_9": self.high_crest_factor,
                 "band_centres_hz": BAND_CENTRES_HZ, "bands_unweighted_m_s2": self.bands_unweighted_m_s2,
                 "bands_weighted_m_s2": self.bands_weighted_m_s2}
