@@ -45,7 +45,7 @@ class SeatAmplitudes(SeatMapping[np.ndarray]):
     Examples
     --------
     >>> import numpy as np, busctrl
-    >>> amp = busctrl.seat_displacement_amplitude(np.array([1.0, 8.0]))
+    >>> amp = busctrl.seat_displacement_amplitude(None, np.array([1.0, 8.0]))
     >>> amp.seats, amp["p1"].shape, amp.speed_m_s
     (('driver', 'p1', 'p2'), (2,), 22.22222222222222)
     """
