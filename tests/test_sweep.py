@@ -301,10 +301,11 @@ def test_cli_interrupt_writes_the_finished_rows(tmp_path, capsys, monkeypatch, s
         raise SweepInterrupted(partial)
 
     monkeypatch.setattr(sweep_module, "comfort_sweep", interrupted)
-    out = tmp_path / "partial.parquet"
+    out = tmp_path / "result.parquet"
     assert main(["sweep", "--out", str(out)]) == 130
     assert "interrupted after 4 of" in capsys.readouterr().err
-    assert len(pd.read_parquet(out)) == 12
+    assert not out.exists()  # partial rows go beside --out, never to it
+    assert len(pd.read_parquet(tmp_path / "result.partial.parquet")) == 12
 
 
 def test_plot_has_a_panel_per_road(sampled):

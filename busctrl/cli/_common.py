@@ -138,6 +138,9 @@ def load_params(args: argparse.Namespace) -> Vehicle:
         return example_vehicle("paper")
     if value in EXAMPLE_VEHICLES:
         return example_vehicle(value)
+    if value == "":
+        raise ParameterError("--params '': an empty file name; give a vehicle file or one of "
+                             f"{', '.join(EXAMPLE_VEHICLES)}")
     vehicle = load_vehicle(value)
     try:
         assemble(vehicle)  # refuses non-finite or hopelessly conditioned matrices before any work

@@ -18,6 +18,7 @@ from typing import Any
 from tqdm import tqdm
 
 from busctrl.cli._common import make_road, parse_seats, seed_type
+from busctrl.cli._files import write_output
 from busctrl.design.h2 import h2_absorbers
 from busctrl.design.hinf import hinf_absorbers
 from busctrl.design.seat import seat_design
@@ -129,7 +130,8 @@ def _seat_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
                              suspension_damping=not args.undamped, n_starts=n, seed=args.seed,
                              progress=bar.update)
     if args.save_params is not None:
-        result.vehicle.to_toml(args.save_params)
+        write_output(args.save_params, result.vehicle.to_toml, option="--save-params",
+                     inputs=[("--params", args.params)])
     return result.as_json()
 
 

@@ -31,6 +31,7 @@ from tqdm import tqdm
 
 from busctrl.cli._common import add_json_argument, add_params_argument, check_output_path, load_params, print_json
 from busctrl.cli._design_methods import beyond_methods
+from busctrl.cli._files import check_output, check_same_output, write_output
 from busctrl.design.paper import paper_optimization, paper_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, save_absorbers
@@ -116,19 +117,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def _inputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
+    return [("--params", getattr(args, "params", None))]
+
+
 def run(args: argparse.Namespace) -> int:
     method = METHODS.get(args.method)
     if method is None:
         raise ParameterError(f"--method {args.method}: not implemented yet (available: {sorted(METHODS)})")
     if args.save is not None:  # before the design runs: a bad path must not cost a whole optimisation
         check_output_path(args.save, "--save", "absorbers.toml")
+        check_output(args.save, "--save", inputs=_inputs(args), example="absorbers.toml")
     if getattr(args, "save_params", None) is not None:
         if args.method != "seat":
             raise ParameterError(f"--save-params {args.save_params!r}: only --method seat designs a vehicle to save")
         check_output_path(args.save_params, "--save-params", "vehicle.toml")
+        check_output(args.save_params, "--save-params", inputs=_inputs(args), example="vehicle.toml")
+        if args.save is not None and check_same_output(args.save, args.save_params):
+            raise ParameterError(f"--save-params {args.save_params!r}: is also the --save file; give two file names")
     doc = method.run(args, load_params(args))
     if args.save is not None:
-        save_absorbers(_json_to_absorbers(doc["absorbers"]), args.save)
+        absorbers = _json_to_absorbers(doc["absorbers"])
+        write_output(args.save, lambda tmp: save_absorbers(absorbers, tmp), option="--save", inputs=_inputs(args))
     if args.json:
         print_json(doc)
     else:

@@ -23,6 +23,7 @@ from busctrl.cli._common import (
     load_params,
     print_json,
 )
+from busctrl.cli._files import check_output, write_output
 from busctrl.errors import ParameterError
 
 __all__ = ["register", "run"]
@@ -95,11 +96,16 @@ def _speeds(text: str) -> list[float]:
     return out
 
 
+def _inputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
+    return [("--params", args.params), ("--absorbers", args.absorbers)]
+
+
 def run(args: argparse.Namespace) -> int:
     vehicle = load_params(args)
     absorbers = load_absorbers_for(args, vehicle)
     if args.out is not None:
         check_table_path(args.out, what="--out")
+        check_output(args.out, "--out", inputs=_inputs(args), example="sweep.parquet")
     if args.plot is not None:
         check_plot_path(args.plot)
     seats = None if args.seats is None else _split(args.seats)
@@ -111,15 +117,15 @@ def run(args: argparse.Namespace) -> int:
     except SweepInterrupted as stop:
         partial = stop.result
         message = f"busctrl sweep: interrupted after {partial.n_points_done} of {partial.n_points} points"
-        if args.out is not None and partial.n_points_done:
-            partial.to_file(args.out)
-            message += f"; wrote the {len(partial.rows)} rows finished so far to {args.out}"
+        if args.out is not None and partial.n_points_done:  # beside --out, never over a complete earlier result
+            where = write_output(args.out, partial.to_file, option="--out", partial=True, inputs=_inputs(args))
+            message += f"; wrote the {len(partial.rows)} rows finished so far to {where}"
         print(message, file=sys.stderr)
         return 130
     except ParameterError as exc:
         raise _cli_error(exc) from None
     if args.out is not None:
-        result.to_file(args.out)
+        write_output(args.out, result.to_file, option="--out", inputs=_inputs(args))
     if args.plot is not None:
         matplotlib.use("Agg")  # drawn into a file: no display needed
         fig = result.plot()

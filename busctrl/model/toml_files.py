@@ -9,6 +9,7 @@ naming it, and a file is replaced only once its new content is complete on disk.
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -46,8 +47,18 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         If the file is missing, a folder, unreadable, too large, not UTF-8 or not valid
         TOML; the message names ``path`` (and, for a bad byte, its line).
     """
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):  # an int would be a file descriptor
+        raise ParameterError(f"path = {path!r}: expected a file name (str or os.PathLike), got {type(path).__name__}")
+    if os.fspath(path) == "":
+        raise ParameterError("'': an empty file name; give the path of a TOML file")
     try:
-        with open(path, "rb") as fh:
+        # O_NONBLOCK: opening a FIFO with no writer must not block; only regular files are read
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                if stat.S_ISDIR(os.fstat(fh.fileno()).st_mode):
+                    raise IsADirectoryError
+                raise ParameterError(f"{path}: not a regular file (a FIFO, device or socket); give a TOML file")
             raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise ParameterError(f"{path}: no such parameter file") from None
@@ -57,6 +68,9 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise ParameterError(f"{path}: cannot read ({exc.strerror})") from None
     if len(raw) > MAX_FILE_BYTES:
         raise ParameterError(f"{path}: more than {MAX_FILE_BYTES} bytes; a parameter file is a short TOML text")
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raise ParameterError(f"{path}: starts with a UTF-8 byte-order mark (BOM), which TOML does not allow; "
+                             "save the file as UTF-8 without BOM")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -173,6 +173,11 @@ def _make_part(cls: type, entry: Any, where: str) -> Any:
 
 def _read_vehicle_file(path: str | os.PathLike[str]) -> dict[str, Any]:
     """:func:`~busctrl.model.toml_files.read_toml`, after refusing a missing or oversized file as a vehicle file."""
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):  # os.stat(5) would stat descriptor 5
+        raise ParameterError(f"path = {path!r}: expected a vehicle file name (str or os.PathLike), "
+                             f"got {type(path).__name__}")
+    if os.fspath(path) == "":
+        raise ParameterError("'': an empty file name; give the path of a vehicle file (TOML)")
     try:
         size = os.stat(path).st_size
     except FileNotFoundError:

@@ -16,7 +16,8 @@ busctrl report (:func:`is_report_folder`).
   (:func:`busctrl.parallel.shielded_from_sigterm`).
 - **Recovery from a dead build.** :func:`recover` undoes what a build that died left: a
   ``.NAME.old-*`` left by a dead process is moved back to ``NAME`` if ``NAME`` is missing
-  (else removed), and ``.NAME.partial-*`` folders whose owner is dead are removed.
+  (else removed), and ``.NAME.partial-*`` folders busctrl made (holding :data:`OWNER`) whose
+  builder is dead are removed; a folder of that name without :data:`OWNER` is the user's and stays.
 """
 
 from __future__ import annotations
@@ -223,18 +224,36 @@ def recover(out: Path) -> None:
             if not _alive(int(match[1]), None if match[2] == "x" else match[2]):
                 olds.append((st.st_mtime, path))
         elif name.startswith(partial_prefix) and re.fullmatch(r"[A-Za-z0-9_]+", name[len(partial_prefix):]):
-            try:
-                owner = json.loads((path / OWNER).read_text(encoding="utf-8"))
-                alive = _alive(int(owner["pid"]), owner.get("start"))
-            except (OSError, ValueError, KeyError, TypeError):
-                alive = time.time() - st.st_mtime < 60.0  # no owner yet (just created) or unreadable
-            if not alive:
-                shutil.rmtree(path, ignore_errors=True)
+            _remove_dead_partial(path, st)
     for _, path in sorted(olds, reverse=True):  # the newest first: the report that was being replaced
         if not out.exists() and not out.is_symlink():
             os.replace(path, out)  # a build died between its two renames: the earlier report comes back
         elif is_report_folder(path) and not _foreign_entries(path, _read_marker(path) or {"files": []}):
             _remove_report(path)
+
+
+def _remove_dead_partial(path: Path, st: os.stat_result) -> None:
+    """Remove a ``.NAME.partial-*`` folder only if busctrl made it and its builder is dead.
+
+    busctrl's own hold :data:`OWNER` (a regular file with the builder's PID, written right
+    after the folder is made): a folder without it is the user's (e.g. ``.rep.partial-mynotes``)
+    and is left alone, except an *empty* one older than a minute (a build that died between
+    making the folder and writing its owner; ``rmdir`` removes nothing else).
+    """
+    try:
+        if not stat.S_ISREG(os.lstat(path / OWNER).st_mode):
+            return
+        owner = json.loads((path / OWNER).read_text(encoding="utf-8"))
+        alive = _alive(int(owner["pid"]), owner.get("start"))
+    except FileNotFoundError:
+        if time.time() - st.st_mtime >= 60.0:
+            with contextlib.suppress(OSError):
+                os.rmdir(path)  # only if empty
+        return
+    except (OSError, ValueError, KeyError, TypeError):
+        return  # an owner file busctrl cannot read: not provably ours
+    if not alive:
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def move_into_place(tmp: Path, out: Path) -> None:
