@@ -16,7 +16,8 @@ import math
 from busctrl.errors import ParameterError
 
 __all__ = ["MEMORY_LIMIT_BYTES", "BYTES_PER_SAMPLE", "BYTES_PER_FREQUENCY", "BYTES_PER_HARMONIC",
-           "MAX_DESIGNS", "check_memory", "check_count", "format_bytes"]
+           "MAX_DESIGNS", "MAX_STARTS", "MAX_INTERCONNECT_STATES", "check_memory", "check_count", "format_bytes",
+           "frequency_response_bytes", "check_frequency_response", "port_grid_bytes", "check_interconnect"]
 
 #: Largest working memory one request may ask for [bytes] (4 GiB).
 MEMORY_LIMIT_BYTES: int = 4 * 2**30
@@ -32,6 +33,23 @@ BYTES_PER_HARMONIC: int = 2048
 
 #: Largest number of separate designs one trade study runs (each is a full H2 optimisation).
 MAX_DESIGNS: int = 10_000
+
+#: Largest number of start points of one multistart design (each is a local optimisation of
+#: 0.1-10 s: 10,000 starts are already hours; the start points themselves are small).
+MAX_STARTS: int = 10_000
+
+#: Largest model built as a python-control interconnection (:func:`busctrl.build_bus`) [states].
+#: Building one costs time growing about as ``n_states**5`` (measured on this project's
+#: reference machine: 114 states, a 50-seat vehicle, 1.2 s; 214 states, 100 seats, 28 s),
+#: and a 200-seat vehicle's (414 states) runs for many minutes and then asks for over
+#: 14 GB. The sweep and the designs work on the assembled matrices and have no such limit.
+MAX_INTERCONNECT_STATES: int = 240
+
+#: Bytes of one complex number (numpy ``complex128``).
+_COMPLEX = 16
+
+#: Temporaries numpy makes beside the result of a broadcast product (copies, the ``+ D``).
+_TEMPORARIES = 3
 
 
 def format_bytes(n_bytes: float) -> str:
@@ -85,3 +103,74 @@ def check_count(what: str, n_items: float, limit: int, *, unit: str = "items", h
         raise ParameterError(f"{what}: {count} {unit}, more than the limit of {limit}"
                              + (f"; {hint}" if hint else ""))
     return int(n_items)
+
+
+def frequency_response_bytes(n_freq: float, n_states: int, n_outputs: int, n_inputs: int, *,
+                             modal: bool = True) -> float:
+    """Peak bytes of a frequency response on ``n_freq`` frequencies (``analysis.frequency.ModalResponse``).
+
+    Modal form: the resolvent ``(n_states, n_freq)`` and ``H`` ``(n_outputs·n_inputs, n_freq)``,
+    complex, with :data:`_TEMPORARIES` copies of ``H``. Without a modal form (defective
+    eigenvectors) one ``(n_states, n_states)`` complex matrix per frequency is solved, twice held.
+
+    Parameters
+    ----------
+    n_freq : float
+        Frequencies (may be ``inf``).
+    n_states, n_outputs, n_inputs : int
+        The system's size.
+    modal : bool
+        Whether the modal form is used.
+
+    Returns
+    -------
+    float
+        [B].
+    """
+    per_frequency = n_states + _TEMPORARIES * n_outputs * n_inputs
+    if not modal:
+        per_frequency += 2 * n_states * n_states + n_states * n_inputs
+    return float(n_freq) * _COMPLEX * per_frequency
+
+
+def check_frequency_response(what: str, n_freq: float, n_states: int, n_outputs: int, n_inputs: int, *,
+                             modal: bool = True, hint: str = "") -> int:
+    """Refuse a frequency response whose :func:`frequency_response_bytes` exceed the limit; return ``n_freq``."""
+    per = frequency_response_bytes(1, n_states, n_outputs, n_inputs, modal=modal)
+    return check_memory(what, n_freq, per, hint=hint or "ask for fewer frequencies, outputs or inputs")
+
+
+def port_grid_bytes(n_freq: float, n_ports: int) -> float:
+    """Peak bytes of a design evaluator's grid (:class:`~busctrl.design.coupling.SpectralEvaluator`) [B].
+
+    Per frequency: the receptance ``(n_ports, n_ports)`` and the track responses
+    ``(2, 2, n_ports)``, complex, with :data:`_TEMPORARIES` copies, plus a dozen real arrays
+    (grid, weights, PSD, weighting).
+    """
+    return float(n_freq) * (_TEMPORARIES * _COMPLEX * (n_ports * n_ports + 4 * n_ports + 4) + 12 * 8)
+
+
+def check_interconnect(n_states: int, name: str, n_seats: int) -> None:
+    """Refuse to build an interconnection of more than :data:`MAX_INTERCONNECT_STATES` states.
+
+    Parameters
+    ----------
+    n_states : int
+        States of the model (twice its degrees of freedom).
+    name : str
+        The vehicle's name, for the message.
+    n_seats : int
+        Its seats, for the message.
+
+    Raises
+    ------
+    ParameterError
+        Naming the vehicle, its size, the estimated build time and what to use instead.
+    """
+    if n_states <= MAX_INTERCONNECT_STATES:
+        return
+    minutes = 28.0 * (n_states / 214.0) ** 5 / 60.0  # the measured scaling of the docstring above
+    raise ParameterError(f"vehicle {name!r}: {n_seats} seats give a model of {n_states} states; building its "
+                         f"interconnected system would take about {minutes:.3g} min and many GB (the limit is "
+                         f"{MAX_INTERCONNECT_STATES} states, about 100 seats); 'busctrl sweep' and the designs "
+                         "evaluate any number of seats from the assembled matrices")

@@ -25,7 +25,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from busctrl.errors import ParameterError
-from busctrl.parallel import process_pool
+from busctrl.parallel import kill_workers, process_pool
 
 __all__ = ["check_executor", "run_batches"]
 
@@ -98,9 +98,10 @@ def _run_local(fn: Callable[[Any, Any], Any], ctx: Any, batches: Sequence[Any], 
     try:
         for fut in cf.as_completed(futures):
             done(fut.result())
-    except BaseException:
+    except BaseException:  # Ctrl-C or an error: no running batch's result is wanted, stop at once
         for fut in futures:
             fut.cancel()
+        kill_workers(pool)  # a batch may run for tens of seconds: waiting for it made Ctrl-C take 25-32 s
         pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)

@@ -28,6 +28,7 @@ import control as ct
 import numpy as np
 
 from busctrl.errors import ParameterError
+from busctrl.limits import check_frequency_response
 from busctrl.model.absorber import Absorber
 from busctrl.model.bus import build_bus
 from busctrl.model.matrices import assemble
@@ -139,6 +140,7 @@ class ModalResponse:
         """
         w = check_omega(omega)
         p, m = self.shape
+        check_frequency_response(f"omega ({w.size} frequencies)", w.size, self.poles.size, p, m, modal=self.modal)
         s = 1j * w
         if self.modal:
             resolvent = 1.0 / (s[None, :] - self.poles[:, None])  # (n, n_freq)
@@ -163,6 +165,8 @@ class ModalResponse:
         """
         w = check_omega(omega)
         m = len(self.input_labels)
+        check_frequency_response(f"omega ({w.size} frequencies)", w.size, self.poles.size, len(self.output_labels), 1,
+                                 modal=self.modal)
         u = np.asarray(u)
         if u.shape != (m, w.size):
             raise ParameterError(f"u: expected input phasors of shape (n_inputs, n_freq) = {(m, w.size)}, "

@@ -49,6 +49,7 @@ split (:mod:`busctrl.analysis.executors`).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -154,7 +155,12 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
     """Every argument checked, in the order of the signature, before anything is computed."""
     v = as_vehicle(vehicle)
     fitted = v.check_absorbers(absorbers)
+    if isinstance(seats, str):  # one seat's name, not its letters
+        seats = [seats]
     chosen = v.check_seats(None if seats is None else list(seats))
+    if isinstance(speeds_kmh, (str, bytes)):  # list("85") would be the speeds 8 and 5 km/h
+        raise ParameterError(f"speeds_kmh = {speeds_kmh!r}: expected a number or a sequence of numbers [km/h], "
+                             "not a string")
     speeds = check_speeds(speeds_kmh, "speeds_kmh")
     road_names = check_roads(roads, "roads")
     load_names = check_loads(loads, "loads")
@@ -164,6 +170,11 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
         raise ParameterError(f"seed = {seed!r}: expected a whole number >= 0")
     executor = check_executor(executor)
     n_workers = available_cpus() if workers is None else check_count(workers, "workers", 1)
+    if executor in ("local", "dask") and n_workers > available_cpus():
+        warnings.warn(f"workers = {n_workers}: more than the {available_cpus()} CPUs this process may use; "
+                      f"running {available_cpus()} (more worker processes than CPUs only compete for them, "
+                      "each holding its own copy of the model)", UserWarning, stacklevel=4)
+        n_workers = available_cpus()
     density = check_count(density, "density", 1)
     if batch_size is not None:
         batch_size = check_count(batch_size, "batch_size", 1)
@@ -325,12 +336,15 @@ def comfort_sweep(
     >>> r.rows[["speed_kmh", "seat"]].shape
     (6, 2)
     """
+    if isinstance(timeout_s, bool) or not isinstance(timeout_s, (int, float)) or not 0 < timeout_s < math.inf:
+        raise ParameterError(f"timeout_s = {timeout_s!r} s: must be a positive finite number of seconds")
     args = _check_arguments(vehicle, absorbers, seats, speeds_kmh, roads, loads, vary, samples, seed, executor,
                             workers, batch_size, density)
     ctx = args.ctx
     values = sweep_samples(ctx.vehicle, args.vary, args.samples, args.seed)
     _check_samples(ctx, values, args.loads)
     points = grid_points(values, args.loads, args.speeds, args.roads)
+    import pandas as pd  # noqa: F401  (start-up time: needed for the rows; imported now, not after a Ctrl-C)
     stats, finished, interrupted = _evaluate(args, _batches(points, args), len(points), progress, callback, timeout_s)
     result = SweepResult(rows=_rows(points, stats, finished, ctx.seats, args.vary, values), vehicle=ctx.vehicle,
                          absorbers=ctx.absorbers, seats=ctx.seats, speeds_kmh=args.speeds, roads=args.roads,

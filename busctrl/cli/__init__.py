@@ -24,6 +24,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 from collections.abc import Sequence
 
 from busctrl import __version__
@@ -67,13 +68,32 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    argv = sys.argv[1:] if argv is None else list(argv)
+    as_program, argv = argv is None, (sys.argv[1:] if argv is None else list(argv))
+    if sys.stdout is None:  # started with stdout closed (`busctrl modes >&-`): every answer would be lost
+        print("busctrl: error: standard output is closed; nothing could be printed", file=sys.stderr)
+        return 2
     if not argv:  # bare `busctrl`: the usage line and the commands, on stderr (a usage error)
         parser.print_help(sys.stderr)
         return 2
     args = parser.parse_args(argv)
+    status = _run(args)
+    if as_program and status == 130:  # interrupted, its outputs written: skip seconds of interpreter teardown
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status
+
+
+def _run(args: argparse.Namespace) -> int:
+    """``args.func(args)``, with user errors as one line and exit status 2, warnings as one line each."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"busctrl {args.command}: warning: {message}", file=sys.stderr)
+
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = show
+            return int(args.func(args) or 0)
     except BrokenPipeError:  # e.g. `busctrl frf ... | head`: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

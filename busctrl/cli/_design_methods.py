@@ -23,6 +23,7 @@ from busctrl.design.h2 import h2_absorbers
 from busctrl.design.hinf import hinf_absorbers
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_STARTS, check_count
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.vehicle import Vehicle
 
@@ -87,6 +88,8 @@ def _starts(args: argparse.Namespace, default: int = 4) -> int:
         return default
     if args.starts < 0:
         raise ParameterError(f"--starts {args.starts}: must be >= 0")
+    check_count(f"--starts {args.starts}", args.starts, MAX_STARTS, unit="starts",
+                hint="each start is a local optimisation; a few dozen explore the design space")
     return int(args.starts)
 
 

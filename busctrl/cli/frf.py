@@ -23,6 +23,7 @@ from busctrl.cli._common import (
 )
 from busctrl.design.paper import resonance_grid
 from busctrl.errors import ParameterError
+from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 from busctrl.plots.frequency import plot_seat_amplitude
 from busctrl.road.profiles import PAPER_SPEED
 
@@ -84,9 +85,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float) -> dict[str, dict[str, float]]:
     """Each seat's largest amplitude within the range of ``omega`` [rad/s], on a pole-resolving grid."""
-    lo, hi = float(omega.min()), float(omega.max())
     poles = modal_analysis(vehicle, absorbers, suspension_damping=suspension_damping).poles
-    fine = np.union1d(omega, resonance_grid(poles, (lo, hi))) if hi > lo else omega
+    fine = _peak_grid(omega, poles)
     amp = seat_displacement_amplitude(fine, vehicle, absorbers, suspension_damping=suspension_damping,
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)
     out = {}
@@ -94,3 +94,26 @@ def _peaks(omega, vehicle, absorbers, *, suspension_damping: bool, speed: float)
         k = int(np.argmax(a))
         out[seat] = {"displacement_m": float(a[k]), "omega_rad_s": float(fine[k])}
     return out
+
+
+def _peak_grid(omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """The peak search's frequencies [rad/s]: ``omega`` and a pole-resolving grid, counted before it is built.
+
+    Up to ``top = max(30, 4·max|λ|)`` rad/s (every resonance lies below it) the grid of
+    :func:`busctrl.design.paper.resonance_grid` (0.05 rad/s steps and points across each
+    resonance); above ``top``, where the response only falls off, 200 log-spaced points per
+    decade. A range of 1 to 1e7 rad/s so costs ~10^4 points, not 2·10^8 (17 GB).
+    """
+    lo, hi = float(omega.min()), float(omega.max())
+    if not hi > lo:
+        return omega
+    top = min(hi, max(30.0, 4.0 * float(np.max(np.abs(poles), initial=0.0))))
+    parts = [omega]
+    if top > lo:
+        check_memory(f"--omega {lo:g}..{top:g} rad/s (the peak search)", (top - lo) / 0.05 + 17 * poles.size,
+                     BYTES_PER_FREQUENCY, hint="narrow the range")
+        parts.append(resonance_grid(poles, (lo, top)))
+    if hi > top:
+        start = max(lo, top)
+        parts.append(np.geomspace(start, hi, int(np.ceil(200 * np.log10(hi / start))) + 2))
+    return np.unique(np.concatenate(parts))

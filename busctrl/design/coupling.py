@@ -41,6 +41,7 @@ the design, so the optimisers see a smooth objective.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -49,7 +50,8 @@ import numpy as np
 
 from busctrl.analysis.comfort import wk_weighting
 from busctrl.analysis.quadrature import Quadrature
-from busctrl.errors import ParameterError
+from busctrl.errors import ParameterError, ValidityWarning
+from busctrl.limits import check_memory, port_grid_bytes
 from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.absorber import Absorber
@@ -233,6 +235,34 @@ def _solve3(g: np.ndarray, z: np.ndarray, x0: np.ndarray) -> np.ndarray:
     return x
 
 
+def _check_n_freq(n_freq: Any, vehicle: Vehicle, band_hz: Any, suspension_damping: bool, ports: Any) -> None:
+    """Refuse an ``n_freq`` that is not a whole number >= 3 or too large for memory; warn if too coarse.
+
+    The grid is logarithmic, with ratio step ``h = ln(f_max/f_min)/(n_freq − 1)``. A mode of
+    damping ratio ``ζ`` has a half-power bandwidth ``2ζf``, i.e. ``2ζ`` in ``ln f``: with
+    ``h <= ζ`` Simpson's rule puts at least two points across it. Fewer points than
+    ``ln(f_max/f_min)/ζ_min + 1`` (``ζ_min`` of the vehicle's least damped mode in the band)
+    give a :class:`~busctrl.errors.ValidityWarning` naming the number needed.
+    """
+    if isinstance(n_freq, bool) or not isinstance(n_freq, (int, np.integer)) or n_freq < 3:
+        raise ParameterError(f"n_freq = {n_freq!r}: expected a whole number of frequencies >= 3")
+    n_ports = len(vehicle.seats) if ports is None else len(tuple(ports))
+    check_memory(f"n_freq = {n_freq}", n_freq, port_grid_bytes(1, n_ports), hint="use fewer frequencies")
+    lo, hi = (float(b) for b in band_hz)
+    poles = np.linalg.eigvals(assemble(vehicle, suspension_damping=suspension_damping).state_space().A)
+    f = np.abs(poles) / (2 * np.pi)
+    zeta = -poles.real / np.maximum(np.abs(poles), 1e-300)
+    inside = (f >= lo) & (f <= hi) & (poles.imag > 0)
+    if not inside.any():
+        return
+    k = np.flatnonzero(inside)[np.argmin(zeta[inside])]
+    needed = int(np.ceil(np.log(hi / lo) / max(zeta[k], 1e-6))) + 1
+    if n_freq < needed:
+        warnings.warn(f"n_freq = {n_freq}: too coarse for the least damped mode in the band ({f[k]:.3g} Hz, damping "
+                      f"ratio {zeta[k]:.2g}); about {needed} points resolve it (a log step <= the damping ratio)",
+                      ValidityWarning, stacklevel=3)
+
+
 class SpectralEvaluator:
     """Random-road seat RMS values of many designs, fast.
 
@@ -275,6 +305,7 @@ class SpectralEvaluator:
         self.suspension_damping = bool(suspension_damping)
         if n_freq is None:
             n_freq = 2001 if self.suspension_damping else 32001
+        _check_n_freq(n_freq, self.vehicle, self.road.band_hz, self.suspension_damping, ports)
         self.quadrature = Quadrature.log_simpson(self.road.band_hz, int(n_freq))
         self.f_hz = self.quadrature.f_hz
         omega = 2 * np.pi * self.f_hz

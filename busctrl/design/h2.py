@@ -39,6 +39,7 @@ from busctrl.analysis.covariance import check_stable
 from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluator
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_STARTS, check_count
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.matrices import assemble
@@ -365,6 +366,8 @@ def check_n_starts(n_starts: Any, seed: Any = 0) -> int:
     for name, value in (("n_starts", n_starts), ("seed", seed)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise ParameterError(f"{name} = {value!r}: must be a whole number >= 0")
+    check_count(f"n_starts = {n_starts}", n_starts, MAX_STARTS, unit="starts",
+                hint="each start is a local optimisation; a few dozen explore the design space")
     return int(n_starts)
 
 

@@ -58,6 +58,7 @@ from typing import Any
 import control as ct
 
 from busctrl.errors import ParameterError
+from busctrl.limits import check_interconnect
 from busctrl.model.absorber import Absorber
 from busctrl.model.blocks import Attachment, rigid_body, spring_damper
 from busctrl.model.layout import ROAD, Layout, bus_layout
@@ -184,7 +185,8 @@ def build_bus(
     v = as_vehicle(vehicle)
     checked = tuple(v.check_absorbers(absorbers).items())
     # the direct M, C, K assembly is cheap and refuses vehicles whose conditioning makes answers meaningless
-    assemble(v, dict(checked), suspension_damping=bool(suspension_damping))
+    model = assemble(v, dict(checked), suspension_damping=bool(suspension_damping))
+    check_interconnect(2 * len(model.dofs), v.name, len(v.seats))  # before minutes of interconnecting
     return copy.deepcopy(_build(v, checked, bool(suspension_damping), str(name)))
 
 
