@@ -19,6 +19,13 @@ from typing import Any
 import numpy as np
 
 from busctrl.analysis.covariance import check_stable
+from busctrl.analysis.spectral import spectral_rms
+from busctrl.analysis.validity import (
+    linear_validity,
+    record_standard_error,
+    static_tyre_deflections,
+    warn_standard_error,
+)
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, BYTES_PER_SAMPLE, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
@@ -32,7 +39,7 @@ from busctrl.road.profiles import ISO8608Road, JohannessonRoad, iso8608_road, pa
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
            "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
-           "check_stable_vehicle", "make_road", "time_grid"]
+           "check_stable_vehicle", "make_road", "time_grid", "warn_outside_linear_range", "simulation_standard_error"]
 
 #: What ``--road`` accepts.
 _ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
@@ -267,3 +274,27 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
         raise ParameterError(f"--omega {text!r}: frequencies must be finite and >= 0 {unit}")
     return 2 * np.pi * values if hz else values
+
+
+def warn_outside_linear_range(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
+                              road: Any = None) -> list[str]:
+    """Warn when the linear answers on ``road`` leave the model's range (``analysis.validity.linear_validity``).
+
+    The RMS tyre and suspension deflections and seat travels come from the spectral method
+    (the response PSD over the road band), the static tyre deflections from ``K x = g·M·r``.
+    """
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    outputs = [o for o in bus.output_labels
+               if o.startswith(("deflection_tyre_", "deflection_susp_", "travel_")) and not o.startswith("travel_rate")]
+    rms = spectral_rms(bus, outputs, road, vehicle=vehicle)
+    model = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
+    return linear_validity(rms, static_tyre_deflections(bus, model.stiffness, model.mass, model.dofs), stacklevel=3)
+
+
+def simulation_standard_error(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
+                              road: Any = None, duration_s: float) -> dict[str, float]:
+    """The simulated RMS's relative standard error (:func:`busctrl.analysis.validity.record_standard_error`), warned."""
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    error = record_standard_error(np.linalg.eigvals(np.asarray(bus.A)), road.band_hz, duration_s)
+    warn_standard_error(error, duration_s, stacklevel=3)
+    return error

@@ -23,7 +23,9 @@ from busctrl.cli._common import (
     make_road,
     print_json,
     seed_type,
+    simulation_standard_error,
     time_grid,
+    warn_outside_linear_range,
 )
 from busctrl.metrics import VDV, band_description
 from busctrl.plots.psd import plot_seat_psd
@@ -73,6 +75,11 @@ def run(args: argparse.Namespace) -> int:
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
+    warn_outside_linear_range(params, absorbers, suspension_damping=not args.undamped, road=road)
+    error = None
+    if args.compare or args.method == "simulation":  # its standard error, from the record and the modes' bandwidths
+        error = simulation_standard_error(params, absorbers, suspension_damping=not args.undamped, road=road,
+                                          duration_s=args.duration)
     if args.plot:
         _plot(args.plot, params, absorbers, args.undamped, road)
     if args.compare:
@@ -99,11 +106,16 @@ def run(args: argparse.Namespace) -> int:
     result = seat_rms(params, absorbers, suspension_damping=not args.undamped, road=road, method=args.method,
                       **kwargs)
     if args.json:
-        print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result})
+        extra = {} if error is None else {"relative_standard_error": error["relative_standard_error"]}
+        print_json({"method": args.method, "band_hz": list(road.band_hz), "seats": result, **extra})
         return 0
     keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
     print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")
     print(f"{'seat':<8}" + "".join(f"{k:>33}" for k in keys))
     for seat in result:
         print(f"{seat:<8}" + "".join(f"{result[seat][k]:>33.5g}" for k in keys))
+    if error is not None:
+        eps = 100 * error["relative_standard_error"]
+        print(f"simulation: each RMS has a relative standard error of about {eps:.2g} % ({args.duration:g} s record, "
+              f"the least damped mode {error['mode_hz']:.3g} Hz at damping ratio {error['damping_ratio']:.2g})")
     return 0

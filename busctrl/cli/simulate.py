@@ -25,6 +25,7 @@ from busctrl.cli._common import (
     print_json,
     seed_type,
     time_grid,
+    warn_outside_linear_range,
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import MTVV
@@ -101,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
     progress = t.size >= _PROGRESS_SAMPLES
     damping = not args.undamped
     check_stable_vehicle(params, absorbers, suspension_damping=damping)
+    warn_outside_linear_range(params, absorbers, suspension_damping=damping, road=road)  # the linear model's range
     settle = float(t[round(args.settle * args.sample_rate_hz)])
     _, resp = simulate_seats(params, absorbers, suspension_damping=damping, road=road, t=t, seed=args.seed,
                              progress=progress)
