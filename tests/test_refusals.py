@@ -163,8 +163,8 @@ def test_bad_parameter_files_name_the_file(capsys, tmp_path, content, needle):
 
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
 def test_endless_and_empty_devices_are_refused(capsys):
-    _refused(capsys, ["modes", "--params", "/dev/zero"], "/dev/zero", "bytes")  # once: read 1.5 GB
-    _refused(capsys, ["modes", "--params", "/dev/null"], "/dev/null", "empty")
+    _refused(capsys, ["modes", "--params", "/dev/zero"], "/dev/zero", "not a regular file")  # once: read 1.5 GB
+    _refused(capsys, ["modes", "--params", "/dev/null"], "/dev/null", "not a regular file")
 
 
 def test_absorber_files(capsys, tmp_path):

@@ -166,6 +166,12 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
     load_names = check_loads(loads, "loads")
     varied = parse_vary(vary, v)
     n_samples = check_count(samples, "samples", 0)
+    if n_samples and not varied:
+        raise ParameterError(f"samples = {n_samples}: give vary (PATH=FRACTION) too; without it every sample is the "
+                             "nominal vehicle and the statistics would be over identical copies")
+    if varied and not n_samples:
+        raise ParameterError(f"vary = {vary!r}: give samples N >= 1 too; without samples only the nominal vehicle "
+                             "runs and nothing is varied")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed = {seed!r}: expected a whole number >= 0")
     executor = check_executor(executor)

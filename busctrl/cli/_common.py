@@ -39,7 +39,8 @@ from busctrl.road.profiles import ISO8608Road, JohannessonRoad, iso8608_road, pa
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
            "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
-           "check_stable_vehicle", "make_road", "time_grid", "warn_outside_linear_range", "simulation_standard_error"]
+           "check_stable_vehicle", "make_road", "time_grid", "warn_outside_linear_range", "simulation_standard_error",
+           "refuse_options"]
 
 #: What ``--road`` accepts.
 _ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
@@ -298,3 +299,20 @@ def simulation_standard_error(vehicle: Vehicle, absorbers=None, *, suspension_da
     error = record_standard_error(np.linalg.eigvals(np.asarray(bus.A)), road.band_hz, duration_s)
     warn_standard_error(error, duration_s, stacklevel=3)
     return error
+
+
+def refuse_options(args: argparse.Namespace, options: dict[str, tuple[str, Any]], why: str) -> None:
+    """Refuse an option that does not apply: ``options`` maps ``dest -> (flag, default)``; a value other than
+    the default (NaN included) was given, so the user expects an effect it would not have.
+
+    Raises
+    ------
+    ParameterError
+        ``"<flag> <value>: <why>"`` for the first such option.
+    """
+    for dest, (flag, default) in options.items():
+        value = getattr(args, dest, default)
+        same = value is default or (value == default if not isinstance(value, float) or value == value else False)
+        if not same:
+            shown = "" if isinstance(value, bool) else f" {value}"
+            raise ParameterError(f"{flag}{shown}: {why}")

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from busctrl.cli._common import make_road, parse_seats, seed_type
@@ -80,6 +81,11 @@ def _band(text: str) -> tuple[float, float]:
         lo, hi = (float(v) for v in text.split(":"))
     except ValueError:
         raise ParameterError(f"--band-rad-s {text!r}: expected LOW:HIGH in rad/s") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
+        raise ParameterError(f"--band-rad-s {text!r}: need 0 <= LOW < HIGH, finite [rad/s]")
+    if (hi - lo) / 0.05 > 2e5:  # hinf_absorbers' peak search: 0.05 rad/s steps, at most 2e5 points
+        raise ParameterError(f"--band-rad-s {text!r}: the peak search steps 0.05 rad/s and takes at most 2e5 points, "
+                             "so the band may span at most 1e4 rad/s (the bus's resonances lie below 100 rad/s)")
     return lo, hi
 
 

@@ -29,7 +29,14 @@ from typing import Any
 
 from tqdm import tqdm
 
-from busctrl.cli._common import add_json_argument, add_params_argument, check_output_path, load_params, print_json
+from busctrl.cli._common import (
+    add_json_argument,
+    add_params_argument,
+    check_output_path,
+    load_params,
+    print_json,
+    refuse_options,
+)
 from busctrl.cli._design_methods import beyond_methods
 from busctrl.cli._files import check_output, check_same_output, write_output
 from busctrl.design.paper import paper_optimization, paper_vehicle
@@ -117,6 +124,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+#: Method options: dest -> (flag, default), and the methods that read each (any other refuses it).
+_OPTIONS: dict[str, tuple[str, Any]] = {
+    "mass_kg": ("--mass-kg", None), "objective": ("--objective", None),
+    "max_stroke_rms_m": ("--max-stroke-rms-m", None),
+    "undamped": ("--undamped", False), "road": ("--road", "johannesson"), "speed_kmh": ("--speed-kmh", 80.0),
+    "starts": ("--starts", None), "seed": ("--seed", 0), "band_rad_s": ("--band-rad-s", "0.1:30"),
+    "with_absorbers": ("--with-absorbers", False), "protocol": ("--protocol", "in_turn")}
+_USED_BY: dict[str, tuple[str, ...]] = {
+    "mass_kg": ("h2", "hinf", "seat"), "objective": ("h2", "hinf", "seat"), "max_stroke_rms_m": ("h2", "hinf", "seat"),
+    "undamped": ("h2", "hinf", "seat"), "road": ("h2", "seat"), "speed_kmh": ("h2", "hinf", "seat"),
+    "starts": ("h2", "hinf", "seat"), "seed": ("h2", "hinf", "seat"), "band_rad_s": ("hinf",),
+    "with_absorbers": ("seat",), "protocol": ("paper",)}
+
+
 def _inputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
     return [("--params", getattr(args, "params", None))]
 
@@ -125,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
     method = METHODS.get(args.method)
     if method is None:
         raise ParameterError(f"--method {args.method}: not implemented yet (available: {sorted(METHODS)})")
+    refuse_options(args, {d: _OPTIONS[d] for d in _OPTIONS if args.method not in _USED_BY[d]},
+                   f"does not apply to --method {args.method}")
     if args.save is not None:  # before the design runs: a bad path must not cost a whole optimisation
         check_output_path(args.save, "--save", "absorbers.toml")
         check_output(args.save, "--save", inputs=_inputs(args), example="absorbers.toml")

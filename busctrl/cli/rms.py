@@ -22,11 +22,13 @@ from busctrl.cli._common import (
     load_params,
     make_road,
     print_json,
+    refuse_options,
     seed_type,
     simulation_standard_error,
     time_grid,
     warn_outside_linear_range,
 )
+from busctrl.errors import ParameterError
 from busctrl.metrics import VDV, band_description
 from busctrl.plots.psd import plot_seat_psd
 
@@ -72,6 +74,14 @@ def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
     road = make_road(args.road, args.speed_kmh)
+    if not (args.compare or args.method == "simulation"):
+        refuse_options(args, {"duration": ("--duration", DEFAULT_DURATION_S),
+                              "sample_rate_hz": ("--sample-rate-hz", 200.0), "seed": ("--seed", 0)},
+                       f"applies to --method simulation (or --compare), not {args.method}")
+    elif args.duration * road.band_hz[0] < 1.0:  # the synthesized road is one period: it must hold the lowest frequency
+        raise ParameterError(f"--duration {args.duration:g} s: the simulated record must be at least "
+                             f"{1 / road.band_hz[0]:g} s, one period of the road band's lowest frequency "
+                             f"{road.band_hz[0]:g} Hz")
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front

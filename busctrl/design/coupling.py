@@ -252,7 +252,7 @@ def _check_n_freq(n_freq: Any, vehicle: Vehicle, band_hz: Any, suspension_dampin
     poles = np.linalg.eigvals(assemble(vehicle, suspension_damping=suspension_damping).state_space().A)
     f = np.abs(poles) / (2 * np.pi)
     zeta = -poles.real / np.maximum(np.abs(poles), 1e-300)
-    inside = (f >= lo) & (f <= hi) & (poles.imag > 0)
+    inside = (f >= lo) & (f <= hi) & (poles.imag > 0) & (zeta > 1e-9)  # an undamped mode is refused elsewhere
     if not inside.any():
         return
     k = np.flatnonzero(inside)[np.argmin(zeta[inside])]

@@ -231,6 +231,10 @@ def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None
         if isinstance(m, bool) or not (isinstance(m, (int, float, np.floating, np.integer)) and np.isfinite(m)
                                        and m > 0):
             raise ParameterError(f"absorber mass of seat {s!r} = {m!r} kg: must be a positive finite number")
+        seat_mass = v.seat(s).mass if s in v.seat_names else None
+        if seat_mass is not None and m > seat_mass:  # a seat absorber is a small fraction of the seat's mass
+            raise ParameterError(f"absorber mass of seat {s!r} = {m:g} kg: more than the seat's own mass "
+                                 f"({seat_mass:g} kg); a seat absorber is a fraction of it (the paper's: 10-15 kg)")
     return {s: float(out[s]) for s in v.seat_names if s in out}
 
 

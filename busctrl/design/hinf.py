@@ -204,7 +204,9 @@ def hinf_absorbers(
     if not (0 < lo < hi and np.isfinite(hi)):
         raise ParameterError(f"band_rad_s = {band_rad_s!r} rad/s: need 0 < low < high")
     if not (step_rad_s > 0 and (hi - lo) / step_rad_s <= 2e5):
-        raise ParameterError(f"step_rad_s = {step_rad_s!r} rad/s: must be positive and give at most 2e5 points")
+        raise ParameterError(f"band_rad_s = ({lo:g}, {hi:g}) rad/s at step_rad_s = {step_rad_s!r} rad/s: "
+                             f"{(hi - lo) / step_rad_s:.3g} points, more than the 2e5 the peak search allows; "
+                             f"narrow the band to at most {2e5 * step_rad_s:g} rad/s or use a coarser step")
     if isinstance(amplitude, bool) or not (isinstance(amplitude, (int, float, np.floating, np.integer))
                                            and np.isfinite(amplitude) and amplitude > 0):
         raise ParameterError(f"amplitude = {amplitude!r} m: the road amplitude must be a positive finite number")
