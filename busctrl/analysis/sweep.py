@@ -158,6 +158,8 @@ def _check_arguments(vehicle: Any, absorbers: Mapping[str, Absorber] | None, sea
     if isinstance(seats, str):  # one seat's name, not its letters
         seats = [seats]
     chosen = v.check_seats(None if seats is None else list(seats))
+    if not chosen:
+        raise ParameterError(f"vehicle {v.name!r} has no seats: the sweep reports seat responses; add [[seats]]")
     if isinstance(speeds_kmh, (str, bytes)):  # list("85") would be the speeds 8 and 5 km/h
         raise ParameterError(f"speeds_kmh = {speeds_kmh!r}: expected a number or a sequence of numbers [km/h], "
                              "not a string")

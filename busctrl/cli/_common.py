@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -40,7 +41,8 @@ __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
            "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
            "check_stable_vehicle", "make_road", "time_grid", "warn_outside_linear_range", "simulation_standard_error",
-           "refuse_options"]
+           "refuse_options", "check_speed_kmh", "check_plausible_vehicle", "SPEED_RANGE_KMH",
+           "check_has_seats"]
 
 #: What ``--road`` accepts.
 _ROADS: tuple[str, ...] = ("johannesson", *(f"iso-{c}" for c in "ABCDEFGH"))
@@ -135,12 +137,46 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
 
 
+#: Plausible forward speeds of a bus [km/h]: below 1 km/h the road's band lies under the model's modes (and
+#: the axle delay grows without bound: 1e-300 km/h gives 2e301 s), above 250 km/h no bus drives.
+SPEED_RANGE_KMH: tuple[float, float] = (1.0, 250.0)
+
+#: How far a seat may lie beyond the axles [m]: buses overhang their outer axles by up to ~4 m
+#: and are at most 2.55 m wide (EU Directive 96/53/EC); a margin of 2 m and 1 m on top.
+SEAT_OVERHANG_M: float = 6.0
+SEAT_HALF_WIDTH_M: float = 2.3
+
+
+def check_speed_kmh(value: float, option: str = "--speed-kmh") -> float:
+    """Refuse a forward speed outside :data:`SPEED_RANGE_KMH` (not finite included)."""
+    lo, hi = SPEED_RANGE_KMH
+    if not (isinstance(value, (int, float)) and value > 0):
+        raise ParameterError(f"{option} = {value!r} km/h: must be positive (plausible bus speeds: {lo:g} to "
+                             f"{hi:g} km/h)")
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ParameterError(f"{option} {value!r} km/h: outside the plausible speeds of a bus, {lo:g} to {hi:g} km/h")
+    return float(value)
+
+
+def check_plausible_vehicle(vehicle: Vehicle) -> None:
+    """Refuse a vehicle with a seat outside the body the axles span (``SEAT_OVERHANG_M``, ``SEAT_HALF_WIDTH_M``)."""
+    xs = [a.x for a in vehicle.axles]
+    lo, hi = min(xs) - SEAT_OVERHANG_M, max(xs) + SEAT_OVERHANG_M
+    for seat in vehicle.seats:
+        if not (lo <= seat.x <= hi and abs(seat.y) <= SEAT_HALF_WIDTH_M):
+            raise ParameterError(f"seat {seat.name!r} at x = {seat.x:g} m, y = {seat.y:g} m: outside the body the "
+                                 f"axles span (x from {lo:g} to {hi:g} m, |y| <= {SEAT_HALF_WIDTH_M:g} m: the axles "
+                                 f"plus {SEAT_OVERHANG_M:g} m of overhang, a bus's width); check the units and signs")
+
+
 def load_params(args: argparse.Namespace) -> Vehicle:
     """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus.
 
     A file whose values give non-finite or badly conditioned matrices
     (:func:`busctrl.model.matrices.check_conditioning`) is refused here, naming the file.
     """
+    if isinstance(getattr(args, "speed_kmh", None), float):  # every command reads --params first: checked here once
+        check_speed_kmh(args.speed_kmh)
     value = getattr(args, "params", None)
     if value is None:
         return example_vehicle("paper")
@@ -152,6 +188,7 @@ def load_params(args: argparse.Namespace) -> Vehicle:
     vehicle = load_vehicle(value)
     try:
         assemble(vehicle)  # refuses non-finite or hopelessly conditioned matrices before any work
+        check_plausible_vehicle(vehicle)
     except ParameterError as exc:
         raise ParameterError(f"--params {value}: {exc}") from None
     return vehicle
@@ -316,3 +353,10 @@ def refuse_options(args: argparse.Namespace, options: dict[str, tuple[str, Any]]
         if not same:
             shown = "" if isinstance(value, bool) else f" {value}"
             raise ParameterError(f"{flag}{shown}: {why}")
+
+
+def check_has_seats(vehicle: Vehicle, what: str) -> None:
+    """Refuse a vehicle without seats for a command whose answers are per seat."""
+    if not vehicle.seats:
+        raise ParameterError(f"vehicle {vehicle.name!r} has no seats: {what} reports seat responses; add [[seats]] "
+                             "to the vehicle file (busctrl modes and map work without seats)")

@@ -15,6 +15,7 @@ from busctrl.cli._common import (
     add_params_argument,
     add_plot_argument,
     add_undamped_argument,
+    check_has_seats,
     check_stable_vehicle,
     load_absorbers_for,
     load_params,
@@ -54,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--speed-kmh {args.speed_kmh!r} km/h: must be a positive finite number")
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
+    check_has_seats(params, "busctrl frf")
     check_stable_vehicle(params, absorbers, suspension_damping=not args.undamped)
     amp = seat_displacement_amplitude(omega, params, absorbers, suspension_damping=not args.undamped,
                                       speed=speed, amplitude=HARMONIC_AMPLITUDE)

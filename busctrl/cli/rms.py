@@ -18,6 +18,7 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
+    check_has_seats,
     load_absorbers_for,
     load_params,
     make_road,
@@ -73,6 +74,7 @@ def _plot(path: str, params, absorbers, undamped: bool, road) -> None:
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
+    check_has_seats(params, "busctrl rms")
     road = make_road(args.road, args.speed_kmh)
     if not (args.compare or args.method == "simulation"):
         refuse_options(args, {"duration": ("--duration", DEFAULT_DURATION_S),

@@ -18,6 +18,7 @@ from busctrl.cli._common import (
     add_plot_argument,
     add_road_arguments,
     add_undamped_argument,
+    check_has_seats,
     check_stable_vehicle,
     load_absorbers_for,
     load_params,
@@ -88,6 +89,7 @@ def _after(resp, settle_s: float):
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     absorbers = load_absorbers_for(args, params)
+    check_has_seats(params, "busctrl simulate")
     road = make_road(args.road, args.speed_kmh)
     if not (math.isfinite(args.settle) and args.settle >= 0):
         raise ParameterError(f"--settle {args.settle!r} s: must be a finite number >= 0")
