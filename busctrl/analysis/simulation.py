@@ -429,6 +429,10 @@ def simulate(
         x0 = np.asarray(x0, dtype=float).reshape(-1)
         if x0.shape != (A.shape[0],):
             raise ParameterError(f"x0: expected shape ({A.shape[0]},), got {x0.shape}")
+        if not np.all(np.isfinite(x0)):
+            bad = int(np.flatnonzero(~np.isfinite(x0))[0])
+            raise ParameterError(f"x0 = {float(x0[bad])!r} (state {sys.state_labels[bad]!r}): the initial state must be "
+                                 "finite [m, rad, m/s, rad/s]")
     t = profile.t
     dt = _uniform_step(t)
     if dt is None:

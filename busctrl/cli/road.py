@@ -19,6 +19,7 @@ from busctrl.cli._common import (
     seed_type,
     time_grid,
 )
+from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_HARMONIC, check_memory
 from busctrl.plots.road import plot_road_profile, profile_psd
 from busctrl.road.profiles import ISO8608Road, JohannessonRoad, synthesize
@@ -83,6 +84,9 @@ def run(args: argparse.Namespace) -> int:
     check_memory(f"--n-harmonics {args.n_harmonics}", args.n_harmonics, BYTES_PER_HARMONIC,
                  hint="2000 harmonics (the default) already resolve the road's PSD")
     t = time_grid(args.duration, args.sample_rate_hz)
+    if not args.sample_rate_hz > 2 * road.band_hz[1]:  # sampling: no aliasing of the road's highest frequency
+        raise ParameterError(f"--sample-rate-hz {args.sample_rate_hz:g} Hz: must exceed twice the road's upper band "
+                             f"edge ({2 * road.band_hz[1]:g} Hz), or the sampled road is aliased")
     profile = synthesize(road, t, vehicle=params, rng=args.seed, n_harmonics=args.n_harmonics)
     summary = road_summary(profile)
     summary["seed"] = args.seed

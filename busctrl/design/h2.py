@@ -528,6 +528,12 @@ def h2_absorbers(
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, order)
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
+    if start is not None:
+        given = start if isinstance(start, Mapping) else {}
+        missing = [s for s in order if not isinstance(given.get(s), Absorber)]
+        if missing:
+            raise ParameterError(f"start = {start!r}: expected an Absorber for every designed seat "
+                                 f"({', '.join(order)}); seat {missing[0]!r} has {given.get(missing[0])!r}")
     if start is None:
         first = _classical_start(v, masses)
     else:

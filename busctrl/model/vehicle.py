@@ -437,7 +437,9 @@ class Vehicle:
 
     def _locate(self, path: str) -> tuple[str, int | None, str]:
         if path not in self.parameter_paths():
-            self.expand_path(path)  # raises with a hint
+            expanded = self.expand_path(path)  # raises with a hint
+            raise ParameterError(f"{path!r}: a pattern naming {len(expanded)} parameters; give one parameter per "
+                                 f"path (vehicle.expand_path({path!r}) lists them, e.g. {expanded[0]!r})")
         kind, *rest = path.split(".")
         if kind == "body":
             return kind, None, rest[0]

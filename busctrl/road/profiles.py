@@ -334,6 +334,8 @@ def _as_generator(rng: np.random.Generator | int) -> np.random.Generator:
     if isinstance(rng, np.random.Generator):
         return rng
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+        if rng < 0:
+            raise ParameterError(f"seed = {int(rng)}: a seed is a whole number >= 0")
         return np.random.default_rng(int(rng))
     raise ParameterError(f"rng = {rng!r}: expected a numpy.random.Generator or an integer seed")
 
