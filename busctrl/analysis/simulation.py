@@ -431,8 +431,8 @@ def simulate(
             raise ParameterError(f"x0: expected shape ({A.shape[0]},), got {x0.shape}")
         if not np.all(np.isfinite(x0)):
             bad = int(np.flatnonzero(~np.isfinite(x0))[0])
-            raise ParameterError(f"x0 = {float(x0[bad])!r} (state {sys.state_labels[bad]!r}): the initial state must be "
-                                 "finite [m, rad, m/s, rad/s]")
+            raise ParameterError(f"x0 = {float(x0[bad])!r} (state {sys.state_labels[bad]!r}): the initial state "
+                                 "must be finite [m, rad, m/s, rad/s]")
     t = profile.t
     dt = _uniform_step(t)
     if dt is None:

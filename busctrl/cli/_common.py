@@ -32,6 +32,7 @@ from busctrl.limits import BYTES_PER_FREQUENCY, BYTES_PER_SAMPLE, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.model.bus import build_bus
 from busctrl.model.matrices import assemble
+from busctrl.model.toml_files import read_toml
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
 from busctrl.plain import plain
@@ -216,7 +217,20 @@ def load_absorbers_arg(value: str) -> dict[str, Absorber]:
     try:
         return load_absorbers(value)
     except ParameterError as exc:
+        _refuse_vehicle_as_absorbers(value)
         raise ParameterError(str(exc).replace("no such parameter file", "no such absorber file")) from None
+
+
+def _refuse_vehicle_as_absorbers(value: str) -> None:
+    """A vehicle file given to ``--absorbers`` (it has [body], [[axles]] or [[seats]]): say so."""
+    try:
+        data = read_toml(value)
+    except ParameterError:
+        return
+    if {"body", "axles", "seats", "bus"} & set(data):
+        raise ParameterError(f"--absorbers {value}: is a vehicle file (it has [body], [[axles]] or [[seats]]); pass it "
+                             "as --params, and to --absorbers an absorber file (one [SEAT] table with mass, stiffness, "
+                             "damping per seat) or none or paper")
 
 
 def seed_type(text: str) -> int:
@@ -273,9 +287,19 @@ def check_output_path(value: str, option: str, example: str) -> str:
     return value
 
 
+#: File types ``--plot`` writes (matplotlib's file formats).
+PLOT_FORMATS: tuple[str, ...] = ("png", "pdf", "svg", "svgz", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp")
+
+
 def check_plot_path(value: str) -> str:
-    """``--plot FILE.png``: refuse a folder or a file in a missing folder (one line, exit 2)."""
-    return check_output_path(value, "--plot", "plot.png")
+    """``--plot FILE.png``: refuse a folder, a file in a missing folder or a type no plot is written as."""
+    check_output_path(value, "--plot", "plot.png")
+    suffix = os.path.splitext(value)[1].lower().lstrip(".")
+    if suffix not in PLOT_FORMATS:
+        raise ParameterError(f"--plot {value!r}: {os.path.basename(value)!r} is not an image file name; a plot is "
+                             "saved as an image, give a file name ending in "
+                             f".{', .'.join(PLOT_FORMATS[:4])} (or {', '.join(PLOT_FORMATS[4:])})")
+    return value
 
 
 def print_json(data: dict[str, Any]) -> None:
