@@ -64,7 +64,7 @@ from busctrl.design.paper import paper_optimization, peak_seat_amplitude
 from busctrl.design.seat import seat_design
 from busctrl.design.sensitivity import weighted_acceleration_sensitivity
 from busctrl.design.trade import mass_trade_study
-from busctrl.errors import ParameterError
+from busctrl.errors import ParameterError, ValidityWarning
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers, save_absorbers
 from busctrl.model.bus import Bus, build_bus
 from busctrl.model.matrices import assemble
@@ -90,6 +90,7 @@ __all__ = [
     "Absorber",
     "BusParameters",
     "ParameterError",
+    "ValidityWarning",
     "assemble",
     "Bus",
     "build_bus",
