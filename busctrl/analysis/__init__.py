@@ -21,5 +21,7 @@
 :mod:`busctrl.analysis.sweepresult`        a sweep's result: rows, summary, correlations
 :mod:`busctrl.analysis.sweep`              comfort over speeds, roads, loads and uncertain
                                            parameters
+:mod:`busctrl.analysis.validity`           a simulated statistic's standard error; the
+                                           linear model's range (wheels on the road)
 =========================================  ==================================================
 """
