@@ -13,6 +13,12 @@ Two checks, each stated as a number and, past its threshold, a
   ``ε = 1/(2·sqrt(ζ·ω_n·T))``. The mode with the smallest ``ζω_n`` in the road band
   sets it (its response also takes ``1/(ζω_n)`` to settle). Above
   :data:`MAX_STANDARD_ERROR` a warning names the record length that would bring it there.
+  The formula is that of a Gaussian random response. busctrl's simulated road is a
+  random-phase multisine with exact amplitudes, one record long: once its line spacing
+  ``1/T`` resolves the mode's bandwidth and the record is many ``1/(ζω_n)`` long, its
+  scatter is smaller than the formula's, so the warning errs on the safe side (the paper's
+  undamped bus, ζ ≈ 5e-4 at 1.25 Hz: 400 s, ε = 40 %, a_w of p2 3.59 against 6.76 m/s²
+  spectral; 2000 s, ε = 18 %, 6.64 m/s²).
 - **The linear model's range** (:func:`linear_validity`). The model is linear about the
   static equilibrium: it holds while every tyre stays on the road and every spring within
   its travel. With Gaussian responses, 3σ is exceeded 0.27 % of the time: a warning is
