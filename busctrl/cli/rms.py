@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         refuse_options(args, {"duration": ("--duration", DEFAULT_DURATION_S),
                               "sample_rate_hz": ("--sample-rate-hz", 200.0), "seed": ("--seed", 0)},
                        f"applies to --method simulation (or --compare), not {args.method}")
-    elif 0 < args.duration * road.band_hz[0] < 1.0:  # the synthesized road is one period: it must hold the lowest frequency
+    elif 0 < args.duration * road.band_hz[0] < 1.0:  # the road is one period long: it must hold the lowest frequency
         raise ParameterError(f"--duration {args.duration:g} s: the simulated record must be at least "
                              f"{1 / road.band_hz[0]:g} s, one period of the road band's lowest frequency "
                              f"{road.band_hz[0]:g} Hz")
