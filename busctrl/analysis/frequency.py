@@ -29,6 +29,7 @@ import numpy as np
 
 from busctrl.analysis.seatamplitude import SeatAmplitudes
 from busctrl.errors import ParameterError
+from busctrl.limits import check_frequency_response
 from busctrl.model.bus import BusLike, as_bus, bus_system
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import harmonic_road_input, road_inputs, vehicle_of
@@ -138,6 +139,7 @@ class ModalResponse:
         """
         w = check_omega(omega)
         p, m = self.shape
+        check_frequency_response(f"omega ({w.size} frequencies)", w.size, self.poles.size, p, m, modal=self.modal)
         s = 1j * w
         if self.modal:
             resolvent = 1.0 / (s[None, :] - self.poles[:, None])  # (n, n_freq)
@@ -162,6 +164,8 @@ class ModalResponse:
         """
         w = check_omega(omega)
         m = len(self.input_labels)
+        check_frequency_response(f"omega ({w.size} frequencies)", w.size, self.poles.size, len(self.output_labels), 1,
+                                 modal=self.modal)
         u = np.asarray(u)
         if u.shape != (m, w.size):
             raise ParameterError(f"u: expected input phasors of shape (n_inputs, n_freq) = {(m, w.size)}, "

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -19,11 +20,19 @@ from typing import Any
 import numpy as np
 
 from busctrl.analysis.covariance import check_stable
+from busctrl.analysis.spectral import spectral_rms
+from busctrl.analysis.validity import (
+    linear_validity,
+    record_standard_error,
+    static_tyre_deflections,
+    warn_standard_error,
+)
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, BYTES_PER_SAMPLE, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.model.bus import Bus
 from busctrl.model.matrices import assemble
+from busctrl.model.toml_files import read_toml
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import EXAMPLE_VEHICLES, example_vehicle, load_vehicle
 from busctrl.plain import plain
@@ -34,7 +43,9 @@ from busctrl.road.spec import make_road as make_spec_road
 __all__ = ["add_params_argument", "add_road_arguments", "add_undamped_argument", "add_absorbers_argument",
            "add_json_argument", "load_params", "load_absorbers_arg", "load_absorbers_for", "check_plot_path",
            "print_json", "parse_omega", "parse_seats", "seed_type", "check_output_path", "add_plot_argument",
-           "check_stable_vehicle", "make_road", "time_grid"]
+           "check_stable_vehicle", "make_road", "time_grid", "warn_outside_linear_range", "simulation_standard_error",
+           "refuse_options", "check_speed_kmh", "check_plausible_vehicle", "SPEED_RANGE_KMH",
+           "check_has_seats"]
 
 def add_params_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE.toml", default=None,
@@ -147,20 +158,58 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
 
 
+#: Plausible forward speeds of a bus [km/h]: below 1 km/h the road's band lies under the model's modes (and
+#: the axle delay grows without bound: 1e-300 km/h gives 2e301 s), above 250 km/h no bus drives.
+SPEED_RANGE_KMH: tuple[float, float] = (1.0, 250.0)
+
+#: How far a seat may lie beyond the axles [m]: buses overhang their outer axles by up to ~4 m
+#: and are at most 2.55 m wide (EU Directive 96/53/EC); a margin of 2 m and 1 m on top.
+SEAT_OVERHANG_M: float = 6.0
+SEAT_HALF_WIDTH_M: float = 2.3
+
+
+def check_speed_kmh(value: float, option: str = "--speed-kmh") -> float:
+    """Refuse a forward speed outside :data:`SPEED_RANGE_KMH` (not finite included)."""
+    lo, hi = SPEED_RANGE_KMH
+    if not (isinstance(value, (int, float)) and value > 0):
+        raise ParameterError(f"{option} = {value!r} km/h: must be positive (plausible bus speeds: {lo:g} to "
+                             f"{hi:g} km/h)")
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ParameterError(f"{option} {value!r} km/h: outside the plausible speeds of a bus, {lo:g} to {hi:g} km/h")
+    return float(value)
+
+
+def check_plausible_vehicle(vehicle: Vehicle) -> None:
+    """Refuse a vehicle with a seat outside the body the axles span (``SEAT_OVERHANG_M``, ``SEAT_HALF_WIDTH_M``)."""
+    xs = [a.x for a in vehicle.axles]
+    lo, hi = min(xs) - SEAT_OVERHANG_M, max(xs) + SEAT_OVERHANG_M
+    for seat in vehicle.seats:
+        if not (lo <= seat.x <= hi and abs(seat.y) <= SEAT_HALF_WIDTH_M):
+            raise ParameterError(f"seat {seat.name!r} at x = {seat.x:g} m, y = {seat.y:g} m: outside the body the "
+                                 f"axles span (x from {lo:g} to {hi:g} m, |y| <= {SEAT_HALF_WIDTH_M:g} m: the axles "
+                                 f"plus {SEAT_OVERHANG_M:g} m of overhang, a bus's width); check the units and signs")
+
+
 def load_params(args: argparse.Namespace) -> Vehicle:
     """The vehicle of ``--params`` (a file or a shipped example's name), or the paper's bus.
 
     A file whose values give non-finite or badly conditioned matrices
     (:func:`busctrl.model.matrices.check_conditioning`) is refused here, naming the file.
     """
+    if isinstance(getattr(args, "speed_kmh", None), float):  # every command reads --params first: checked here once
+        check_speed_kmh(args.speed_kmh)
     value = getattr(args, "params", None)
     if value is None:
         return example_vehicle("paper")
     if value in EXAMPLE_VEHICLES:
         return example_vehicle(value)
+    if value == "":
+        raise ParameterError("--params '': an empty file name; give a vehicle file or one of "
+                             f"{', '.join(EXAMPLE_VEHICLES)}")
     vehicle = load_vehicle(value)
     try:
         assemble(vehicle)  # refuses non-finite or hopelessly conditioned matrices before any work
+        check_plausible_vehicle(vehicle)
     except ParameterError as exc:
         raise ParameterError(f"--params {value}: {exc}") from None
     return vehicle
@@ -188,7 +237,20 @@ def load_absorbers_arg(value: str) -> dict[str, Absorber]:
     try:
         return load_absorbers(value)
     except ParameterError as exc:
+        _refuse_vehicle_as_absorbers(value)
         raise ParameterError(str(exc).replace("no such parameter file", "no such absorber file")) from None
+
+
+def _refuse_vehicle_as_absorbers(value: str) -> None:
+    """A vehicle file given to ``--absorbers`` (it has [body], [[axles]] or [[seats]]): say so."""
+    try:
+        data = read_toml(value)
+    except ParameterError:
+        return
+    if {"body", "axles", "seats", "bus"} & set(data):
+        raise ParameterError(f"--absorbers {value}: is a vehicle file (it has [body], [[axles]] or [[seats]]); pass it "
+                             "as --params, and to --absorbers an absorber file (one [SEAT] table with mass, stiffness, "
+                             "damping per seat) or none or paper")
 
 
 def seed_type(text: str) -> int:
@@ -250,9 +312,19 @@ def check_output_path(value: str, option: str, example: str) -> str:
     return value
 
 
+#: File types ``--plot`` writes (matplotlib's file formats).
+PLOT_FORMATS: tuple[str, ...] = ("png", "pdf", "svg", "svgz", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp")
+
+
 def check_plot_path(value: str) -> str:
-    """``--plot FILE.png``: refuse a folder or a file in a missing folder (one line, exit 2)."""
-    return check_output_path(value, "--plot", "plot.png")
+    """``--plot FILE.png``: refuse a folder, a file in a missing folder or a type no plot is written as."""
+    check_output_path(value, "--plot", "plot.png")
+    suffix = os.path.splitext(value)[1].lower().lstrip(".")
+    if suffix not in PLOT_FORMATS:
+        raise ParameterError(f"--plot {value!r}: {os.path.basename(value)!r} is not an image file name; a plot is "
+                             "saved as an image, give a file name ending in "
+                             f".{', .'.join(PLOT_FORMATS[:4])} (or {', '.join(PLOT_FORMATS[4:])})")
+    return value
 
 
 def print_json(data: dict[str, Any]) -> None:
@@ -289,3 +361,51 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
         raise ParameterError(f"--omega {text!r}: frequencies must be finite and >= 0 {unit}")
     return 2 * np.pi * values if hz else values
+
+
+def warn_outside_linear_range(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
+                              road: Any = None) -> list[str]:
+    """Warn when the linear answers on ``road`` leave the model's range (``analysis.validity.linear_validity``).
+
+    The RMS tyre and suspension deflections and seat travels come from the spectral method
+    (the response PSD over the road band), the static tyre deflections from ``K x = g·M·r``.
+    """
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    outputs = [o for o in bus.output_labels
+               if o.startswith(("deflection_tyre_", "deflection_susp_", "travel_")) and not o.startswith("travel_rate")]
+    rms = spectral_rms(bus, outputs, road, vehicle=vehicle)
+    model = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
+    return linear_validity(rms, static_tyre_deflections(bus, model.stiffness, model.mass, model.dofs), stacklevel=3)
+
+
+def simulation_standard_error(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
+                              road: Any = None, duration_s: float) -> dict[str, float]:
+    """The simulated RMS's relative standard error (:func:`busctrl.analysis.validity.record_standard_error`), warned."""
+    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
+    error = record_standard_error(np.linalg.eigvals(np.asarray(bus.A)), road.band_hz, duration_s)
+    warn_standard_error(error, duration_s, stacklevel=3)
+    return error
+
+
+def refuse_options(args: argparse.Namespace, options: dict[str, tuple[str, Any]], why: str) -> None:
+    """Refuse an option that does not apply: ``options`` maps ``dest -> (flag, default)``; a value other than
+    the default (NaN included) was given, so the user expects an effect it would not have.
+
+    Raises
+    ------
+    ParameterError
+        ``"<flag> <value>: <why>"`` for the first such option.
+    """
+    for dest, (flag, default) in options.items():
+        value = getattr(args, dest, default)
+        same = value is default or (value == default if not isinstance(value, float) or value == value else False)
+        if not same:
+            shown = "" if isinstance(value, bool) else f" {value}"
+            raise ParameterError(f"{flag}{shown}: {why}")
+
+
+def check_has_seats(vehicle: Vehicle, what: str) -> None:
+    """Refuse a vehicle without seats for a command whose answers are per seat."""
+    if not vehicle.seats:
+        raise ParameterError(f"vehicle {vehicle.name!r} has no seats: {what} reports seat responses; add [[seats]] "
+                             "to the vehicle file (busctrl modes and map work without seats)")

@@ -15,13 +15,16 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from busctrl.cli._common import make_road, parse_seats, seed_type
+from busctrl.cli._files import write_output
 from busctrl.design.h2 import h2_absorbers
 from busctrl.design.hinf import hinf_absorbers
 from busctrl.design.seat import seat_design
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_STARTS, check_count
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.bus import Bus
 from busctrl.model.vehicle import Vehicle
@@ -79,6 +82,11 @@ def _band(text: str) -> tuple[float, float]:
         lo, hi = (float(v) for v in text.split(":"))
     except ValueError:
         raise ParameterError(f"--band-rad-s {text!r}: expected LOW:HIGH in rad/s") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
+        raise ParameterError(f"--band-rad-s {text!r}: need 0 <= LOW < HIGH, finite [rad/s]")
+    if (hi - lo) / 0.05 > 2e5:  # hinf_absorbers' peak search: 0.05 rad/s steps, at most 2e5 points
+        raise ParameterError(f"--band-rad-s {text!r}: the peak search steps 0.05 rad/s and takes at most 2e5 points, "
+                             "so the band may span at most 1e4 rad/s (the bus's resonances lie below 100 rad/s)")
     return lo, hi
 
 
@@ -87,6 +95,8 @@ def _starts(args: argparse.Namespace, default: int = 4) -> int:
         return default
     if args.starts < 0:
         raise ParameterError(f"--starts {args.starts}: must be >= 0")
+    check_count(f"--starts {args.starts}", args.starts, MAX_STARTS, unit="starts",
+                hint="each start is a local optimisation; a few dozen explore the design space")
     return int(args.starts)
 
 
@@ -133,7 +143,8 @@ def _seat_run(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
                              road=make_road(args.road, args.speed_kmh), n_starts=n, seed=args.seed,
                              progress=bar.update)
     if args.save_params is not None:
-        result.vehicle.to_toml(args.save_params)
+        write_output(args.save_params, result.vehicle.to_toml, option="--save-params",
+                     inputs=[("--params", args.params)])
     return result.as_json()
 
 

@@ -19,11 +19,15 @@ from busctrl.cli._common import (
     add_road_arguments,
     add_undamped_argument,
     bus_for,
+    check_has_seats,
     load_params,
     make_road,
     print_json,
+    refuse_options,
     seed_type,
+    simulation_standard_error,
     time_grid,
+    warn_outside_linear_range,
 )
 from busctrl.errors import ParameterError
 from busctrl.metrics import VDV, band_description
@@ -70,14 +74,29 @@ def _plot(path: str, bus, road) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
+    check_has_seats(params, "busctrl rms")
     bus = bus_for(args, params)
+    absorbers = bus.absorbers
     road = make_road(args.road, args.speed_kmh, params, args.seed)
     if isinstance(road, ProfileRoad) and (args.compare or args.method != "spectral"):
         raise ParameterError(f"--road {args.road}: a road from a file or an event takes --method spectral only (its "
                              "estimated track spectrum); simulate the road itself with busctrl simulate --road ...")
+    if not (args.compare or args.method == "simulation"):
+        refuse_options(args, {"duration": ("--duration", DEFAULT_DURATION_S),
+                              "sample_rate_hz": ("--sample-rate-hz", 200.0), "seed": ("--seed", 0)},
+                       f"applies to --method simulation (or --compare), not {args.method}")
+    elif 0 < args.duration * road.band_hz[0] < 1.0:  # the road is one period long: it must hold the lowest frequency
+        raise ParameterError(f"--duration {args.duration:g} s: the simulated record must be at least "
+                             f"{1 / road.band_hz[0]:g} s, one period of the road band's lowest frequency "
+                             f"{road.band_hz[0]:g} Hz")
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
+    warn_outside_linear_range(params, absorbers, suspension_damping=not args.undamped, road=road)
+    error = None
+    if args.compare or args.method == "simulation":  # its standard error, from the record and the modes' bandwidths
+        error = simulation_standard_error(params, absorbers, suspension_damping=not args.undamped, road=road,
+                                          duration_s=args.duration)
     if args.plot:
         _plot(args.plot, bus, road)
     if args.compare:
@@ -101,11 +120,16 @@ def run(args: argparse.Namespace) -> int:
     kwargs = sim if args.method == "simulation" else {}
     result = seat_rms(bus, road, method=args.method, **kwargs)
     if args.json:
-        print_json({"method": result.method, "band_hz": result.band_hz, "seats": result.as_dict()})
+        extra = {} if error is None else {"relative_standard_error": error["relative_standard_error"]}
+        print_json({"method": result.method, "band_hz": result.band_hz, "seats": result.as_dict(), **extra})
         return 0
     keys = list(SEAT_STATISTICS) + ([VDV] if args.method == "simulation" else [])
     print(f"method: {args.method}; band {band_description(road.band_hz, road=road)}")
     print(f"{'seat':<8}" + "".join(f"{k:>33}" for k in keys))
     for seat in result:
         print(f"{seat:<8}" + "".join(f"{result[seat][k]:>33.5g}" for k in keys))
+    if error is not None:
+        eps = 100 * error["relative_standard_error"]
+        print(f"simulation: each RMS has a relative standard error of about {eps:.2g} % ({args.duration:g} s record, "
+              f"the least damped mode {error['mode_hz']:.3g} Hz at damping ratio {error['damping_ratio']:.2g})")
     return 0

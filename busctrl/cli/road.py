@@ -127,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
     check_memory(f"--n-harmonics {args.n_harmonics}", args.n_harmonics, BYTES_PER_HARMONIC,
                  hint="2000 harmonics (the default) already resolve the road's PSD")
     t = time_grid(args.duration, args.sample_rate_hz)
+    if not args.sample_rate_hz > 2 * road.band_hz[1]:  # sampling: no aliasing of the road's highest frequency
+        raise ParameterError(f"--sample-rate-hz {args.sample_rate_hz:g} Hz: must exceed twice the road's upper band "
+                             f"edge ({2 * road.band_hz[1]:g} Hz), or the sampled road is aliased")
     profile = synthesize(road, t, vehicle=params, rng=args.seed, n_harmonics=args.n_harmonics)
     summary = road_summary(profile)
     summary["seed"] = args.seed

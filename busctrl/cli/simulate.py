@@ -19,12 +19,14 @@ from busctrl.cli._common import (
     add_road_arguments,
     add_undamped_argument,
     bus_for,
+    check_has_seats,
     check_stable_vehicle,
     load_params,
     make_road,
     print_json,
     seed_type,
     time_grid,
+    warn_outside_linear_range,
 )
 from busctrl.cli._transient import add_transient_arguments, run_transient, wants_transient
 from busctrl.errors import ParameterError
@@ -104,6 +106,7 @@ def _run_defaults(args: argparse.Namespace, road) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
+    check_has_seats(params, "busctrl simulate")
     bus = bus_for(args, params)
     absorbers = bus.absorbers
     road = make_road(args.road, args.speed_kmh, params, args.seed)
@@ -121,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
                              f"must hold at least {_MIN_ANALYSED_SAMPLES} samples")
     progress = t.size >= _PROGRESS_SAMPLES
     check_stable_vehicle(bus)
+    if not isinstance(road, ProfileRoad):  # the linear model's range, on a stationary road
+        warn_outside_linear_range(params, absorbers, suspension_damping=not args.undamped, road=road)
     settle = float(t[round(args.settle * args.sample_rate_hz)])
     if wants_transient(args, params):  # nonlinear elements in the vehicle, or a list of speeds
         return run_transient(args, params, absorbers, t=t, settle=settle, damping=not args.undamped,

@@ -39,6 +39,7 @@ from busctrl.analysis.covariance import check_stable
 from busctrl.design.coupling import QUANTITIES, QUANTITY_UNITS, SpectralEvaluator
 from busctrl.design.den_hartog import h2_white_noise_force
 from busctrl.errors import ParameterError
+from busctrl.limits import MAX_STARTS, check_count
 from busctrl.metrics import STROKE_RMS
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
 from busctrl.model.bus import Bus, BusLike, as_bus
@@ -230,6 +231,10 @@ def absorber_masses(masses: float | Sequence[float] | Mapping[str, float] | None
         if isinstance(m, bool) or not (isinstance(m, (int, float, np.floating, np.integer)) and np.isfinite(m)
                                        and m > 0):
             raise ParameterError(f"absorber mass of seat {s!r} = {m!r} kg: must be a positive finite number")
+        seat_mass = v.seat(s).mass if s in v.seat_names else None
+        if seat_mass is not None and m > seat_mass:  # a seat absorber is a small fraction of the seat's mass
+            raise ParameterError(f"absorber mass of seat {s!r} = {m:g} kg: more than the seat's own mass "
+                                 f"({seat_mass:g} kg); a seat absorber is a fraction of it (the paper's: 10-15 kg)")
     return {s: float(out[s]) for s in v.seat_names if s in out}
 
 
@@ -387,6 +392,8 @@ def check_n_starts(n_starts: Any, seed: Any = 0) -> int:
     for name, value in (("n_starts", n_starts), ("seed", seed)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise ParameterError(f"{name} = {value!r}: must be a whole number >= 0")
+    check_count(f"n_starts = {n_starts}", n_starts, MAX_STARTS, unit="starts",
+                hint="each start is a local optimisation; a few dozen explore the design space")
     return int(n_starts)
 
 
@@ -540,6 +547,12 @@ def h2_absorbers(
     total, fun, constraints = weighted_rms_problem(evaluate, weights, key, max_stroke_rms_m, order)
 
     bounds = np.log(np.array([TUNING_BOUNDS_HZ, DAMPING_RATIO_BOUNDS] * len(order)))
+    if start is not None:
+        given = start if isinstance(start, Mapping) else {}
+        missing = [s for s in order if not isinstance(given.get(s), Absorber)]
+        if missing:
+            raise ParameterError(f"start = {start!r}: expected an Absorber for every designed seat "
+                                 f"({', '.join(order)}); seat {missing[0]!r} has {given.get(missing[0])!r}")
     if start is None:
         first = _classical_start(v, masses)
     else:
