@@ -363,26 +363,23 @@ def parse_omega(text: str, *, hz: bool = False) -> np.ndarray:
     return 2 * np.pi * values if hz else values
 
 
-def warn_outside_linear_range(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
-                              road: Any = None) -> list[str]:
+def warn_outside_linear_range(bus: Bus, road: Any) -> list[str]:
     """Warn when the linear answers on ``road`` leave the model's range (``analysis.validity.linear_validity``).
 
     The RMS tyre and suspension deflections and seat travels come from the spectral method
     (the response PSD over the road band), the static tyre deflections from ``K x = g·M·r``.
     """
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
-    outputs = [o for o in bus.output_labels
+    sys = bus.system
+    outputs = [o for o in sys.output_labels
                if o.startswith(("deflection_tyre_", "deflection_susp_", "travel_")) and not o.startswith("travel_rate")]
-    rms = spectral_rms(bus, outputs, road, vehicle=vehicle)
-    model = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
-    return linear_validity(rms, static_tyre_deflections(bus, model.stiffness, model.mass, model.dofs), stacklevel=3)
+    rms = spectral_rms(sys, outputs, road, vehicle=bus.vehicle)
+    model = bus.matrices()
+    return linear_validity(rms, static_tyre_deflections(sys, model.stiffness, model.mass, model.dofs), stacklevel=3)
 
 
-def simulation_standard_error(vehicle: Vehicle, absorbers=None, *, suspension_damping: bool = True,
-                              road: Any = None, duration_s: float) -> dict[str, float]:
+def simulation_standard_error(bus: Bus, road: Any, *, duration_s: float) -> dict[str, float]:
     """The simulated RMS's relative standard error (:func:`busctrl.analysis.validity.record_standard_error`), warned."""
-    bus = build_bus(vehicle, absorbers, suspension_damping=suspension_damping)
-    error = record_standard_error(np.linalg.eigvals(np.asarray(bus.A)), road.band_hz, duration_s)
+    error = record_standard_error(np.linalg.eigvals(np.asarray(bus.system.A)), road.band_hz, duration_s)
     warn_standard_error(error, duration_s, stacklevel=3)
     return error
 

@@ -76,7 +76,6 @@ def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     check_has_seats(params, "busctrl rms")
     bus = bus_for(args, params)
-    absorbers = bus.absorbers
     road = make_road(args.road, args.speed_kmh, params, args.seed)
     if isinstance(road, ProfileRoad) and (args.compare or args.method != "spectral"):
         raise ParameterError(f"--road {args.road}: a road from a file or an event takes --method spectral only (its "
@@ -92,11 +91,10 @@ def run(args: argparse.Namespace) -> int:
     sim = {"duration_s": args.duration, "sample_rate_hz": args.sample_rate_hz, "seed": args.seed}
     if args.compare or args.method == "simulation":
         time_grid(args.duration, args.sample_rate_hz, settle_s=20.0, allocate=False)  # refuse a huge record up front
-    warn_outside_linear_range(params, absorbers, suspension_damping=not args.undamped, road=road)
+    warn_outside_linear_range(bus, road)
     error = None
     if args.compare or args.method == "simulation":  # its standard error, from the record and the modes' bandwidths
-        error = simulation_standard_error(params, absorbers, suspension_damping=not args.undamped, road=road,
-                                          duration_s=args.duration)
+        error = simulation_standard_error(bus, road, duration_s=args.duration)
     if args.plot:
         _plot(args.plot, bus, road)
     if args.compare:

@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
     progress = t.size >= _PROGRESS_SAMPLES
     check_stable_vehicle(bus)
     if not isinstance(road, ProfileRoad):  # the linear model's range, on a stationary road
-        warn_outside_linear_range(params, absorbers, suspension_damping=not args.undamped, road=road)
+        warn_outside_linear_range(bus, road)
     settle = float(t[round(args.settle * args.sample_rate_hz)])
     if wants_transient(args, params):  # nonlinear elements in the vehicle, or a list of speeds
         return run_transient(args, params, absorbers, t=t, settle=settle, damping=not args.undamped,

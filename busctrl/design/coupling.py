@@ -59,6 +59,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.matrices import assemble
 from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
+from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import track_phasors
 from busctrl.road.profiles import PAPER_SPEED, paper_road
 
