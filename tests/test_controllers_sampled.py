@@ -30,7 +30,7 @@ def test_discrete_device_covariance_matches_simulation():
     comp = compare_strategies(["p1"], strategies={"dsky": _discrete_filtered_skyhook(1e-3)}, seeds=(1, 2, 3),
                               duration_s=30.0)
     r = comp.results["dsky"]
-    assert r.linear and r.stable and r.details["sample_rate_hz"] == 1000.0 and r.details["max_pole_abs"] < 1
+    assert r.linear and r.stable and r.details["sample_rate_hz"] == {"p1": 1000.0} and r.details["max_pole_abs"] < 1
     for key in KEYS:
         assert r.simulation["p1"][key] == pytest.approx(r.covariance["p1"][key], rel=0.05), key
 
@@ -96,13 +96,15 @@ def test_stateful_step_device_equals_input_output_response():
 
 
 def test_rate_mismatch_is_a_clear_error():
-    gain = ct.ss([], [], [], [[-1000.0]], inputs=["travel_rate"], outputs=["force"], dt=2e-3)
-    with pytest.raises(ParameterError, match=r"dt = 0.002 s \(500 Hz\).*1000 Hz"):
-        compare_strategies(["p1"], strategies={"slow": gain}, seeds=(1,), duration_s=5.0)
+    # each device runs at its own rate when that is a whole number of simulation steps (2 ms at
+    # 1 kHz runs); 1.5 ms is not and is refused, naming the device's rate
+    gain = ct.ss([], [], [], [[-1000.0]], inputs=["travel_rate"], outputs=["force"], dt=1.5e-3)
+    with pytest.raises(ParameterError, match=r"dt = 0.0015 s \(666.667 Hz\).*1000 Hz"):
+        compare_strategies(["p1"], strategies={"odd": gain}, seeds=(1,), duration_s=5.0)
     t = np.arange(1000) * 1e-3
     road = np.zeros((len(road_inputs(paper_bus())), len(t)))
-    with pytest.raises(ParameterError, match="500 Hz"):
-        simulate_devices({"p1": SeatDevice(None, stepper=SaturatedSkyhook(dt=2e-3))}, road, t)
+    with pytest.raises(ParameterError, match="666.667 Hz"):
+        simulate_devices({"p1": SeatDevice(None, stepper=SaturatedSkyhook(dt=1.5e-3))}, road, t)
     cont_nl = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: -100.0 * x, states=1, inputs=["v"],
                        outputs=["force"])
     with pytest.raises(ParameterError, match="sample time"):

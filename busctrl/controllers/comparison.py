@@ -40,6 +40,7 @@ from busctrl.controllers.evaluation import METRICS, StrategyResult
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import LQRWeights
 from busctrl.controllers.registry import StrategySpec, _run_spec, _strategy_items
+from busctrl.controllers.semi_active import LAWS
 from busctrl.controllers.setting import _Setting
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
@@ -190,8 +191,15 @@ def compare_strategies(
     True
     """
     v = as_vehicle(vehicle)
+    if not v.seat_names:
+        raise ParameterError(f"vehicle {v.name!r} has no seats: a comparison of seat strategies needs at least one "
+                             "seat (add seats to the vehicle file)")
     seats_t = v.check_seats(seats)
+    if not seats_t:
+        raise ParameterError("seats: give at least one seat")
     items = _strategy_items(strategies)
+    _check_arguments(items, seeds=seeds, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
+                     semi_active_law=semi_active_law)
     st = _checked_setting(v, seats_t, road, seeds=seeds, duration_s=duration_s, settle_s=settle_s,
                           sample_rate_hz=sample_rate_hz, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
                           sensor_seats=sensor_seats, semi_active_law=semi_active_law,
@@ -204,6 +212,29 @@ def compare_strategies(
         bar.set_postfix_str(name)
         results[name] = _run_spec(st, name, spec)
     return Comparison(seats_t, results, st.seeds, float(duration_s), st.fs, v.name, tuple(st.road.band_hz))
+
+
+def _check_arguments(items: Sequence[tuple[str, Any]], *, seeds: Any, lqr_weights: Any, sensor_noise: Any,
+                     semi_active_law: Any) -> None:
+    """Refuse arguments of the wrong kind, naming the argument, whatever strategies run.
+
+    Raises
+    ------
+    ParameterError
+        For ``seeds`` not a sequence of integers, ``lqr_weights`` not an
+        :class:`~busctrl.controllers.lqr.LQRWeights`, ``sensor_noise`` not a
+        :class:`~busctrl.controllers.lqg.SensorNoise`, or an unknown ``semi_active_law``.
+    """
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Sequence) or not all(
+            isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in seeds):
+        raise ParameterError(f"seeds = {seeds!r}: expected a sequence of integers, one road per seed "
+                             f"(e.g. seeds=range(1, {seeds + 1 if isinstance(seeds, int) else 4}))")
+    if lqr_weights is not None and not isinstance(lqr_weights, LQRWeights):
+        raise ParameterError(f"lqr_weights = {lqr_weights!r}: expected busctrl.controllers.LQRWeights(...) or None")
+    if sensor_noise is not None and not isinstance(sensor_noise, SensorNoise):
+        raise ParameterError(f"sensor_noise = {sensor_noise!r}: expected busctrl.controllers.SensorNoise(...) or None")
+    if semi_active_law not in LAWS:
+        raise ParameterError(f"semi_active_law = {semi_active_law!r}: expected one of {list(LAWS)}")
 
 
 def _checked_setting(v: Vehicle, seats: tuple[str, ...], road: Any, *, seeds: Sequence[int], duration_s: float,

@@ -17,6 +17,7 @@ flagged instead of simulated.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -103,40 +104,82 @@ def _devices(st: _Setting, name: str, devices: Mapping[str, SeatDevice], descrip
     p_bus, abs_bus = _bus_with_devices(st.vehicle, None, devices)
     shown = tuple(dict.fromkeys([*st.seats, *devices]))
     bus = _reported(seat_port_bus(p_bus, abs_bus), shown, p_bus)
-    linear_sampled = bool(sampled) and len(sampled) == len(ports) and all(
+    rates = {float(d.dt) for d in sampled.values()}  # type: ignore[arg-type]
+    linear_sampled = bool(sampled) and len(sampled) == len(ports) and len(rates) == 1 and all(
         d.is_linear for d in sampled.values())
     res = StrategyResult(name, description, linear_sampled, details=dict(details))
     if sampled:
-        res.details["sample_rate_hz"] = st.fs
+        res.details["sample_rate_hz"] = {s: 1.0 / float(d.dt) for s, d in sampled.items()}  # type: ignore[arg-type]
         res.details["delay_samples"] = max(d.delay_samples for d in sampled.values())
     if linear_sampled:
         model = road_driven_system(bus, st.road, vehicle=p_bus)
         try:
-            res.covariance, poles = sampled_covariance_metrics(model, sampled, st.seats, dt, band_hz=model.band_hz)
+            res.covariance, poles = sampled_covariance_metrics(model, sampled, st.seats, rates.pop(),
+                                                               band_hz=model.band_hz)
         except ParameterError as exc:
             res.stable = False
             res.details["unstable"] = str(exc)
             return res
         res.details["max_pole_abs"] = float(np.max(np.abs(poles)))
-        res.details["covariance"] = "discretised loop at the sample instants, road in its band"
-    plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=[ports[s][0] for s in ports])
+        res.details["covariance"] = ("sampled loop in continuous time (between the samples included), "
+                                     "road in its band")
+    _simulate_stepped(res, st, bus, p_bus, devices, ports, fine=bool(sampled))
+    res.metrics = _headline(res, st.seats)
+    return res
+
+
+#: The internal step of the simulation of sampled devices is at most this [s]: the statistics are
+#: those of the continuous-time record (the response between the device's samples), not of its samples.
+FINE_STEP_S: float = 2.5e-4
+
+
+def _fine_profiles(st: _Setting, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The roads on a grid ``substeps`` times finer, linear between the samples (what the plant sees)."""
+    if substeps == 1:
+        return st.t, np.stack(st.profiles)
+    t_f = st.t[0] + np.arange(len(st.t) * substeps) / (st.fs * substeps)
+    roads = np.stack(st.profiles)
+    fine = np.empty((*roads.shape[:2], len(t_f)))
+    for b in range(roads.shape[0]):
+        for j in range(roads.shape[1]):
+            fine[b, j] = np.interp(t_f, st.t, roads[b, j])
+    return t_f, fine
+
+
+def _simulate_stepped(res: StrategyResult, st: _Setting, bus: ct.StateSpace, p_bus: Vehicle,
+                      devices: Mapping[str, SeatDevice], ports: Mapping[str, tuple[str, str]], *, fine: bool) -> None:
+    """The fast step loop on every road at once; with sampled devices at a fine internal step.
+
+    ``fine``: step at ``1/fs/L`` (``L`` the smallest whole number giving at most
+    :data:`FINE_STEP_S`), each sampled device at its own rate, the force held between its
+    samples; an output with a force feedthrough is recorded at a switching instant as the
+    mean of its two one-sided values (so that the record's mean square is the trapezoidal
+    rule of the continuous one). The traces kept for the figure are at the comparison's rate.
+    """
+    substeps = max(1, math.ceil(1.0 / (st.fs * FINE_STEP_S) - 1e-9)) if fine else 1
+    t_f, roads = _fine_profiles(st, substeps)
+    fs_f = st.fs * substeps
+    plant = discretize(bus, 1.0 / fs_f, road_inputs=road_inputs(p_bus), force_inputs=[ports[s][0] for s in ports])
     names = [f"{q}_{s}" for s in st.seats for q in ("z", "a", "travel")]
     names = list(dict.fromkeys(names + [r for s, (_, r) in ports.items() if s in st.seats]))
     try:
-        y_all, u_all, _ = simulate_device_batch(plant, devices, np.stack(st.profiles), outputs=names, bus=bus)
+        y_all, u_all, _ = simulate_device_batch(plant, devices, roads, outputs=names, bus=bus)
     except FloatingPointError as exc:
         res.stable = False
         res.details["unstable"] = str(exc)
-        return res
+        return
+    if fine:
+        du = np.diff(u_all, axis=2, prepend=0.0)  # (records, forces, n_t): the force's jumps
+        Du = plant.D_u[plant.output_index(names)]
+        y_all = y_all - 0.5 * np.einsum("jf,bft->bjt", Du, du)
+        res.details["simulation_step_s"] = 1.0 / fs_f
     forces = list(ports)
     per_seed = []
     for i in range(y_all.shape[0]):
         y = {lab: y_all[i, j] for j, lab in enumerate(names)}
-        per_seed.append(record_statistics(st.t, y, st.seats, st.settle_s,
+        per_seed.append(record_statistics(t_f, y, st.seats, st.settle_s,
                                           {s: (u_all[i, forces.index(s)], y[r]) for s, (_, r) in ports.items()
                                            if s in st.seats}))
         if i == 0:
-            _keep_traces(res, y, st.seats, st.fs, st.n0, st.t)
+            _keep_traces(res, {k: v[::substeps] for k, v in y.items()}, st.seats, st.fs, st.n0, st.t)
     res.simulation = _aggregate(per_seed)
-    res.metrics = _headline(res, st.seats)
-    return res

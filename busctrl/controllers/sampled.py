@@ -23,15 +23,16 @@ Sampling convention (that of :func:`busctrl.controllers.stepping.run_closed_loop
 ``t_k`` the device reads the seat signals with the previous force still applied, and its
 force is held over ``[t_k, t_k+1)`` (zero-order hold). With ``delay_samples=1`` (a
 one-sample computational delay) the force computed at ``t_k`` is applied over
-``[t_k+1, t_k+2)``. A sampled device's ``dt`` must equal the simulation's: otherwise
-:class:`~busctrl.errors.ParameterError`.
+``[t_k+1, t_k+2)``. A sampled device's ``dt`` must be a whole number of simulation steps
+(otherwise :class:`~busctrl.errors.ParameterError`): each device runs at its own rate, its
+force held between its samples.
 
 Linear discrete devices are also evaluated by covariance: :func:`sampled_covariance_metrics`
 discretises the road-driven plant exactly over ``dt`` (zero-order hold on the force, the
 road noise as sampled continuous white noise: Van Loan's integral; both by
 :mod:`busctrl.controllers.discretization`), closes the loop in
-discrete time and solves the discrete Lyapunov equation (:func:`control.dlyap`); the
-statistics are those of the outputs at the sample instants.
+discrete time and returns the statistics in continuous time, between the samples included
+(:mod:`busctrl.controllers.intersample`: the lifted covariance averaged over the period).
 """
 
 from __future__ import annotations
@@ -46,11 +47,11 @@ import scipy.integrate
 import scipy.linalg
 
 from busctrl.controllers.devices import SeatDevice, device_force_name
-from busctrl.controllers.discretization import discrete_noise_covariance, hold_discretization
+from busctrl.controllers.intersample import SampledController, sampled_loop_covariance
 from busctrl.errors import ParameterError
 from busctrl.metrics import ACCELERATION_RMS, FORCE_RMS, MEAN_POWER, TRAVEL_RMS, WEIGHTED_ACCELERATION_RMS
 
-__all__ = ["SaturatedSkyhook", "device_runner", "sampled_covariance_metrics", "check_rate"]
+__all__ = ["SaturatedSkyhook", "device_runner", "sampled_covariance_metrics", "check_rate", "samples_per_update"]
 
 Runner = Callable[[int, np.ndarray], np.ndarray]
 
@@ -107,12 +108,25 @@ class SaturatedSkyhook:
         return ct.nlsys(update, output, states=["v_f"], inputs=["v"], outputs=["force"], dt=self.dt, name=name)
 
 
+def samples_per_update(device: SeatDevice, dt: float) -> int:
+    """How many simulation steps ``dt`` [s] one sample of ``device`` spans (1 for a continuous device)."""
+    if device.dt is None:
+        return 1
+    return max(1, round(device.dt / dt))
+
+
 def check_rate(seat: str, device: SeatDevice, dt: float) -> None:
-    """Raise :class:`ParameterError` unless a sampled ``device`` runs at the simulation's ``dt`` [s]."""
-    if device.dt is not None and abs(device.dt - dt) > 1e-9 * dt:
-        raise ParameterError(f"device at {seat!r} samples at dt = {device.dt:g} s ({1 / device.dt:g} Hz) but the "
-                             f"simulation runs at dt = {dt:g} s ({1 / dt:g} Hz): give the device dt = {dt:g} s "
-                             f"or simulate at sample_rate_hz = {1 / device.dt:g}")
+    """Raise :class:`ParameterError` unless a sampled ``device``'s ``dt`` is a whole number of steps ``dt`` [s].
+
+    Each sampled device runs at its own rate: it is stepped every
+    :func:`samples_per_update` simulation steps, its force held in between.
+    """
+    if device.dt is not None:
+        m = device.dt / dt
+        if round(m) < 1 or abs(m - round(m)) > 1e-6 * max(m, 1.0):
+            raise ParameterError(f"device at {seat!r} samples at dt = {device.dt:g} s ({1 / device.dt:g} Hz): not a "
+                                 f"whole number of simulation steps of {dt:g} s ({1 / dt:g} Hz); give the device a "
+                                 f"dt that is a multiple of {dt:g} s or choose sample_rate_hz accordingly")
     if device.dt is None and device.system is not None and device.system.nstates and not device.is_linear:
         raise ParameterError(f"device at {seat!r} is a continuous-time nonlinear system with "
                              f"{device.system.nstates} states: give it a sample time (control.nlsys(..., "
@@ -175,30 +189,46 @@ def device_runner(device: SeatDevice, dt: float, n_batch: int) -> Runner:
         x0 = np.zeros(system.nstates)
         states = [x0.copy() for _ in range(n_batch)]
 
+        step_s = dt if device.dt is None else device.dt
+
         def run(k: int, m: np.ndarray) -> np.ndarray:
-            t = k * dt
+            t = k * step_s
             f = np.empty(n_batch)
             for j in range(n_batch):
                 f[j] = float(np.asarray(out(t, states[j], m[:, j], params)).ravel()[0])
                 states[j] = np.asarray(upd(t, states[j], m[:, j], params), float).reshape(-1)
             return f
-    if not device.delay_samples:
+    if device.delay_samples:
+        inner, held = run, np.zeros(n_batch)
+
+        def run(k: int, m: np.ndarray) -> np.ndarray:
+            nonlocal held
+            f, held = held, inner(k, m)
+            return f
+
+    every = samples_per_update(device, dt)
+    if every == 1:
         return run
-    held = np.zeros(n_batch)
+    sampled, last = run, np.zeros(n_batch)
 
-    def delayed(k: int, m: np.ndarray) -> np.ndarray:
-        nonlocal held
-        f, held = held, run(k, m)
-        return f
+    def held_run(k: int, m: np.ndarray) -> np.ndarray:  # the device's own rate: a sample every `every` steps
+        nonlocal last
+        if k % every == 0:
+            last = np.asarray(sampled(k // every, m), float)
+        return last
 
-    return delayed
+    return held_run
 
 
 def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatDevice], seats: Sequence[str],
                                dt: float, *, noise_inputs: Sequence[str] = ("noise_left", "noise_right"),
                                band_hz: Sequence[float] | None = None
                                ) -> tuple[dict[str, dict[str, float]], np.ndarray]:
-    """Stationary seat statistics at the sample instants of a road-driven plant under linear sampled devices.
+    """Stationary seat statistics in continuous time of a road-driven plant under linear sampled devices.
+
+    The passenger's statistics between the samples included: the covariance of the outputs
+    averaged over the sample period, by the lifted computation of
+    :func:`busctrl.controllers.intersample.sampled_loop_covariance` (force held, zero-order hold).
 
     Parameters
     ----------
@@ -213,18 +243,14 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     dt : float
         Sample time [s].
     band_hz : (float, float), optional
-        Restrict the road noise to this band [Hz] (as the synthesized roads are): the
-        sampled outputs' covariance is then the integral over the band of
-        ``G(ω) G(ω)ᴴ/2π`` (both signs of ω), with ``G`` the exact map from the continuous noise
-        at ``ω`` to the sampled outputs, ``R (e^{jωdt} I − A_cl)⁻¹ E (A − jωI)⁻¹ (e^{Adt} − e^{jωdt} I) B_w``
-        (adaptive quadrature, :func:`scipy.integrate.quad_vec`, relative tolerance 1e-7).
-        ``None``: the full spectrum, by the discrete Lyapunov equation.
+        Restrict the road noise to this band [Hz] (as the synthesized roads are): the exact
+        frequency-domain integral over the band; ``None``: the full spectrum (Lyapunov).
 
     Returns
     -------
     metrics : dict
         ``{seat: {metric: value}}`` as :func:`busctrl.controllers.evaluation.covariance_metrics`
-        (force and power of the applied, held force at the sample instants).
+        (force and power of the applied, held force; power ``−E[force·rate]`` averaged over the period).
     poles : ndarray
         Eigenvalues of the discrete closed loop (stable if all ``|z| < 1``).
 
@@ -235,32 +261,15 @@ def sampled_covariance_metrics(model: ct.StateSpace, devices: Mapping[str, SeatD
     """
     labels_in, labels_out = list(model.input_labels), list(model.output_labels)
     A, B, C, D = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
-    n = A.shape[0]
     forces = [device_force_name(s, d) for s, d in devices.items()]
     iu = [labels_in.index(f) for f in forces]
     iw = [labels_in.index(w) for w in noise_inputs]
-    F, Qd = discrete_noise_covariance(A, B[:, iw], dt)
-    _, G, _, _ = hold_discretization(A, dt, zoh=B[:, iu])
-    im, blocks, delay = _device_blocks(devices, labels_out)
-    Acl, Ku = _sampled_loop(F, G, C[im], D[np.ix_(im, iu)], blocks, delay)
-    poles = np.linalg.eigvals(Acl)
-    if np.max(np.abs(poles)) >= 1.0 - 1e-12:
-        raise ParameterError(f"the sampled closed loop is unstable (largest |z| = {np.max(np.abs(poles)):.6g})")
-    nz = Acl.shape[0]
-
-    def row(name: str) -> np.ndarray:  # output at t_k with the force applied over [t_k, t_k+1)
-        i = labels_out.index(name)
-        r = np.zeros(nz)
-        r[:n] = C[i]
-        return r + D[i, iu] @ Ku
-
+    im, (Ad, Bd, Cd, Dd), delay = _device_blocks(devices, labels_out)
+    ctrl = SampledController(Ad, Bd, Cd, Dd, C[im], D[np.ix_(im, iu)], delay=delay)
     names = [f"{q}_{s}" for s in seats for q in ("aw", "a", "travel")]
     names += [_rate_name(s, devices[s]) for s in devices if s in seats]
-    R = np.vstack([row(nm) for nm in names] + [Ku])
-    if band_hz is None:
-        Y = _sampled_covariance(Acl, Qd, R)
-    else:
-        Y = _band_limited_sampled_covariance(A, B[:, iw], F, Acl, R, n, dt, band_hz)
+    io = [labels_out.index(nm) for nm in names]
+    Y, poles = sampled_loop_covariance(A, B[:, iw], B[:, iu], C[io], D[np.ix_(io, iu)], ctrl, dt, band_hz=band_hz)
     return _sampled_seat_metrics(Y, names, devices, seats), poles
 
 
@@ -296,51 +305,6 @@ def _device_blocks(devices: Mapping[str, SeatDevice], labels_out: Sequence[str]
     return im, (Ad_, Bd_, Cd_, Dd_), delay
 
 
-def _sampled_loop(F: np.ndarray, G: np.ndarray, Cm: np.ndarray, Dm: np.ndarray,
-                  blocks: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], delay: bool
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """The discrete closed loop ``z[k+1] = A_cl z[k]`` and the applied force ``u[k] = K_u z[k]``.
-
-    ``z = [x, xi, u_prev (, q = f_prev)]``: plant state (``x+ = F x + G u``), device states,
-    the force held over the previous sample (the devices read ``C_m x + D_m u_prev``) and,
-    with a one-sample delay, the force computed at the previous sample.
-    """
-    Ad_, Bd_, Cd_, Dd_ = blocks
-    n, nu, nxi = F.shape[0], G.shape[1], Ad_.shape[0]
-    nz = n + nxi + nu + (nu if delay else 0)
-    ix, ixi, iup = slice(0, n), slice(n, n + nxi), slice(n + nxi, n + nxi + nu)
-    Kf = np.zeros((nu, nz))  # f_k = Dd (Cm x + Dm u_prev) + Cd xi
-    Kf[:, ix], Kf[:, ixi], Kf[:, iup] = Dd_ @ Cm, Cd_, Dd_ @ Dm
-    if delay:
-        iq = slice(n + nxi + nu, nz)
-        Ku = np.zeros((nu, nz))
-        Ku[:, iq] = np.eye(nu)
-    else:
-        Ku = Kf
-    Acl = np.zeros((nz, nz))
-    Acl[ix, ix] = F
-    Acl[ix] += G @ Ku
-    Acl[ixi, ix], Acl[ixi, ixi], Acl[ixi, iup] = Bd_ @ Cm, Ad_, Bd_ @ Dm
-    Acl[iup] = Ku
-    if delay:
-        Acl[iq] = Kf
-    return Acl, Ku
-
-
-def _sampled_covariance(Acl: np.ndarray, Qd: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """``R X Rᵀ`` with ``X`` the stationary covariance of ``z`` (full-spectrum noise ``Qd`` on the plant states)."""
-    nz, n = Acl.shape[0], Qd.shape[0]
-    Q = np.zeros((nz, nz))
-    Q[:n, :n] = Qd
-    # exact balancing (powers of two), as for the continuous covariance
-    _, (sc, _) = scipy.linalg.matrix_balance(Acl, permute=False, separate=True)
-    Ab = Acl / sc[:, None] * sc[None, :]
-    Qb = Q / sc[:, None] / sc[None, :]
-    X = ct.dlyap(Ab, (Qb + Qb.T) / 2)
-    X = (X + X.T) / 2 * sc[:, None] * sc[None, :]
-    return R @ X @ R.T
-
-
 def _sampled_seat_metrics(Y: np.ndarray, names: Sequence[str], devices: Mapping[str, SeatDevice],
                           seats: Sequence[str]) -> dict[str, dict[str, float]]:
     """Seat metrics from the covariance ``Y`` of the outputs ``names`` followed by the device forces."""
@@ -367,22 +331,3 @@ def _sampled_seat_metrics(Y: np.ndarray, names: Sequence[str], devices: Mapping[
     return out
 
 
-def _band_limited_sampled_covariance(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray,
-                                     R: np.ndarray, n: int, dt: float, band_hz: Sequence[float]) -> np.ndarray:
-    """``R X Rᵀ`` of a sampled loop whose continuous white noise is restricted to ``band_hz``."""
-    lo, hi = (2 * np.pi * float(b) for b in band_hz)
-    nz = Acl.shape[0]
-    eye_n, eye_z = np.eye(n), np.eye(nz)
-
-    def integrand(logw: float) -> np.ndarray:
-        w = float(np.exp(logw))
-        e = np.exp(1j * w * dt)
-        Hw = np.linalg.solve(A - 1j * w * eye_n, (F - e * eye_n) @ Bw)  # noise over one sample
-        E = np.zeros((nz, Bw.shape[1]), complex)
-        E[:n] = Hw
-        G = R @ np.linalg.solve(e * eye_z - Acl, E)
-        return (G @ G.conj().T).real * (w / np.pi)  # both signs of ω, dω = ω d(log ω)
-
-    lo = max(lo, 1e-6 * hi)
-    Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-7, limit=400)
-    return (Y + Y.T) / 2
