@@ -73,10 +73,35 @@ class Comparison:
     vehicle_name: str = ""
     band_hz: tuple[float, float] | None = None
 
-    @property
-    def acceptance(self) -> dict[str, Any]:
-        """Empty: the comparison states plain relative differences (:meth:`relative_to_reference`)."""
-        return {}
+    def to_frame(self) -> Any:
+        """A tidy table: one row per strategy, seat, metric and method.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``strategy``, ``seat``, ``metric`` (the JSON key names of
+            :mod:`busctrl.metrics`, SI units in the name), ``value``, ``method``
+            (``"covariance"`` or ``"simulation"``), ``std`` (the spread over seeds of a simulated
+            value; NaN for the covariance) and ``headline`` (True for the value the table and the
+            verdicts use). Unstable strategies have no rows.
+        """
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        rows = []
+        for name, r in self.results.items():
+            if not r.stable:
+                continue
+            for seat in self.seats:
+                for method, src in (("covariance", (r.covariance or {}).get(seat, {})),
+                                    ("simulation", r.simulation.get(seat, {}))):
+                    for key, value in src.items():
+                        if key.endswith("_std"):
+                            continue
+                        headline = (method == "covariance") == (r.linear and bool(r.covariance)) or key == VDV
+                        rows.append({"strategy": name, "seat": seat, "metric": key, "value": float(value),
+                                     "method": method, "std": float(src.get(key + "_std", np.nan)),
+                                     "headline": bool(headline and key in (*METRICS, VDV))})
+        return pd.DataFrame(rows, columns=["strategy", "seat", "metric", "value", "method", "std", "headline"])
 
     def reference(self) -> str | None:
         """The strategy others are compared with: ``best_passive_seat`` if run, else ``passive``."""
@@ -190,6 +215,28 @@ def compare_strategies(
     >>> comp.relative_to_reference()["lqr"]["p1"] > 40  # % lower Wk-weighted RMS than the best passive seat
     True
     """
+    st, items = _setting_for(seats, vehicle=vehicle, road=road, strategies=strategies, seeds=seeds,
+                             duration_s=duration_s, settle_s=settle_s, sample_rate_hz=sample_rate_hz,
+                             lqr_weights=lqr_weights, sensor_noise=sensor_noise, sensor_seats=sensor_seats,
+                             semi_active_law=semi_active_law, semi_active_on_off=semi_active_on_off,
+                             optimal_absorbers=optimal_absorbers)
+    from tqdm.auto import tqdm  # start-up time: tqdm.auto costs ~0.1 s and only a running comparison needs it
+
+    results: dict[str, StrategyResult] = {}
+    bar = tqdm(items, desc="compare", unit="strategy", disable=None if progress else True, leave=False)
+    for name, spec in bar:
+        bar.set_postfix_str(name)
+        results[name] = _run_spec(st, name, spec)
+    return Comparison(st.seats, results, st.seeds, float(duration_s), st.fs, st.vehicle.name, tuple(st.road.band_hz))
+
+
+def _setting_for(seats: Any, *, vehicle: Any = None, road: Any = None, strategies: Any = None,
+                 seeds: Sequence[int] = (1, 2, 3), duration_s: float = 16.0, settle_s: float = 2.0,
+                 sample_rate_hz: float = 1000.0, lqr_weights: LQRWeights | None = None,
+                 sensor_noise: SensorNoise | None = None, sensor_seats: Any = None, semi_active_law: str = "skyhook",
+                 semi_active_on_off: bool = False, optimal_absorbers: Mapping[str, Absorber] | None = None
+                 ) -> tuple[_Setting, list[tuple[str, Any]]]:
+    """The checked shared setting and the strategy items, as :func:`compare_strategies` builds them."""
     v = as_vehicle(vehicle)
     if not v.seat_names:
         raise ParameterError(f"vehicle {v.name!r} has no seats: a comparison of seat strategies needs at least one "
@@ -204,14 +251,7 @@ def compare_strategies(
                           sample_rate_hz=sample_rate_hz, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
                           sensor_seats=sensor_seats, semi_active_law=semi_active_law,
                           semi_active_on_off=semi_active_on_off, optimal_absorbers=optimal_absorbers)
-    from tqdm.auto import tqdm  # start-up time: tqdm.auto costs ~0.1 s and only a running comparison needs it
-
-    results: dict[str, StrategyResult] = {}
-    bar = tqdm(items, desc="compare", unit="strategy", disable=None if progress else True, leave=False)
-    for name, spec in bar:
-        bar.set_postfix_str(name)
-        results[name] = _run_spec(st, name, spec)
-    return Comparison(seats_t, results, st.seeds, float(duration_s), st.fs, v.name, tuple(st.road.band_hz))
+    return st, items
 
 
 def _check_arguments(items: Sequence[tuple[str, Any]], *, seeds: Any, lqr_weights: Any, sensor_noise: Any,

@@ -24,7 +24,7 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from busctrl.analysis.covariance import check_stable, road_driven_system
+from busctrl.analysis.covariance import check_stable
 from busctrl.analysis.psd import response_psd
 from busctrl.analysis.simulation import simulate
 from busctrl.controllers.devices import SeatDevice, _bus_with_devices, device_force_name, equip, seat_port_bus
@@ -38,6 +38,7 @@ from busctrl.controllers.evaluation import (
     record_statistics,
 )
 from busctrl.controllers.plants import _reported
+from busctrl.controllers.reference import exact_delay_error
 from busctrl.controllers.sampled import check_rate, sampled_covariance_metrics
 from busctrl.controllers.setting import _Setting
 from busctrl.controllers.stepping import discretize, simulate_device_batch
@@ -57,7 +58,7 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
     """
     ports = {} if ports is None else dict(ports)
     res = StrategyResult(name, description, True, details=details)
-    model = road_driven_system(system, st.road, vehicle=vehicle)
+    model = st.reference(vehicle, bus=system)
     try:
         check_stable(model)
     except ParameterError as exc:
@@ -65,6 +66,9 @@ def _linear(st: _Setting, name: str, description: str, system: ct.StateSpace, ve
         res.details["unstable"] = str(exc)
         return res
     res.covariance = covariance_metrics(model, st.seats, ports=ports, band_hz=model.band_hz)
+    res.details["reference_pade_order"] = st.reference_order
+    res.details["pade_error_vs_exact_delay_percent"] = {
+        s: e / 2 for s, e in exact_delay_error(system, st.road, vehicle, st.seats, st.reference_order).items()}
     S = response_psd(system, MODEL_PSD_F_HZ, [f"aw_{s}" for s in st.seats], st.road, vehicle=vehicle)
     res.model_psd = {s: (MODEL_PSD_F_HZ, S[k]) for k, s in enumerate(st.seats)}
     names = [f"{q}_{s}" for s in st.seats for q in ("z", "a", "travel")]
@@ -112,7 +116,8 @@ def _devices(st: _Setting, name: str, devices: Mapping[str, SeatDevice], descrip
         res.details["sample_rate_hz"] = {s: 1.0 / float(d.dt) for s, d in sampled.items()}  # type: ignore[arg-type]
         res.details["delay_samples"] = max(d.delay_samples for d in sampled.values())
     if linear_sampled:
-        model = road_driven_system(bus, st.road, vehicle=p_bus)
+        model = st.reference(p_bus, bus=bus)
+        res.details["reference_pade_order"] = st.reference_order
         try:
             res.covariance, poles = sampled_covariance_metrics(model, sampled, st.seats, rates.pop(),
                                                                band_hz=model.band_hz)

@@ -261,8 +261,10 @@ def equip(
 
     Parameters
     ----------
-    devices : mapping of seat name to SeatDevice
-        At most one device per seat; seats without a device keep their passive seat.
+    devices : mapping of seat name to SeatDevice or python-control system
+        At most one device per seat; seats without a device keep their passive seat. A
+        ``StateSpace`` / ``TransferFunction`` / ``nlsys`` is taken as
+        :func:`as_seat_device` takes it (what :func:`~busctrl.controllers.compare_strategies` takes).
     vehicle : Vehicle or BusParameters, optional
         Any vehicle (:func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
@@ -290,7 +292,9 @@ def equip(
     >>> type(sky).__name__, "force_p1" in sky.output_labels, "force_p1" in sky.input_labels
     ('InterconnectedSystem', True, False)
     """
-    p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
+    v0 = as_vehicle(vehicle)
+    devices = _as_devices(devices, v0)
+    p_bus, abs_bus = _bus_with_devices(v0, absorbers, devices)
     sampled = [s for s, d in devices.items() if d.is_sampled]
     if sampled:
         raise ParameterError(f"devices at {sampled} are sampled (dt > 0 or a step device): a continuous "
@@ -325,6 +329,29 @@ def equip(
                               inputs=ext_inputs, outlist=outlist, outputs=outputs, name=name,
                               check_unused=False)
     out.vehicle = p_bus
+    return out
+
+
+def _as_devices(devices: Mapping[str, object], vehicle: Vehicle) -> dict[str, SeatDevice]:
+    """``{seat: SeatDevice}`` from what :func:`compare_strategies` takes: devices or python-control systems.
+
+    Raises
+    ------
+    ParameterError
+        For a mapping of something else, or a system whose signals name another seat.
+    """
+    if not isinstance(devices, Mapping):
+        raise ParameterError(f"devices = {describe_system(devices)}: expected a mapping of seat name to a "
+                             "SeatDevice or a python-control system")
+    out = {}
+    for seat, spec in devices.items():
+        if isinstance(spec, SeatDevice):
+            out[seat] = spec
+            continue
+        dev, at = as_seat_device(spec, vehicle)  # type: ignore[arg-type]
+        if at is not None and at != seat:
+            raise ParameterError(f"devices[{seat!r}]: its signals name seat {at!r}")
+        out[seat] = dev
     return out
 
 

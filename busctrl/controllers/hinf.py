@@ -36,12 +36,13 @@ Synthesis
 ---------
 :func:`hinf_design` does not take γ from :func:`control.hinfsyn`: SLICOT's ``sb10ad`` lowers
 γ by bisection until the closed loop *loses stability*, not until the Riccati conditions
-fail, and on this plant returns a γ its own controller does not achieve (paper's bus, seat
-p1, default 30-state design model: γ = 0.058 returned, 0.118 achieved on that very model,
-0.167 on the full plant, 9 s). Instead the optimal γ of the design model is found by
-bisection on the exact conditions of Doyle, Glover, Khargonekar and Francis (1989)
+fail, and on this plant returns a γ its own controller does not achieve (paper's bus,
+seat p1, default 30-state design model, measured with python-control 0.10.2 and slycot:
+γ = 0.0562 returned, 0.172 achieved by its controller on the full 92-state plant).
+Instead the optimal γ of the design model is found by bisection on the exact conditions of Doyle, Glover, Khargonekar and Francis (1989)
 (:func:`central_controller`: Hamiltonians without imaginary-axis eigenvalues, ``X, Y ≥ 0``,
-``ρ(XY) < γ²``), and the central controller is built at 2 % above it (0.1 s per γ).
+``ρ(XY) < γ²``), and the central controller is built at 2 % above it (0.1 s per γ): at p1
+γ_opt = 0.1036, γ = 0.1056, achieved on the full plant 0.1040.
 ``hinf_design(..., slicot_check=True)`` reports ``hinfsyn``'s figures alongside.
 
 Reduced design model
@@ -330,7 +331,9 @@ class HinfDesign:
     measurements : tuple of str
         Seat-local measured signals.
     gamma : float
-        γ returned by :func:`control.hinfsyn` on the reduced design model (dimensionless).
+        The γ of the central controller (dimensionless): ``(1 + margin)`` times the optimal γ of the
+        reduced design model, found by bisection on the exact conditions (:func:`central_controller`);
+        not :func:`control.hinfsyn`'s (that one is in ``slicot`` when asked for).
     achieved_norm : float
         H∞ norm of the full closed loop ``w -> z`` (:func:`hinf_norm`).
     achieved_norm_linfnorm : float

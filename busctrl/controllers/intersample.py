@@ -215,25 +215,39 @@ def _band_part(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray, li
 
     For the noise ``e^{jωt}``: ``V = (jωI − A)⁻¹ B_w``; the loop state at the samples
     ``z_k = (e^{jωdt} I − A_cl)⁻¹ [(e^{jωdt} I − F) V; 0] e^{jωt_k}``; between the samples
-    ``y(t_k+τ) = R(τ) z_k + C (e^{jωτ} − e^{Aτ}) V e^{jωt_k}``.
+    ``y(t_k+τ) = R(τ) z_k + C (e^{jωτ} − e^{Aτ}) V e^{jωt_k}``. Evaluated in the complex
+    Schur bases of ``A`` and ``A_cl`` (unitary, so as accurate as a direct solve even for the
+    repeated poles of cascaded Padé sections): each frequency costs two triangular solves.
     """
     lo, hi = (2 * np.pi * float(b) for b in band_hz)
+    integrand = _schur_integrand(A, Bw, F, Acl, lifted, dt)
+    lo = max(lo, 1e-6 * hi)
+    Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-7, limit=400)
+    return Y
+
+
+def _schur_integrand(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray, lifted: list, dt: float):
+    """The integrand of :func:`_band_part` with ``A = U T Uᴴ``, ``A_cl = U_c T_c U_cᴴ`` (complex Schur)."""
     n, nz = A.shape[0], Acl.shape[0]
+    T, U = scipy.linalg.schur(A.astype(complex), output="complex")
+    Tc, Uc = scipy.linalg.schur(Acl.astype(complex), output="complex")
+    WA = U.conj().T @ Bw                       # V = U (jωI − T)⁻¹ WA
+    Ec = Uc.conj().T[:, :n]                    # loop Schur basis of the plant rows
+    EU, EFU = Ec @ U, Ec @ (F @ U)             # (e I − F) V in the loop basis: (e EU − EFU) y
+    nodes = [(tau, wt, R @ Uc, Wc @ U, Wc @ (phi @ U)) for tau, wt, phi, R, _, Wc, _ in lifted]
     eye_n, eye_z = np.eye(n), np.eye(nz)
+    ztrtrs = scipy.linalg.lapack.ztrtrs
+    WA = np.asfortranarray(WA)
 
     def integrand(logw: float) -> np.ndarray:
         w = float(np.exp(logw))
         e = np.exp(1j * w * dt)
-        V = np.linalg.solve(1j * w * eye_n - A, Bw)
-        E = np.zeros((nz, Bw.shape[1]), complex)
-        E[:n] = (e * eye_n - F) @ V
-        Zw = np.linalg.solve(e * eye_z - Acl, E)
+        y, _ = ztrtrs(1j * w * eye_n - T, WA)  # LAPACK's triangular solve, without scipy's checks
+        b, _ = ztrtrs(e * eye_z - Tc, e * (EU @ y) - EFU @ y)
         acc = 0.0
-        for tau, wt, phi, R, _, Wc, _ in lifted:
-            Yi = R @ Zw + Wc @ (np.exp(1j * w * tau) * V - phi @ V)
+        for tau, wt, P, Q, QF in nodes:
+            Yi = P @ b + np.exp(1j * w * tau) * (Q @ y) - QF @ y
             acc = acc + wt * (Yi @ Yi.conj().T).real
         return acc * (w / np.pi)  # both signs of ω, dω = ω d(log ω)
 
-    lo = max(lo, 1e-6 * hi)
-    Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-7, limit=400)
-    return Y
+    return integrand

@@ -188,7 +188,8 @@ def _run_clipped_optimal(st: _Setting, name: str) -> StrategyResult:
 def _run_lqr(st: _Setting, name: str) -> StrategyResult:
     model = st.model()
     design = _lqr(model, st.seats, st.lqr_weights)
-    res = _evaluate_lqr(design, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, settle_s=st.settle_s)
+    res = _evaluate_lqr(design, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, settle_s=st.settle_s,
+                        reference=st.reference())
     res.name = name
     return res
 
@@ -198,7 +199,7 @@ def _run_lqg(st: _Setting, name: str) -> StrategyResult:
     gdesign = lqg_design(model, seats=st.seats, weights=st.lqr_weights, noise=st.noise,
                          sensor_seats=st.sensor_seats or st.seats)
     res = _evaluate_lqg(gdesign, model, st.vehicle, st.profiles, st.t, st.seats, st.fs, st.n0, st.seeds,
-                        settle_s=st.settle_s)
+                        settle_s=st.settle_s, reference=st.reference())
     res.name = name
     return res
 

@@ -20,6 +20,7 @@ from busctrl.controllers.devices import seat_port_bus
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import LQRWeights
 from busctrl.controllers.plants import _reported
+from busctrl.controllers.reference import reference_pade_order
 from busctrl.controllers.semi_active import damping_range
 from busctrl.design.h2 import absorber_masses, h2_absorbers
 from busctrl.model.absorber import Absorber
@@ -68,11 +69,32 @@ class _Setting:
 
     def model(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None
               ) -> ct.StateSpace:
-        """The road-driven model of the vehicle (cached)."""
+        """The road-driven *design* model of the vehicle (default Padé orders; cached): for design only."""
         v = self.vehicle if vehicle is None else vehicle
         key = (v, tuple((absorbers or {}).items()))
         if key not in self.models:
             self.models[key] = road_driven_system(self.bus(v, absorbers), self.road, vehicle=v)
+        return self.models[key]
+
+    @property
+    def reference_order(self) -> int:
+        """The Padé order of every delayed axle in the reference plant's covariance
+        (:func:`busctrl.controllers.reference.reference_pade_order`)."""
+        return reference_pade_order(self.vehicle, float(self.road.speed))
+
+    def reference(self, vehicle: Vehicle | None = None, absorbers: Mapping[str, Absorber] | None = None,
+                  bus: ct.StateSpace | None = None) -> ct.StateSpace:
+        """The reference plant every strategy is scored on: the road-driven model at :attr:`reference_order` (cached).
+
+        ``bus``: score this plant (the vehicle with linear devices) instead of the seat-port bus.
+        """
+        v = self.vehicle if vehicle is None else vehicle
+        if bus is not None:
+            return road_driven_system(bus, self.road, vehicle=v, pade_order=self.reference_order)
+        key = ("reference", v, tuple((absorbers or {}).items()))
+        if key not in self.models:
+            self.models[key] = road_driven_system(self.bus(v, absorbers), self.road, vehicle=v,
+                                                  pade_order=self.reference_order)
         return self.models[key]
 
     def damping_range(self, seat: str) -> tuple[float, float]:

@@ -35,11 +35,14 @@ from busctrl.controllers.evaluation import (
     covariance_metrics,
     record_statistics,
 )
+from busctrl.controllers.intersample import SampledController
 from busctrl.controllers.lqg import LQGDesign, lqg_closed_loop
 from busctrl.controllers.lqr import LQRDesign, closed_loop, is_stable
 from busctrl.controllers.plants import _reported, _state_map, road_input_plant
+from busctrl.controllers.reference import lqg_controller, lqr_controller, sampled_controller_metrics
 from busctrl.controllers.riccati import kalman_gain
 from busctrl.controllers.stepping import discretize, run_closed_loop_batch
+from busctrl.errors import ParameterError
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
@@ -81,10 +84,31 @@ def _road_observer(model: ct.StateSpace, fs: float, vehicle: Vehicle
     return F, K, H, idx
 
 
+def _score_sampled(res: StrategyResult, reference: ct.StateSpace, ctrl: SampledController, forces: Sequence[str],
+                   seats: Sequence[str], dt: float) -> bool:
+    """``res.covariance`` of the sampled loop on the reference plant; False (and ``res`` unstable) if unstable."""
+    try:
+        res.covariance, poles = sampled_controller_metrics(reference, ctrl, forces, seats, dt,
+                                                           band_hz=getattr(reference, "band_hz", None))
+    except ParameterError as exc:
+        res.stable = False
+        res.details["unstable"] = str(exc)
+        return False
+    res.details["max_sampled_pole_abs"] = float(np.max(np.abs(poles)))
+    res.details["reference_pade_order"] = int(max(getattr(reference, "pade_order", {0: 0}).values() or [0]))
+    res.details["covariance"] = "the controller as it runs, sampled, on the reference plant, in continuous time"
+    return True
+
+
 def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | BusParameters | None,
                   profiles: list[np.ndarray], t: np.ndarray, seats: Sequence[str], fs: float, n0: int, *,
-                  settle_s: float | None = None) -> StrategyResult:
-    """The full-state LQR ``design`` on ``model``: covariance, model PSD and simulation on the ``profiles``."""
+                  settle_s: float | None = None, reference: ct.StateSpace | None = None) -> StrategyResult:
+    """The full-state LQR ``design`` on ``model``: covariance, model PSD and simulation on the ``profiles``.
+
+    ``reference``: the plant the covariance is scored on (:mod:`busctrl.controllers.reference`), the
+    controller as it runs (vehicle and Wk states read at ``fs``, road-model states estimated from
+    the measured front road, force held); ``None``: the closed loop on the design ``model``.
+    """
     res = StrategyResult("lqr", "full-state LQR seat actuator(s)", True,
                          details={"weights": plain(design.weights.__dict__),
                                   "max_pole_real_rad_s": float(np.max(design.poles.real))})
@@ -93,7 +117,15 @@ def _evaluate_lqr(design: LQRDesign, model: ct.StateSpace, vehicle: Vehicle | Bu
     if not res.stable:
         res.details["unstable"] = True
         return res
-    res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None))
+    if reference is None:
+        res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None))
+    else:
+        v = as_vehicle(vehicle)
+        front = [f"{q}_{w}" for w in _front_wheels(v) for q in ("road", "road_rate")]
+        ctrl = lqr_controller(design.gain, list(model.state_labels), reference, _road_observer(model, fs, v), front,
+                              design.forces)
+        if not _score_sampled(res, reference, ctrl, design.forces, seats, 1.0 / fs):
+            return res
     res.model_psd = _model_psds(cl, seats, NOISE_INPUTS)
     _simulate_state_feedback(res, design, model, as_vehicle(vehicle), profiles, t, seats, fs, n0, None,
                              settle_s=settle_s)
@@ -152,8 +184,12 @@ def _simulate_state_feedback(res: StrategyResult, design: LQRDesign, model: ct.S
 
 def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, profiles: list[np.ndarray],
                   t: np.ndarray, seats: Sequence[str], fs: float, n0: int, seeds: Sequence[int], *,
-                  settle_s: float | None = None) -> StrategyResult:
-    """The LQG ``design`` on ``model``: covariance of the continuous loop, simulation of the discrete filter."""
+                  settle_s: float | None = None, reference: ct.StateSpace | None = None) -> StrategyResult:
+    """The LQG ``design`` on ``model``: covariance and simulation of the discrete filter.
+
+    ``reference``: the plant the covariance is scored on (:mod:`busctrl.controllers.reference`),
+    the discrete filter as it runs; ``None``: the continuous LQG loop on the design ``model``.
+    """
     description = ("LQR gain on a discrete steady-state Kalman estimate from the noisy sensors "
                    + ", ".join(design.sensors))
     res = StrategyResult("lqg", description, True,
@@ -169,8 +205,11 @@ def _evaluate_lqg(design: LQGDesign, model: ct.StateSpace, vehicle: Vehicle, pro
     if not res.stable:
         res.details["unstable"] = True
         return res
-    res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None),
-                                        white_inputs=[u for u in cl.input_labels if u not in NOISE_INPUTS])
+    if reference is None:
+        res.covariance = covariance_metrics(cl, seats, band_hz=getattr(model, "band_hz", None),
+                                            white_inputs=[u for u in cl.input_labels if u not in NOISE_INPUTS])
+    elif not _score_sampled(res, reference, lqg_controller(design, reference), design.lqr.forces, seats, design.dt):
+        return res
     res.model_psd = _model_psds(cl, seats, cl.input_labels)
     sensed = {name.rsplit("_", 1)[-1] for name in design.sensors}  # sensors are <signal>_<seat>
     observed = [x for x in vehicle.seat_names if x in set(seats) | sensed]
