@@ -103,7 +103,7 @@ def test_rate_mismatch_is_a_clear_error():
         compare_strategies(["p1"], strategies={"odd": gain}, seeds=(1,), duration_s=5.0)
     t = np.arange(1000) * 1e-3
     road = np.zeros((len(road_inputs(paper_bus())), len(t)))
-    with pytest.raises(ParameterError, match="666.667 Hz"):
+    with pytest.raises(ParameterError, match=r"666\.667 Hz"):
         simulate_devices({"p1": SeatDevice(None, stepper=SaturatedSkyhook(dt=1.5e-3))}, road, t)
     cont_nl = ct.nlsys(lambda t, x, u, p: -x + u, lambda t, x, u, p: -100.0 * x, states=1, inputs=["v"],
                        outputs=["force"])

@@ -17,6 +17,7 @@ from busctrl.cli._common import (
 from busctrl.controllers.compare import format_table
 from busctrl.controllers.comparison import BYTES_PER_COMPARISON_SAMPLE, compare_strategies
 from busctrl.controllers.registry import REGISTRY
+from busctrl.controllers.uncertainty import worst_case_comparison
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
 from busctrl.model.vehicle_io import as_vehicle
@@ -54,7 +55,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "road's upper band edge)")
     p.add_argument("--strategies", default=None, metavar="LIST",
                    help="comma-separated subset of the strategies (default: all but semi_active_absorber)")
-    add_plot_argument(p, help="save the seat PSDs and time histories to FILE.png")
+    p.add_argument("--vary", action="append", default=None, metavar="PATH=RANGE",
+                   help="an uncertain parameter, e.g. seats.p1.mass=50:120 or body.mass=±10%% (repeatable): each "
+                        "strategy, designed for the nominal vehicle, is scored over the range: its worst-case "
+                        "Wk-weighted acceleration per seat, where, and its stability margin")
+    add_plot_argument(p, help="save the seat PSDs and time histories (with --vary: a_w against the parameter) to "
+                              "FILE.png")
     add_json_argument(p)
     p.set_defaults(func=run)
 
@@ -83,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"--strategies {args.strategies!r}: no strategy named; give a comma-separated "
                                  f"list of {', '.join(REGISTRY)}")
     sensors = None if args.sensors is None else _seats(args.sensors, vehicle, "--sensors")
+    if args.vary:
+        return _run_vary(args, vehicle, seats, strategies, sensors)
     comp = compare_strategies(seats, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
                               strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
                               duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,
@@ -94,4 +102,19 @@ def run(args: argparse.Namespace) -> int:
         print_json(comp.as_json())
     else:
         print(format_table(comp))
+    return 0
+
+
+def _run_vary(args: argparse.Namespace, vehicle, seats, strategies, sensors) -> int:
+    """``busctrl compare --vary``: the worst case of each strategy over the ranges."""
+    wc = worst_case_comparison(seats, vary=args.vary, vehicle=vehicle, road=make_road(args.road, args.speed_kmh),
+                               strategies=strategies, seeds=tuple(range(1, args.seeds + 1)),
+                               duration_s=args.duration, sample_rate_hz=args.sample_rate_hz, sensor_seats=sensors,
+                               progress=True)
+    if args.plot is not None:
+        wc.plot().savefig(args.plot, dpi=110)
+    if args.json:
+        print_json(wc.as_json())
+    else:
+        print(wc.format_table())
     return 0

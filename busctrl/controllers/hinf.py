@@ -39,7 +39,8 @@ Synthesis
 fail, and on this plant returns a γ its own controller does not achieve (paper's bus,
 seat p1, default 30-state design model, measured with python-control 0.10.2 and slycot:
 γ = 0.0562 returned, 0.172 achieved by its controller on the full 92-state plant).
-Instead the optimal γ of the design model is found by bisection on the exact conditions of Doyle, Glover, Khargonekar and Francis (1989)
+Instead the optimal γ of the design model is found by bisection on the exact conditions
+of Doyle, Glover, Khargonekar and Francis (1989)
 (:func:`central_controller`: Hamiltonians without imaginary-axis eigenvalues, ``X, Y ≥ 0``,
 ``ρ(XY) < γ²``), and the central controller is built at 2 % above it (0.1 s per γ): at p1
 γ_opt = 0.1036, γ = 0.1056, achieved on the full plant 0.1040.

@@ -222,7 +222,7 @@ def _band_part(A: np.ndarray, Bw: np.ndarray, F: np.ndarray, Acl: np.ndarray, li
     lo, hi = (2 * np.pi * float(b) for b in band_hz)
     integrand = _schur_integrand(A, Bw, F, Acl, lifted, dt)
     lo = max(lo, 1e-6 * hi)
-    Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-7, limit=400)
+    Y, _ = scipy.integrate.quad_vec(integrand, np.log(lo), np.log(hi), epsrel=1e-6, limit=400)
     return Y
 
 

@@ -22,7 +22,7 @@ from busctrl.controllers.comparison import Comparison
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.plots.frequency import add_hz_axis
 
-__all__ = ["plot_comparison"]
+__all__ = ["plot_comparison", "plot_worst_case"]
 
 
 def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = None) -> Any:
@@ -92,4 +92,48 @@ def plot_comparison(comp: Comparison, *, window_s: tuple[float, float] | None = 
               Line2D([], [], color="0.2", lw=1.3, ls="--", label="dashed: model PSD (linear strategies)")]
     fig.legend(handles=styles, loc="upper center", ncol=2, fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.45 / fig.get_figheight()))
+    return fig
+
+
+def plot_worst_case(wc: Any) -> Any:
+    """Wk-weighted RMS seat acceleration against the (first) uncertain parameter, per strategy, one panel per seat.
+
+    Every evaluation of the worst-case search (grid and optimiser) is drawn, joined in order of the
+    parameter; the nominal value is a circle, the worst case a star; a grey band marks values
+    where the loop is unstable.
+
+    Parameters
+    ----------
+    wc : WorstCaseComparison
+        From :func:`busctrl.controllers.uncertainty.worst_case_comparison` (``wc.plot()`` calls this).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    p0 = wc.parameters[0]
+    fig, axes = plt.subplots(1, len(wc.seats), figsize=(5.5 * len(wc.seats), 4.0), squeeze=False,
+                             layout="constrained")
+    for ax, seat in zip(axes[0], wc.seats):
+        for k, (name, r) in enumerate(wc.results.items()):
+            color = f"C{k}"
+            pts = sorted((v[0], pt.aw[seat]) for v, pt in r.evaluations if pt.stable)
+            if pts:
+                x, y = np.array(pts).T
+                ax.plot(x, y, "-", color=color, lw=1.2, label=name)
+            ax.plot(p0.nominal, r.nominal.aw[seat], "o", color=color, ms=6)
+            v, pt = r.worst[seat]
+            if pt.stable:
+                ax.plot(v[0], pt.aw[seat], "*", color=color, ms=12)
+            for u in r.unstable:
+                ax.axvspan(u[0] - 1e-3 * (p0.high - p0.low), u[0] + 1e-3 * (p0.high - p0.low), color="0.8")
+        ax.set_xlabel(f"{p0.path} [{p0.unit}]")
+        ax.set_ylabel("Wk-weighted RMS acceleration [m/s²]")
+        ax.set_title(f"seat {seat}")
+        ax.grid(True, alpha=0.3)
+        handles, labels = ax.get_legend_handles_labels()
+        handles += [Line2D([], [], ls="", marker="o", color="0.3"), Line2D([], [], ls="", marker="*", ms=10,
+                                                                           color="0.3")]
+        labels += ["nominal", "worst case"]
+        ax.legend(handles, labels, fontsize=8)
     return fig
