@@ -290,3 +290,50 @@ def test_equip_accepts_raw_python_control_systems():
     lp = ct.ss([[-100.0]], [[100.0]], [[-1500.0]], [[0.0]], inputs=["v"], outputs=["force"])
     eq = equip({"p1": lp}, V)
     assert "force_p1" in eq.output_labels and "force_p1" not in eq.input_labels
+
+
+class _ClippedSkyhook:
+    """A step device: force = −c·v held for 2 ms, clipped at ±150 N."""
+
+    inputs = ("v",)
+    dt = DT
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, m: np.ndarray) -> float:
+        return float(np.clip(-1500.0 * m[0], -150.0, 150.0))
+
+
+def test_clipped_step_device_simulation_is_continuous_time():
+    # busctrl's simulation of a 2 ms clipped step device (1 kHz comparison, fine internal step) against
+    # the test's own 0.05 ms simulation of the same loop on the same road (linear between its samples),
+    # a_w from the continuous Wk states: within 0.5 % (the issue's tolerance; the same road, so what
+    # remains is the discretisation of the statistics, O(step²)).
+    from busctrl.controllers.plants import road_input_plant
+    from busctrl.controllers.stepping import discretize, run_closed_loop_batch
+    from busctrl.road.inputs import road_inputs
+    from busctrl.road.profiles import synthesize
+
+    T = 12.0
+    comp = compare_strategies(["p1"], strategies={"clip": _ClippedSkyhook()}, seeds=(1,), duration_s=T)
+    r = comp.results["clip"]
+    assert not r.linear and r.details["sample_rate_hz"] == {"p1": 500.0}
+    bus = road_input_plant(_reported(seat_port_bus(V), ["p1"], V), vehicle=V)
+    h = DT / FINE
+    plant = discretize(bus, h, road_inputs=road_inputs(V), force_inputs=["force_p1"])
+    t_c = np.arange(round(T * 1000)) / 1000
+    prof = synthesize(ROAD, t_c, vehicle=V, rng=1).as_inputs()
+    t = np.arange(round(T / h)) * h
+    roads = np.stack([np.interp(t, t_c, x) for x in prof])[None]
+    held = np.zeros((1, 1))
+
+    def ctrl(k, y, x):
+        if k % FINE == 0:
+            held[0, 0] = np.clip(-1500.0 * y[0, 0], -150.0, 150.0)
+        return held
+
+    y, _, _ = run_closed_loop_batch(plant, roads, ctrl, measured=plant.output_index(["v_p1"]), outputs=["aw_p1"])
+    keep = t >= 2.0
+    aw_fine = float(np.sqrt(np.mean(y[0, 0, keep] ** 2)))
+    assert r.simulation["p1"][AW] == pytest.approx(aw_fine, rel=5e-3)

@@ -40,7 +40,7 @@ def test_worst_case_is_at_least_the_grid_worst_and_reproduces(strategy):
     # covariance on the reference plant; the search (5-point grid + bounded optimisation) must find a
     # value at least as bad as the worst of an independent 15-point grid (to 1e-9 relative: the same
     # deterministic evaluation), and the reported mass must give the reported value again.
-    st, items = _setting_for(["p1"], strategies=[strategy], seeds=(1,), duration_s=5.0)
+    st, _ = _setting_for(["p1"], strategies=[strategy], seeds=(1,), duration_s=5.0)
     evaluate, _ = strategy_evaluator(st, strategy, strategy)
     p = parse_range(MASS, V)
     wc = worst_case(evaluate, V, [p], ["p1"], name=strategy, n_grid=5)

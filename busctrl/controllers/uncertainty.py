@@ -38,6 +38,7 @@ from busctrl.analysis.covariance import check_stable
 from busctrl.controllers.comparison import _setting_for
 from busctrl.controllers.device_evaluation import _devices
 from busctrl.controllers.devices import SeatDevice, as_seat_device, equip, seat_port_bus
+from busctrl.controllers.discretization import hold_discretization
 from busctrl.controllers.evaluation import covariance_metrics
 from busctrl.controllers.intersample import SampledController
 from busctrl.controllers.lqg import lqg_design
@@ -257,8 +258,6 @@ def _omega(dt: float | None) -> np.ndarray:
 
 def _sampled_margin(ref: ct.StateSpace, ctrl: SampledController, forces: Sequence[str], dt: float) -> float:
     """Disk margin of the sampled loop broken at the force input (discrete loop gain ``−K(z) P(z)``)."""
-    from busctrl.controllers.discretization import hold_discretization
-
     A = np.asarray(ref.A, float)
     iu = [list(ref.input_labels).index(f) for f in forces]
     F, G, _, _ = hold_discretization(A, dt, zoh=np.asarray(ref.B, float)[:, iu])
