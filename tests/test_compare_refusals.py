@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import control as ct
 import pytest
 from _cli import assert_refused
@@ -10,6 +12,7 @@ from busctrl.controllers.comparison import BYTES_PER_COMPARISON_SAMPLE, compare_
 from busctrl.controllers.lqr import lqr_design
 from busctrl.errors import ParameterError
 from busctrl.limits import MEMORY_LIMIT_BYTES
+from busctrl.model.vehicle_io import paper_bus
 
 
 def _refused(capsys, argv, *needles):
@@ -50,6 +53,12 @@ def test_memory_estimate_is_below_the_limit_for_the_default_run():
     ({"duration_s": float("inf")}, ("duration_s = inf s",)),
     ({"duration_s": 1e9}, ("duration_s = 1e+09 s", "sample_rate_hz = 1000 Hz", "memory")),
     ({"strategies": []}, ("strategies",)),
+    # arguments of the wrong kind are refused by name whatever strategies run
+    ({"seeds": 5}, ("seeds = 5", "sequence of integers", "range(1, 6)")),
+    ({"seeds": [1.5]}, ("seeds = [1.5]",)),
+    ({"lqr_weights": 5}, ("lqr_weights = 5", "LQRWeights")),
+    ({"sensor_noise": "low"}, ("sensor_noise = 'low'", "SensorNoise")),
+    ({"semi_active_law": "sky"}, ("semi_active_law = 'sky'", "skyhook")),
 ])
 def test_compare_strategies_refusals(kwargs, needles):
     kwargs = {"strategies": ["passive"], "seeds": [1], "duration_s": 5.0} | kwargs
@@ -65,3 +74,9 @@ def test_lqr_design_refuses_a_non_state_space(plant, needle):
     with pytest.raises(ParameterError, match=r"expected a control\.StateSpace") as exc:
         lqr_design(plant)
     assert needle in str(exc.value)
+
+
+def test_a_vehicle_without_seats_is_refused_by_name():
+    bare = dataclasses.replace(paper_bus(), seats=())
+    with pytest.raises(ParameterError, match="has no seats"):
+        compare_strategies(vehicle=bare, strategies=["passive"], seeds=[1], duration_s=5.0)
