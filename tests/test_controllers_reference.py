@@ -195,6 +195,12 @@ def test_continuous_device_score_equals_exact_delay_integral():
     assert ratio_busctrl == pytest.approx(_exact_delay_aw(loop, "p1") / ref_passive, rel=5e-3)
     d = comp.results["sky"].details
     assert d["reference_pade_order"] == 36 and abs(d["pade_error_vs_exact_delay_percent"]["p1"]) < 0.05
+    # the tidy table holds the same numbers: one headline a_w per strategy, the covariance's
+    frame = comp.to_frame()
+    assert list(frame.columns[:5]) == ["strategy", "seat", "metric", "value", "method"]
+    head = frame[(frame.metric == AW) & frame.headline]
+    assert sorted(head.strategy) == ["passive", "sky"] and set(head.method) == {"covariance"}
+    assert float(head[head.strategy == "sky"].value.iloc[0]) == comp.results["sky"].metrics["p1"][AW]
 
 
 def _lqr_case():

@@ -49,6 +49,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.parallel import single_threaded_blas
 from busctrl.plain import plain
 from busctrl.road.profiles import paper_road, synthesize
 from busctrl.road.shaping import check_road
@@ -224,9 +225,10 @@ def compare_strategies(
 
     results: dict[str, StrategyResult] = {}
     bar = tqdm(items, desc="compare", unit="strategy", disable=None if progress else True, leave=False)
-    for name, spec in bar:
-        bar.set_postfix_str(name)
-        results[name] = _run_spec(st, name, spec)
+    with single_threaded_blas():  # models of ~100 states: BLAS threads only contend (measured: 3-30x slower)
+        for name, spec in bar:
+            bar.set_postfix_str(name)
+            results[name] = _run_spec(st, name, spec)
     return Comparison(st.seats, results, st.seeds, float(duration_s), st.fs, st.vehicle.name, tuple(st.road.band_hz))
 
 

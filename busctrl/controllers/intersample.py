@@ -36,6 +36,7 @@ import scipy.linalg
 
 from busctrl.controllers.discretization import discrete_noise_covariance, hold_discretization
 from busctrl.errors import ParameterError
+from busctrl.parallel import single_threaded_blas
 
 __all__ = ["SampledController", "INTERSAMPLE_NODES", "sampled_loop", "sampled_loop_covariance"]
 
@@ -176,6 +177,14 @@ def sampled_loop_covariance(A: np.ndarray, Bw: np.ndarray, Bu: np.ndarray, C: np
     ParameterError
         If the discrete loop is not stable (some ``|z| ≥ 1``).
     """
+    with single_threaded_blas():  # matrices of ~100-200 and hundreds of small solves: threads only contend
+        return _loop_covariance(A, Bw, Bu, C, D, ctrl, dt, band_hz, n_nodes)
+
+
+def _loop_covariance(A: np.ndarray, Bw: np.ndarray, Bu: np.ndarray, C: np.ndarray, D: np.ndarray,
+                     ctrl: SampledController, dt: float, band_hz: Sequence[float] | None, n_nodes: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """The body of :func:`sampled_loop_covariance`."""
     A, Bw, Bu, C, D = (np.asarray(m, float) for m in (A, Bw, Bu, C, D))
     n, ny, nu = A.shape[0], C.shape[0], Bu.shape[1]
     F, Qd = discrete_noise_covariance(A, Bw, dt)

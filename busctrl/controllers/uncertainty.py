@@ -52,6 +52,7 @@ from busctrl.controllers.state_feedback import _front_wheels, _road_observer
 from busctrl.errors import ParameterError
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
 from busctrl.model.vehicle import Vehicle
+from busctrl.parallel import single_threaded_blas
 from busctrl.plain import plain
 
 __all__ = ["UncertainParameter", "parse_range", "WorstCase", "WorstCaseComparison", "strategy_evaluator",
@@ -526,10 +527,11 @@ def worst_case_comparison(seats: str | Sequence[str] | None = None, *, vary: str
     params = tuple(p if isinstance(p, UncertainParameter) else parse_range(p, st.vehicle) for p in specs)
     results = {}
     bar = tqdm(total=None, desc="worst case", unit="evaluation", disable=None if progress else True, leave=False)
-    for name, spec in items:
-        bar.set_postfix_str(name)
-        evaluate, note = strategy_evaluator(st, name, spec)
-        results[name] = worst_case(evaluate, st.vehicle, params, st.seats, name=name, n_grid=n_grid,
-                                   margin_note=note, bar=bar)
+    with single_threaded_blas():  # models of ~100 states: BLAS threads only contend
+        for name, spec in items:
+            bar.set_postfix_str(name)
+            evaluate, note = strategy_evaluator(st, name, spec)
+            results[name] = worst_case(evaluate, st.vehicle, params, st.seats, name=name, n_grid=n_grid,
+                                       margin_note=note, bar=bar)
     bar.close()
     return WorstCaseComparison(st.seats, params, results, st.vehicle.name)
