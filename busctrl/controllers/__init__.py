@@ -36,6 +36,16 @@ Modules
     Evaluating seat devices (or any linear plant) and the LQR / clipped-optimal / LQG loops.
 :mod:`~busctrl.controllers.compare`
     Presenting a comparison: table, verdicts, captions.
+:mod:`~busctrl.controllers.reference`
+    The one plant every strategy is scored on (exact delays in simulation, one Padé order in the
+    covariance, its error stated), and the LQR / LQG as the sampled controllers they are.
+:mod:`~busctrl.controllers.intersample`
+    The covariance of a sampled loop in continuous time, between the samples included.
+:mod:`~busctrl.controllers.uncertainty`
+    Parameter ranges (occupant mass, load) and each strategy's worst case, disk margins and
+    stability over them (``busctrl compare --vary``).
+:mod:`~busctrl.controllers.robust`
+    A seat controller designed for several occupant masses at once (multi-model).
 """
 
 from busctrl.controllers.comparison import Comparison, compare_strategies

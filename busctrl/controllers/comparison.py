@@ -8,20 +8,22 @@ absorbed power and VDV, relative differences with a reference, plain JSON and a 
 
 Two evaluations
 ---------------
-*Covariance* (linear strategies): exact stationary statistics of the road-driven model
-(:func:`busctrl.analysis.covariance.road_driven_system`: shaping filter, Padé delays) by
+*Covariance* (linear strategies): exact stationary statistics of the reference plant
+(:mod:`busctrl.controllers.reference`: the road-driven model, shaping filter and one Padé order for
+every delayed axle, twice the design order, its error against the exact delay stated) by
 :func:`busctrl.analysis.covariance.output_covariance`, with the road restricted to its band (as the
-synthesized roads are; frequency-limited Gramian) and an estimator's sensor noise white
-over all frequencies; after an exact diagonal balancing of the state, which keeps slow
-road states and fast estimator states accurate together.
+synthesized roads are; frequency-limited Gramian); sampled strategies (discrete devices, the
+LQR and LQG as they run) in continuous time, between the samples included
+(:mod:`busctrl.controllers.intersample`), an estimator's sensor noise white.
 
 *Simulation* (every strategy): the same synthesized roads (:func:`busctrl.road.profiles.synthesize`,
 one road per seed) drive every strategy. Statistics by :func:`busctrl.analysis.simulation.seat_statistics`
 (the Wk weighting applied to the whole record from rest, then the first ``settle_s`` seconds
 cut), as every other simulated figure of busctrl; plus force RMS and mean power per seed,
-reported as mean and spread (standard deviation over seeds). The full-state LQR in
-simulation reads the vehicle and Wk states exactly and the road-model states from a
-Kalman estimate driven by the measured front-axle road.
+reported as mean and spread (standard deviation over seeds); sampled devices each at their own
+rate, the plant stepped at a fine internal step so that the statistics are those of the
+continuous-time record. The full-state LQR reads the vehicle and Wk states exactly and the
+road-model states from a Kalman estimate driven by the measured front-axle road.
 
 Mean power ``mean_power_W = −E[force·travel_rate]`` is what the device absorbs (negative:
 it injects energy).

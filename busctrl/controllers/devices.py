@@ -48,7 +48,7 @@ import numpy as np
 
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
-from busctrl.model.bus import build_bus
+from busctrl.model.bus import Bus, as_bus
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
@@ -171,21 +171,18 @@ def device_force_name(seat: str, device: SeatDevice) -> str:
 
 
 def seat_port_bus(
-    vehicle: Vehicle | BusParameters | None = None,
+    vehicle: Bus | Vehicle | BusParameters | None = None,
     absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
 ) -> ct.StateSpace:
     """:func:`busctrl.build_bus` plus the absorber port of every seat with an absorber.
 
     Parameters
     ----------
-    vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default).
+    vehicle : Bus, Vehicle or BusParameters, optional
+        A :class:`busctrl.Bus` (its absorbers and suspension damping), or any vehicle
+        (:func:`busctrl.model.bus.as_bus`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
-        Checked against the vehicle's seats.
-    suspension_damping : bool
-        As for :func:`busctrl.build_bus`.
+        With a vehicle only; checked against the vehicle's seats.
 
     Returns
     -------
@@ -195,9 +192,9 @@ def seat_port_bus(
         on the seat mass) and the outputs ``v_absorber_<seat>`` [m/s] and
         ``stroke_rate_<seat>`` [m/s] (absorber minus seat).
     """
-    v = as_vehicle(vehicle)
-    absorbers = v.check_absorbers(absorbers)
-    bus = build_bus(v, absorbers, suspension_damping=suspension_damping)
+    b = as_bus(vehicle, absorbers)
+    v, absorbers = b.vehicle, dict(b.absorbers)
+    bus = b.system
     if not absorbers:
         return bus
     p = v
@@ -250,11 +247,10 @@ def _bus_with_devices(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None
 
 
 def equip(
-    devices: Mapping[str, SeatDevice],
-    vehicle: Vehicle | BusParameters | None = None,
+    devices: Mapping[str, SeatDevice | ct.InputOutputSystem],
+    vehicle: Bus | Vehicle | BusParameters | None = None,
     *,
     absorbers: Mapping[str, Absorber] | None = None,
-    suspension_damping: bool = True,
     name: str = "equipped_bus",
 ) -> ct.InputOutputSystem:
     """The bus with seat devices connected by :func:`control.interconnect`.
@@ -265,12 +261,12 @@ def equip(
         At most one device per seat; seats without a device keep their passive seat. A
         ``StateSpace`` / ``TransferFunction`` / ``nlsys`` is taken as
         :func:`as_seat_device` takes it (what :func:`~busctrl.controllers.compare_strategies` takes).
-    vehicle : Vehicle or BusParameters, optional
-        Any vehicle (:func:`busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default).
+    vehicle : Bus, Vehicle or BusParameters, optional
+        A :class:`busctrl.Bus` (its absorbers and suspension damping) or any vehicle
+        (:func:`busctrl.model.bus.as_bus`; the paper's bus by default).
     absorbers : mapping of seat name to Absorber, optional
-        Passive absorbers of the bus; a device's own absorber replaces the one at its seat.
-    suspension_damping : bool
-        As for :func:`busctrl.build_bus`.
+        With a vehicle only: passive absorbers of the bus; a device's own absorber replaces the
+        one at its seat.
 
     Returns
     -------
@@ -292,15 +288,15 @@ def equip(
     >>> type(sky).__name__, "force_p1" in sky.output_labels, "force_p1" in sky.input_labels
     ('InterconnectedSystem', True, False)
     """
-    v0 = as_vehicle(vehicle)
-    devices = _as_devices(devices, v0)
-    p_bus, abs_bus = _bus_with_devices(v0, absorbers, devices)
+    b0 = as_bus(vehicle, absorbers)
+    devices = _as_devices(devices, b0.vehicle)
+    p_bus, abs_bus = _bus_with_devices(b0.vehicle, dict(b0.absorbers), devices)
     sampled = [s for s, d in devices.items() if d.is_sampled]
     if sampled:
         raise ParameterError(f"devices at {sampled} are sampled (dt > 0 or a step device): a continuous "
                              "interconnection cannot hold them; use busctrl.controllers.simulate_devices or "
                              "compare_strategies")
-    bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
+    bus = seat_port_bus(Bus(p_bus, abs_bus, suspension_damping=b0.suspension_damping))
     bus = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
                 states=bus.state_labels, name="bus")
     systems: list[ct.InputOutputSystem] = [bus]

@@ -28,9 +28,9 @@ from busctrl.controllers.devices import SeatDevice, _bus_with_devices, device_fo
 from busctrl.controllers.discretization import hold_discretization
 from busctrl.controllers.sampled import check_rate, device_runner
 from busctrl.model.absorber import Absorber
+from busctrl.model.bus import Bus, as_bus
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 from busctrl.road.inputs import road_inputs
 
 __all__ = ["DiscretePlant", "discretize", "run_closed_loop", "run_closed_loop_batch", "simulate_device_batch",
@@ -325,8 +325,8 @@ def _road_split_loop(bus: ct.StateSpace, plant: DiscretePlant, roads: np.ndarray
 
 
 def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.ndarray,
-                     vehicle: Vehicle | BusParameters | None = None, *, absorbers: Mapping[str, Absorber] | None = None,
-                     suspension_damping: bool = True) -> ct.TimeResponseData:
+                     vehicle: Bus | Vehicle | BusParameters | None = None, *,
+                     absorbers: Mapping[str, Absorber] | None = None) -> ct.TimeResponseData:
     """Time response of the bus with seat devices, by the fast step loop.
 
     Parameters
@@ -342,8 +342,11 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
         several records are stepped together.
     t : ndarray, shape (n_t,)
         Uniform sample times [s] starting at 0: the simulation's time step is ``t[1] − t[0]``.
-    vehicle : Vehicle or BusParameters, optional
-        Any vehicle (the paper's bus by default).
+    vehicle : Bus, Vehicle or BusParameters, optional
+        A :class:`busctrl.Bus` (its absorbers and suspension damping) or any vehicle (the paper's
+        bus by default).
+    absorbers : mapping of seat name to Absorber, optional
+        With a vehicle only.
 
     Returns
     -------
@@ -360,8 +363,9 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
     """
     t = np.asarray(t, float)
     dt = float(t[1] - t[0])
-    p_bus, abs_bus = _bus_with_devices(as_vehicle(vehicle), absorbers, devices)
-    bus = seat_port_bus(p_bus, abs_bus, suspension_damping=suspension_damping)
+    b0 = as_bus(vehicle, absorbers)
+    p_bus, abs_bus = _bus_with_devices(b0.vehicle, dict(b0.absorbers), devices)
+    bus = seat_port_bus(Bus(p_bus, abs_bus, suspension_damping=b0.suspension_damping))
     active = {s: d for s, d in devices.items() if d.system is not None or d.stepper is not None}
     forces = [device_force_name(s, d) for s, d in active.items()]
     plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=forces)
