@@ -55,7 +55,7 @@ def reference_pade_order(vehicle: Vehicle, speed_m_s: float) -> int:
 
 
 def exact_delay_error(system: ct.StateSpace, road: object, vehicle: Vehicle, seats: Sequence[str],
-                      pade_order: int, *, n_freq: int = 4000) -> dict[str, float]:
+                      pade_order: int, *, n_freq: int = 1500) -> dict[str, float]:
     """Relative error [%] of the Wk-weighted seat variance with Padé delays against the exact delays.
 
     ``system`` has the road inputs ``road_<wheel>``, ``road_rate_<wheel>`` and outputs ``a_<seat>``
@@ -64,7 +64,7 @@ def exact_delay_error(system: ct.StateSpace, road: object, vehicle: Vehicle, sea
     it times ``e^{−jωτ}`` (exact) or the Padé delay of order ``pade_order``
     (:func:`busctrl.road.shaping.wheelbase_delay`). Both variances are integrated over the
     road's band on the same logarithmic grid (``n_freq`` points, trapezoidal), so the grid's
-    error cancels in the ratio.
+    error largely cancels in the ratio.
 
     Returns
     -------
@@ -78,9 +78,18 @@ def exact_delay_error(system: ct.StateSpace, road: object, vehicle: Vehicle, sea
     shaping = road_shaping_filter(road)
     s_road = np.asarray(ct.frequency_response(shaping[0, 0], w).complex).ravel()
     wk = np.asarray(ct.frequency_response(ct.tf2ss(wk_filter()), w).complex).ravel()
-    sub = system[[f"a_{s}" for s in seats], list(system.input_labels)]
-    H = np.asarray(ct.frequency_response(sub, w, squeeze=False).complex)  # (seats, inputs, freq)
-    labels = list(system.input_labels)
+    labels = [u for u in system.input_labels if u.startswith("road")]
+    sub = system[[f"a_{s}" for s in seats], labels]
+    H = np.asarray(ct.frequency_response(sub, w, squeeze=False).complex)  # (seats, road inputs, freq)
+    lag = {}
+    for wh in vehicle.wheels:  # each wheel's delay, exact and Padé, computed once
+        tau = delays[wh.name]
+        if tau <= 0:
+            lag[wh.name] = {"exact": 1.0, "pade": 1.0}
+        else:
+            pade = wheelbase_delay(tau, order=pade_order)
+            lag[wh.name] = {"exact": np.exp(-1j * w * tau),
+                            "pade": np.asarray(ct.frequency_response(pade[0, 0], w).complex).ravel()}
     out = {}
     for k, seat in enumerate(seats):
         var = {}
@@ -89,16 +98,8 @@ def exact_delay_error(system: ct.StateSpace, road: object, vehicle: Vehicle, sea
             for side in ("left", "right"):
                 acc = np.zeros_like(w, dtype=complex)
                 for wh in (x for x in vehicle.wheels if x.side == side):
-                    tau = delays[wh.name]
-                    if tau <= 0:
-                        d = np.ones_like(w, dtype=complex)
-                    elif kind == "exact":
-                        d = np.exp(-1j * w * tau)
-                    else:
-                        pade = wheelbase_delay(tau, order=pade_order)
-                        d = np.asarray(ct.frequency_response(pade[0, 0], w).complex).ravel()
                     g = H[k, labels.index(f"road_{wh.name}")] + 1j * w * H[k, labels.index(f"road_rate_{wh.name}")]
-                    acc += g * d
+                    acc += g * lag[wh.name][kind]
                 total += np.abs(acc * s_road * wk) ** 2
             var[kind] = scipy.integrate.trapezoid(total * w, np.log(w))  # dω = ω d(log ω)
         out[seat] = float(100.0 * (var["pade"] / var["exact"] - 1.0))
