@@ -8,20 +8,22 @@ absorbed power and VDV, relative differences with a reference, plain JSON and a 
 
 Two evaluations
 ---------------
-*Covariance* (linear strategies): exact stationary statistics of the road-driven model
-(:func:`busctrl.analysis.covariance.road_driven_system`: shaping filter, Padé delays) by
+*Covariance* (linear strategies): exact stationary statistics of the reference plant
+(:mod:`busctrl.controllers.reference`: the road-driven model, shaping filter and one Padé order for
+every delayed axle, twice the design order, its error against the exact delay stated) by
 :func:`busctrl.analysis.covariance.output_covariance`, with the road restricted to its band (as the
-synthesized roads are; frequency-limited Gramian) and an estimator's sensor noise white
-over all frequencies; after an exact diagonal balancing of the state, which keeps slow
-road states and fast estimator states accurate together.
+synthesized roads are; frequency-limited Gramian); sampled strategies (discrete devices, the
+LQR and LQG as they run) in continuous time, between the samples included
+(:mod:`busctrl.controllers.intersample`), an estimator's sensor noise white.
 
 *Simulation* (every strategy): the same synthesized roads (:func:`busctrl.road.profiles.synthesize`,
 one road per seed) drive every strategy. Statistics by :func:`busctrl.analysis.simulation.seat_statistics`
 (the Wk weighting applied to the whole record from rest, then the first ``settle_s`` seconds
 cut), as every other simulated figure of busctrl; plus force RMS and mean power per seed,
-reported as mean and spread (standard deviation over seeds). The full-state LQR in
-simulation reads the vehicle and Wk states exactly and the road-model states from a
-Kalman estimate driven by the measured front-axle road.
+reported as mean and spread (standard deviation over seeds); sampled devices each at their own
+rate, the plant stepped at a fine internal step so that the statistics are those of the
+continuous-time record. The full-state LQR reads the vehicle and Wk states exactly and the
+road-model states from a Kalman estimate driven by the measured front-axle road.
 
 Mean power ``mean_power_W = −E[force·travel_rate]`` is what the device absorbs (negative:
 it injects energy).
@@ -40,6 +42,7 @@ from busctrl.controllers.evaluation import METRICS, StrategyResult
 from busctrl.controllers.lqg import SensorNoise
 from busctrl.controllers.lqr import LQRWeights
 from busctrl.controllers.registry import StrategySpec, _run_spec, _strategy_items
+from busctrl.controllers.semi_active import LAWS
 from busctrl.controllers.setting import _Setting
 from busctrl.errors import ParameterError
 from busctrl.limits import check_memory
@@ -48,6 +51,7 @@ from busctrl.model.absorber import Absorber
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
+from busctrl.parallel import single_threaded_blas
 from busctrl.plain import plain
 from busctrl.road.profiles import paper_road, synthesize
 from busctrl.road.shaping import check_road
@@ -72,10 +76,35 @@ class Comparison:
     vehicle_name: str = ""
     band_hz: tuple[float, float] | None = None
 
-    @property
-    def acceptance(self) -> dict[str, Any]:
-        """Empty: the comparison states plain relative differences (:meth:`relative_to_reference`)."""
-        return {}
+    def to_frame(self) -> Any:
+        """A tidy table: one row per strategy, seat, metric and method.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``strategy``, ``seat``, ``metric`` (the JSON key names of
+            :mod:`busctrl.metrics`, SI units in the name), ``value``, ``method``
+            (``"covariance"`` or ``"simulation"``), ``std`` (the spread over seeds of a simulated
+            value; NaN for the covariance) and ``headline`` (True for the value the table and the
+            verdicts use). Unstable strategies have no rows.
+        """
+        import pandas as pd  # start-up time: pandas (~0.5 s) is imported only when a table is made
+
+        rows = []
+        for name, r in self.results.items():
+            if not r.stable:
+                continue
+            for seat in self.seats:
+                for method, src in (("covariance", (r.covariance or {}).get(seat, {})),
+                                    ("simulation", r.simulation.get(seat, {}))):
+                    for key, value in src.items():
+                        if key.endswith("_std"):
+                            continue
+                        headline = (method == "covariance") == (r.linear and bool(r.covariance)) or key == VDV
+                        rows.append({"strategy": name, "seat": seat, "metric": key, "value": float(value),
+                                     "method": method, "std": float(src.get(key + "_std", np.nan)),
+                                     "headline": bool(headline and key in (*METRICS, VDV))})
+        return pd.DataFrame(rows, columns=["strategy", "seat", "metric", "value", "method", "std", "headline"])
 
     def reference(self) -> str | None:
         """The strategy others are compared with: ``best_passive_seat`` if run, else ``passive``."""
@@ -189,21 +218,67 @@ def compare_strategies(
     >>> comp.relative_to_reference()["lqr"]["p1"] > 40  # % lower Wk-weighted RMS than the best passive seat
     True
     """
-    v = as_vehicle(vehicle)
-    seats_t = v.check_seats(seats)
-    items = _strategy_items(strategies)
-    st = _checked_setting(v, seats_t, road, seeds=seeds, duration_s=duration_s, settle_s=settle_s,
-                          sample_rate_hz=sample_rate_hz, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
-                          sensor_seats=sensor_seats, semi_active_law=semi_active_law,
-                          semi_active_on_off=semi_active_on_off, optimal_absorbers=optimal_absorbers)
+    st, items = _setting_for(seats, vehicle=vehicle, road=road, strategies=strategies, seeds=seeds,
+                             duration_s=duration_s, settle_s=settle_s, sample_rate_hz=sample_rate_hz,
+                             lqr_weights=lqr_weights, sensor_noise=sensor_noise, sensor_seats=sensor_seats,
+                             semi_active_law=semi_active_law, semi_active_on_off=semi_active_on_off,
+                             optimal_absorbers=optimal_absorbers)
     from tqdm.auto import tqdm  # start-up time: tqdm.auto costs ~0.1 s and only a running comparison needs it
 
     results: dict[str, StrategyResult] = {}
     bar = tqdm(items, desc="compare", unit="strategy", disable=None if progress else True, leave=False)
-    for name, spec in bar:
-        bar.set_postfix_str(name)
-        results[name] = _run_spec(st, name, spec)
-    return Comparison(seats_t, results, st.seeds, float(duration_s), st.fs, v.name, tuple(st.road.band_hz))
+    with single_threaded_blas():  # models of ~100 states: BLAS threads only contend (measured: 3-30x slower)
+        for name, spec in bar:
+            bar.set_postfix_str(name)
+            results[name] = _run_spec(st, name, spec)
+    return Comparison(st.seats, results, st.seeds, float(duration_s), st.fs, st.vehicle.name, tuple(st.road.band_hz))
+
+
+def _setting_for(seats: Any, *, vehicle: Any = None, road: Any = None, strategies: Any = None,
+                 seeds: Sequence[int] = (1, 2, 3), duration_s: float = 16.0, settle_s: float = 2.0,
+                 sample_rate_hz: float = 1000.0, lqr_weights: LQRWeights | None = None,
+                 sensor_noise: SensorNoise | None = None, sensor_seats: Any = None, semi_active_law: str = "skyhook",
+                 semi_active_on_off: bool = False, optimal_absorbers: Mapping[str, Absorber] | None = None
+                 ) -> tuple[_Setting, list[tuple[str, Any]]]:
+    """The checked shared setting and the strategy items, as :func:`compare_strategies` builds them."""
+    v = as_vehicle(vehicle)
+    if not v.seat_names:
+        raise ParameterError(f"vehicle {v.name!r} has no seats: a comparison of seat strategies needs at least one "
+                             "seat (add seats to the vehicle file)")
+    seats_t = v.check_seats(seats)
+    if not seats_t:
+        raise ParameterError("seats: give at least one seat")
+    items = _strategy_items(strategies)
+    _check_arguments(items, seeds=seeds, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
+                     semi_active_law=semi_active_law)
+    st = _checked_setting(v, seats_t, road, seeds=seeds, duration_s=duration_s, settle_s=settle_s,
+                          sample_rate_hz=sample_rate_hz, lqr_weights=lqr_weights, sensor_noise=sensor_noise,
+                          sensor_seats=sensor_seats, semi_active_law=semi_active_law,
+                          semi_active_on_off=semi_active_on_off, optimal_absorbers=optimal_absorbers)
+    return st, items
+
+
+def _check_arguments(items: Sequence[tuple[str, Any]], *, seeds: Any, lqr_weights: Any, sensor_noise: Any,
+                     semi_active_law: Any) -> None:
+    """Refuse arguments of the wrong kind, naming the argument, whatever strategies run.
+
+    Raises
+    ------
+    ParameterError
+        For ``seeds`` not a sequence of integers, ``lqr_weights`` not an
+        :class:`~busctrl.controllers.lqr.LQRWeights`, ``sensor_noise`` not a
+        :class:`~busctrl.controllers.lqg.SensorNoise`, or an unknown ``semi_active_law``.
+    """
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Sequence) or not all(
+            isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in seeds):
+        raise ParameterError(f"seeds = {seeds!r}: expected a sequence of integers, one road per seed "
+                             f"(e.g. seeds=range(1, {seeds + 1 if isinstance(seeds, int) else 4}))")
+    if lqr_weights is not None and not isinstance(lqr_weights, LQRWeights):
+        raise ParameterError(f"lqr_weights = {lqr_weights!r}: expected busctrl.controllers.LQRWeights(...) or None")
+    if sensor_noise is not None and not isinstance(sensor_noise, SensorNoise):
+        raise ParameterError(f"sensor_noise = {sensor_noise!r}: expected busctrl.controllers.SensorNoise(...) or None")
+    if semi_active_law not in LAWS:
+        raise ParameterError(f"semi_active_law = {semi_active_law!r}: expected one of {list(LAWS)}")
 
 
 def _checked_setting(v: Vehicle, seats: tuple[str, ...], road: Any, *, seeds: Sequence[int], duration_s: float,
