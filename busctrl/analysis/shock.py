@@ -39,6 +39,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from busctrl.analysis.seatstats import SeatStatistics
 from busctrl.analysis.simulation import seat_statistics
 from busctrl.errors import ParameterError
 from busctrl.metrics import (
@@ -174,7 +175,7 @@ def crest_factor_note(crest: float | None) -> str | None:
 
 
 def transient_metrics(response: object, seats: Sequence[str] | None = None, *, settle_s: float = 0.0,
-                      **dose: float) -> dict[str, dict]:
+                      **dose: float) -> SeatStatistics:
     """Per seat: peak, RMS, a_w, VDV, MTVV, crest factor (:func:`~busctrl.analysis.simulation.seat_statistics`)
     and the dose chain of :func:`shock_dose`, with the crest-factor flag.
 
@@ -189,7 +190,8 @@ def transient_metrics(response: object, seats: Sequence[str] | None = None, *, s
     **dose
         Keyword arguments of :func:`shock_dose` (``daily_exposure_s`` ...).
     """
-    stats = seat_statistics(response, seats, settle_s=settle_s)  # type: ignore[arg-type]
+    record = seat_statistics(response, seats, settle_s=settle_s)  # type: ignore[arg-type]
+    stats = record.as_dict()
     labels = list(response.output_labels)  # type: ignore[attr-defined]
     t = np.asarray(response.time)  # type: ignore[attr-defined]
     fs = (t.size - 1) / (t[-1] - t[0])
@@ -201,4 +203,4 @@ def transient_metrics(response: object, seats: Sequence[str] | None = None, *, s
         entry[COMPRESSION_DOSE] = d.compression_dose_MPa
         entry[RISK_FACTOR] = d.risk_factor
         entry[CREST_FACTOR_ABOVE_9] = crest_factor_note(entry.get(CREST_FACTOR)) is not None  # type: ignore[arg-type]
-    return stats
+    return SeatStatistics(stats, method=record.method, band_hz=record.band_hz)

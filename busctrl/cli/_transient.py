@@ -86,7 +86,7 @@ def run_transient(args: argparse.Namespace, vehicle: Vehicle, absorbers: dict, *
     for v in speeds:
         resp = _run_one(args, bus, v, t, nonlinear, progress)
         stats = transient_metrics(resp, settle_s=settle)
-        runs.append({"speed_kmh": v, "seats": stats,
+        runs.append({"speed_kmh": v, "seats": stats.as_dict(),
                      "elements": resp.elements.as_json() if nonlinear else None})
     engine = ("nonlinear (the vehicle has " + "; ".join(vehicle.nonlinear.describe()) + ")") if nonlinear else (
         "linear" + (" (--linear: the vehicle's nonlinear elements are left out)" if not vehicle.is_linear else ""))
