@@ -39,7 +39,6 @@ class SeatAmplitudes(SeatMapping[np.ndarray]):
     ----------
     omega_rad_s : ndarray, shape (n_freq,)
         Read-only.
-    seats : tuple of str
     speed_m_s, road_amplitude_m : float
 
     Examples

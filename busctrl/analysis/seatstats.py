@@ -153,7 +153,6 @@ class SeatStatistics(SeatMapping[SeatValues]):
 
     Attributes
     ----------
-    seats : tuple of str
     statistics : tuple of str
         Every metric key that any seat has, in first-seen order.
     method : str

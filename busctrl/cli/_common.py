@@ -290,8 +290,9 @@ def check_stable_vehicle(bus: Bus) -> None:
     ParameterError
         Naming the vehicle and the least damped pole (e.g. every damping zero).
     """
+    system = bus.system  # outside the try: a vehicle too large to build is refused as such
     try:
-        check_stable(bus.system)
+        check_stable(system)
     except ParameterError as exc:
         found = re.search(r"is (marginally stable|unstable) \(pole [^)]*\)", str(exc))
         what = found.group(0) if found else "is not strictly stable"

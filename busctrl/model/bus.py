@@ -66,7 +66,7 @@ from busctrl.model.matrices import SecondOrderModel, assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 
-__all__ = ["Bus", "BusLike", "as_bus", "bus_system", "build_bus", "bus_blocks", "road_inputs", "force_inputs"]
+__all__ = ["Bus", "as_bus", "bus_system", "build_bus", "bus_blocks", "road_inputs", "force_inputs"]
 
 
 def road_inputs(vehicle: Vehicle | None = None) -> list[str]:

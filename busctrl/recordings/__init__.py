@@ -9,8 +9,11 @@ predicted spectra) and below :mod:`busctrl.design`.
 - :mod:`~busctrl.recordings.assess`: health zones and the Directive 2002/44/EC exposure.
 """
 
-from busctrl.recordings.evaluate import Evaluation, evaluate
+from busctrl.recordings.evaluate import Evaluation
+from busctrl.recordings.evaluate import evaluate as evaluate  # re-exported (see __all__ below)
 from busctrl.recordings.read import read_csv, read_mdf, read_recording
 from busctrl.recordings.recording import ChannelProblem, Recording
 
-__all__ = ["ChannelProblem", "Evaluation", "Recording", "evaluate", "read_csv", "read_mdf", "read_recording"]
+# evaluate() is importable from here but left out of __all__: it shares its name with the module
+# busctrl.recordings.evaluate, and the API reference documents it there.
+__all__ = ["ChannelProblem", "Evaluation", "Recording", "read_csv", "read_mdf", "read_recording"]
