@@ -22,6 +22,11 @@ from busctrl.road.inputs import road_inputs, track_phasors
 __all__ = ["rebuilt_seat_rms"]
 
 
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
+
 def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absorber] | None = None, *,
                      vehicle: Vehicle | BusParameters | None = None,
                      response: str = "busctrl") -> dict[str, dict[str, float]]:
@@ -52,12 +57,12 @@ def rebuilt_seat_rms(evaluator: SpectralEvaluator, absorbers: Mapping[str, Absor
         ``{seat: {quantity_key: value}}`` for the evaluator's ported seats, SI units.
     """
     from busctrl.analysis.frequency import ModalResponse
-    from busctrl.model.bus import build_bus
+    from busctrl.model.bus import Bus
 
     v = evaluator.vehicle if vehicle is None else as_vehicle(vehicle)
     ports = v.check_seats(evaluator.model.ports, what="ports")
     absorbers = v.check_absorbers(absorbers)
-    bus = build_bus(v, absorbers, suspension_damping=evaluator.suspension_damping)
+    bus = _model(Bus(v, absorbers), evaluator.suspension_damping).system
     omega = 2 * np.pi * evaluator.f_hz
     fitted = [s for s in ports if s in absorbers]
     outputs = [f"{q}_{s}" for q in ("z", "travel") for s in ports] + [f"stroke_{s}" for s in fitted]

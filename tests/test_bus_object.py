@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
+import pickle
 
 import numpy as np
 import pytest
@@ -16,6 +18,8 @@ from busctrl.design.h2 import check_design_vehicle
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.bus import as_bus
+from busctrl.model.layout import bus_layout
+from busctrl.model.matrices import assemble
 from busctrl.model.vehicle_io import example_vehicle, paper_bus
 from busctrl.plain import plain
 from busctrl.plots.psd import plot_seat_psd
@@ -95,8 +99,8 @@ def test_any_vehicle_and_clear_refusals():
         as_bus(coach, {"p1": Absorber(10.0, 600.0, 10.0)})
     with pytest.raises(ParameterError, match="p7"):
         Bus(absorbers={"p7": Absorber(10.0, 600.0, 10.0)})
-    with pytest.raises(ParameterError, match="suspension_damping"):
-        Bus(suspension_damping="yes")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"undamped\(\)"):
+        Bus(suspension_damping=False)  # type: ignore[call-arg]  # damping is not a constructor argument
 
 
 # --- every entry point takes a Bus, a vehicle or None ----------------------------------------------
@@ -219,6 +223,55 @@ def test_undamped_bus_poles_are_the_quadratic_eigenvalues_of_its_m_c_k():
     zeroed = busctrl.seat_displacement_amplitude(paper_bus().without_suspension_damping(), w)
     for seat in flag:
         np.testing.assert_allclose(flag[seat], zeroed[seat], rtol=1e-12)  # one system built two ways
+
+
+def test_damping_is_set_by_undamped_only_and_survives_copies_and_pickling():
+    bus = Bus(absorbers=PAPER_ABSORBERS)
+    undamped = bus.undamped()
+    assert bus.suspension_damping is True and undamped.suspension_damping is False
+    # part of equality and of the hash: the two models are different buses
+    assert undamped != bus and undamped.damped() == bus and hash(undamped.damped()) == hash(bus)
+    assert undamped == Bus(absorbers=PAPER_ABSORBERS).undamped()
+    assert hash(undamped) == hash(Bus(absorbers=PAPER_ABSORBERS).undamped())
+    assert "suspension damping off" in repr(undamped) and "suspension damping on" in repr(bus)
+    # changed copies keep the model they came from
+    assert undamped.with_absorbers(None).suspension_damping is False
+    assert undamped.with_values({"absorbers.p1.mass": 12.0}).suspension_damping is False
+    assert bus.with_values({"body.mass": 9000.0}).suspension_damping is True
+    # the report caches buses: a pickled undamped bus comes back undamped, and equal
+    restored = pickle.loads(pickle.dumps(undamped))
+    assert restored.suspension_damping is False and restored == undamped
+    assert pickle.loads(pickle.dumps(bus)).suspension_damping is True
+    # built after unpickling, the system is the undamped one: no suspension damper in its M, C, K
+    zeroed = Bus(paper_bus().without_suspension_damping(), PAPER_ABSORBERS).matrices()
+    np.testing.assert_allclose(restored.matrices().damping, zeroed.damping,
+                               atol=0)  # both zero the same four dampers and sum the same terms: no round-off
+
+
+def test_model_builders_take_a_bus_and_no_damping_keyword():
+    undamped = Bus(absorbers=PAPER_ABSORBERS).undamped()
+    for function in (build_bus, assemble, bus_layout, Bus):
+        assert "suspension_damping" not in inspect.signature(function).parameters, function
+        with pytest.raises(TypeError, match=r"Bus\(vehicle, absorbers\)\.undamped\(\)"):
+            function(None, None, suspension_damping=False)
+        if function is not Bus:
+            with pytest.raises(ParameterError, match="absorbers given with a Bus"):
+                function(undamped, PAPER_ABSORBERS)
+    # a Bus gives its absorbers and its damping: the suspension elements' dampers are zero, the
+    # cushions, tyres and absorber springs keep the vehicle's values (read from the vehicle, not the code)
+    layout = bus_layout(undamped)
+    assert layout.seats_with_absorbers == tuple(PAPER_ABSORBERS)
+    c = {el.name: el.damping for el in layout.elements}
+    assert all(c[f"susp_{w}"] == 0.0 for w in undamped.vehicle.wheel_names)
+    assert c["tyre_rear_left"] == undamped.vehicle.axle("rear").tyre_damping
+    assert c["absorber_spring_p1"] == PAPER_ABSORBERS["p1"].damping
+    # build_bus(bus) is the bus's system; assemble(bus) its matrices (each path against itself, cached)
+    np.testing.assert_array_equal(build_bus(undamped).A, undamped.system.A)
+    np.testing.assert_array_equal(assemble(undamped).damping, undamped.matrices().damping)
+    # and the two paths agree on the undamped poles (independent: blocks vs direct M, C, K)
+    p1 = np.sort_complex(build_bus(undamped).poles())
+    p2 = np.sort_complex(assemble(undamped).state_space().poles())
+    np.testing.assert_allclose(p1, p2, rtol=1e-9)  # two eigen-solves of one spectrum: round-off
 
 
 def test_repeated_analyses_share_one_system():

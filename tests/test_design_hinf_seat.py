@@ -15,16 +15,21 @@ from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.model.seat_chain import seat_elements
 
 
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
+
 @pytest.mark.parametrize("damped", [True, False])
 def test_seat_peaks_equal_paper_module(damped):
     from busctrl.design.paper import peak_seat_amplitude
 
     # an independent peak finder (modal responses, pole-sampled grid, zoom) (busctrl.design.paper)
-    bus = Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+    bus = _model(Bus(absorbers=PAPER_ABSORBERS), damped)
     reference = peak_seat_amplitude(bus, band=(0.1, 30.0))
     # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
     # design's poles add points across each resonance, the zoom does the rest
-    model = SeatPortModel(Bus(suspension_damping=damped), np.linspace(0.1, 30.0, 300))
+    model = SeatPortModel(_model(Bus(), damped), np.linspace(0.1, 30.0, 300))
     poles = design_poles(Bus(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped))
     ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS), poles=poles)
     for i, s in enumerate(SEAT_NAMES):

@@ -19,9 +19,14 @@ from busctrl.model.vehicle_io import paper_bus
 from busctrl.plots.frequency import bode, physical_response, plot_seat_amplitude
 
 
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
+
 @pytest.mark.parametrize("damped", [True, False])
 def test_fast_frequency_response_equals_python_control(damped):
-    sys = build_bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped)
+    sys = _model(Bus(absorbers=PAPER_ABSORBERS), damped).system
     omega = np.logspace(-1, 3, 1000)
     fast = ModalResponse(sys)(omega)
     ref = ct.frequency_response(sys, omega).complex

@@ -6,9 +6,15 @@ import control as ct
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, BusParameters, ParameterError, assemble, build_bus
+from busctrl import PAPER_ABSORBERS, Bus, BusParameters, ParameterError, build_bus
 from busctrl.analysis.frequency import ModalResponse
 from busctrl.model.blocks import Attachment, rigid_body, spring_damper
+
+
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
 
 CONFIGS = [
     pytest.param({}, True, id="10dof-damped"),
@@ -30,7 +36,7 @@ def _second_order_from_state_space(sys: ct.StateSpace, dofs: tuple[str, ...]) ->
 
 @pytest.mark.parametrize(("absorbers", "damped"), CONFIGS)
 def test_matrices_are_symmetric_and_definite(absorbers, damped):
-    m = assemble(absorbers=absorbers, suspension_damping=damped)
+    m = _model(Bus(absorbers=absorbers), damped).matrices()
     for name, mat in (("M", m.mass), ("C", m.damping), ("K", m.stiffness)):
         np.testing.assert_array_equal(mat, mat.T, err_msg=name)  # exact: sums of k·r rᵀ, and r_i r_j = r_j r_i
     # Eigenvalues relative to the largest: M > 0; C, K >= 0 (round-off ~1e-16 · max).
@@ -44,8 +50,8 @@ def test_matrices_are_symmetric_and_definite(absorbers, damped):
 
 @pytest.mark.parametrize(("absorbers", "damped"), CONFIGS)
 def test_blocks_give_the_same_second_order_model(absorbers, damped):
-    sys = build_bus(absorbers=absorbers, suspension_damping=damped)
-    m = assemble(absorbers=absorbers, suspension_damping=damped)
+    sys = _model(Bus(absorbers=absorbers), damped).system
+    m = _model(Bus(absorbers=absorbers), damped).matrices()
     m_inv_k, m_inv_c = _second_order_from_state_space(sys, m.dofs)
     m_inv = np.linalg.inv(m.mass)
     # Entries span ~1e0..1e4 1/s²; differences are pure round-off.
@@ -55,8 +61,8 @@ def test_blocks_give_the_same_second_order_model(absorbers, damped):
 
 @pytest.mark.parametrize(("absorbers", "damped"), CONFIGS)
 def test_two_paths_same_poles_and_frequency_response(absorbers, damped):
-    sys = build_bus(absorbers=absorbers, suspension_damping=damped)
-    ref = assemble(absorbers=absorbers, suspension_damping=damped).state_space()
+    sys = _model(Bus(absorbers=absorbers), damped).system
+    ref = _model(Bus(absorbers=absorbers), damped).matrices().state_space()
     p1, p2 = np.sort_complex(sys.poles()), np.sort_complex(ref.poles())
     assert np.max(np.abs(p1 - p2) / np.abs(p2)) < 1e-9
     omega = np.logspace(-1, 3, 400)

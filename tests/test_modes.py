@@ -5,8 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from busctrl import PAPER_ABSORBERS, Bus, build_bus, modal_analysis
+from busctrl import PAPER_ABSORBERS, Bus, modal_analysis
 from busctrl.analysis.modes import PAPER_TABLE4_RAD_S
+
+
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
 
 
 def test_table4_to_the_printed_digit_in_rad_s():
@@ -44,8 +49,8 @@ def test_mode_shapes_are_mass_normalised_and_energy_fractions_sum_to_one():
 
 @pytest.mark.parametrize("damped", [True, False])
 def test_damped_poles_match_the_interconnected_system(damped):
-    modes = modal_analysis(Bus(suspension_damping=damped))
-    poles = np.sort_complex(build_bus(suspension_damping=damped).poles())
+    modes = modal_analysis(_model(Bus(), damped))
+    poles = np.sort_complex(_model(Bus(), damped).system.poles())
     np.testing.assert_allclose(np.sort_complex(modes.poles), poles, rtol=1e-9)
     assert np.all(modes.poles.real < 0)  # stable
     assert np.all((modes.damping_ratio > 0) & (modes.damping_ratio < 1.0 + 1e-12))

@@ -20,9 +20,13 @@ from busctrl.design.paper import (
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber, load_absorbers
 from busctrl.model.bus import Bus
-from busctrl.model.matrices import assemble
 from busctrl.model.parameters import SEAT_NAMES, BusParameters
 from busctrl.road.profiles import PAPER_SPEED
+
+
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +36,7 @@ def result():
 
 def _direct_amplitude(params, absorbers, omega, *, suspension_damping=False):
     """|z_seat| by a direct solve of (K − ω²M + jωC) q = (K_r + jωC_r) r: independent of the modal path."""
-    m = assemble(params, absorbers, suspension_damping=suspension_damping)
+    m = _model(Bus(params, absorbers), suspension_damping).matrices()
     u = harmonic_road_input(omega, vehicle=params, speed=PAPER_SPEED, amplitude=HARMONIC_AMPLITUDE)
     s = 1j * omega
     Z = m.stiffness[None] - omega[:, None, None] ** 2 * m.mass[None] + s[:, None, None] * m.damping[None]

@@ -21,6 +21,12 @@ from busctrl.report.folder import MARKER, REPORT_FILES, is_report_folder
 from busctrl.report.markdown import escape_inline, markdown_to_html
 from busctrl.report.sections import paper_design, paper_table4
 
+
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
+
 PAPER_FIGURES = range(4, 14)
 #: The sections that reproduce the paper; the beyond-the-paper and strategy sections have their own tests.
 PAPER_SECTIONS = ("summary", "paper_table4", "paper_random", "paper_harmonic", "paper_design", "paper_absorbers",
@@ -105,8 +111,8 @@ def test_optimum_equals_the_library(report):
 
 def test_peak_table_equals_the_library(report):
     for label, damped in (("undamped", False), ("damped", True)):
-        none = peak_seat_amplitude(Bus(suspension_damping=damped))
-        eq24 = peak_seat_amplitude(Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped))
+        none = peak_seat_amplitude(_model(Bus(), damped))
+        eq24 = peak_seat_amplitude(_model(Bus(absorbers=PAPER_ABSORBERS), damped))
         for seat in SEAT_NAMES:
             assert report.records[f"harmonic.peak.{label}.none.{seat}_m"] == none[seat].amplitude_m
             assert report.records[f"harmonic.peak.{label}.eq24.{seat}_m"] == eq24[seat].amplitude_m
@@ -133,7 +139,7 @@ def test_rms_tables_equal_the_library(report):
     from busctrl.analysis.seatrms import seat_rms
 
     for label, damped in (("undamped", False), ("damped", True)):
-        lib = seat_rms(Bus(absorbers=PAPER_ABSORBERS, suspension_damping=damped))
+        lib = seat_rms(_model(Bus(absorbers=PAPER_ABSORBERS), damped))
         for seat in SEAT_NAMES:
             for key, value in lib[seat].items():
                 if key == "travel_rms_m":

@@ -27,6 +27,12 @@ from busctrl.model.vehicle_io import paper_bus
 from busctrl.plots.psd import plot_seat_psd
 from busctrl.road.profiles import paper_road, synthesize
 
+
+def _model(bus, damped):
+    """The bus, or its undamped model (:meth:`busctrl.Bus.undamped`): damping is not a constructor argument."""
+    return bus if damped else bus.undamped()
+
+
 WHEELBASE = BusParameters().wheelbase
 ROAD = paper_road()
 DELAY_S = WHEELBASE / ROAD.speed
@@ -80,7 +86,7 @@ def test_response_psd_sums_tracks_and_applies_wk():
 @pytest.mark.parametrize("suspension_damping", [True, False], ids=["damped", "undamped"])
 def test_integral_is_converged(suspension_damping):
     """The default rtol (0.1 %) result agrees with a 1e-5-converged one to < 0.05 %."""
-    bus = build_bus(suspension_damping=suspension_damping)
+    bus = _model(Bus(), suspension_damping).system
     names = [f"{q}_{s}" for s in SEAT_NAMES for q in SEAT_STATISTICS.values()]
     coarse = spectral_statistics(bus, names, ROAD)
     fine = spectral_statistics(bus, names, ROAD, rtol=1e-5, max_refinements=10)
@@ -148,7 +154,7 @@ def test_quadrature_refuses_bad_nodes_and_values():
 
 
 def test_grid_resolves_every_lightly_damped_mode():
-    bus = build_bus(suspension_damping=False)
+    bus = Bus().undamped().system
     f = frequency_grid(bus, ROAD.band_hz)
     lam = np.linalg.eigvals(bus.A)
     for p in lam[(lam.imag > 0)]:
@@ -245,7 +251,7 @@ def test_bad_outputs_and_frequencies_rejected():
     with pytest.raises(ParameterError, match="rtol"):
         spectral_statistics(bus, ["z_p1"], ROAD, rtol=0.0)
     with pytest.raises(ParameterError, match="not converged"):
-        spectral_statistics(build_bus(suspension_damping=False), ["z_p1"], ROAD,
+        spectral_statistics(Bus().undamped().system, ["z_p1"], ROAD,
                             rtol=1e-12, max_refinements=1)
     with pytest.raises(TypeError, match="unexpected keyword"):
         compare_methods(durration_s=3.0)

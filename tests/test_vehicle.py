@@ -13,7 +13,7 @@ import scipy.linalg
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from busctrl import BusParameters, ParameterError, assemble, build_bus
+from busctrl import Bus, BusParameters, ParameterError, assemble, build_bus
 from busctrl.model.matrices import PAPER_DOFS
 from busctrl.model.vehicle import Axle, Body, Seat, Vehicle
 from busctrl.model.vehicle_io import example_vehicle, load_vehicle, paper_bus, vehicle_from_dict
@@ -167,7 +167,7 @@ def test_empty_load_replaces_only_seats_with_an_empty_mass():
 
 def test_paper_bus_model_unchanged():
     # The paper's Table 4 in rad/s from the interconnection, as printed (rounded to 0.1).
-    omega = np.sort(np.abs(np.linalg.eigvals(build_bus(suspension_damping=False).A)))[::2]
+    omega = np.sort(np.abs(np.linalg.eigvals(Bus().undamped().system.A)))[::2]
     m = assemble()
     assert m.dofs == PAPER_DOFS
     undamped = np.sqrt(scipy.linalg.eigh(m.stiffness, m.mass, eigvals_only=True))

@@ -74,8 +74,7 @@ from busctrl.analysis.sweepgrid import (
 from busctrl.analysis.sweepresult import SweepInterrupted, SweepResult
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
-from busctrl.model.bus import BusLike, as_bus
-from busctrl.model.matrices import assemble
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.vehicle import Vehicle
 from busctrl.parallel import available_cpus, single_threaded_blas
 
@@ -88,7 +87,8 @@ class _VehicleModel:
 
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], seats: Sequence[str],
                  band_hz: tuple[float, float], density: int, suspension_damping: bool = True) -> None:
-        sys = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
+        bus = Bus(vehicle, absorbers)
+        sys = (bus if suspension_damping else bus.undamped()).matrices().state_space()
         self.quadrature = Quadrature.resolving(sys, band_hz, density=density)
         self.engine = BodyToSeat(sys, vehicle, absorbers, seats, self.quadrature.f_hz)
 

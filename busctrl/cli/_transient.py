@@ -80,7 +80,7 @@ def run_transient(args: argparse.Namespace, vehicle: Vehicle, absorbers: dict, *
                   damping: bool, progress: bool) -> int:
     """Simulate at every speed, print (or --json) the per-seat shock metrics and per-element contacts."""
     nonlinear = not vehicle.is_linear and not args.linear
-    bus = Bus(vehicle, absorbers, suspension_damping=damping)
+    bus = Bus(vehicle, absorbers) if damping else Bus(vehicle, absorbers).undamped()
     speeds = args.speeds_kmh or [args.speed_kmh]
     runs = []
     for v in speeds:

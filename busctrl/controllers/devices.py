@@ -296,7 +296,7 @@ def equip(
         raise ParameterError(f"devices at {sampled} are sampled (dt > 0 or a step device): a continuous "
                              "interconnection cannot hold them; use busctrl.controllers.simulate_devices or "
                              "compare_strategies")
-    bus = seat_port_bus(Bus(p_bus, abs_bus, suspension_damping=b0.suspension_damping))
+    bus = seat_port_bus(Bus(p_bus, abs_bus) if b0.suspension_damping else Bus(p_bus, abs_bus).undamped())
     bus = ct.ss(bus.A, bus.B, bus.C, bus.D, inputs=bus.input_labels, outputs=bus.output_labels,
                 states=bus.state_labels, name="bus")
     systems: list[ct.InputOutputSystem] = [bus]

@@ -365,7 +365,7 @@ def simulate_devices(devices: Mapping[str, SeatDevice], road: np.ndarray, t: np.
     dt = float(t[1] - t[0])
     b0 = as_bus(vehicle, absorbers)
     p_bus, abs_bus = _bus_with_devices(b0.vehicle, dict(b0.absorbers), devices)
-    bus = seat_port_bus(Bus(p_bus, abs_bus, suspension_damping=b0.suspension_damping))
+    bus = seat_port_bus(Bus(p_bus, abs_bus) if b0.suspension_damping else Bus(p_bus, abs_bus).undamped())
     active = {s: d for s, d in devices.items() if d.system is not None or d.stepper is not None}
     forces = [device_force_name(s, d) for s, d in active.items()]
     plant = discretize(bus, dt, road_inputs=road_inputs(p_bus), force_inputs=forces)

@@ -57,7 +57,6 @@ from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, STROKE_RMS, TRAV
 from busctrl.metrics import unit as metric_unit
 from busctrl.model.absorber import Absorber
 from busctrl.model.bus import Bus, BusLike, as_bus
-from busctrl.model.matrices import assemble
 from busctrl.model.seat_chain import SeatElements, seat_chain, seat_elements
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import track_phasors
@@ -163,7 +162,7 @@ class SeatPortModel:
         self._w2 = w**2
 
     def _base_structure(self) -> dict[str, np.ndarray]:
-        full = assemble(self.vehicle, None, suspension_damping=self.suspension_damping)
+        full = (Bus(self.vehicle) if self.suspension_damping else Bus(self.vehicle).undamped()).matrices()
         seat_idx = [full.index(f"z_{s}") for s in self.ports]
         rest = [i for i in range(len(full.dofs)) if i not in seat_idx]
         cols = [full.seats.index(s) for s in self.ports]
@@ -258,7 +257,8 @@ def _check_n_freq(n_freq: Any, vehicle: Vehicle, band_hz: Any, suspension_dampin
     n_ports = len(vehicle.seats) if ports is None else len(tuple(ports))
     check_memory(f"n_freq = {n_freq}", n_freq, port_grid_bytes(1, n_ports), hint="use fewer frequencies")
     lo, hi = (float(b) for b in band_hz)
-    poles = np.linalg.eigvals(assemble(vehicle, suspension_damping=suspension_damping).state_space().A)
+    bus = Bus(vehicle) if suspension_damping else Bus(vehicle).undamped()
+    poles = np.linalg.eigvals(bus.matrices().state_space().A)
     f = np.abs(poles) / (2 * np.pi)
     zeta = -poles.real / np.maximum(np.abs(poles), 1e-300)
     inside = (f >= lo) & (f <= hi) & (poles.imag > 0) & (zeta > 1e-9)  # an undamped mode is refused elsewhere

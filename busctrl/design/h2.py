@@ -267,7 +267,7 @@ def design_evaluator(bus: BusLike, evaluator: SpectralEvaluator | None,
     if not isinstance(evaluator, SpectralEvaluator):
         raise ParameterError(f"evaluator = {describe_system(evaluator)}: expected a "
                              "busctrl.design.coupling.SpectralEvaluator")
-    check_design_vehicle(Bus(evaluator.vehicle, suspension_damping=evaluator.suspension_damping))
+    check_design_vehicle(Bus(evaluator.vehicle) if evaluator.suspension_damping else Bus(evaluator.vehicle).undamped())
     missing = [s for s in needed if s not in evaluator.model.ports]
     if missing:
         raise ParameterError(f"evaluator: couples the seats {list(evaluator.model.ports)} but the design needs "

@@ -48,8 +48,7 @@ from busctrl.design.h2 import (
 )
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
-from busctrl.model.bus import BusLike, as_bus
-from busctrl.model.matrices import assemble
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.seat_chain import SeatElements, seat_elements
 from busctrl.model.vehicle import Vehicle
 from busctrl.road.inputs import check_speed
@@ -73,7 +72,8 @@ def design_poles(bus: BusLike = None) -> np.ndarray:
 
 
 def _design_poles(vehicle: Vehicle, absorbers: Mapping[str, Absorber] | None, suspension_damping: bool) -> np.ndarray:
-    m = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
+    bus = Bus(vehicle, absorbers)
+    m = (bus if suspension_damping else bus.undamped()).matrices()
     n = m.mass.shape[0]
     m_inv = np.linalg.inv(m.mass)
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ m.stiffness, -m_inv @ m.damping]])

@@ -82,8 +82,7 @@ from busctrl.design.peaks import SeatPeak, SeatPeaks
 from busctrl.errors import ParameterError
 from busctrl.limits import BYTES_PER_FREQUENCY, check_memory
 from busctrl.model.absorber import PAPER_ABSORBERS, Absorber
-from busctrl.model.bus import BusLike, as_bus
-from busctrl.model.matrices import assemble
+from busctrl.model.bus import Bus, BusLike, as_bus
 from busctrl.model.parameters import BusParameters
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
@@ -142,7 +141,8 @@ class _SeatResponse:
 
     def __init__(self, vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool,
                  speed: float, amplitude: float) -> None:
-        self.system = assemble(vehicle, absorbers, suspension_damping=suspension_damping).state_space()
+        bus = Bus(vehicle, absorbers)
+        self.system = (bus if suspension_damping else bus.undamped()).matrices().state_space()
         self._vehicle, self._speed, self._amplitude = vehicle, speed, amplitude
         self._outputs = [f"z_{s}" for s in PAPER_SEATS]
         self._road = HarmonicRoadResponse(self.system, self._outputs, vehicle=vehicle, speed=speed,

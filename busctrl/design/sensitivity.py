@@ -162,7 +162,8 @@ def sensitivity_parameters(vehicle: Vehicle | BusParameters | None = None,
 
 
 def _system(vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool):
-    m = assemble(vehicle, absorbers, suspension_damping=suspension_damping)
+    bus = Bus(vehicle, absorbers)
+    m = (bus if suspension_damping else bus.undamped()).matrices()
     return m.mass, m.damping, m.stiffness, m.road_stiffness, m.road_damping
 
 
@@ -265,7 +266,7 @@ def weighted_acceleration_sensitivity(
         raise ParameterError(f"seats: {v.name!r} has no seats to differentiate")
     absorbers = v.check_absorbers(b.absorbers)
     # a marginal mode makes a_w infinite and its logarithmic derivative meaningless
-    check_design_vehicle(Bus(v, absorbers, suspension_damping=ev.suspension_damping))
+    check_design_vehicle(Bus(v, absorbers) if ev.suspension_damping else Bus(v, absorbers).undamped())
     names = sensitivity_parameters(v, parameters)
     omega, dyn, r, force = _prepare(ev, v, absorbers)
     n_dof, n_s = dyn.shape[1], len(seats)

@@ -61,8 +61,8 @@ from busctrl.errors import ParameterError
 from busctrl.limits import check_interconnect
 from busctrl.model.absorber import Absorber
 from busctrl.model.blocks import Attachment, rigid_body, spring_damper
-from busctrl.model.layout import ROAD, Layout, bus_layout
-from busctrl.model.matrices import SecondOrderModel, assemble
+from busctrl.model.layout import ROAD, Layout, _layout, bus_parts, refuses_suspension_damping
+from busctrl.model.matrices import SecondOrderModel, _assemble
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
 
@@ -142,26 +142,22 @@ def _outputs(layout: Layout) -> tuple[list[str], list[str]]:
     return specs, names
 
 
-def build_bus(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
-    name: str = "bus",
-) -> ct.StateSpace:
+@refuses_suspension_damping
+def build_bus(vehicle: Any = None, absorbers: Mapping[str, Absorber] | None = None, *,
+              name: str = "bus") -> ct.StateSpace:
     """Build a vehicle as one python-control state-space system.
 
     Parameters
     ----------
-    vehicle : Vehicle, optional
-        The vehicle (:func:`~busctrl.load_vehicle`, :func:`~busctrl.example_vehicle`); the
-        paper's bus by default. A :class:`~busctrl.BusParameters` is converted.
+    vehicle : Bus, Vehicle, BusParameters, file or example name, optional
+        A :class:`Bus` (its absorbers, and no suspension damping if it is
+        :meth:`Bus.undamped`), or a vehicle (:func:`~busctrl.load_vehicle`,
+        :func:`~busctrl.example_vehicle`; a :class:`~busctrl.BusParameters` is converted); the
+        paper's bus by default. The paper's "undamped model" is ``Bus(...).undamped()``
+        (its :attr:`Bus.system`).
     absorbers : mapping of seat name to Absorber, optional
-        An absorber under any of the vehicle's seats. On the paper's bus, with all three
-        (:data:`~busctrl.PAPER_ABSORBERS`), this is the paper's 13-DOF model.
-    suspension_damping : bool, default True
-        ``False`` gives the paper's "undamped model": every suspension damper is zero,
-        seat and tyre damping stay.
+        Only with a vehicle: an absorber under any of its seats. On the paper's bus, with all
+        three (:data:`~busctrl.PAPER_ABSORBERS`), this is the paper's 13-DOF model.
     name : str
         Name of the returned system.
 
@@ -170,6 +166,11 @@ def build_bus(
     control.StateSpace
         ``2·n_dof`` states; the inputs and outputs listed in :mod:`busctrl.model.bus`; the
         attributes ``vehicle`` (as built, undamped if so) and ``absorbers``.
+
+    Raises
+    ------
+    ParameterError
+        If ``absorbers`` are given with a :class:`Bus`, or for an invalid vehicle or absorber.
 
     Examples
     --------
@@ -182,10 +183,16 @@ def build_bus(
     ['road_front_left', 'road_front_right']
     >>> H = ct.frequency_response(bus[["a_driver"], ["road_front_left"]], [10.0])
     """
-    v = as_vehicle(vehicle)
+    v, absorbers, suspension_damping = bus_parts(vehicle, absorbers)
+    return _build_checked(v, absorbers, suspension_damping, str(name))
+
+
+def _build_checked(v: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool,
+                   name: str = "bus") -> ct.StateSpace:
+    """:func:`build_bus` of a vehicle and its checked absorbers: a fresh copy of the cached interconnection."""
     checked = tuple(v.check_absorbers(absorbers).items())
     # the direct M, C, K assembly is cheap and refuses vehicles whose conditioning makes answers meaningless
-    model = assemble(v, dict(checked), suspension_damping=bool(suspension_damping))
+    model = _assemble(v, dict(checked), suspension_damping)
     check_interconnect(2 * len(model.dofs), v.name, len(v.seats))  # before minutes of interconnecting
     return copy.deepcopy(_build(v, checked, bool(suspension_damping), str(name)))
 
@@ -196,7 +203,7 @@ def _build(vehicle: Vehicle, absorbers: tuple[tuple[str, Absorber], ...], suspen
     """The interconnection, cached: python-control linearises an interconnection numerically, which takes
     seconds for a 50-seat coach; the vehicle and absorbers are frozen, so equal arguments give an equal system."""
     absorbers = dict(absorbers)
-    layout = bus_layout(vehicle, absorbers, suspension_damping=suspension_damping)
+    layout = _layout(vehicle, absorbers, suspension_damping)
     v = layout.vehicle
     blocks = bus_blocks(layout)
     inplist = [[f"tyre_{w}.z_bottom"] for w in v.wheel_names] + [[f"tyre_{w}.v_bottom"] for w in v.wheel_names]
@@ -223,7 +230,7 @@ def _build(vehicle: Vehicle, absorbers: tuple[tuple[str, Absorber], ...], suspen
 _ABSORBER_FIELDS = ("mass", "stiffness", "damping")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, init=False)
 class Bus:
     """A vehicle with its seat absorbers, damped or not: the one object every analysis takes.
 
@@ -237,9 +244,13 @@ class Bus:
         :func:`~busctrl.model.vehicle_io.as_vehicle`; the paper's bus by default.
     absorbers : mapping of seat name to Absorber, optional
         An absorber under any of the vehicle's seats (checked against the vehicle).
-    suspension_damping : bool, default True
-        ``False`` is the paper's "undamped model": every suspension damper is zero, seat and
-        tyre damping stay.
+
+    Attributes
+    ----------
+    suspension_damping : bool
+        Read-only: ``True`` for a new bus (and :meth:`damped`), ``False`` for :meth:`undamped`,
+        the paper's "undamped model" (every suspension damper zero, seat and tyre damping kept).
+        Not a constructor argument: a bus is made damped, and ``.undamped()`` is the other model.
 
     Examples
     --------
@@ -252,21 +263,20 @@ class Bus:
     (45000.0, 12.0)
     """
 
-    vehicle: Vehicle = dataclasses.field(default=None)  # type: ignore[assignment]
-    absorbers: Mapping[str, Absorber] = dataclasses.field(default_factory=dict)
-    suspension_damping: bool = True
+    vehicle: Vehicle
+    absorbers: Mapping[str, Absorber]
+    suspension_damping: bool = dataclasses.field(default=True, init=False)
 
-    def __post_init__(self) -> None:
-        vehicle = as_vehicle(self.vehicle)
-        object.__setattr__(self, "vehicle", vehicle)
+    @refuses_suspension_damping
+    def __init__(self, vehicle: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> None:
+        v = as_vehicle(vehicle)
+        object.__setattr__(self, "vehicle", v)
         # a read-only copy in the vehicle's seat order: the bus cannot change under a cached
         # system, and equal buses hash equally whatever order the absorbers were given in
-        checked = vehicle.check_absorbers(self.absorbers)
-        ordered = {seat: checked[seat] for seat in vehicle.seat_names if seat in checked}
+        checked = v.check_absorbers(dict(absorbers) if absorbers is not None else {})
+        ordered = {seat: checked[seat] for seat in v.seat_names if seat in checked}
         object.__setattr__(self, "absorbers", _FrozenAbsorbers(ordered))
-        if not isinstance(self.suspension_damping, (bool, int)):
-            raise ParameterError(f"suspension_damping = {self.suspension_damping!r}: expected True or False")
-        object.__setattr__(self, "suspension_damping", bool(self.suspension_damping))
+        object.__setattr__(self, "suspension_damping", True)
 
     # --- what it is ------------------------------------------------------------------------
     @functools.cached_property
@@ -276,11 +286,11 @@ class Bus:
         Built on first use and kept: every analysis of this bus shares one system (do not
         modify it; python-control's operations return new systems).
         """
-        return build_bus(self.vehicle, self.absorbers, suspension_damping=self.suspension_damping)
+        return _build_checked(self.vehicle, self.absorbers, self.suspension_damping)
 
     def matrices(self) -> SecondOrderModel:
         """M, C, K and the input matrices, assembled directly (:func:`~busctrl.model.matrices.assemble`)."""
-        return assemble(self.vehicle, self.absorbers, suspension_damping=self.suspension_damping)
+        return _assemble(self.vehicle, self.absorbers, self.suspension_damping)
 
     @property
     def seat_names(self) -> tuple[str, ...]:
@@ -290,15 +300,22 @@ class Bus:
     # --- changed copies ----------------------------------------------------------------------
     def undamped(self) -> Bus:
         """The same bus without suspension damping (the paper's "undamped model")."""
-        return dataclasses.replace(self, suspension_damping=False)
+        return self._replace(suspension_damping=False)
 
     def damped(self) -> Bus:
         """The same bus with its suspension dampers."""
-        return dataclasses.replace(self, suspension_damping=True)
+        return self._replace(suspension_damping=True)
 
     def with_absorbers(self, absorbers: Mapping[str, Absorber] | None) -> Bus:
-        """The same vehicle with these absorbers instead (``None`` or ``{}``: none)."""
-        return dataclasses.replace(self, absorbers=dict(absorbers or {}))
+        """The same vehicle with these absorbers instead (``None`` or ``{}``: none), damped or not as this bus."""
+        return self._replace(absorbers=dict(absorbers or {}))
+
+    def _replace(self, *, suspension_damping: bool | None = None, **changes: Any) -> Bus:
+        """A new bus (no cached system) with ``changes``, keeping this one's damping unless told."""
+        new = dataclasses.replace(self, **changes)
+        damping = self.suspension_damping if suspension_damping is None else bool(suspension_damping)
+        object.__setattr__(new, "suspension_damping", damping)  # frozen: set once, on the fresh copy
+        return new
 
     def with_values(self, values: Mapping[str, float]) -> Bus:
         """A copy with parameters changed by path [SI].
@@ -328,7 +345,7 @@ class Bus:
             except ParameterError as exc:
                 raise ParameterError(f"{path}: {exc}") from None
         vehicle = self.vehicle.with_values(vehicle_values) if vehicle_values else self.vehicle
-        return dataclasses.replace(self, vehicle=vehicle, absorbers=absorbers)
+        return self._replace(vehicle=vehicle, absorbers=absorbers)
 
     def __repr__(self) -> str:
         fitted = ", ".join(self.absorbers) or "none"

@@ -26,9 +26,12 @@ Each axle has two wheels, ``<axle>_left`` (y > 0) and ``<axle>_right`` (y < 0).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import functools
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
+from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
 from busctrl.model.vehicle import Vehicle
 from busctrl.model.vehicle_io import as_vehicle
@@ -37,6 +40,61 @@ __all__ = ["Body", "Element", "Layout", "bus_layout", "dof_label", "ROAD"]
 
 #: Pseudo-body name for the road: an element whose bottom is on the road.
 ROAD = "road"
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def refuses_suspension_damping(function: _F) -> _F:
+    """Refuse the removed keyword ``suspension_damping=`` with a message saying what replaces it.
+
+    Whether the suspension is damped belongs to the :class:`~busctrl.Bus`: the paper's
+    "undamped model" is ``Bus(vehicle, absorbers).undamped()`` (its ``.system``,
+    ``.matrices()``), or the vehicle ``vehicle.without_suspension_damping()``.
+    """
+    @functools.wraps(function)
+    def refusing(*args: Any, **kwargs: Any) -> Any:
+        if "suspension_damping" in kwargs:
+            called = function.__qualname__.removesuffix(".__init__")
+            raise TypeError(f"{called}() takes no suspension_damping= any more: whether the suspension is "
+                            "damped belongs to the bus; use Bus(vehicle, absorbers).undamped() "
+                            "(its .system, .matrices()) or vehicle.without_suspension_damping()")
+        return function(*args, **kwargs)
+
+    return refusing  # type: ignore[return-value]
+
+
+@runtime_checkable
+class _BusParts(Protocol):
+    """What :func:`bus_parts` reads from a :class:`~busctrl.Bus` (which is built on this module)."""
+
+    vehicle: Vehicle
+    absorbers: Mapping[str, Absorber]
+    suspension_damping: bool
+
+
+def bus_parts(vehicle: Any = None, absorbers: Mapping[str, Absorber] | None = None
+              ) -> tuple[Vehicle, dict[str, Absorber], bool]:
+    """The vehicle, its checked absorbers and whether the suspension is damped.
+
+    Parameters
+    ----------
+    vehicle : Bus, Vehicle, BusParameters, file or example name, optional
+        A :class:`~busctrl.Bus` gives all three; anything else is a vehicle
+        (:func:`~busctrl.model.vehicle_io.as_vehicle`), damped.
+    absorbers : mapping of seat name to Absorber, optional
+        Only with a vehicle (a bus has its own).
+
+    Raises
+    ------
+    ParameterError
+        If ``absorbers`` are given with a bus, or for an invalid vehicle or absorber.
+    """
+    if isinstance(vehicle, _BusParts) and not isinstance(vehicle, Vehicle):
+        if absorbers:
+            raise ParameterError("absorbers given with a Bus, which has its own: use bus.with_absorbers(...)")
+        return vehicle.vehicle, dict(vehicle.absorbers), bool(vehicle.suspension_damping)
+    v = as_vehicle(vehicle)
+    return v, v.check_absorbers(absorbers), True
 
 
 def dof_label(dof: str) -> str:
@@ -97,26 +155,30 @@ class Layout:
         return tuple(d for b in self.bodies for d in b.dofs)
 
 
-def bus_layout(
-    vehicle: Vehicle,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
-) -> Layout:
+@refuses_suspension_damping
+def bus_layout(vehicle: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> Layout:
     """Describe the vehicle (plus one DOF per absorber) as bodies and elements.
 
     Parameters
     ----------
-    vehicle : Vehicle
-        The vehicle (a :class:`~busctrl.BusParameters` is converted).
+    vehicle : Bus, Vehicle, BusParameters, file or example name, optional
+        A :class:`~busctrl.Bus` (its absorbers, and zero suspension damping if it is
+        :meth:`~busctrl.Bus.undamped`), or a vehicle (a :class:`~busctrl.BusParameters`
+        is converted); the paper's bus by default.
     absorbers : mapping of seat name to Absorber, optional
-        Absorbers hung under seats.
-    suspension_damping : bool
-        ``False`` zeroes every suspension damper (the paper's "undamped model").
+        Absorbers hung under seats; only with a vehicle.
+
+    Raises
+    ------
+    ParameterError
+        If ``absorbers`` are given with a :class:`~busctrl.Bus`.
     """
-    v = as_vehicle(vehicle)
-    if not suspension_damping:
-        v = v.without_suspension_damping()
+    return _layout(*bus_parts(vehicle, absorbers))
+
+
+def _layout(vehicle: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool) -> Layout:
+    """:func:`bus_layout` of checked parts; ``suspension_damping=False`` zeroes every suspension damper."""
+    v = vehicle.without_suspension_damping() if not suspension_damping else vehicle
     absorbers = v.check_absorbers(absorbers)
     body_points: dict[str, tuple[float, ...]] = {}
     for axle in v.axles:

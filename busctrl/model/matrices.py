@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -26,8 +27,8 @@ import scipy.linalg
 
 from busctrl.errors import ParameterError
 from busctrl.model.absorber import Absorber
+from busctrl.model.layout import bus_parts, refuses_suspension_damping
 from busctrl.model.vehicle import Vehicle
-from busctrl.model.vehicle_io import as_vehicle
 
 __all__ = ["SecondOrderModel", "assemble", "check_conditioning", "PAPER_DOFS"]
 
@@ -92,15 +93,24 @@ class SecondOrderModel:
                      states=[*self.dofs] + [f"{d}_rate" for d in self.dofs], name="bus_mck")
 
 
-def assemble(
-    vehicle: Vehicle | None = None,
-    absorbers: Mapping[str, Absorber] | None = None,
-    *,
-    suspension_damping: bool = True,
-) -> SecondOrderModel:
+@refuses_suspension_damping
+def assemble(vehicle: Any = None, absorbers: Mapping[str, Absorber] | None = None) -> SecondOrderModel:
     """Assemble M, C, K and the input matrices from the geometry.
 
-    Parameters are as for :func:`busctrl.build_bus`.
+    Parameters
+    ----------
+    vehicle : Bus, Vehicle, BusParameters, file or example name, optional
+        A :class:`~busctrl.Bus` (its absorbers, and zero suspension damping if it is
+        :meth:`~busctrl.Bus.undamped`: ``Bus(...).undamped().matrices()`` is the paper's
+        "undamped model"), or a vehicle; the paper's bus by default.
+    absorbers : mapping of seat name to Absorber, optional
+        Only with a vehicle (as for :func:`busctrl.build_bus`).
+
+    Raises
+    ------
+    ParameterError
+        If ``absorbers`` are given with a :class:`~busctrl.Bus`, or the matrices are hopelessly
+        conditioned (:func:`check_conditioning`).
 
     Examples
     --------
@@ -111,7 +121,11 @@ def assemble(
     >>> np.round(omega, 1)  # the paper's Table 4, in rad/s
     array([ 6.4,  6.9,  7.9, 10.2, 21.2, 21.3, 56.2, 59.7, 78.8, 85.4])
     """
-    v = as_vehicle(vehicle)
+    return _assemble(*bus_parts(vehicle, absorbers))
+
+
+def _assemble(v: Vehicle, absorbers: Mapping[str, Absorber], suspension_damping: bool) -> SecondOrderModel:
+    """:func:`assemble` of checked parts; ``suspension_damping=False`` zeroes every suspension damper."""
     absorbers = v.check_absorbers(absorbers)
     dofs = (*(f"z_{s}" for s in v.seat_names), "z_body", "roll_body", "pitch_body",
             *(d for a in v.axle_names for d in (f"z_{a}_axle", f"roll_{a}_axle")),

@@ -305,7 +305,7 @@ def reproduction_tables(out: Path) -> None:
 
     rows = []
     for damped in (False, True):
-        bus = busctrl.Bus(suspension_damping=damped)
+        bus = busctrl.Bus() if damped else busctrl.Bus().undamped()
         before = seat_rms(bus)
         after = seat_rms(bus.with_absorbers(busctrl.PAPER_ABSORBERS))
         for seat in busctrl.SEAT_NAMES:
