@@ -30,7 +30,7 @@ def test_seat_peaks_equal_paper_module(damped):
     # a coarse grid (0.1 rad/s, 25 times the undamped body modes' half-power half-width): the
     # design's poles add points across each resonance, the zoom does the rest
     model = SeatPortModel(_model(Bus(), damped), np.linspace(0.1, 30.0, 300))
-    poles = design_poles(Bus(BusParameters(), PAPER_ABSORBERS, suspension_damping=damped))
+    poles = design_poles(_model(Bus(BusParameters(), PAPER_ABSORBERS), damped))
     ours = seat_peaks(model, seat_elements(None, PAPER_ABSORBERS), poles=poles)
     for i, s in enumerate(SEAT_NAMES):
         # both refine to < 1e-6 of the bracket; the peaks' curvature makes the heights agree closer
