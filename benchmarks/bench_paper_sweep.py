@@ -74,7 +74,7 @@ def run() -> dict:
 
 def build_bus_uncached(vehicle, absorbers):
     """``busctrl.build_bus`` with its interconnection rebuilt (the cache was just cleared)."""
-    return model.Bus(vehicle, absorbers).undamped().system
+    return Bus(vehicle, absorbers).undamped().system
 
 
 if __name__ == "__main__":
