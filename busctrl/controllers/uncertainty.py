@@ -51,6 +51,7 @@ from busctrl.controllers.setting import _Setting
 from busctrl.controllers.state_feedback import _front_wheels, _road_observer
 from busctrl.errors import ParameterError
 from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
+from busctrl.model.absorber import PAPER_ABSORBERS
 from busctrl.model.vehicle import Vehicle
 from busctrl.parallel import single_threaded_blas
 from busctrl.plain import plain
@@ -367,8 +368,6 @@ def _passive_evaluator(st: _Setting, spec: str) -> Callable[[Vehicle], Point]:
     absorbers: dict = {}
     damping: dict[str, float] = {}
     if spec == "paper_absorber":
-        from busctrl.model.absorber import PAPER_ABSORBERS
-
         absorbers = {s: PAPER_ABSORBERS[s] for s in st.vehicle.seat_names if s in PAPER_ABSORBERS}
     elif spec == "optimal_absorber":
         absorbers = st.absorbers()
