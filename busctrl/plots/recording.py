@@ -63,12 +63,13 @@ def _summary_panel(ax: Any, ev: Evaluation) -> None:
         labels.append(f"{p.point} a_v")
         values.append(p.a_v_comfort_m_s2)
     ax.barh(labels, values, color="tab:blue")
-    for lo, _, label in COMFORT_REACTIONS[1:]:
-        if lo <= 1.2 * max(values, default=0.0):
-            ax.axvline(lo, color="grey", lw=0.8, ls=":")
-            ax.text(lo, 1.0, f" {label}", transform=ax.get_xaxis_transform(), fontsize=6, rotation=90, va="top")
+    marks = [(lo, label) for lo, _, label in COMFORT_REACTIONS[1:] if lo <= 1.2 * max(values, default=0.0)]
+    for lo, _ in marks:
+        ax.axvline(lo, color="grey", lw=0.8, ls=":")
+    top = ax.secondary_xaxis("top")  # the range names above the bars, never over them
+    top.set_xticks([lo for lo, _ in marks], [label for _, label in marks], rotation=25, ha="left", fontsize=7)
+    top.set_xlabel("comfort ranges of ISO 2631-1 Annex C (dotted)", fontsize=8)
     ax.set_xlabel("weighted RMS a_w, vector sum a_v (k = 1) [m/s²]")
-    ax.set_title("per point (comfort ranges of ISO 2631-1 Annex C dotted)", fontsize=9)
     ax.invert_yaxis()
 
 
