@@ -1,12 +1,17 @@
-"""Shared fixtures: a seeded random generator and a non-interactive matplotlib."""
+"""Shared fixtures: a seeded random generator, deterministic property tests and a non-interactive matplotlib."""
 
 from __future__ import annotations
 
 import matplotlib
 import numpy as np
 import pytest
+from hypothesis import settings
 
 matplotlib.use("Agg")
+
+# property tests draw the same examples on every run and machine (deterministic, like the seeded rng below)
+settings.register_profile("busctrl", derandomize=True)
+settings.load_profile("busctrl")
 
 
 @pytest.fixture

@@ -235,9 +235,12 @@ def test_stops_and_damper_curves_never_add_energy(clearance, stiffness, slopes, 
               + stop_energy(d[0]))
     growth = np.max(energy[1:] - np.minimum.accumulate(energy)[:-1])
     # energy may move by the discretisation error only: the force is linear over each (sub-)step, an error of
-    # ~(ω·dt)²/12 relative (ω = 66 rad/s for the wheel hop: 4e-4) on the element's work; with no damping
-    # left (the curve all zero cancels the linear damper) it drifts by 5e-6 of E0 in 0.8 s
-    assert growth <= 1e-4 * energy[0]
+    # ~(ω·dt)²/12 relative on the element's work, ω the stiffest motion in contact: the axle between tyre,
+    # spring and stop, ω² = (KT + KS + k_stop)/MU (66 rad/s out of contact, up to 155 rad/s on a 1e6 N/m
+    # stop: 2e-3). Seen: 2.4e-4 of E0 on a 7.3e5 N/m stop; with no damping left (the curve all zero cancels
+    # the linear damper) it drifts by 5e-6 of E0 in 0.8 s. A real energy source would be of order E0.
+    omega = np.sqrt((KT + KS + stiffness) / MU)
+    assert growth <= max(1e-4, (omega * DT) ** 2 / 12) * energy[0]
 
 
 def test_curves_and_lift_off_on_the_bus_match_radau():
