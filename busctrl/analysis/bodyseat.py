@@ -18,6 +18,9 @@ wheels. Everything else is exact algebra on it:
 
 The one-sided PSD per unit road PSD sums the two independent tracks; times the road's PSD
 and integrated over the band (:mod:`busctrl.analysis.quadrature`) it gives the variances.
+Given a road, :meth:`BodyToSeat.seat_psd` and :meth:`BodyToSeat.point_psd` give the PSDs on it
+through :func:`busctrl.road.inputs.track_power`: for a measured road
+(:class:`~busctrl.road.driven.MeasuredRoad`) with the cross-spectrum between its tracks.
 The cost is one small response (3 outputs) plus a few operations per seat and point, so it
 grows about linearly with the seats.
 """
@@ -25,6 +28,7 @@ grows about linearly with the seats.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -36,7 +40,7 @@ from busctrl.metrics import ACCELERATION_RMS, DISPLACEMENT_RMS, TRAVEL_RMS, WEIG
 from busctrl.model.absorber import Absorber
 from busctrl.model.seat_chain import SeatElements, seat_chain
 from busctrl.model.vehicle import Vehicle
-from busctrl.road.inputs import TRACKS, road_inputs, track_phasors
+from busctrl.road.inputs import TRACKS, road_inputs, track_phasors, track_power
 
 __all__ = ["BODY_DOFS", "STATISTICS", "BodyToSeat", "body_points"]
 
@@ -145,17 +149,28 @@ class BodyToSeat:
             out.append(body)
         return out
 
-    def seat_psd(self, speed: float) -> np.ndarray:
-        """The seats' PSDs per unit road PSD, shape (4, n_seats, n_f), in the order of :data:`STATISTICS`.
+    def seat_psd(self, speed: float, road: Any = None) -> np.ndarray:
+        """The seats' PSDs, shape (4, n_seats, n_f), in the order of :data:`STATISTICS`.
 
-        ``[m/s², m/s², m, m]² per m²`` of road PSD; the last speed's result is kept, for the
-        several roads of one speed.
+        Per unit road PSD of each of two independent tracks, ``[m/s², m/s², m, m]² per m²``
+        of road PSD, by default (the last speed's result is kept, for the several roads of one
+        speed); with ``road``, the PSDs on that road ``[m/s², m/s², m, m]²/Hz``, its track
+        spectral matrix and cross-spectrum included if it has one
+        (:func:`busctrl.road.inputs.track_power`).
 
         Parameters
         ----------
         speed : float
             Forward speed [m/s].
+        road : road object, optional
+            ``.psd(f_hz)`` or ``.track_psd_matrix(f_hz)`` on this grid, at ``speed``.
         """
+        if road is not None:
+            bases = [self.bases @ body for body in self.track_body(speed)]  # per unit profile of each track
+            z = [self.t_s * base for base in bases]
+            sz = self._on_road(z, road)
+            st = self._on_road([zt - base for zt, base in zip(z, bases)], road)
+            return np.stack([sz * self.aw2, sz * self.acc2, sz, st])
         if speed not in self._seat_psd:
             sz = np.zeros(self.t_s.shape)
             st = np.zeros(self.t_s.shape)
@@ -168,8 +183,11 @@ class BodyToSeat:
             self._seat_psd = {speed: np.stack([sz * self.aw2, sz * self.acc2, sz, st])}
         return self._seat_psd[speed]
 
-    def point_psd(self, speed: float, points: np.ndarray) -> np.ndarray:
-        """Wk-weighted vertical acceleration PSD of body points per unit road PSD, shape (n_points, n_f).
+    def point_psd(self, speed: float, points: np.ndarray, road: Any = None) -> np.ndarray:
+        """Wk-weighted vertical acceleration PSD of body points, shape (n_points, n_f).
+
+        Per unit road PSD of each of two independent tracks by default; with ``road``, on that
+        road (as :meth:`seat_psd`).
 
         Parameters
         ----------
@@ -177,14 +195,22 @@ class BodyToSeat:
             Forward speed [m/s].
         points : ndarray, shape (n_points, 3)
             :func:`body_points` of the points.
+        road : road object, optional
+            ``.psd(f_hz)`` or ``.track_psd_matrix(f_hz)`` on this grid, at ``speed``.
 
         Returns
         -------
         ndarray, shape (n_points, n_f)
-            [(m/s²)² per m² of road PSD].
+            [(m/s²)² per m² of road PSD], or [(m/s²)²/Hz] on ``road``.
         """
+        if road is not None:
+            return self._on_road([points @ body for body in self.track_body(speed)], road) * self.aw2
         s = np.zeros((points.shape[0], self.f_hz.size))
         for body in self.track_body(speed):
             b = points @ body
             s += b.real**2 + b.imag**2  # the two tracks are independent
         return s * self.aw2
+
+    def _on_road(self, per_track: list[np.ndarray], road: Any) -> np.ndarray:
+        """PSD on ``road`` of outputs given per track (a list of 2 arrays (n_out, n_f)), shape (n_out, n_f)."""
+        return track_power(np.stack(per_track, axis=1), road, self.f_hz)

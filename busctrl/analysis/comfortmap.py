@@ -143,7 +143,9 @@ def comfort_map(
         The bus with its absorbers, damped or not (:class:`~busctrl.Bus`); a vehicle is built
         into one; the paper's bus by default.
     road : road object, optional
-        :func:`busctrl.road.profiles.paper_road` (80 km/h) by default.
+        :func:`busctrl.road.profiles.paper_road` (80 km/h) by default; a measured road
+        (:class:`~busctrl.road.driven.MeasuredRoad`, e.g. ``make_road("profile.csv", speed)``)
+        through its track spectral matrix, the cross-spectrum between its tracks included.
     nx, ny : int
         Floor grid points along x and y (over the box holding the seats and axles).
     rtol : float
@@ -174,9 +176,9 @@ def comfort_map(
     response = ModalResponse(bus, inputs=road_inputs(v), outputs=list(BODY_DOFS))  # diagonalised once
 
     def psd(f: np.ndarray) -> np.ndarray:
-        engine = BodyToSeat(response, v, fitted, seats, f)
-        unit = np.concatenate([engine.point_psd(road.speed, points), engine.seat_psd(road.speed).reshape(-1, f.size)])
-        return unit * np.asarray(road.psd(f), dtype=float)[None, :]
+        engine = BodyToSeat(response, v, fitted, seats, f)  # on the road: a measured one's cross-spectrum included
+        return np.concatenate([engine.point_psd(road.speed, points, road=road),
+                               engine.seat_psd(road.speed, road=road).reshape(-1, f.size)])
 
     variance, n_points, _ = integrate_psd(psd, bus, band, rtol=rtol)
     rms = np.sqrt(np.maximum(variance, 0.0))

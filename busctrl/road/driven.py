@@ -262,7 +262,8 @@ class MeasuredRoad(ProfileRoad):
         n_est, G = self.spatial_spectra
         n = f / self.speed
         lo, hi = self.band_n
-        inside = (n >= lo) & (n <= hi)
+        slack = 1e-12  # f = band_hz edge maps back to band_n's edge only to rounding (f / speed)
+        inside = (n >= lo * (1 - slack)) & (n <= hi * (1 + slack))
         out = np.zeros((2, 2, f.size), dtype=complex)
         for i in range(2):
             for j in range(2):

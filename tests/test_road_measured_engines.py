@@ -1,0 +1,85 @@
+"""The spectral engines on a measured road: through its track spectral matrix, cross-spectrum included.
+
+A measured road (:class:`busctrl.road.driven.MeasuredRoad`) has correlated tracks; the validated
+route for its seat statistics is :func:`busctrl.seat_rms` (spectral, through
+:func:`busctrl.road.inputs.track_power`, checked against time simulation in test_road_drive.py).
+Every other engine must agree with it, and stay unchanged on a random road of independent tracks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from busctrl import Bus, comfort_map, seat_rms
+from busctrl.metrics import WEIGHTED_ACCELERATION_RMS
+from busctrl.road.measured import example_profile_path
+from busctrl.road.profiles import paper_road
+from busctrl.road.spec import make_road
+
+SPEED = 50 / 3.6  # [m/s]
+#: Both routes integrate adaptively to a relative variance tolerance of 1e-3 (comfort_map's default
+#: rtol, seat_rms's 0.1 %): each RMS is within ~5e-4 of its converged value, so two routes on
+#: different grids agree within 2·5e-4; 2e-3 leaves room for the two grids' different refinements.
+ROUTE_RTOL = 2e-3
+
+
+@pytest.fixture(scope="module")
+def measured():
+    return make_road(str(example_profile_path("iso_c_200m")), SPEED)
+
+
+@pytest.fixture(scope="module")
+def city():
+    """The city street: its tracks are markedly correlated (coherence up to ~0.35 in its band)."""
+    return make_road(str(example_profile_path("city_street_300m")), SPEED)
+
+
+def test_comfort_map_on_measured_road_matches_seat_rms(measured):
+    bus = Bus()
+    m = comfort_map(bus, measured, nx=3, ny=2)
+    ref = seat_rms(bus, measured)
+    for seat, stats in m.seats.items():
+        for key, value in stats.items():
+            assert value == pytest.approx(ref[seat][key], rel=ROUTE_RTOL), (seat, key)
+    assert np.all(np.isfinite(m.floor_weighted_acceleration_rms_m_s2))
+    assert m.floor_weighted_acceleration_rms_m_s2.min() > 0
+
+
+def test_comfort_map_cross_terms_matter(city):
+    """Dropping the cross-spectrum (tracks taken independent) changes the answer: the path is used."""
+    bus, measured = Bus(), city
+
+    class Independent:  # the measured road's own track PSDs, its cross-spectrum dropped
+        speed, band_hz = measured.speed, measured.band_hz
+
+        def track_psd_matrix(self, f_hz):
+            G = measured.track_psd_matrix(f_hz).copy()
+            G[0, 1] = G[1, 0] = 0.0
+            return G
+
+        def psd(self, f_hz):
+            raise AssertionError("not used")
+
+    with_cross = comfort_map(bus, measured, nx=2, ny=2).seats
+    without = comfort_map(bus, Independent(), nx=2, ny=2).seats
+    diff = max(abs(with_cross[s][WEIGHTED_ACCELERATION_RMS] / without[s][WEIGHTED_ACCELERATION_RMS] - 1)
+               for s in with_cross)
+    assert diff > 10 * ROUTE_RTOL
+
+
+def test_comfort_map_on_power_law_road_matches_seat_rms():
+    """A random road of independent tracks: the map agrees with seat_rms as before."""
+    bus, road = Bus(), paper_road()
+    m = comfort_map(bus, road, nx=2, ny=2)
+    ref = seat_rms(bus, road)
+    for seat, stats in m.seats.items():
+        assert stats[WEIGHTED_ACCELERATION_RMS] == pytest.approx(ref[seat][WEIGHTED_ACCELERATION_RMS], rel=ROUTE_RTOL)
+
+
+@pytest.mark.parametrize("speed_kmh", [30.0, 50.0, 80.0])
+def test_band_edges_are_inside_the_band(speed_kmh):
+    """The road's own band edges [Hz] map back into its band in spatial frequency despite rounding."""
+    road = make_road(str(example_profile_path("iso_c_200m")), speed_kmh / 3.6)
+    G = road.track_psd_matrix(np.array(road.band_hz))
+    assert np.all(G[0, 0].real > 0) and np.all(G[1, 1].real > 0)
