@@ -83,3 +83,45 @@ def test_band_edges_are_inside_the_band(speed_kmh):
     road = make_road(str(example_profile_path("iso_c_200m")), speed_kmh / 3.6)
     G = road.track_psd_matrix(np.array(road.band_hz))
     assert np.all(G[0, 0].real > 0) and np.all(G[1, 1].real > 0)
+
+
+# --- the sweep ---------------------------------------------------------------------------------
+def test_sweep_takes_a_profile_file_rebuilt_per_speed():
+    from busctrl import comfort_sweep
+    from busctrl.analysis.bodyseat import STATISTICS
+
+    bus, path = Bus(), str(example_profile_path("iso_c_200m"))
+    r = comfort_sweep(bus, speeds_kmh=[30, 50], roads=[path, "johannesson"], executor="serial", progress=False)
+    rows = r.rows[r.rows["road"] == path]
+    assert len(rows) == 2 * len(bus.vehicle.seats)
+    for speed_kmh, part in rows.groupby("speed_kmh"):
+        ref = seat_rms(bus, make_road(path, speed_kmh / 3.6))  # the road rebuilt at this speed
+        for _, row in part.iterrows():
+            for key in STATISTICS:
+                # as test_sweep.py: the sweep's one fixed grid (density 4) against seat_rms converged to
+                # 0.1 % in variance; 2e-3 in RMS covers both
+                assert row[key] == pytest.approx(ref[row["seat"]][key], rel=2e-3), (speed_kmh, row["seat"], key)
+
+
+def test_sweep_cli_takes_a_profile_file(capsys):
+    import json
+
+    from busctrl.cli import main
+
+    path = str(example_profile_path("city_street_300m"))
+    assert main(["sweep", "--roads", path, "--speeds-kmh", "40", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert path in json.dumps(out)
+
+
+@pytest.mark.parametrize(("road", "reason"), [
+    ("hump:shape=circular,height=0.075,at=5", "road events are transient"),
+    ("no-such-road.csv", "no-such-road.csv"),
+    ("iso-Z", "unknown road"),
+])
+def test_sweep_refusals_say_why(road, reason):
+    from busctrl import comfort_sweep
+    from busctrl.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=reason):
+        comfort_sweep(Bus(), speeds_kmh=[50], roads=[road], executor="serial", progress=False)

@@ -30,9 +30,10 @@ i.e. two doublings finer than the first grid :func:`busctrl.analysis.quadrature.
 tries). That response, from every wheel's road input to the body's heave, roll and pitch,
 serves every speed and road: a speed only changes the axles' delays
 (:func:`busctrl.road.inputs.track_phasors`), a road only the PSD; every seat follows from its
-base point by exact algebra. The one-sided PSD sums the two independent tracks and is
-integrated by that quadrature (the trapezoidal rule); the cost per point grows about
-linearly with the seats reported. The tests check the result
+base point by exact algebra. The one-sided PSD sums the two independent tracks (a measured
+road's, from a profile file, through its track spectral matrix with the cross-spectrum,
+:func:`busctrl.road.inputs.track_power`) and is integrated by that quadrature (the
+trapezoidal rule); the cost per point grows about linearly with the seats reported. The tests check the result
 against :func:`busctrl.seat_rms` (which refines its grid until converged to 0.1 %) and
 against a twice finer grid.
 
@@ -94,8 +95,12 @@ class _VehicleModel:
 
     def statistics(self, speed: float, road: Any) -> np.ndarray:
         """The four statistics of every seat, shape (n_seats, 4) [m/s², m/s², m, m]."""
-        psd = np.asarray(road.psd(self.quadrature.f_hz), dtype=float)
-        variance = self.quadrature.integrate(self.engine.seat_psd(speed) * psd)  # (4, n_seats)
+        f = self.quadrature.f_hz
+        if hasattr(road, "track_psd_matrix"):  # a measured road: its tracks' cross-spectrum included
+            psd = self.engine.seat_psd(speed, road=road)
+        else:
+            psd = self.engine.seat_psd(speed) * np.asarray(road.psd(f), dtype=float)
+        variance = self.quadrature.integrate(psd)  # (4, n_seats)
         return np.sqrt(np.maximum(variance, 0.0)).T
 
 
@@ -123,7 +128,7 @@ def _run_batch(ctx: _Context, points: Sequence[Point]) -> list[tuple[int, np.nda
         key, model = None, None
         for index, sample, values, load, speed_kmh, road_name in points:
             speed = speed_kmh / 3.6
-            road = make_sweep_road(road_name, speed)
+            road = make_sweep_road(road_name, speed, vehicle=ctx.vehicle)  # a profile file: rebuilt per speed
             band = (float(road.band_hz[0]), float(road.band_hz[1]))
             if (sample, load, band) != key:
                 key = (sample, load, band)
@@ -299,7 +304,9 @@ def comfort_sweep(
         Forward speeds [km/h], > 0.
     roads : sequence of str
         Road names (:data:`~busctrl.analysis.sweepgrid.ROADS`): ``johannesson`` (the paper's)
-        and ``iso-A`` .. ``iso-H``.
+        and ``iso-A`` .. ``iso-H``; or road profile files (a measured road, rebuilt at every
+        speed, through its track spectral matrix; the nominal vehicle's front axle places the
+        tracks on an OpenCRG surface).
     loads : sequence of str
         Load cases (:data:`~busctrl.analysis.sweepgrid.LOADS`).
     vary : str or mapping, optional

@@ -2,7 +2,7 @@
 
 :func:`busctrl.comfort_sweep` evaluates every seat on the grid samples × loads × speeds ×
 roads. This module names and checks each axis of it: the roads (:data:`ROADS`, the paper's and
-the ISO 8608 classes, :func:`make_sweep_road`), the speeds [km/h], the load cases
+the ISO 8608 classes, or measured profiles' files, :func:`make_sweep_road`), the speeds [km/h], the load cases
 (:data:`LOADS`), the parameters to vary and their fractions (:func:`parse_vary`), and the
 parameter values of every sample (:func:`sweep_samples`: sample 0 the nominal vehicle, samples
 1..N a seeded Latin hypercube, each parameter uniform within ``nominal·(1 ± f)``), and lists
@@ -48,36 +48,52 @@ DEFAULT_DENSITY: int = 4
 Point = tuple[int, int, tuple[float, ...], str, float, str]
 
 
-def make_sweep_road(name: str, speed: float, *, what: str = "roads") -> Any:
-    """The road called ``name`` (``johannesson`` or ``iso-A`` .. ``iso-H``) at ``speed`` [m/s].
+def make_sweep_road(name: str, speed: float, *, vehicle: Vehicle | None = None, what: str = "roads") -> Any:
+    """The road called ``name`` (one of :data:`ROADS`, or a measured profile's file) at ``speed`` [m/s].
 
     Parameters
     ----------
     name : str
-        One of :data:`ROADS`.
+        One of :data:`ROADS`, or a road profile file (CSV, OpenCRG, ...; :func:`busctrl.road.spec.make_road`),
+        whose measured road is rebuilt at every speed.
     speed : float
         Forward speed [m/s].
+    vehicle : Vehicle, optional
+        Whose front axle places the wheel tracks on an OpenCRG surface (:func:`busctrl.road.spec.make_road`).
     what : str
         The argument's name in error messages.
 
     Returns
     -------
     road object
-        :func:`busctrl.road.profiles.paper_road` or :func:`busctrl.road.profiles.iso8608_road`.
+        :func:`busctrl.road.profiles.paper_road`, :func:`busctrl.road.profiles.iso8608_road` or a
+        :class:`~busctrl.road.driven.MeasuredRoad`.
     """
-    if not (isinstance(name, str) and is_road_name(name)):  # the sweep's engine takes stationary random roads
-        raise ParameterError(f"{what} = {name!r}: unknown road; expected one of {', '.join(ROADS)}")
-    return make_road(name, speed, what=what)
+    key = _canonical_road(name, what)
+    return make_road(key, speed, vehicle=vehicle, what=what)
 
 
 def _canonical_road(name: Any, what: str) -> str:
+    """A road name of :data:`ROADS` in its canonical spelling, or a measured profile's file as given."""
     if not isinstance(name, str):
-        raise ParameterError(f"{what} = {name!r}: expected a road name, one of {', '.join(ROADS)}")
+        raise ParameterError(f"{what} = {name!r}: expected a road name, one of {', '.join(ROADS)}, "
+                             "or a road profile file")
     key = name.strip()
     if key.lower().startswith("iso-") and len(key) == 5:
         key = "iso-" + key[4:].upper()
-    if key not in ROADS:
-        raise ParameterError(f"{what} = {name!r}: unknown road; expected one of {', '.join(ROADS)}")
+    if key in ROADS:
+        return key
+    if is_road_name(key) or key.lower().startswith("iso-"):
+        raise ParameterError(f"{what} = {name!r}: unknown road; expected one of {', '.join(ROADS)}, "
+                             "or a road profile file")
+    try:
+        road = make_road(key, 10.0, what=what)  # any speed: only what kind of road it is matters here
+    except ParameterError as exc:
+        raise ParameterError(f"{exc}; the sweep takes one of {', '.join(ROADS)} or a road profile file") from None
+    if not hasattr(road, "track_psd_matrix"):  # road events: transient, not a stationary random road
+        raise ParameterError(f"{what} = {name!r}: road events are transient, and the sweep's spectral method "
+                             "takes stationary random roads (one of " + ", ".join(ROADS) + ", or a road profile "
+                             "file); use busctrl simulate --road for events")
     return key
 
 
@@ -135,12 +151,12 @@ def _canonical_load(name: Any, what: str) -> str:
 
 
 def check_roads(roads: Any, what: str) -> tuple[str, ...]:
-    """``roads`` (one name or several) as distinct canonical names of :data:`ROADS` (``iso-b`` is ``iso-B``).
+    """``roads`` (one or several) as distinct canonical names of :data:`ROADS` (``iso-b`` is ``iso-B``) or files.
 
     Parameters
     ----------
     roads : str or sequence of str
-        Road names.
+        Road names, or road profile files (a measured road, rebuilt at every speed).
     what : str
         The argument's name in error messages.
 

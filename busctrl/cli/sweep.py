@@ -48,7 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--speeds-kmh", metavar="V1,V2,...", default="40,80,120",
                         help="forward speeds [km/h] (default 40,80,120)")
     parser.add_argument("--roads", metavar="R1,R2,...", default="johannesson",
-                        help=f"roads: {', '.join(ROADS)} (default johannesson)")
+                        help=f"roads: {', '.join(ROADS)}, or road profile files (default johannesson)")
     parser.add_argument("--loads", metavar="L1,L2", default="full",
                         help=f"load cases: {', '.join(LOADS)}; empty gives every seat with an "
                              "empty_mass that mass (default full)")
