@@ -125,3 +125,37 @@ def test_sweep_refusals_say_why(road, reason):
 
     with pytest.raises(ParameterError, match=reason):
         comfort_sweep(Bus(), speeds_kmh=[50], roads=[road], executor="serial", progress=False)
+
+
+# --- the designs' evaluator --------------------------------------------------------------------
+def test_spectral_evaluator_on_measured_road_matches_seat_rms(city):
+    from busctrl.design.coupling import SpectralEvaluator
+
+    bus = Bus()  # no absorbers: the evaluator's bare seats are seat_rms's
+    ev = SpectralEvaluator(bus, road=city)
+    got = ev.rms()
+    ref = seat_rms(bus, city)
+    for seat, stats in got.items():
+        for key in (WEIGHTED_ACCELERATION_RMS, "acceleration_rms_m_s2", "displacement_rms_m", "travel_rms_m"):
+            # the evaluator's fixed 2001-point log-Simpson grid against seat_rms converged to 0.1 % in
+            # variance (5e-4 in RMS); 2e-3 covers both
+            assert stats[key] == pytest.approx(ref[seat][key], rel=2e-3), (seat, key)
+
+
+def test_spectral_evaluator_refuses_independent_track_sums_on_measured_road(city):
+    from busctrl.design.coupling import SpectralEvaluator
+    from busctrl.errors import ParameterError
+
+    ev = SpectralEvaluator(Bus(), road=city)
+    with pytest.raises(ParameterError, match="correlated"):
+        ev.variance(np.ones(ev.f_hz.size))
+
+
+def test_spectral_evaluator_on_power_law_road_matches_seat_rms():
+    from busctrl.design.coupling import SpectralEvaluator
+
+    bus, road = Bus(), paper_road()
+    got = SpectralEvaluator(bus, road=road).rms()
+    ref = seat_rms(bus, road)
+    for seat, stats in got.items():
+        assert stats[WEIGHTED_ACCELERATION_RMS] == pytest.approx(ref[seat][WEIGHTED_ACCELERATION_RMS], rel=2e-3)

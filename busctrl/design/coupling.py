@@ -284,6 +284,10 @@ class SpectralEvaluator:
     road : object, optional
         A road with ``.psd(f_hz)`` [m²/Hz, one-sided, per track], ``.band_hz`` and
         ``.speed`` [m/s] (:mod:`busctrl.road.profiles`); ``busctrl.road.profiles.paper_road()`` by default.
+        A measured road (:class:`~busctrl.road.driven.MeasuredRoad`) is taken through its track
+        spectral matrix ``.track_psd_matrix(f_hz)`` [m²/Hz], its tracks' cross-spectrum included,
+        by :meth:`rms` and :meth:`mean_square`; :meth:`variance` (squared gains summed over the
+        tracks, as the sensitivities use) refuses it.
     ports : sequence of str, optional
         The seats a design changes (all by default); see :class:`SeatPortModel`.
     n_freq : int, optional
@@ -298,8 +302,10 @@ class SpectralEvaluator:
         Simpson's rule in ``ln f`` over the road band (:meth:`~busctrl.analysis.quadrature.Quadrature.log_simpson`).
     f_hz : ndarray, shape (n_freq,)
         Its logarithmic grid [Hz].
-    psd : ndarray, shape (n_freq,)
-        The road's one-sided PSD per track there [m²/Hz].
+    psd : ndarray, shape (n_freq,), or None
+        The road's one-sided PSD per track there [m²/Hz]; ``None`` for a measured road.
+    track_psd_matrix : ndarray of complex, shape (2, 2, n_freq), or None
+        A measured road's track spectral matrix there [m²/Hz]; ``None`` for a random road.
     acceleration : ndarray, shape (n_freq,)
         Acceleration per unit displacement, ``−ω²`` [1/s²].
     weighted_acceleration : ndarray of complex, shape (n_freq,)
@@ -319,7 +325,10 @@ class SpectralEvaluator:
         self.quadrature = Quadrature.log_simpson(self.road.band_hz, int(n_freq))
         self.f_hz = self.quadrature.f_hz
         omega = 2 * np.pi * self.f_hz
-        self.psd = np.asarray(self.road.psd(self.f_hz), dtype=float)
+        # a measured road (MeasuredRoad) has a track spectral matrix, its tracks correlated: no one PSD per track
+        self.track_psd_matrix = (np.asarray(self.road.track_psd_matrix(self.f_hz))
+                                 if hasattr(self.road, "track_psd_matrix") else None)
+        self.psd = None if self.track_psd_matrix is not None else np.asarray(self.road.psd(self.f_hz), dtype=float)
         self.acceleration = -(omega**2)
         self.weighted_acceleration = np.asarray(wk_weighting(self.f_hz)) * self.acceleration
         self.model = SeatPortModel(b, omega, speed=self.road.speed, ports=ports)
@@ -338,10 +347,21 @@ class SpectralEvaluator:
         ndarray, shape (...)
             The variance on the random road [unit²].
         """
+        if self.psd is None:
+            raise ParameterError(f"road {self.road.describe()}: a measured road's two tracks are correlated (it has "
+                                 "a cross-spectrum), and this calculation sums the tracks' squared gains as "
+                                 "independent; it needs a random road (johannesson, iso-A..iso-H)")
         return self.quadrature.integrate(np.asarray(gain2) * self.psd)
 
     def mean_square(self, h: np.ndarray) -> np.ndarray:
-        """Mean square per seat of complex responses ``h`` (2 tracks, n_ports, n_freq) per unit track."""
+        """Mean square per seat of complex responses ``h`` (2 tracks, n_ports, n_freq) per unit track.
+
+        On a measured road through its track spectral matrix, the cross-spectrum included
+        (:func:`busctrl.road.inputs.track_power`).
+        """
+        if self.track_psd_matrix is not None:
+            matrix = self.track_psd_matrix
+            return self.quadrature.integrate(np.einsum("ipf,ijf,jpf->pf", h, matrix, h.conj()).real)
         return self.variance((h.real**2 + h.imag**2).sum(axis=0))
 
     def response(self, seats: Mapping[str, SeatElements]) -> PortResponse:
