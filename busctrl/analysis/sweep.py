@@ -126,9 +126,12 @@ def _run_batch(ctx: _Context, points: Sequence[Point]) -> list[tuple[int, np.nda
     out: list[tuple[int, np.ndarray]] = []
     with single_threaded_blas():
         key, model = None, None
+        roads: dict[tuple[str, float], Any] = {}  # a profile file's road: read and estimated once per speed
         for index, sample, values, load, speed_kmh, road_name in points:
             speed = speed_kmh / 3.6
-            road = make_sweep_road(road_name, speed, vehicle=ctx.vehicle)  # a profile file: rebuilt per speed
+            if (road_name, speed) not in roads:
+                roads[road_name, speed] = make_sweep_road(road_name, speed, vehicle=ctx.vehicle)
+            road = roads[road_name, speed]
             band = (float(road.band_hz[0]), float(road.band_hz[1]))
             if (sample, load, band) != key:
                 key = (sample, load, band)
