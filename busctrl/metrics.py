@@ -50,6 +50,10 @@ __all__ = [
     "MTVV",
     "CREST_FACTOR",
     "COMFORT_REACTION",
+    "ACCELERATION_DOSE",
+    "COMPRESSION_DOSE",
+    "RISK_FACTOR",
+    "CREST_FACTOR_ABOVE_9",
     "metric",
     "unit",
     "describe",
@@ -92,6 +96,15 @@ MTVV = "mtvv_m_s2"
 CREST_FACTOR = "crest_factor"
 #: ISO 2631-1 Annex C comfort label of ``a_w`` (text).
 COMFORT_REACTION = "comfort_reaction"
+
+#: Acceleration dose ``D_z = (Σ A_i⁶)^(1/6)`` of the counted vertical peaks [m/s²] (ISO 2631-5 dose chain).
+ACCELERATION_DOSE = "acceleration_dose_m_s2"
+#: Daily equivalent static compression dose ``S_ed`` [MPa] (ISO 2631-5 dose chain).
+COMPRESSION_DOSE = "compression_dose_MPa"
+#: Risk factor ``R`` of the compression dose against the spine's ultimate strength [-] (ISO 2631-5 dose chain).
+RISK_FACTOR = "risk_factor"
+#: Whether ISO 2631-1 asks for VDV or MTVV alongside a_w (crest factor above 9).
+CREST_FACTOR_ABOVE_9 = "crest_factor_above_9"
 
 #: International Roughness Index of a wheel track [m/km] (ASTM E1926).
 IRI = "iri_m_km"
@@ -151,6 +164,12 @@ METRICS: dict[str, Metric] = {m.key: m for m in (
     Metric(MTVV, "mtvv", "m/s²", "largest 1 s running RMS of the Wk-weighted seat acceleration", "aw"),
     Metric(CREST_FACTOR, "crest_factor", "-", "peak over RMS of the Wk-weighted seat acceleration", "aw"),
     Metric(COMFORT_REACTION, "comfort_reaction", "", "ISO 2631-1 comfort label of a_w"),
+    # shock and transient metrics (busctrl.analysis.shock)
+    Metric(ACCELERATION_DOSE, "acceleration_dose", "m/s²", "sixth-power sum of the counted vertical shock peaks"),
+    Metric(COMPRESSION_DOSE, "compression_dose", "MPa", "daily equivalent static compression dose S_ed"),
+    Metric(RISK_FACTOR, "risk_factor", "-", "ISO 2631-5 risk factor R of S_ed against the spine's strength"),
+    Metric(CREST_FACTOR_ABOVE_9, "crest_factor_above_9", "",
+           "crest factor above 9: ISO 2631-1 requires VDV or MTVV alongside a_w"),
     # a road's own statistics (busctrl road FILE)
     Metric(IRI, "iri", "m/km", "International Roughness Index of a wheel track (ASTM E1926)"),
     Metric(MRI, "mri", "m/km", "Mean Roughness Index, the mean of the left and right tracks' IRI"),
@@ -274,23 +293,3 @@ class StationaryRMS(dict):
 
     def __repr__(self) -> str:
         return f"StationaryRMS({dict.__repr__(self)}, band {self.band}, inputs {list(self.inputs)})"
-
-
-# --- shock and transient metrics (appended; see busctrl.analysis.shock) ------------------------
-#: Acceleration dose ``D_z = (Σ A_i⁶)^(1/6)`` of the counted vertical peaks [m/s²] (ISO 2631-5 dose chain).
-ACCELERATION_DOSE = "acceleration_dose_m_s2"
-#: Daily equivalent static compression dose ``S_ed`` [MPa] (ISO 2631-5 dose chain).
-COMPRESSION_DOSE = "compression_dose_MPa"
-#: Risk factor ``R`` of the compression dose against the spine's ultimate strength [-] (ISO 2631-5 dose chain).
-RISK_FACTOR = "risk_factor"
-#: Whether ISO 2631-1 asks for VDV or MTVV alongside a_w (crest factor above 9).
-CREST_FACTOR_ABOVE_9 = "crest_factor_above_9"
-
-METRICS.update({m.key: m for m in (
-    Metric(ACCELERATION_DOSE, "acceleration_dose", "m/s²", "sixth-power sum of the counted vertical shock peaks"),
-    Metric(COMPRESSION_DOSE, "compression_dose", "MPa", "daily equivalent static compression dose S_ed"),
-    Metric(RISK_FACTOR, "risk_factor", "-", "ISO 2631-5 risk factor R of S_ed against the spine's strength"),
-    Metric(CREST_FACTOR_ABOVE_9, "crest_factor_above_9", "",
-           "crest factor above 9: ISO 2631-1 requires VDV or MTVV alongside a_w"),
-)})
-__all__ += ["ACCELERATION_DOSE", "COMPRESSION_DOSE", "RISK_FACTOR", "CREST_FACTOR_ABOVE_9"]
