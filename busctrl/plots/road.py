@@ -7,6 +7,7 @@ matplotlib is imported lazily.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
 
 import control as ct
@@ -191,7 +192,8 @@ def plot_road_analysis(analysis):
         axes[0].plot(profile.x_m[::step], 1e3 * profile.track(name)[::step], lw=0.7, label=f"{name} track")
     axes[0].set_xlabel("distance [m]")
     axes[0].set_ylabel("elevation [mm]")
-    axes[0].set_title(f"{profile.source}: {profile.length_m:g} m at {1e3 * profile.dx_m:g} mm spacing")
+    name = os.path.basename(str(profile.source))  # the file, not the folder it was read from
+    axes[0].set_title(f"{name}: {profile.length_m:g} m at {1e3 * profile.dx_m:g} mm spacing")
     axes[0].legend(fontsize=8)
     ax = axes[1]
     n_all = np.concatenate([t.psd_n_cpm[1:] for t in analysis.tracks.values()] or [np.array([0.01, 10.0])])
